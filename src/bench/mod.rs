@@ -1,0 +1,42 @@
+//! `systole bench NAME`: performance benchmarks (never timed tests).
+//!
+//! A crate registers a benchmark by adding a file beside this one that
+//! exposes `pub fn benches() -> Vec<Bench>`, and one line in [`registry`].
+
+use serde::Serialize;
+
+/// One reported figure, e.g. `mlups` for `trt_f64_threads2`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Figure {
+    /// Quantity with its unit in the name, e.g. `trt_f64_2threads_mlups`.
+    pub name: String,
+    pub value: f64,
+    pub unit: String,
+    pub note: String,
+}
+
+impl Figure {
+    pub fn new(name: impl Into<String>, value: f64, unit: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            value,
+            unit: unit.into(),
+            note: String::new(),
+        }
+    }
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.note = note.into();
+        self
+    }
+}
+
+pub struct Bench {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub run: fn() -> anyhow::Result<Vec<Figure>>,
+}
+
+pub fn registry() -> Vec<Bench> {
+    Vec::new()
+}
+

@@ -1,0 +1,1 @@
+//! HDF5 + XDMF output (see output/README in the module docs).

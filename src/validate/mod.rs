@@ -1,0 +1,118 @@
+//! `systole validate`: named verification problems.
+//!
+//! Each problem runs a solver on a case with a known answer and returns one
+//! [`Check`] per measured quantity: the measured value, the reference, the
+//! error and the tolerance. Physics lives in the solver crates; the functions
+//! registered here only set problems up and compare.
+//!
+//! A crate registers its problems by adding a file beside this one
+//! (`lbm.rs`, `fe.rs`, ...) that exposes `pub fn problems() -> Vec<Problem>`,
+//! and one line in [`registry`].
+
+use serde::Serialize;
+
+/// How a measured value is compared with its reference.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Tolerance {
+    /// |measured - reference| / |reference| <= rel
+    Relative { rel: f64 },
+    /// |measured - reference| <= abs (in the check's unit)
+    Absolute { abs: f64 },
+    /// lo <= measured <= hi (a published spread); `reference` is its centre
+    Range { lo: f64, hi: f64 },
+    /// measured >= min (a rate or a ratio that must reach a bar)
+    AtLeast { min: f64 },
+    /// measured <= max
+    AtMost { max: f64 },
+}
+
+/// One measured quantity of a verification problem.
+#[derive(Debug, Clone, Serialize)]
+pub struct Check {
+    /// Quantity name with its unit, e.g. `apex_z_endo_mm`.
+    pub quantity: String,
+    pub unit: String,
+    pub measured: f64,
+    pub reference: f64,
+    pub tolerance: Tolerance,
+    /// Free text: resolution, source of the reference.
+    pub note: String,
+}
+
+impl Check {
+    pub fn new(
+        quantity: impl Into<String>,
+        unit: impl Into<String>,
+        measured: f64,
+        reference: f64,
+        tolerance: Tolerance,
+    ) -> Self {
+        Self {
+            quantity: quantity.into(),
+            unit: unit.into(),
+            measured,
+            reference,
+            tolerance,
+            note: String::new(),
+        }
+    }
+
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.note = note.into();
+        self
+    }
+
+    /// The error in the sense of the tolerance: relative for `Relative`,
+    /// absolute otherwise.
+    pub fn error(&self) -> f64 {
+        match self.tolerance {
+            Tolerance::Relative { .. } => {
+                if self.reference == 0.0 {
+                    (self.measured - self.reference).abs()
+                } else {
+                    ((self.measured - self.reference) / self.reference).abs()
+                }
+            }
+            _ => (self.measured - self.reference).abs(),
+        }
+    }
+
+    /// A NaN measurement never passes.
+    pub fn passed(&self) -> bool {
+        if !self.measured.is_finite() {
+            return false;
+        }
+        match self.tolerance {
+            Tolerance::Relative { rel } => self.error() <= rel,
+            Tolerance::Absolute { abs } => self.error() <= abs,
+            Tolerance::Range { lo, hi } => self.measured >= lo && self.measured <= hi,
+            Tolerance::AtLeast { min } => self.measured >= min,
+            Tolerance::AtMost { max } => self.measured <= max,
+        }
+    }
+}
+
+/// Resolution of a verification run: CI-sized or converged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// Coarse grids that finish in seconds (the default; what CI runs).
+    Quick,
+    /// Converged grids (`--full`), minutes to hours.
+    Full,
+}
+
+/// A registered verification problem.
+pub struct Problem {
+    /// Name used on the command line, e.g. `poiseuille`, `land2015`.
+    pub name: &'static str,
+    /// One line: what is solved and what it is compared with.
+    pub description: &'static str,
+    pub run: fn(Level) -> anyhow::Result<Vec<Check>>,
+}
+
+/// Every registered problem, in the order `systole validate` runs them.
+pub fn registry() -> Vec<Problem> {
+    Vec::new()
+}
+
