@@ -37,6 +37,12 @@ pub struct Bench {
 }
 
 pub fn registry() -> Vec<Bench> {
-    Vec::new()
+    let mut all = Vec::new();
+    all.extend(lbm::benches());
+    all.extend(fe::benches());
+    all
 }
+
+pub mod fe;
+pub mod lbm;
 

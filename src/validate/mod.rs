@@ -113,6 +113,12 @@ pub struct Problem {
 
 /// Every registered problem, in the order `systole validate` runs them.
 pub fn registry() -> Vec<Problem> {
-    Vec::new()
+    let mut all = Vec::new();
+    all.extend(lbm::problems());
+    all.extend(fe::problems());
+    all
 }
+
+pub mod fe;
+pub mod lbm;
 
