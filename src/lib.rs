@@ -7,7 +7,9 @@
 pub mod bench;
 pub mod case;
 pub mod output;
+pub mod report;
 pub mod run;
+pub mod units;
 pub mod validate;
 
 /// Version of the code, stored in every output file.

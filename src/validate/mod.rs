@@ -122,3 +122,92 @@ pub fn registry() -> Vec<Problem> {
 pub mod fe;
 pub mod lbm;
 
+
+/// Results of a `systole validate` run.
+pub struct Outcome {
+    pub results: Vec<(&'static str, Result<Vec<Check>, String>)>,
+}
+
+impl Outcome {
+    pub fn all_passed(&self) -> bool {
+        self.results
+            .iter()
+            .all(|(_, r)| matches!(r, Ok(checks) if checks.iter().all(Check::passed)))
+    }
+
+    /// One JSON document: per problem, per check, measured, reference,
+    /// error, tolerance and pass/fail.
+    pub fn to_json(&self) -> serde_json::Value {
+        let problems: Vec<serde_json::Value> = self
+            .results
+            .iter()
+            .map(|(name, r)| match r {
+                Ok(checks) => serde_json::json!({
+                    "problem": name,
+                    "passed": checks.iter().all(Check::passed),
+                    "checks": checks.iter().map(|c| serde_json::json!({
+                        "quantity": c.quantity,
+                        "unit": c.unit,
+                        "measured": c.measured,
+                        "reference": c.reference,
+                        "error": c.error(),
+                        "tolerance": c.tolerance,
+                        "passed": c.passed(),
+                        "note": c.note,
+                    })).collect::<Vec<_>>(),
+                }),
+                Err(e) => serde_json::json!({"problem": name, "passed": false, "error": e}),
+            })
+            .collect();
+        serde_json::json!({"all_passed": self.all_passed(), "problems": problems})
+    }
+}
+
+fn describe(t: &Tolerance) -> String {
+    match *t {
+        Tolerance::Relative { rel } => format!("rel <= {rel:.3e}"),
+        Tolerance::Absolute { abs } => format!("abs <= {abs:.3e}"),
+        Tolerance::Range { lo, hi } => format!("in [{lo}, {hi}]"),
+        Tolerance::AtLeast { min } => format!(">= {min}"),
+        Tolerance::AtMost { max } => format!("<= {max}"),
+    }
+}
+
+/// Run the selected problems in order, printing a table when `print`.
+pub fn run_problems(selected: &[&Problem], level: Level, print: bool) -> Outcome {
+    let mut results = Vec::new();
+    for p in selected {
+        if print {
+            eprintln!("== {} ({:?}): {}", p.name, level, p.description);
+        }
+        let start = std::time::Instant::now();
+        let r = (p.run)(level).map_err(|e| format!("{e:#}"));
+        if print {
+            match &r {
+                Ok(checks) => {
+                    println!(
+                        "{:<22} {:<34} {:>13} {:>13} {:>10} {:<22} {}",
+                        "problem", "quantity", "measured", "reference", "error", "tolerance", "result"
+                    );
+                    for c in checks {
+                        println!(
+                            "{:<22} {:<34} {:>13.6e} {:>13.6e} {:>10.3e} {:<22} {}{}",
+                            p.name,
+                            c.quantity,
+                            c.measured,
+                            c.reference,
+                            c.error(),
+                            describe(&c.tolerance),
+                            if c.passed() { "pass" } else { "FAIL" },
+                            if c.note.is_empty() { String::new() } else { format!("  ({})", c.note) }
+                        );
+                    }
+                }
+                Err(e) => println!("{:<22} error: {e}", p.name),
+            }
+            eprintln!("   {} took {:.2} s", p.name, start.elapsed().as_secs_f64());
+        }
+        results.push((p.name, r));
+    }
+    Outcome { results }
+}

@@ -1,0 +1,542 @@
+//! The case-file schema: what a TOML case may contain.
+//!
+//! Convention: **every physical quantity carries its unit in its key name**
+//! (`wall_thickness_mm`, `c10_mpa`, `viscosity_pa_s`, `helix_angle_deg`,
+//! `end_time_s`). Values are plain numbers; a string such as `"13.4 mm"` is
+//! refused with a message saying so. Dimensionless keys have no suffix
+//! (`poisson_ratio`, `wale_cw`). Values are converted to SI once, by the
+//! accessors in `resolve`, never in the solvers.
+//!
+//! Every section is optional at the parser level (later issues add
+//! sections and keys with defaults, so older files stay valid); which
+//! sections are *required* depends on `case.physics` and is checked in
+//! validation. Unknown keys are always refused.
+
+use serde::{Deserialize, Serialize};
+
+/// The whole case file.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    pub case: CaseMeta,
+    pub geometry: Option<Geometry>,
+    pub mesh: Option<Mesh>,
+    #[serde(default)]
+    pub materials: Vec<Material>,
+    #[serde(default)]
+    pub actuators: Vec<Actuator>,
+    pub restraint: Option<Restraint>,
+    pub support: Option<Support>,
+    pub loads: Option<Loads>,
+    pub cavity: Option<Cavity>,
+    pub solver: Option<StructuralSolver>,
+    pub fluid: Option<Fluid>,
+    pub coupling: Option<Coupling>,
+    pub outlet: Option<Outlet>,
+    pub aortic: Option<Aortic>,
+    pub particles: Option<Particles>,
+    pub time: Option<Time>,
+    pub output: Option<Output>,
+    pub metrics: Option<Metrics>,
+}
+
+/// What the case is and which solvers it runs.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseMeta {
+    /// Short identifier, used for the default output folder.
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub physics: Physics,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Physics {
+    /// Finite-element structure only (quasi-static or explicit).
+    Structure,
+    /// Lattice Boltzmann fluid only.
+    Fluid,
+    /// Two-way coupled fluid-structure interaction.
+    Fsi,
+}
+
+impl Physics {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Physics::Structure => "structure",
+            Physics::Fluid => "fluid",
+            Physics::Fsi => "fsi",
+        }
+    }
+}
+
+/// Solid geometry. `kind` selects which keys apply; keys of other kinds are
+/// refused.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    pub kind: GeometryKind,
+    /// Material name of the solid (the passive matrix); one of `materials`.
+    pub material: String,
+    // idealized_lv (the seeds' ellipsoid): outer radius, base-to-apex, wall.
+    pub outer_radius_mm: Option<f64>,
+    pub base_to_apex_mm: Option<f64>,
+    pub wall_thickness_mm: Option<f64>,
+    // truncated_ellipsoid (Land 2015): semi-axes and base plane height.
+    pub endo_short_radius_mm: Option<f64>,
+    pub endo_long_radius_mm: Option<f64>,
+    pub epi_short_radius_mm: Option<f64>,
+    pub epi_long_radius_mm: Option<f64>,
+    pub base_z_mm: Option<f64>,
+    // box, dogbone, tube
+    pub length_mm: Option<f64>,
+    pub width_mm: Option<f64>,
+    pub height_mm: Option<f64>,
+    pub gauge_length_mm: Option<f64>,
+    pub gauge_width_mm: Option<f64>,
+    pub capped: Option<bool>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GeometryKind {
+    /// Truncated ellipsoidal shell from outer radius, base-to-apex height and
+    /// wall thickness (seeds 000 and 001).
+    IdealizedLv,
+    /// Truncated ellipsoidal shell from endo/epi semi-axes and the base
+    /// plane height (Land et al. 2015).
+    TruncatedEllipsoid,
+    /// Rectangular box or beam (length x width x height).
+    Box,
+    /// Dog-bone tensile specimen (seed 000's 2D specimens).
+    Dogbone,
+    /// Cylindrical tube, optionally with end caps (seed 002's laminae).
+    Tube,
+}
+
+/// Mesh resolution. For an LV: circumferential, longitudinal, transmural
+/// element counts; for a box or tube: along length, width, height.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mesh {
+    pub circumferential: Option<i64>,
+    pub longitudinal: Option<i64>,
+    pub transmural: Option<i64>,
+    pub along_length: Option<i64>,
+    pub along_width: Option<i64>,
+    pub along_height: Option<i64>,
+}
+
+/// A material law with its parameters.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    pub name: String,
+    pub model: MaterialModel,
+    pub density_kg_m3: f64,
+    // neo_hookean (Abaqus form) and hgo
+    pub c10_mpa: Option<f64>,
+    pub d1_per_mpa: Option<f64>,
+    // linear_elastic (large-strain frame-invariant form)
+    pub youngs_modulus_mpa: Option<f64>,
+    pub poisson_ratio: Option<f64>,
+    // guccione (Land 2015)
+    pub c_kpa: Option<f64>,
+    pub bf: Option<f64>,
+    pub bt: Option<f64>,
+    pub bfs: Option<f64>,
+    // hgo (fiber-reinforced lamina)
+    pub k1_mpa: Option<f64>,
+    pub k2: Option<f64>,
+    pub fiber_angle_deg: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MaterialModel {
+    NeoHookean,
+    LinearElastic,
+    Guccione,
+    Hgo,
+}
+
+/// One actuator family: `count` actuators equally spaced around the LV at a
+/// transmural layer, each along a helix at `helix_angle_deg` from the basal
+/// plane (0 = circumferential).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Actuator {
+    pub name: String,
+    pub kind: ActuatorKind,
+    /// Material name (one of `materials`), usually linear elastic.
+    pub material: String,
+    pub layer: Layer,
+    pub helix_angle_deg: f64,
+    #[serde(default = "one")]
+    pub count: i64,
+    /// Cross-section: diameter (cylindrical) or width x thickness (flat).
+    pub diameter_mm: Option<f64>,
+    pub width_mm: Option<f64>,
+    pub thickness_mm: Option<f64>,
+    /// Free active strain at full activation: axial (negative = contraction)
+    /// and transverse (positive = expansion; `transverse_2` for the thin
+    /// direction of flat actuators).
+    pub axial_strain: f64,
+    pub transverse_strain: f64,
+    pub transverse_strain_2: Option<f64>,
+    /// Activation multiplier, 0 = switched off (pathology), 1 = nominal.
+    #[serde(default = "one_f")]
+    pub activation_scale: f64,
+}
+
+fn one() -> i64 {
+    1
+}
+fn one_f() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActuatorKind {
+    /// Cylindrical (3D) McKibben.
+    Mckibben,
+    /// Flattened (2D) McKibben.
+    FlatMckibben,
+    /// Flat pleated pneumatic artificial muscle.
+    Fppam,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Layer {
+    Endo,
+    Mid,
+    Epi,
+}
+
+/// Epicardial restraint layer.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Restraint {
+    pub kind: RestraintKind,
+    pub thickness_mm: f64,
+    pub youngs_modulus_mpa: f64,
+    #[serde(default = "restraint_nu")]
+    pub poisson_ratio: f64,
+}
+
+fn restraint_nu() -> f64 {
+    0.45
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RestraintKind {
+    /// Thin TPU sheet (seed 001: 0.3 mm, 18.8 MPa).
+    Sheet,
+    /// Rigid shell (seed 001: 2 mm, 2.5 GPa).
+    Shell,
+}
+
+/// How the solid is held.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Support {
+    pub kind: SupportKind,
+    /// Flexible band: spring stiffness per unit area and the band's extent
+    /// measured from the base towards the apex.
+    pub stiffness_kpa_per_mm: Option<f64>,
+    pub band_start_mm: Option<f64>,
+    pub band_end_mm: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SupportKind {
+    FixedBase,
+    FlexibleBand,
+    /// x = 0 face clamped (beams, Land P1).
+    ClampedEnd,
+}
+
+/// Structural loads.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Loads {
+    /// Follower pressure on the endocardium (LV) or on the bottom face
+    /// (beam), reached at the end of the load ramp.
+    pub pressure_kpa: Option<f64>,
+    /// Active tension along fibres (Land P3).
+    pub active_tension_kpa: Option<f64>,
+    /// Body force density (gravity: density x g).
+    pub body_force_n_m3: Option<[f64; 3]>,
+}
+
+/// Fluid cavity in structural runs.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cavity {
+    pub mode: CavityMode,
+    /// Blocked mode: bulk modulus of the enclosed hydrostatic fluid.
+    pub bulk_modulus_mpa: Option<f64>,
+    /// Prescribed mode: cavity pressure at the end of the ramp.
+    pub pressure_mmhg: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CavityMode {
+    /// p = 0; report the volume change dLVV in % of the initial volume.
+    NoLoad,
+    /// Enclosed hydrostatic fluid; report the blocked pressure dLVP.
+    Blocked,
+    /// Given pressure (PV curves, FSI).
+    Prescribed,
+}
+
+/// Structural solver choice.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StructuralSolver {
+    pub kind: SolverKind,
+    /// Static: initial number of load steps (cut back adaptively).
+    #[serde(default = "default_load_steps")]
+    pub load_steps: i64,
+    #[serde(default = "default_newton_iterations")]
+    pub max_newton_iterations: i64,
+    /// Static: relative residual tolerance.
+    #[serde(default = "default_residual_tolerance")]
+    pub residual_tolerance: f64,
+    /// Explicit: mass-scaling factor (1 = none).
+    #[serde(default = "one_f")]
+    pub mass_scaling: f64,
+}
+
+fn default_load_steps() -> i64 {
+    10
+}
+fn default_newton_iterations() -> i64 {
+    25
+}
+fn default_residual_tolerance() -> f64 {
+    1e-8
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverKind {
+    Static,
+    Explicit,
+}
+
+/// Lattice Boltzmann fluid.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fluid {
+    #[serde(default = "blood_density")]
+    pub density_kg_m3: f64,
+    #[serde(default = "blood_viscosity")]
+    pub viscosity_pa_s: f64,
+    /// Lattice spacing.
+    pub dx_mm: f64,
+    /// Lattice time step.
+    pub dt_s: f64,
+    /// Velocity scale of the flow, for the Mach-number check.
+    pub velocity_scale_m_s: f64,
+    /// Domain size in cells (fluid-only cases); FSI cases size the box
+    /// around the solid with `margin_cells`.
+    pub cells: Option<[i64; 3]>,
+    #[serde(default = "default_margin")]
+    pub margin_cells: i64,
+    #[serde(default)]
+    pub collision: Collision,
+    #[serde(default)]
+    pub precision: Precision,
+    /// WALE constant; 0 switches the subgrid model off.
+    #[serde(default = "default_wale_cw")]
+    pub wale_cw: f64,
+    /// Uniform body force density (e.g. a pressure gradient).
+    pub body_force_n_m3: Option<[f64; 3]>,
+    /// Fluid-only: the named flow set-up, such as a periodic box or a channel
+    /// (the lbm issue fills in the list).
+    pub setup: Option<String>,
+}
+
+fn blood_density() -> f64 {
+    1050.0
+}
+fn blood_viscosity() -> f64 {
+    0.0035
+}
+fn default_margin() -> i64 {
+    4
+}
+/// Nicoud & Ducros (1999) give Cw^2 = 10.6 Cs^2, Cw = 0.5-0.6 for Cs 0.18;
+/// OpenFOAM uses Cw = 0.325 (REFERENCE.md), our default.
+fn default_wale_cw() -> f64 {
+    0.325
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Collision {
+    Bgk,
+    Trt,
+    /// Recursive regularized BGK: stable as tau -> 1/2 (default).
+    #[default]
+    RecursiveRegularized,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Precision {
+    F32,
+    #[default]
+    F64,
+}
+
+/// Fluid-structure coupling.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Coupling {
+    #[serde(default)]
+    pub kernel: DeltaKernel,
+    #[serde(default = "default_multi_direct")]
+    pub multi_direct_iterations: i64,
+    #[serde(default)]
+    pub acceleration: Acceleration,
+    #[serde(default = "default_coupling_tol")]
+    pub interface_tolerance: f64,
+    #[serde(default = "default_coupling_iters")]
+    pub max_sub_iterations: i64,
+}
+
+fn default_multi_direct() -> i64 {
+    3
+}
+fn default_coupling_tol() -> f64 {
+    1e-4
+}
+fn default_coupling_iters() -> i64 {
+    20
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DeltaKernel {
+    #[default]
+    Peskin4,
+    Roma3,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Acceleration {
+    #[default]
+    Aitken,
+    IqnIls,
+}
+
+/// The outflow boundary on the basal cap.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Outlet {
+    pub kind: OutletKind,
+    pub orifice_diameter_mm: Option<f64>,
+    /// Orifice centre offset from the cap centre, in the basal plane.
+    pub orifice_offset_mm: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutletKind {
+    WholeCap,
+    Orifice,
+}
+
+/// Aortic pressure seen by the valve.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Aortic {
+    pub kind: AorticKind,
+    /// Waveform from a CSV file with columns `time_s,pressure_mmhg`
+    /// (path relative to the case file).
+    pub waveform_csv: Option<String>,
+    /// 3-element Windkessel (REFERENCE.md: 0.058, 1.54, 0.889).
+    pub proximal_resistance_mmhg_s_per_ml: Option<f64>,
+    pub compliance_ml_per_mmhg: Option<f64>,
+    pub distal_resistance_mmhg_s_per_ml: Option<f64>,
+    pub initial_pressure_mmhg: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AorticKind {
+    /// Built-in systolic waveform, about 80 -> 120 -> 100 mmHg.
+    Builtin,
+    Waveform,
+    Windkessel,
+}
+
+/// Tracer particles.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Particles {
+    #[serde(default = "default_particles")]
+    pub count: i64,
+    #[serde(default = "default_low_velocity")]
+    pub low_velocity_threshold_m_s: f64,
+}
+
+fn default_particles() -> i64 {
+    100_000
+}
+fn default_low_velocity() -> f64 {
+    0.2
+}
+
+/// Time stepping and the actuation ramp.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    pub end_time_s: f64,
+    /// Actuation ramp duration (linear ramp from 0 to full activation).
+    pub ramp_time_s: Option<f64>,
+    /// Structural time step (explicit); defaults to the stable estimate.
+    pub dt_s: Option<f64>,
+}
+
+/// What is written, where and how often.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Output folder, relative to the working directory; must not leave it.
+    pub directory: Option<String>,
+    /// Snapshot interval in simulated time.
+    pub interval_s: f64,
+    /// Field names to write; empty = all fields of the run.
+    #[serde(default)]
+    pub fields: Vec<String>,
+}
+
+/// Metric thresholds.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Metrics {
+    #[serde(default = "default_tawss")]
+    pub tawss_threshold_pa: f64,
+    /// Sub-apical marker plane height as a fraction of base-to-apex,
+    /// measured from the apex.
+    #[serde(default = "default_marker_plane")]
+    pub marker_plane_fraction: f64,
+}
+
+fn default_tawss() -> f64 {
+    0.2
+}
+fn default_marker_plane() -> f64 {
+    0.25
+}

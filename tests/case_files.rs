@@ -1,0 +1,166 @@
+//! Case-file parsing and validation: every shipped case is valid, and every
+//! kind of bad input is refused with a message that names the key.
+
+use systole::case::{Case, CaseErrors, DEFAULT_CASE};
+
+fn errors(text: &str) -> CaseErrors {
+    match Case::from_toml(text, "test.toml") {
+        Ok(_) => panic!("expected the case to be refused:\n{text}"),
+        Err(e) => e,
+    }
+}
+
+/// Replace the first line that starts with `prefix` by `line` (or drop it).
+fn edit(text: &str, prefix: &str, line: Option<&str>) -> String {
+    let mut done = false;
+    let mut out = String::new();
+    for l in text.lines() {
+        if !done && l.trim_start().starts_with(prefix) {
+            done = true;
+            if let Some(r) = line {
+                out.push_str(r);
+                out.push('\n');
+            }
+        } else {
+            out.push_str(l);
+            out.push('\n');
+        }
+    }
+    assert!(done, "no line starts with {prefix:?}");
+    out
+}
+
+#[test]
+fn every_shipped_case_is_valid() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().and_then(|e| e.to_str()) == Some("toml") {
+            if let Err(e) = Case::load(&p) {
+                panic!("{e}");
+            }
+            n += 1;
+        }
+    }
+    assert!(n >= 1, "no cases found in {}", dir.display());
+}
+
+#[test]
+fn default_case_is_seed1_optimized_fsi() {
+    let c = Case::default_case();
+    assert_eq!(c.file.case.name, "seed1_optimized_fsi");
+    assert_eq!(c.file.case.physics, systole::case::Physics::Fsi);
+    assert_eq!(c.file.actuators.len(), 2);
+}
+
+#[test]
+fn unknown_key_is_named_with_its_path() {
+    let text = edit(DEFAULT_CASE, "wall_thickness_mm", Some("wall_thickness_mm = 13.4\ncolour = \"red\""));
+    let e = errors(&text);
+    assert_eq!(e.errors[0].key, "geometry.colour", "{e}");
+    assert!(e.to_string().contains("unknown key"), "{e}");
+}
+
+#[test]
+fn wrong_unit_in_key_points_to_the_right_key() {
+    let text = edit(DEFAULT_CASE, "wall_thickness_mm", Some("wall_thickness_cm = 1.34"));
+    let e = errors(&text);
+    assert_eq!(e.errors[0].key, "geometry.wall_thickness_cm", "{e}");
+    let msg = e.to_string();
+    assert!(msg.contains("wrong unit") && msg.contains("wall_thickness_mm"), "{msg}");
+}
+
+#[test]
+fn unit_written_in_the_value_is_refused_with_advice() {
+    let text = edit(DEFAULT_CASE, "wall_thickness_mm", Some("wall_thickness_mm = \"13.4 mm\""));
+    let e = errors(&text);
+    assert_eq!(e.errors[0].key, "geometry.wall_thickness_mm", "{e}");
+    assert!(e.to_string().contains("unit is part of the key name"), "{e}");
+    assert!(e.errors[0].line.is_some());
+}
+
+#[test]
+fn out_of_range_value_names_key_value_and_range() {
+    let text = edit(DEFAULT_CASE, "helix_angle_deg = 0.0", Some("helix_angle_deg = 120.0"));
+    let e = errors(&text);
+    let err = &e.errors[0];
+    assert_eq!(err.key, "actuators[1].helix_angle_deg", "{e}");
+    assert_eq!(err.value, "120");
+    assert!(err.problem.contains("[-90, 90] deg"), "{e}");
+}
+
+#[test]
+fn all_range_errors_are_reported_at_once() {
+    let text = edit(DEFAULT_CASE, "c10_mpa", Some("c10_mpa = -1.0"));
+    let text = edit(&text, "d1_per_mpa", Some("d1_per_mpa = 0.0"));
+    let text = edit(&text, "dx_mm", Some("dx_mm = -2.0"));
+    let e = errors(&text);
+    let keys: Vec<&str> = e.errors.iter().map(|x| x.key.as_str()).collect();
+    assert!(keys.contains(&"materials[0].c10_mpa"), "{e}");
+    assert!(keys.contains(&"materials[0].d1_per_mpa"), "{e}");
+    assert!(keys.contains(&"fluid.dx_mm"), "{e}");
+}
+
+#[test]
+fn poisson_ratio_one_half_is_refused() {
+    let text = edit(DEFAULT_CASE, "poisson_ratio", Some("poisson_ratio = 0.5"));
+    let e = errors(&text);
+    assert_eq!(e.errors[0].key, "materials[1].poisson_ratio", "{e}");
+    assert!(e.errors[0].problem.contains("(-1, 0.5)"));
+}
+
+#[test]
+fn missing_section_is_named() {
+    let start = DEFAULT_CASE.find("[fluid]").unwrap();
+    let end = DEFAULT_CASE.find("[coupling]").unwrap();
+    let text = format!("{}{}", &DEFAULT_CASE[..start], &DEFAULT_CASE[end..]);
+    let e = errors(&text);
+    assert!(e.errors.iter().any(|x| x.key == "fluid" && x.problem.contains("missing section")), "{e}");
+}
+
+#[test]
+fn missing_required_key_is_named() {
+    let text = edit(DEFAULT_CASE, "physics", None);
+    let e = errors(&text);
+    assert_eq!(e.errors[0].key, "case.physics", "{e}");
+}
+
+#[test]
+fn unknown_choice_lists_the_allowed_ones() {
+    let text = edit(DEFAULT_CASE, "collision", Some("collision = \"mrt\""));
+    let e = errors(&text);
+    assert_eq!(e.errors[0].key, "fluid.collision", "{e}");
+    assert!(e.to_string().contains("recursive_regularized"), "{e}");
+}
+
+#[test]
+fn key_of_another_variant_is_refused() {
+    let text = edit(DEFAULT_CASE, "wall_thickness_mm", Some("wall_thickness_mm = 13.4\nbase_z_mm = 5.0"));
+    let e = errors(&text);
+    assert!(e.errors.iter().any(|x| x.key == "geometry.base_z_mm" && x.problem.contains("not used")), "{e}");
+}
+
+#[test]
+fn malformed_toml_reports_the_line() {
+    let e = errors("[case\nname = 1\n");
+    assert!(e.errors[0].problem.starts_with("malformed TOML"), "{e}");
+    assert_eq!(e.errors[0].line, Some(1));
+}
+
+#[test]
+fn output_directory_may_not_escape() {
+    for bad in ["../elsewhere", "/tmp/x", "runs/../../x", ""] {
+        let text = edit(DEFAULT_CASE, "interval_s", Some(&format!("interval_s = 0.01\ndirectory = {bad:?}")));
+        let e = errors(&text);
+        assert!(e.errors.iter().any(|x| x.key == "output.directory"), "{bad}: {e}");
+    }
+}
+
+#[test]
+fn fluid_only_case_refuses_solid_sections() {
+    let text = edit(DEFAULT_CASE, "physics", Some("physics = \"fluid\""));
+    let e = errors(&text);
+    let keys: Vec<&str> = e.errors.iter().map(|x| x.key.as_str()).collect();
+    assert!(keys.contains(&"geometry") && keys.contains(&"coupling") && keys.contains(&"fluid.cells"), "{e}");
+}
