@@ -7,6 +7,7 @@
 pub mod bench;
 pub mod case;
 pub mod output;
+pub mod progress;
 pub mod report;
 pub mod run;
 pub mod units;
