@@ -47,9 +47,9 @@ fn every_shipped_case_is_valid() {
 }
 
 #[test]
-fn default_case_is_seed1_optimized_fsi() {
+fn default_case_is_systolic_optimized() {
     let c = Case::default_case();
-    assert_eq!(c.file.case.name, "seed1_optimized_fsi");
+    assert_eq!(c.file.case.name, "systolic_optimized");
     assert_eq!(c.file.case.physics, systole::case::Physics::Fsi);
     assert_eq!(c.file.actuators.len(), 2);
 }

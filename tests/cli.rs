@@ -46,13 +46,13 @@ fn check_accepts_every_shipped_case() {
 #[test]
 fn check_prints_lattice_quantities_as_json() {
     let tmp = tempfile::tempdir().unwrap();
-    let p = cases_dir().join("seed1_optimized_fsi.toml");
+    let p = cases_dir().join("systolic_optimized.toml");
     let (code, stdout, stderr) = systole(&["--json", "check", p.to_str().unwrap()], tmp.path());
     assert_eq!(code, 0, "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let tau = v[0]["lattice_tau"].as_f64().unwrap();
-    // nu = 0.0035/1050 m2/s, dt = 2e-5 s, dx = 2 mm: tau = 3 nu dt/dx^2 + 1/2.
-    let expect = 3.0 * (0.0035 / 1050.0) * 2e-5 / (2e-3f64).powi(2) + 0.5;
+    // nu = 0.0035/1050 m2/s, dt = 2e-5 s, dx = 1.6 mm: tau = 3 nu dt/dx^2 + 1/2.
+    let expect = 3.0 * (0.0035 / 1050.0) * 2e-5 / (1.6e-3f64).powi(2) + 0.5;
     assert!((tau - expect).abs() < 1e-12, "{tau} vs {expect}");
 }
 

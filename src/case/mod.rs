@@ -21,8 +21,8 @@ use std::path::Path;
 
 /// The built-in default case: seed 1's optimized design at coarse
 /// resolution (`systole run` without a case file).
-pub const DEFAULT_CASE: &str = include_str!("../../cases/seed1_optimized_fsi.toml");
-pub const DEFAULT_CASE_NAME: &str = "<built-in default: cases/seed1_optimized_fsi.toml>";
+pub const DEFAULT_CASE: &str = include_str!("../../cases/systolic_optimized.toml");
+pub const DEFAULT_CASE_NAME: &str = "<built-in default: cases/systolic_optimized.toml>";
 
 /// A case as loaded: the parsed schema and the original text (which is
 /// stored in every output file).
