@@ -10,7 +10,11 @@ use systole::case::{Case, CaseErrors};
 use systole::{bench, run, validate};
 
 #[derive(Parser)]
-#[command(name = "systole", version, about = "Soft robotic heart simulator: LBM-LES fluid, FE myocardium, IB FSI")]
+#[command(
+    name = "systole",
+    version,
+    about = "Soft robotic heart simulator: LBM-LES fluid, FE myocardium, IB FSI"
+)]
 struct Cli {
     /// Print nothing but errors (and the JSON document with --json).
     #[arg(long, global = true)]
@@ -80,7 +84,10 @@ fn load(path: Option<&std::path::Path>) -> Result<Case, CaseErrors> {
 }
 
 fn print_json(value: &serde_json::Value) {
-    println!("{}", serde_json::to_string_pretty(value).unwrap_or_default());
+    println!(
+        "{}",
+        serde_json::to_string_pretty(value).unwrap_or_default()
+    );
 }
 
 fn cmd_run(cli: &Cli, path: Option<&std::path::Path>) -> ExitCode {
@@ -99,7 +106,10 @@ fn cmd_run(cli: &Cli, path: Option<&std::path::Path>) -> ExitCode {
         return ExitCode::from(BAD_INPUT);
     }
     if !cli.quiet && !cli.json {
-        eprintln!("case {} ({}): {}", case.file.case.name, case.source, case.file.case.description);
+        eprintln!(
+            "case {} ({}): {}",
+            case.file.case.name, case.source, case.file.case.description
+        );
     }
     let opts = run::RunOptions {
         quiet: cli.quiet,
@@ -126,7 +136,9 @@ fn cmd_run(cli: &Cli, path: Option<&std::path::Path>) -> ExitCode {
         Err(e) => {
             eprintln!("error: {e}");
             if cli.json {
-                print_json(&serde_json::json!({"case": case.file.case.name, "error": e.to_string()}));
+                print_json(
+                    &serde_json::json!({"case": case.file.case.name, "error": e.to_string()}),
+                );
             }
             ExitCode::from(RUN_FAILED)
         }
@@ -149,7 +161,11 @@ fn cmd_check(cli: &Cli, paths: &[PathBuf]) -> ExitCode {
                     }
                     docs.push(serde_json::Value::Object(m));
                 } else if !cli.quiet {
-                    println!("{}: valid ({} case)", p.display(), case.file.case.physics.as_str());
+                    println!(
+                        "{}: valid ({} case)",
+                        p.display(),
+                        case.file.case.physics.as_str()
+                    );
                     for d in &derived {
                         println!("  {:<44} {:>14.6e}  {}", d.key, d.value, d.note);
                     }
@@ -210,7 +226,11 @@ fn cmd_validate(cli: &Cli, names: &[String], full: bool, list: bool) -> ExitCode
             return ExitCode::from(BAD_INPUT);
         }
     }
-    let level = if full { validate::Level::Full } else { validate::Level::Quick };
+    let level = if full {
+        validate::Level::Full
+    } else {
+        validate::Level::Quick
+    };
     let selected: Vec<_> = problems
         .iter()
         .filter(|p| names.is_empty() || names.iter().any(|n| n == p.name))
@@ -239,7 +259,11 @@ fn cmd_bench(cli: &Cli, name: Option<&str>, list: bool) -> ExitCode {
         if benches.is_empty() {
             println!("(no benchmarks registered in this build)");
         }
-        return if list { ExitCode::SUCCESS } else { ExitCode::from(BAD_INPUT) };
+        return if list {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(BAD_INPUT)
+        };
     }
     let name = name.unwrap_or_default();
     let Some(b) = benches.iter().find(|b| b.name == name) else {

@@ -16,7 +16,11 @@ impl Progress {
     pub fn new(total_steps: u64, end_time_s: f64, visible: bool) -> Self {
         let bar = ProgressBar::with_draw_target(
             Some(total_steps),
-            if visible { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() },
+            if visible {
+                ProgressDrawTarget::stderr()
+            } else {
+                ProgressDrawTarget::hidden()
+            },
         );
         bar.set_style(
             ProgressStyle::with_template("{bar:32} {pos}/{len} steps  {msg}  ETA {eta}")

@@ -45,7 +45,11 @@ pub fn derived_quantities(case: &Case) -> Vec<Derived> {
             "U dx / nu",
         ));
         out.push(d("lattice_bulk_modulus_pa", bulk, "rho c_s^2 (dx/dt)^2"));
-        out.push(d("lattice_bulk_modulus_mmhg", bulk / crate::units::MMHG_PA, ""));
+        out.push(d(
+            "lattice_bulk_modulus_mmhg",
+            bulk / crate::units::MMHG_PA,
+            "",
+        ));
         if let Some(c) = f.cells {
             let cells = (c[0] * c[1] * c[2]) as f64;
             let bytes = match f.precision {

@@ -56,7 +56,11 @@ fn default_case_is_systolic_optimized() {
 
 #[test]
 fn unknown_key_is_named_with_its_path() {
-    let text = edit(DEFAULT_CASE, "wall_thickness_mm", Some("wall_thickness_mm = 13.4\ncolour = \"red\""));
+    let text = edit(
+        DEFAULT_CASE,
+        "wall_thickness_mm",
+        Some("wall_thickness_mm = 13.4\ncolour = \"red\""),
+    );
     let e = errors(&text);
     assert_eq!(e.errors[0].key, "geometry.colour", "{e}");
     assert!(e.to_string().contains("unknown key"), "{e}");
@@ -64,25 +68,43 @@ fn unknown_key_is_named_with_its_path() {
 
 #[test]
 fn wrong_unit_in_key_points_to_the_right_key() {
-    let text = edit(DEFAULT_CASE, "wall_thickness_mm", Some("wall_thickness_cm = 1.34"));
+    let text = edit(
+        DEFAULT_CASE,
+        "wall_thickness_mm",
+        Some("wall_thickness_cm = 1.34"),
+    );
     let e = errors(&text);
     assert_eq!(e.errors[0].key, "geometry.wall_thickness_cm", "{e}");
     let msg = e.to_string();
-    assert!(msg.contains("wrong unit") && msg.contains("wall_thickness_mm"), "{msg}");
+    assert!(
+        msg.contains("wrong unit") && msg.contains("wall_thickness_mm"),
+        "{msg}"
+    );
 }
 
 #[test]
 fn unit_written_in_the_value_is_refused_with_advice() {
-    let text = edit(DEFAULT_CASE, "wall_thickness_mm", Some("wall_thickness_mm = \"13.4 mm\""));
+    let text = edit(
+        DEFAULT_CASE,
+        "wall_thickness_mm",
+        Some("wall_thickness_mm = \"13.4 mm\""),
+    );
     let e = errors(&text);
     assert_eq!(e.errors[0].key, "geometry.wall_thickness_mm", "{e}");
-    assert!(e.to_string().contains("unit is part of the key name"), "{e}");
+    assert!(
+        e.to_string().contains("unit is part of the key name"),
+        "{e}"
+    );
     assert!(e.errors[0].line.is_some());
 }
 
 #[test]
 fn out_of_range_value_names_key_value_and_range() {
-    let text = edit(DEFAULT_CASE, "helix_angle_deg = 0.0", Some("helix_angle_deg = 120.0"));
+    let text = edit(
+        DEFAULT_CASE,
+        "helix_angle_deg = 0.0",
+        Some("helix_angle_deg = 120.0"),
+    );
     let e = errors(&text);
     let err = &e.errors[0];
     assert_eq!(err.key, "actuators[1].helix_angle_deg", "{e}");
@@ -116,7 +138,12 @@ fn missing_section_is_named() {
     let end = DEFAULT_CASE.find("[coupling]").unwrap();
     let text = format!("{}{}", &DEFAULT_CASE[..start], &DEFAULT_CASE[end..]);
     let e = errors(&text);
-    assert!(e.errors.iter().any(|x| x.key == "fluid" && x.problem.contains("missing section")), "{e}");
+    assert!(
+        e.errors
+            .iter()
+            .any(|x| x.key == "fluid" && x.problem.contains("missing section")),
+        "{e}"
+    );
 }
 
 #[test]
@@ -136,9 +163,18 @@ fn unknown_choice_lists_the_allowed_ones() {
 
 #[test]
 fn key_of_another_variant_is_refused() {
-    let text = edit(DEFAULT_CASE, "wall_thickness_mm", Some("wall_thickness_mm = 13.4\nbase_z_mm = 5.0"));
+    let text = edit(
+        DEFAULT_CASE,
+        "wall_thickness_mm",
+        Some("wall_thickness_mm = 13.4\nbase_z_mm = 5.0"),
+    );
     let e = errors(&text);
-    assert!(e.errors.iter().any(|x| x.key == "geometry.base_z_mm" && x.problem.contains("not used")), "{e}");
+    assert!(
+        e.errors
+            .iter()
+            .any(|x| x.key == "geometry.base_z_mm" && x.problem.contains("not used")),
+        "{e}"
+    );
 }
 
 #[test]
@@ -151,9 +187,16 @@ fn malformed_toml_reports_the_line() {
 #[test]
 fn output_directory_may_not_escape() {
     for bad in ["../elsewhere", "/tmp/x", "runs/../../x", ""] {
-        let text = edit(DEFAULT_CASE, "interval_s", Some(&format!("interval_s = 0.01\ndirectory = {bad:?}")));
+        let text = edit(
+            DEFAULT_CASE,
+            "interval_s",
+            Some(&format!("interval_s = 0.01\ndirectory = {bad:?}")),
+        );
         let e = errors(&text);
-        assert!(e.errors.iter().any(|x| x.key == "output.directory"), "{bad}: {e}");
+        assert!(
+            e.errors.iter().any(|x| x.key == "output.directory"),
+            "{bad}: {e}"
+        );
     }
 }
 
@@ -162,5 +205,8 @@ fn fluid_only_case_refuses_solid_sections() {
     let text = edit(DEFAULT_CASE, "physics", Some("physics = \"fluid\""));
     let e = errors(&text);
     let keys: Vec<&str> = e.errors.iter().map(|x| x.key.as_str()).collect();
-    assert!(keys.contains(&"geometry") && keys.contains(&"coupling") && keys.contains(&"fluid.cells"), "{e}");
+    assert!(
+        keys.contains(&"geometry") && keys.contains(&"coupling") && keys.contains(&"fluid.cells"),
+        "{e}"
+    );
 }

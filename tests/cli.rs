@@ -21,7 +21,11 @@ fn cases_dir() -> std::path::PathBuf {
 
 fn write_bad(dir: &std::path::Path, name: &str, from: &str, to: &str) -> std::path::PathBuf {
     let text = systole::case::DEFAULT_CASE.replacen(from, to, 1);
-    assert_ne!(text, systole::case::DEFAULT_CASE, "edit {from:?} did not apply");
+    assert_ne!(
+        text,
+        systole::case::DEFAULT_CASE,
+        "edit {from:?} did not apply"
+    );
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p
@@ -60,10 +64,30 @@ fn check_prints_lattice_quantities_as_json() {
 fn bad_case_exits_2_and_names_the_key() {
     let tmp = tempfile::tempdir().unwrap();
     let bad = [
-        ("unknown.toml", "wall_thickness_mm = 13.4", "wall_thickness_mm = 13.4\ncolour = 1", "geometry.colour"),
-        ("unit.toml", "wall_thickness_mm = 13.4", "wall_thickness_cm = 1.34", "wall_thickness_mm"),
-        ("range.toml", "helix_angle_deg = -60.0", "helix_angle_deg = -160.0", "actuators[0].helix_angle_deg"),
-        ("section.toml", "[outlet]\nkind = \"whole_cap\"\n", "", "`outlet`"),
+        (
+            "unknown.toml",
+            "wall_thickness_mm = 13.4",
+            "wall_thickness_mm = 13.4\ncolour = 1",
+            "geometry.colour",
+        ),
+        (
+            "unit.toml",
+            "wall_thickness_mm = 13.4",
+            "wall_thickness_cm = 1.34",
+            "wall_thickness_mm",
+        ),
+        (
+            "range.toml",
+            "helix_angle_deg = -60.0",
+            "helix_angle_deg = -160.0",
+            "actuators[0].helix_angle_deg",
+        ),
+        (
+            "section.toml",
+            "[outlet]\nkind = \"whole_cap\"\n",
+            "",
+            "`outlet`",
+        ),
         ("syntax.toml", "[geometry]", "[geometry", "malformed TOML"),
         ("mach.toml", "dt_s = 2.0e-5", "dt_s = 2.0e-4", "Mach number"),
     ];
@@ -99,5 +123,8 @@ fn run_without_a_solver_says_so_and_exits_1() {
     let (code, _, err) = systole(&["run"], tmp.path());
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("not available in this build yet"), "{err}");
-    assert!(std::fs::read_dir(tmp.path()).unwrap().next().is_none(), "no output may be written");
+    assert!(
+        std::fs::read_dir(tmp.path()).unwrap().next().is_none(),
+        "no output may be written"
+    );
 }

@@ -45,4 +45,3 @@ pub fn registry() -> Vec<Bench> {
 
 pub mod fe;
 pub mod lbm;
-

@@ -85,7 +85,12 @@ impl Checker {
         Self::default()
     }
 
-    pub fn fail(&mut self, key: impl Into<String>, value: impl Into<String>, problem: impl Into<String>) {
+    pub fn fail(
+        &mut self,
+        key: impl Into<String>,
+        value: impl Into<String>,
+        problem: impl Into<String>,
+    ) {
         self.errors.push(CaseError {
             key: key.into(),
             value: value.into(),
@@ -97,7 +102,11 @@ impl Checker {
     /// `lo <= v <= hi` (closed interval), finite.
     pub fn range(&mut self, key: &str, v: f64, lo: f64, hi: f64, unit: &str, why: &str) {
         if !v.is_finite() || v < lo || v > hi {
-            self.fail(key, show(v), format!("must be in [{lo}, {hi}] {unit}: {why}"));
+            self.fail(
+                key,
+                show(v),
+                format!("must be in [{lo}, {hi}] {unit}: {why}"),
+            );
         }
     }
 
@@ -111,7 +120,11 @@ impl Checker {
     /// Integer count in `[lo, hi]`.
     pub fn count(&mut self, key: &str, v: i64, lo: i64, hi: i64, why: &str) {
         if v < lo || v > hi {
-            self.fail(key, v.to_string(), format!("must be an integer in [{lo}, {hi}]: {why}"));
+            self.fail(
+                key,
+                v.to_string(),
+                format!("must be an integer in [{lo}, {hi}]: {why}"),
+            );
         }
     }
 

@@ -54,9 +54,16 @@ impl Case {
     /// Read, parse and validate a case file.
     pub fn load(path: &Path) -> Result<Case, CaseErrors> {
         let source = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| single(&source, "", "", format!("cannot read the case file: {e}")))?;
-        let text = String::from_utf8(bytes)
-            .map_err(|e| single(&source, "", "", format!("the case file is not UTF-8 text: {e}")))?;
+        let bytes = std::fs::read(path)
+            .map_err(|e| single(&source, "", "", format!("cannot read the case file: {e}")))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            single(
+                &source,
+                "",
+                "",
+                format!("the case file is not UTF-8 text: {e}"),
+            )
+        })?;
         let mut case = Case::from_toml(&text, &source)?;
         case.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Ok(case)
@@ -64,7 +71,8 @@ impl Case {
 
     /// The built-in default case.
     pub fn default_case() -> Case {
-        Case::from_toml(DEFAULT_CASE, DEFAULT_CASE_NAME).expect("the built-in default case is valid (tested)")
+        Case::from_toml(DEFAULT_CASE, DEFAULT_CASE_NAME)
+            .expect("the built-in default case is valid (tested)")
     }
 
     /// The output folder: `output.directory`, or `runs/<case.name>`.
@@ -127,7 +135,11 @@ fn explain(path: &str, message: &str) -> (String, String) {
         let name = rest.split('`').next().unwrap_or("");
         let expected: Vec<&str> = quoted.iter().skip(1).copied().collect();
         let already = section == name || section.ends_with(&format!(".{name}"));
-        let key = if already { section.to_string() } else { check::key(section, name) };
+        let key = if already {
+            section.to_string()
+        } else {
+            check::key(section, name)
+        };
         let hint = unit_hint(name, &expected)
             .or_else(|| nearest(name, &expected).map(|n| format!("did you mean `{n}`?")))
             .unwrap_or_default();
@@ -136,13 +148,20 @@ fn explain(path: &str, message: &str) -> (String, String) {
         } else {
             format!("allowed keys here: {}", expected.join(", "))
         };
-        return (key, format!("unknown key. {hint} ({allowed})").replace(".  (", ". ("));
+        return (
+            key,
+            format!("unknown key. {hint} ({allowed})").replace(".  (", ". ("),
+        );
     }
     if let Some(rest) = message.strip_prefix("missing field `") {
         let name = rest.split('`').next().unwrap_or("");
         let what = if name.is_empty() { "key" } else { name };
         let already = section == what || section.ends_with(&format!(".{what}"));
-        let key = if already { section.to_string() } else { check::key(section, what) };
+        let key = if already {
+            section.to_string()
+        } else {
+            check::key(section, what)
+        };
         return (key, "missing: this key is required".to_string());
     }
     if message.starts_with("unknown variant") {
@@ -153,10 +172,14 @@ fn explain(path: &str, message: &str) -> (String, String) {
             format!("unknown choice {got:?}; allowed: {}", allowed.join(", ")),
         );
     }
-    if message.starts_with("invalid type: string") && (message.contains("f64") || message.contains("i64")) {
+    if message.starts_with("invalid type: string")
+        && (message.contains("f64") || message.contains("i64"))
+    {
         return (
             section.to_string(),
-            format!("{message}: write a plain number; the unit is part of the key name (e.g. `wall_thickness_mm = 13.4`)"),
+            format!(
+                "{message}: write a plain number; the unit is part of the key name (e.g. `wall_thickness_mm = 13.4`)"
+            ),
         );
     }
     (section.to_string(), message.to_string())
@@ -186,8 +209,29 @@ fn unit_hint(name: &str, expected: &[&str]) -> Option<String> {
 fn is_unit_token(t: &str) -> bool {
     matches!(
         t,
-        "m" | "mm" | "cm" | "um" | "s" | "ms" | "pa" | "kpa" | "mpa" | "gpa" | "mmhg" | "deg" | "rad" | "kg"
-            | "m3" | "ml" | "l" | "n" | "per" | "hz" | "g" | "in" | "psi" | "cm3"
+        "m" | "mm"
+            | "cm"
+            | "um"
+            | "s"
+            | "ms"
+            | "pa"
+            | "kpa"
+            | "mpa"
+            | "gpa"
+            | "mmhg"
+            | "deg"
+            | "rad"
+            | "kg"
+            | "m3"
+            | "ml"
+            | "l"
+            | "n"
+            | "per"
+            | "hz"
+            | "g"
+            | "in"
+            | "psi"
+            | "cm3"
     ) || t.starts_with("m3")
 }
 
@@ -222,7 +266,11 @@ mod tests {
 
     #[test]
     fn unit_hint_finds_the_right_key() {
-        let h = unit_hint("wall_thickness_cm", &["outer_radius_mm", "wall_thickness_mm"]).unwrap();
+        let h = unit_hint(
+            "wall_thickness_cm",
+            &["outer_radius_mm", "wall_thickness_mm"],
+        )
+        .unwrap();
         assert!(h.contains("wall_thickness_mm"), "{h}");
         assert!(unit_hint("colour", &["outer_radius_mm"]).is_none());
     }

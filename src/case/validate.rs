@@ -35,19 +35,31 @@ pub fn validate_case(c: &CaseFile, ck: &mut Checker) {
 
     if needs_solid {
         match &c.geometry {
-            None => ck.fail("geometry", "", "missing section: a structure or fsi case needs [geometry]"),
+            None => ck.fail(
+                "geometry",
+                "",
+                "missing section: a structure or fsi case needs [geometry]",
+            ),
             Some(g) => {
                 geometry(g, ck);
                 known_material(ck, "geometry.material", &g.material);
             }
         }
         if c.materials.is_empty() {
-            ck.fail("materials", "", "missing section: define at least one [[materials]]");
+            ck.fail(
+                "materials",
+                "",
+                "missing section: define at least one [[materials]]",
+            );
         }
         if let (Some(g), Some(m)) = (&c.geometry, &c.mesh) {
             mesh(g.kind, m, ck);
         } else if c.mesh.is_none() {
-            ck.fail("mesh", "", "missing section: a structure or fsi case needs [mesh]");
+            ck.fail(
+                "mesh",
+                "",
+                "missing section: a structure or fsi case needs [mesh]",
+            );
         }
     } else {
         for (name, present) in [
@@ -69,7 +81,12 @@ pub fn validate_case(c: &CaseFile, ck: &mut Checker) {
     let lv = c
         .geometry
         .as_ref()
-        .map(|g| matches!(g.kind, GeometryKind::IdealizedLv | GeometryKind::TruncatedEllipsoid))
+        .map(|g| {
+            matches!(
+                g.kind,
+                GeometryKind::IdealizedLv | GeometryKind::TruncatedEllipsoid
+            )
+        })
         .unwrap_or(false);
     for (i, a) in c.actuators.iter().enumerate() {
         let s = format!("actuators[{i}]");
@@ -95,7 +112,11 @@ pub fn validate_case(c: &CaseFile, ck: &mut Checker) {
     if let Some(cv) = &c.cavity {
         cavity(cv, ck);
         if !lv {
-            ck.fail("cavity", "", "a fluid cavity needs an LV geometry (idealized_lv or truncated_ellipsoid)");
+            ck.fail(
+                "cavity",
+                "",
+                "a fluid cavity needs an LV geometry (idealized_lv or truncated_ellipsoid)",
+            );
         }
     }
     if let Some(s) = &c.solver {
@@ -104,15 +125,27 @@ pub fn validate_case(c: &CaseFile, ck: &mut Checker) {
 
     if needs_fluid {
         match &c.fluid {
-            None => ck.fail("fluid", "", "missing section: a fluid or fsi case needs [fluid]"),
+            None => ck.fail(
+                "fluid",
+                "",
+                "missing section: a fluid or fsi case needs [fluid]",
+            ),
             Some(f) => fluid(f, physics, ck),
         }
     } else if c.fluid.is_some() {
-        ck.fail("fluid", "", "not used: case.physics = \"structure\" has no fluid");
+        ck.fail(
+            "fluid",
+            "",
+            "not used: case.physics = \"structure\" has no fluid",
+        );
     }
     if physics == Physics::Fsi {
         if c.coupling.is_none() {
-            ck.fail("coupling", "", "missing section: an fsi case needs [coupling]");
+            ck.fail(
+                "coupling",
+                "",
+                "missing section: an fsi case needs [coupling]",
+            );
         }
         if c.outlet.is_none() {
             ck.fail("outlet", "", "missing section: an fsi case needs [outlet]");
@@ -146,7 +179,13 @@ pub fn validate_case(c: &CaseFile, ck: &mut Checker) {
         aortic(a, ck);
     }
     if let Some(p) = &c.particles {
-        ck.count("particles.count", p.count, 0, 10_000_000, "tracer count; 10^7 would need gigabytes");
+        ck.count(
+            "particles.count",
+            p.count,
+            0,
+            10_000_000,
+            "tracer count; 10^7 would need gigabytes",
+        );
         ck.range(
             "particles.low_velocity_threshold_m_s",
             p.low_velocity_threshold_m_s,
@@ -158,16 +197,25 @@ pub fn validate_case(c: &CaseFile, ck: &mut Checker) {
     }
     match &c.time {
         Some(t) => time(t, ck),
-        None if physics != Physics::Structure => {
-            ck.fail("time", "", "missing section: a fluid or fsi case needs [time] with end_time_s")
-        }
+        None if physics != Physics::Structure => ck.fail(
+            "time",
+            "",
+            "missing section: a fluid or fsi case needs [time] with end_time_s",
+        ),
         None => {}
     }
     if let Some(o) = &c.output {
         output(o, ck);
     }
     if let Some(m) = &c.metrics {
-        ck.range("metrics.tawss_threshold_pa", m.tawss_threshold_pa, 0.0, 100.0, "Pa", "seed 001 uses 0.2 Pa");
+        ck.range(
+            "metrics.tawss_threshold_pa",
+            m.tawss_threshold_pa,
+            0.0,
+            100.0,
+            "Pa",
+            "seed 001 uses 0.2 Pa",
+        );
         ck.range(
             "metrics.marker_plane_fraction",
             m.marker_plane_fraction,
@@ -182,7 +230,9 @@ pub fn validate_case(c: &CaseFile, ck: &mut Checker) {
 fn meta(m: &CaseMeta, ck: &mut Checker) {
     let ok = !m.name.is_empty()
         && m.name.len() <= 64
-        && m.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+        && m.name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
     if !ok {
         ck.fail(
             "case.name",
@@ -240,8 +290,19 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
             "base_z_mm",
         ],
         Box => &["length_mm", "width_mm", "height_mm"],
-        Dogbone => &["length_mm", "width_mm", "height_mm", "gauge_length_mm", "gauge_width_mm"],
-        Tube => &["outer_radius_mm", "wall_thickness_mm", "length_mm", "capped"],
+        Dogbone => &[
+            "length_mm",
+            "width_mm",
+            "height_mm",
+            "gauge_length_mm",
+            "gauge_width_mm",
+        ],
+        Tube => &[
+            "outer_radius_mm",
+            "wall_thickness_mm",
+            "length_mm",
+            "capped",
+        ],
     };
     let values = geometry_values(g);
     let kind = format!("{:?}", g.kind);
@@ -250,7 +311,11 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
         let used = wanted.contains(name);
         match (used, v) {
             (true, None) => ck.fail(k, "", format!("missing: geometry.kind = {kind} needs it")),
-            (false, Some(v)) => ck.fail(k, format!("{v}"), format!("not used by geometry.kind = {kind}")),
+            (false, Some(v)) => ck.fail(
+                k,
+                format!("{v}"),
+                format!("not used by geometry.kind = {kind}"),
+            ),
             (true, Some(v)) if *name != "capped" && *name != "base_z_mm" => {
                 ck.positive_up_to(&k, v, 1000.0, "mm", "a length of the solid (at most 1 m)")
             }
@@ -265,7 +330,9 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
                 ck.fail(
                     "geometry.wall_thickness_mm",
                     format!("{t}"),
-                    format!("must be less than geometry.outer_radius_mm = {r}: the cavity would vanish"),
+                    format!(
+                        "must be less than geometry.outer_radius_mm = {r}: the cavity would vanish"
+                    ),
                 );
             }
             if let (Some(h), Some(t)) = (g.base_to_apex_mm, g.wall_thickness_mm)
@@ -280,8 +347,18 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
         }
         TruncatedEllipsoid => {
             let pairs = [
-                ("epi_short_radius_mm", g.epi_short_radius_mm, "endo_short_radius_mm", g.endo_short_radius_mm),
-                ("epi_long_radius_mm", g.epi_long_radius_mm, "endo_long_radius_mm", g.endo_long_radius_mm),
+                (
+                    "epi_short_radius_mm",
+                    g.epi_short_radius_mm,
+                    "endo_short_radius_mm",
+                    g.endo_short_radius_mm,
+                ),
+                (
+                    "epi_long_radius_mm",
+                    g.epi_long_radius_mm,
+                    "endo_long_radius_mm",
+                    g.endo_long_radius_mm,
+                ),
             ];
             for (ko, o, ki, i) in pairs {
                 if let (Some(o), Some(i)) = (o, i)
@@ -290,7 +367,9 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
                     ck.fail(
                         key("geometry", ko),
                         format!("{o}"),
-                        format!("must exceed geometry.{ki} = {i}: the wall would have no thickness"),
+                        format!(
+                            "must exceed geometry.{ki} = {i}: the wall would have no thickness"
+                        ),
                     );
                 }
             }
@@ -308,7 +387,11 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
             if let (Some(gw), Some(w)) = (g.gauge_width_mm, g.width_mm)
                 && gw >= w
             {
-                ck.fail("geometry.gauge_width_mm", format!("{gw}"), format!("must be below geometry.width_mm = {w}"));
+                ck.fail(
+                    "geometry.gauge_width_mm",
+                    format!("{gw}"),
+                    format!("must be below geometry.width_mm = {w}"),
+                );
             }
             if let (Some(gl), Some(l)) = (g.gauge_length_mm, g.length_mm)
                 && gl >= l
@@ -336,7 +419,10 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
 }
 
 fn mesh(kind: GeometryKind, m: &Mesh, ck: &mut Checker) {
-    let lv = matches!(kind, GeometryKind::IdealizedLv | GeometryKind::TruncatedEllipsoid);
+    let lv = matches!(
+        kind,
+        GeometryKind::IdealizedLv | GeometryKind::TruncatedEllipsoid
+    );
     let lv_keys = [
         ("circumferential", m.circumferential, 4),
         ("longitudinal", m.longitudinal, 1),
@@ -360,13 +446,23 @@ fn mesh(kind: GeometryKind, m: &Mesh, ck: &mut Checker) {
         }
     }
     for (name, v, _) in unused {
-        ck.unused(&key("mesh", name), &v, &format!("not a direction of {what}"));
+        ck.unused(
+            &key("mesh", name),
+            &v,
+            &format!("not a direction of {what}"),
+        );
     }
 }
 
 fn material(s: &str, m: &Material, ck: &mut Checker) {
     use MaterialModel::*;
-    ck.positive_up_to(&key(s, "density_kg_m3"), m.density_kg_m3, 25_000.0, "kg/m3", "mass density");
+    ck.positive_up_to(
+        &key(s, "density_kg_m3"),
+        m.density_kg_m3,
+        25_000.0,
+        "kg/m3",
+        "mass density",
+    );
     let model = format!("{:?}", m.model);
     let all: [(&str, Option<f64>); 10] = [
         ("c10_mpa", m.c10_mpa),
@@ -401,15 +497,11 @@ fn material(s: &str, m: &Material, ck: &mut Checker) {
                     "D1 = 2/K must be positive; a very small D1 is nearly incompressible",
                 ),
                 "youngs_modulus_mpa" => ck.positive_up_to(&k, v, 1.0e6, "MPa", "Young's modulus"),
-                "poisson_ratio" => {
-                    if !(v > -1.0 && v < 0.5) {
-                        ck.fail(
-                            k,
-                            format!("{v}"),
-                            "must be in (-1, 0.5): nu = 0.5 is incompressible and has no finite bulk modulus",
-                        );
-                    }
-                }
+                "poisson_ratio" if !(v > -1.0 && v < 0.5) => ck.fail(
+                    k,
+                    format!("{v}"),
+                    "must be in (-1, 0.5): nu = 0.5 is incompressible and has no finite bulk modulus",
+                ),
                 "c_kpa" => ck.positive_up_to(&k, v, 1.0e6, "kPa", "Guccione scaling constant"),
                 "bf" | "bt" | "bfs" => ck.range(&k, v, 0.0, 1000.0, "", "Guccione exponent coefficient"),
                 "k1_mpa" => ck.range(&k, v, 0.0, 1.0e5, "MPa", "HGO fibre stiffness"),
@@ -420,9 +512,24 @@ fn material(s: &str, m: &Material, ck: &mut Checker) {
         }
     }
     match (m.model, m.fiber_angle_deg) {
-        (Hgo, Some(a)) => ck.range(&key(s, "fiber_angle_deg"), a, -90.0, 90.0, "deg", "fibre angle to the axis"),
-        (Hgo, None) => ck.fail(key(s, "fiber_angle_deg"), "", "missing: model = Hgo needs the fibre angle"),
-        (_, v) => ck.unused(&key(s, "fiber_angle_deg"), &v, "only model = Hgo has fibres"),
+        (Hgo, Some(a)) => ck.range(
+            &key(s, "fiber_angle_deg"),
+            a,
+            -90.0,
+            90.0,
+            "deg",
+            "fibre angle to the axis",
+        ),
+        (Hgo, None) => ck.fail(
+            key(s, "fiber_angle_deg"),
+            "",
+            "missing: model = Hgo needs the fibre angle",
+        ),
+        (_, v) => ck.unused(
+            &key(s, "fiber_angle_deg"),
+            &v,
+            "only model = Hgo has fibres",
+        ),
     }
 }
 
@@ -435,7 +542,13 @@ fn actuator(s: &str, a: &Actuator, ck: &mut Checker) {
         "deg",
         "angle from the basal plane; 0 is circumferential",
     );
-    ck.count(&key(s, "count"), a.count, 1, 64, "actuators equally spaced around the circumference");
+    ck.count(
+        &key(s, "count"),
+        a.count,
+        1,
+        64,
+        "actuators equally spaced around the circumference",
+    );
     ck.range(
         &key(s, "axial_strain"),
         a.axial_strain,
@@ -452,15 +565,34 @@ fn actuator(s: &str, a: &Actuator, ck: &mut Checker) {
         "",
         "free transverse active strain (positive = expansion)",
     );
-    ck.range(&key(s, "activation_scale"), a.activation_scale, 0.0, 2.0, "", "0 switches the actuator off");
+    ck.range(
+        &key(s, "activation_scale"),
+        a.activation_scale,
+        0.0,
+        2.0,
+        "",
+        "0 switches the actuator off",
+    );
     match a.kind {
         ActuatorKind::Mckibben => {
-            let d = ck.required(&key(s, "diameter_mm"), &a.diameter_mm, "a cylindrical McKibben needs its diameter");
+            let d = ck.required(
+                &key(s, "diameter_mm"),
+                &a.diameter_mm,
+                "a cylindrical McKibben needs its diameter",
+            );
             if let Some(d) = d {
                 ck.positive_up_to(&key(s, "diameter_mm"), *d, 100.0, "mm", "actuator diameter");
             }
-            ck.unused(&key(s, "width_mm"), &a.width_mm, "a cylindrical McKibben has a diameter");
-            ck.unused(&key(s, "thickness_mm"), &a.thickness_mm, "a cylindrical McKibben has a diameter");
+            ck.unused(
+                &key(s, "width_mm"),
+                &a.width_mm,
+                "a cylindrical McKibben has a diameter",
+            );
+            ck.unused(
+                &key(s, "thickness_mm"),
+                &a.thickness_mm,
+                "a cylindrical McKibben has a diameter",
+            );
             ck.unused(
                 &key(s, "transverse_strain_2"),
                 &a.transverse_strain_2,
@@ -469,27 +601,58 @@ fn actuator(s: &str, a: &Actuator, ck: &mut Checker) {
         }
         ActuatorKind::FlatMckibben | ActuatorKind::Fppam => {
             for (name, v) in [("width_mm", &a.width_mm), ("thickness_mm", &a.thickness_mm)] {
-                if let Some(v) = ck.required(&key(s, name), v, "a flat actuator needs width and thickness") {
+                if let Some(v) = ck.required(
+                    &key(s, name),
+                    v,
+                    "a flat actuator needs width and thickness",
+                ) {
                     ck.positive_up_to(&key(s, name), *v, 100.0, "mm", "actuator cross-section");
                 }
             }
-            ck.unused(&key(s, "diameter_mm"), &a.diameter_mm, "a flat actuator has width and thickness");
+            ck.unused(
+                &key(s, "diameter_mm"),
+                &a.diameter_mm,
+                "a flat actuator has width and thickness",
+            );
             if let Some(v) = ck.required(
                 &key(s, "transverse_strain_2"),
                 &a.transverse_strain_2,
                 "a flat actuator expands unequally: give the thickness-direction strain",
             ) {
-                ck.range(&key(s, "transverse_strain_2"), *v, -0.9, 3.0, "", "free strain across the thickness");
+                ck.range(
+                    &key(s, "transverse_strain_2"),
+                    *v,
+                    -0.9,
+                    3.0,
+                    "",
+                    "free strain across the thickness",
+                );
             }
         }
     }
 }
 
 fn restraint(r: &Restraint, ck: &mut Checker) {
-    ck.positive_up_to("restraint.thickness_mm", r.thickness_mm, 50.0, "mm", "restraint layer thickness");
-    ck.positive_up_to("restraint.youngs_modulus_mpa", r.youngs_modulus_mpa, 1.0e6, "MPa", "Young's modulus");
+    ck.positive_up_to(
+        "restraint.thickness_mm",
+        r.thickness_mm,
+        50.0,
+        "mm",
+        "restraint layer thickness",
+    );
+    ck.positive_up_to(
+        "restraint.youngs_modulus_mpa",
+        r.youngs_modulus_mpa,
+        1.0e6,
+        "MPa",
+        "Young's modulus",
+    );
     if !(r.poisson_ratio > -1.0 && r.poisson_ratio < 0.5) {
-        ck.fail("restraint.poisson_ratio", format!("{}", r.poisson_ratio), "must be in (-1, 0.5)");
+        ck.fail(
+            "restraint.poisson_ratio",
+            format!("{}", r.poisson_ratio),
+            "must be in (-1, 0.5)",
+        );
     }
 }
 
@@ -504,7 +667,18 @@ fn support(s: &Support, ck: &mut Checker) {
         let k = key("support", name);
         if band {
             if let Some(v) = ck.required(&k, &v, "a flexible band needs stiffness and extent") {
-                ck.range(&k, *v, 0.0, 1.0e6, if name.starts_with("stiff") { "kPa/mm" } else { "mm" }, "non-negative");
+                ck.range(
+                    &k,
+                    *v,
+                    0.0,
+                    1.0e6,
+                    if name.starts_with("stiff") {
+                        "kPa/mm"
+                    } else {
+                        "mm"
+                    },
+                    "non-negative",
+                );
             }
         } else {
             ck.unused(&k, &v, "only support.kind = \"flexible_band\" uses it");
@@ -513,20 +687,45 @@ fn support(s: &Support, ck: &mut Checker) {
     if let (Some(a), Some(b)) = (s.band_start_mm, s.band_end_mm)
         && b <= a
     {
-        ck.fail("support.band_end_mm", format!("{b}"), format!("must exceed support.band_start_mm = {a}"));
+        ck.fail(
+            "support.band_end_mm",
+            format!("{b}"),
+            format!("must exceed support.band_start_mm = {a}"),
+        );
     }
 }
 
 fn loads(l: &Loads, ck: &mut Checker) {
     if let Some(p) = l.pressure_kpa {
-        ck.range("loads.pressure_kpa", p, -1000.0, 1000.0, "kPa", "follower pressure; |p| > 1 MPa tears silicone");
+        ck.range(
+            "loads.pressure_kpa",
+            p,
+            -1000.0,
+            1000.0,
+            "kPa",
+            "follower pressure; |p| > 1 MPa tears silicone",
+        );
     }
     if let Some(t) = l.active_tension_kpa {
-        ck.range("loads.active_tension_kpa", t, 0.0, 1000.0, "kPa", "active fibre tension");
+        ck.range(
+            "loads.active_tension_kpa",
+            t,
+            0.0,
+            1000.0,
+            "kPa",
+            "active fibre tension",
+        );
     }
     if let Some(b) = l.body_force_n_m3 {
         for (i, v) in b.iter().enumerate() {
-            ck.range(&format!("loads.body_force_n_m3[{i}]"), *v, -1.0e7, 1.0e7, "N/m3", "body force density");
+            ck.range(
+                &format!("loads.body_force_n_m3[{i}]"),
+                *v,
+                -1.0e7,
+                1.0e7,
+                "N/m3",
+                "body force density",
+            );
         }
     }
 }
@@ -534,74 +733,223 @@ fn loads(l: &Loads, ck: &mut Checker) {
 fn cavity(c: &Cavity, ck: &mut Checker) {
     match c.mode {
         CavityMode::NoLoad => {
-            ck.unused("cavity.bulk_modulus_mpa", &c.bulk_modulus_mpa, "no-load mode has p = 0");
-            ck.unused("cavity.pressure_mmhg", &c.pressure_mmhg, "no-load mode has p = 0");
+            ck.unused(
+                "cavity.bulk_modulus_mpa",
+                &c.bulk_modulus_mpa,
+                "no-load mode has p = 0",
+            );
+            ck.unused(
+                "cavity.pressure_mmhg",
+                &c.pressure_mmhg,
+                "no-load mode has p = 0",
+            );
         }
         CavityMode::Blocked => {
             if let Some(k) = c.bulk_modulus_mpa {
-                ck.positive_up_to("cavity.bulk_modulus_mpa", k, 1.0e4, "MPa", "fluid bulk modulus (default 2.4 MPa, water-like)");
+                ck.positive_up_to(
+                    "cavity.bulk_modulus_mpa",
+                    k,
+                    1.0e4,
+                    "MPa",
+                    "fluid bulk modulus (default 2.4 MPa, water-like)",
+                );
             }
-            ck.unused("cavity.pressure_mmhg", &c.pressure_mmhg, "blocked mode computes the pressure");
+            ck.unused(
+                "cavity.pressure_mmhg",
+                &c.pressure_mmhg,
+                "blocked mode computes the pressure",
+            );
         }
         CavityMode::Prescribed => {
-            if let Some(p) = ck.required("cavity.pressure_mmhg", &c.pressure_mmhg, "prescribed mode needs the pressure") {
-                ck.range("cavity.pressure_mmhg", *p, -500.0, 2000.0, "mmHg", "cavity pressure");
+            if let Some(p) = ck.required(
+                "cavity.pressure_mmhg",
+                &c.pressure_mmhg,
+                "prescribed mode needs the pressure",
+            ) {
+                ck.range(
+                    "cavity.pressure_mmhg",
+                    *p,
+                    -500.0,
+                    2000.0,
+                    "mmHg",
+                    "cavity pressure",
+                );
             }
-            ck.unused("cavity.bulk_modulus_mpa", &c.bulk_modulus_mpa, "prescribed mode has no enclosed fluid");
+            ck.unused(
+                "cavity.bulk_modulus_mpa",
+                &c.bulk_modulus_mpa,
+                "prescribed mode has no enclosed fluid",
+            );
         }
     }
 }
 
 fn solver(s: &StructuralSolver, ck: &mut Checker) {
-    ck.count("solver.load_steps", s.load_steps, 1, 100_000, "initial load increments");
-    ck.count("solver.max_newton_iterations", s.max_newton_iterations, 1, 1000, "Newton iterations per increment");
-    ck.range("solver.residual_tolerance", s.residual_tolerance, 1e-14, 1e-2, "", "relative residual norm");
-    ck.range("solver.mass_scaling", s.mass_scaling, 1.0, 1.0e6, "", "explicit mass-scaling factor (1 = none)");
+    ck.count(
+        "solver.load_steps",
+        s.load_steps,
+        1,
+        100_000,
+        "initial load increments",
+    );
+    ck.count(
+        "solver.max_newton_iterations",
+        s.max_newton_iterations,
+        1,
+        1000,
+        "Newton iterations per increment",
+    );
+    ck.range(
+        "solver.residual_tolerance",
+        s.residual_tolerance,
+        1e-14,
+        1e-2,
+        "",
+        "relative residual norm",
+    );
+    ck.range(
+        "solver.mass_scaling",
+        s.mass_scaling,
+        1.0,
+        1.0e6,
+        "",
+        "explicit mass-scaling factor (1 = none)",
+    );
 }
 
 fn fluid(f: &Fluid, physics: Physics, ck: &mut Checker) {
-    ck.positive_up_to("fluid.density_kg_m3", f.density_kg_m3, 25_000.0, "kg/m3", "fluid density (blood 1050)");
-    ck.positive_up_to("fluid.viscosity_pa_s", f.viscosity_pa_s, 1.0e3, "Pa s", "dynamic viscosity (blood 0.0035)");
+    ck.positive_up_to(
+        "fluid.density_kg_m3",
+        f.density_kg_m3,
+        25_000.0,
+        "kg/m3",
+        "fluid density (blood 1050)",
+    );
+    ck.positive_up_to(
+        "fluid.viscosity_pa_s",
+        f.viscosity_pa_s,
+        1.0e3,
+        "Pa s",
+        "dynamic viscosity (blood 0.0035)",
+    );
     ck.positive_up_to("fluid.dx_mm", f.dx_mm, 100.0, "mm", "lattice spacing");
     ck.positive_up_to("fluid.dt_s", f.dt_s, 1.0, "s", "lattice time step");
-    ck.range("fluid.velocity_scale_m_s", f.velocity_scale_m_s, 0.0, 100.0, "m/s", "peak flow speed, for the Mach check");
-    ck.range("fluid.wale_cw", f.wale_cw, 0.0, 2.0, "", "WALE constant (0.325 OpenFOAM, 0.25 code_saturne; 0 = no LES)");
-    ck.count("fluid.margin_cells", f.margin_cells, 0, 1000, "cells between the solid and the box");
+    ck.range(
+        "fluid.velocity_scale_m_s",
+        f.velocity_scale_m_s,
+        0.0,
+        100.0,
+        "m/s",
+        "peak flow speed, for the Mach check",
+    );
+    ck.range(
+        "fluid.wale_cw",
+        f.wale_cw,
+        0.0,
+        2.0,
+        "",
+        "WALE constant (0.325 OpenFOAM, 0.25 code_saturne; 0 = no LES)",
+    );
+    ck.count(
+        "fluid.margin_cells",
+        f.margin_cells,
+        0,
+        1000,
+        "cells between the solid and the box",
+    );
     match (physics, f.cells) {
-        (Physics::Fluid, None) => ck.fail("fluid.cells", "", "missing: a fluid-only case needs the domain size in cells"),
+        (Physics::Fluid, None) => ck.fail(
+            "fluid.cells",
+            "",
+            "missing: a fluid-only case needs the domain size in cells",
+        ),
         (_, Some(c)) => {
             for (i, n) in c.iter().enumerate() {
-                ck.count(&format!("fluid.cells[{i}]"), *n, 1, 4096, "cells along this axis");
+                ck.count(
+                    &format!("fluid.cells[{i}]"),
+                    *n,
+                    1,
+                    4096,
+                    "cells along this axis",
+                );
             }
         }
         _ => {}
     }
     if let Some(b) = f.body_force_n_m3 {
         for (i, v) in b.iter().enumerate() {
-            ck.range(&format!("fluid.body_force_n_m3[{i}]"), *v, -1.0e7, 1.0e7, "N/m3", "body force density");
+            ck.range(
+                &format!("fluid.body_force_n_m3[{i}]"),
+                *v,
+                -1.0e7,
+                1.0e7,
+                "N/m3",
+                "body force density",
+            );
         }
     }
 }
 
 fn coupling(c: &Coupling, ck: &mut Checker) {
-    ck.count("coupling.multi_direct_iterations", c.multi_direct_iterations, 1, 50, "velocity corrections per step");
-    ck.range("coupling.interface_tolerance", c.interface_tolerance, 1e-12, 1e-1, "", "relative interface residual");
-    ck.count("coupling.max_sub_iterations", c.max_sub_iterations, 1, 1000, "strong-coupling sub-iterations per step");
+    ck.count(
+        "coupling.multi_direct_iterations",
+        c.multi_direct_iterations,
+        1,
+        50,
+        "velocity corrections per step",
+    );
+    ck.range(
+        "coupling.interface_tolerance",
+        c.interface_tolerance,
+        1e-12,
+        1e-1,
+        "",
+        "relative interface residual",
+    );
+    ck.count(
+        "coupling.max_sub_iterations",
+        c.max_sub_iterations,
+        1,
+        1000,
+        "strong-coupling sub-iterations per step",
+    );
 }
 
 fn outlet(o: &Outlet, g: Option<&Geometry>, ck: &mut Checker) {
     match o.kind {
         OutletKind::WholeCap => {
-            ck.unused("outlet.orifice_diameter_mm", &o.orifice_diameter_mm, "the whole cap is open");
-            ck.unused("outlet.orifice_offset_mm", &o.orifice_offset_mm, "the whole cap is open");
+            ck.unused(
+                "outlet.orifice_diameter_mm",
+                &o.orifice_diameter_mm,
+                "the whole cap is open",
+            );
+            ck.unused(
+                "outlet.orifice_offset_mm",
+                &o.orifice_offset_mm,
+                "the whole cap is open",
+            );
         }
         OutletKind::Orifice => {
-            if let Some(d) = ck.required("outlet.orifice_diameter_mm", &o.orifice_diameter_mm, "an orifice needs its diameter") {
+            if let Some(d) = ck.required(
+                "outlet.orifice_diameter_mm",
+                &o.orifice_diameter_mm,
+                "an orifice needs its diameter",
+            ) {
                 let max = g
-                    .and_then(|g| g.outer_radius_mm.zip(g.wall_thickness_mm).map(|(r, t)| 2.0 * (r - t)))
+                    .and_then(|g| {
+                        g.outer_radius_mm
+                            .zip(g.wall_thickness_mm)
+                            .map(|(r, t)| 2.0 * (r - t))
+                    })
                     .or_else(|| g.and_then(|g| g.endo_short_radius_mm.map(|r| 2.0 * r)))
                     .unwrap_or(200.0);
-                ck.positive_up_to("outlet.orifice_diameter_mm", *d, max, "mm", "must fit inside the basal cap");
+                ck.positive_up_to(
+                    "outlet.orifice_diameter_mm",
+                    *d,
+                    max,
+                    "mm",
+                    "must fit inside the basal cap",
+                );
             }
         }
     }
@@ -609,55 +957,123 @@ fn outlet(o: &Outlet, g: Option<&Geometry>, ck: &mut Checker) {
 
 fn aortic(a: &Aortic, ck: &mut Checker) {
     let wk = [
-        ("proximal_resistance_mmhg_s_per_ml", a.proximal_resistance_mmhg_s_per_ml),
+        (
+            "proximal_resistance_mmhg_s_per_ml",
+            a.proximal_resistance_mmhg_s_per_ml,
+        ),
         ("compliance_ml_per_mmhg", a.compliance_ml_per_mmhg),
-        ("distal_resistance_mmhg_s_per_ml", a.distal_resistance_mmhg_s_per_ml),
+        (
+            "distal_resistance_mmhg_s_per_ml",
+            a.distal_resistance_mmhg_s_per_ml,
+        ),
     ];
     match a.kind {
         AorticKind::Windkessel => {
             for (name, v) in wk {
                 let k = key("aortic", name);
                 if let Some(v) = ck.required(&k, &v, "a 3-element Windkessel needs Rp, C and Rd") {
-                    ck.positive_up_to(&k, *v, 1.0e3, "", "Windkessel parameter (REFERENCE.md: 0.058, 1.54, 0.889)");
+                    ck.positive_up_to(
+                        &k,
+                        *v,
+                        1.0e3,
+                        "",
+                        "Windkessel parameter (REFERENCE.md: 0.058, 1.54, 0.889)",
+                    );
                 }
             }
-            ck.unused("aortic.waveform_csv", &a.waveform_csv, "a Windkessel computes the pressure");
+            ck.unused(
+                "aortic.waveform_csv",
+                &a.waveform_csv,
+                "a Windkessel computes the pressure",
+            );
         }
         AorticKind::Waveform => {
-            ck.required("aortic.waveform_csv", &a.waveform_csv, "a waveform needs its CSV file (time_s,pressure_mmhg)");
+            ck.required(
+                "aortic.waveform_csv",
+                &a.waveform_csv,
+                "a waveform needs its CSV file (time_s,pressure_mmhg)",
+            );
             for (name, v) in wk {
-                ck.unused(&key("aortic", name), &v, "only kind = \"windkessel\" uses it");
+                ck.unused(
+                    &key("aortic", name),
+                    &v,
+                    "only kind = \"windkessel\" uses it",
+                );
             }
         }
         AorticKind::Builtin => {
-            ck.unused("aortic.waveform_csv", &a.waveform_csv, "kind = \"builtin\" uses the built-in waveform");
+            ck.unused(
+                "aortic.waveform_csv",
+                &a.waveform_csv,
+                "kind = \"builtin\" uses the built-in waveform",
+            );
             for (name, v) in wk {
-                ck.unused(&key("aortic", name), &v, "only kind = \"windkessel\" uses it");
+                ck.unused(
+                    &key("aortic", name),
+                    &v,
+                    "only kind = \"windkessel\" uses it",
+                );
             }
         }
     }
     if let Some(p) = a.initial_pressure_mmhg {
-        ck.range("aortic.initial_pressure_mmhg", p, 0.0, 300.0, "mmHg", "aortic pressure at the start");
+        ck.range(
+            "aortic.initial_pressure_mmhg",
+            p,
+            0.0,
+            300.0,
+            "mmHg",
+            "aortic pressure at the start",
+        );
     }
 }
 
 fn time(t: &Time, ck: &mut Checker) {
-    ck.positive_up_to("time.end_time_s", t.end_time_s, 1.0e4, "s", "simulated duration");
+    ck.positive_up_to(
+        "time.end_time_s",
+        t.end_time_s,
+        1.0e4,
+        "s",
+        "simulated duration",
+    );
     if let Some(r) = t.ramp_time_s {
-        ck.range("time.ramp_time_s", r, 0.0, 1.0e4, "s", "actuation ramp duration");
+        ck.range(
+            "time.ramp_time_s",
+            r,
+            0.0,
+            1.0e4,
+            "s",
+            "actuation ramp duration",
+        );
     }
     if let Some(dt) = t.dt_s {
-        ck.positive_up_to("time.dt_s", dt, t.end_time_s.max(0.0), "s", "structural step; at most the duration");
+        ck.positive_up_to(
+            "time.dt_s",
+            dt,
+            t.end_time_s.max(0.0),
+            "s",
+            "structural step; at most the duration",
+        );
     }
 }
 
 fn output(o: &Output, ck: &mut Checker) {
-    ck.positive_up_to("output.interval_s", o.interval_s, 1.0e4, "s", "snapshot interval in simulated time");
+    ck.positive_up_to(
+        "output.interval_s",
+        o.interval_s,
+        1.0e4,
+        "s",
+        "snapshot interval in simulated time",
+    );
     if let Some(d) = &o.directory {
         let p = std::path::Path::new(d);
         let escapes = p.is_absolute()
-            || p.components()
-                .any(|c| matches!(c, std::path::Component::ParentDir | std::path::Component::Prefix(_)));
+            || p.components().any(|c| {
+                matches!(
+                    c,
+                    std::path::Component::ParentDir | std::path::Component::Prefix(_)
+                )
+            });
         if d.is_empty() || escapes {
             ck.fail(
                 "output.directory",

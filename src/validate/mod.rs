@@ -122,7 +122,6 @@ pub fn registry() -> Vec<Problem> {
 pub mod fe;
 pub mod lbm;
 
-
 /// Results of a `systole validate` run.
 pub struct Outcome {
     pub results: Vec<(&'static str, Result<Vec<Check>, String>)>,
@@ -186,8 +185,8 @@ pub fn run_problems(selected: &[&Problem], level: Level, print: bool) -> Outcome
             match &r {
                 Ok(checks) => {
                     println!(
-                        "{:<22} {:<34} {:>13} {:>13} {:>10} {:<22} {}",
-                        "problem", "quantity", "measured", "reference", "error", "tolerance", "result"
+                        "{:<22} {:<34} {:>13} {:>13} {:>10} {:<22} result",
+                        "problem", "quantity", "measured", "reference", "error", "tolerance"
                     );
                     for c in checks {
                         println!(
@@ -199,7 +198,11 @@ pub fn run_problems(selected: &[&Problem], level: Level, print: bool) -> Outcome
                             c.error(),
                             describe(&c.tolerance),
                             if c.passed() { "pass" } else { "FAIL" },
-                            if c.note.is_empty() { String::new() } else { format!("  ({})", c.note) }
+                            if c.note.is_empty() {
+                                String::new()
+                            } else {
+                                format!("  ({})", c.note)
+                            }
                         );
                     }
                 }
