@@ -1,3 +1,26 @@
-//! Lattice Boltzmann LES fluid solver (D3Q19/D3Q27, WALE subgrid model) on a
+//! Lattice Boltzmann LES fluid solver (D3Q19, WALE subgrid model) on a
 //! uniform Cartesian grid. Knows nothing of solids: immersed-boundary forcing
 //! arrives as a per-cell body-force field.
+//!
+//! - [`lattice`]: the velocity set; [`real`]: storage precision and SIMD lanes;
+//! - [`collision`]: BGK, TRT, recursive regularized, behind one kernel;
+//! - [`wale`]: the subgrid model; [`kernel`]: the AA-pattern sweep;
+//! - [`boundary`], [`geometry`]: walls, open boundaries, obstacles;
+//! - [`units`]: SI to lattice, and the checks that refuse a bad case;
+//! - [`fluid`]: the state and its step; [`problems`]: verification problems.
+
+pub mod boundary;
+pub mod collision;
+pub mod error;
+pub mod fluid;
+pub mod geometry;
+pub mod kernel;
+pub mod lattice;
+pub mod real;
+pub mod units;
+pub mod wale;
+
+pub use collision::Operator;
+pub use error::{Fault, InputError, LbmError};
+pub use fluid::{Fluid, FluidConfig};
+pub use units::{LatticeUnits, PhysicalFluid, TimeStep};

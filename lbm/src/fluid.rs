@@ -1,0 +1,967 @@
+//! The fluid state and its time step.
+//!
+//! A step is a sequence of named stages, called in order from
+//! [`Fluid::step`]: open boundaries (non-equilibrium extrapolation), the
+//! fused stream-collide sweep (AA pattern, [`crate::kernel`]), and every
+//! `fault_check_interval` steps the fault check. Nothing is allocated and
+//! nothing is dispatched dynamically inside a step; the operator, the
+//! precision, WALE and the force field are compile-time parameters of the
+//! sweep, selected once per step by a `match`.
+
+use rayon::prelude::*;
+
+use crate::boundary::{Face, OpenBoundary, OpenKind};
+use crate::collision::{self, Bgk, Operator, RecursiveRegularized, Relaxation, Trt};
+use crate::error::{Fault, InputError, LbmError};
+use crate::geometry::Shape;
+use crate::kernel::{MAX_OBSTACLES, ObstacleMomentum, Simd, Sweep, dispatch_row, kind};
+use crate::lattice::{C, CF, CS2, OPP, Q, W};
+use crate::real::Storage;
+use crate::units::LatticeUnits;
+use crate::wale::{self, derivative};
+
+/// Set-up of a fluid grid.
+#[derive(Debug, Clone)]
+pub struct FluidConfig {
+    /// Nodes along x, y, z.
+    pub dims: [usize; 3],
+    /// Which axes wrap around. A non-periodic axis needs solid or open
+    /// boundary nodes on both of its faces.
+    pub periodic: [bool; 3],
+    pub operator: Operator,
+    /// WALE constant $C_w$; `None` runs without a subgrid model.
+    pub wale_cw: Option<f64>,
+    pub units: LatticeUnits,
+    /// Position of node (0, 0, 0) [m].
+    pub origin_m: [f64; 3],
+    /// Allocate a per-cell body-force field (for immersed-boundary forcing).
+    pub force_field: bool,
+    /// Steps between NaN / runaway checks (0 disables them).
+    pub fault_check_interval: u64,
+    /// A lattice speed above this is a runaway (default 0.5, Ma 0.87).
+    pub runaway_speed_lattice: f64,
+}
+
+impl FluidConfig {
+    /// A periodic box in lattice units.
+    pub fn lattice(dims: [usize; 3], nu_lattice: f64, operator: Operator) -> Self {
+        FluidConfig {
+            dims,
+            periodic: [true; 3],
+            operator,
+            wale_cw: None,
+            units: LatticeUnits::lattice(nu_lattice, 0.0),
+            origin_m: [0.0; 3],
+            force_field: false,
+            fault_check_interval: 0,
+            runaway_speed_lattice: 0.5,
+        }
+    }
+}
+
+/// Macroscopic values of the last state that passed the fault check.
+#[derive(Debug, Clone, Default)]
+pub struct Snapshot<T> {
+    pub step: u64,
+    /// Lattice density (n).
+    pub density: Vec<T>,
+    /// Lattice velocity, x block, y block, z block (3 n).
+    pub velocity: Vec<T>,
+}
+
+/// Fluid state on a uniform grid, populations stored as `T`.
+pub struct Fluid<T: Storage> {
+    dims: [usize; 3],
+    n: usize,
+    periodic: [bool; 3],
+    operator: Operator,
+    cw_delta_sq: Option<f64>,
+    units: LatticeUnits,
+    origin_m: [f64; 3],
+    pops: Vec<T>,
+    kind: Vec<u8>,
+    obstacle: Vec<u8>,
+    obstacles: usize,
+    wall_velocity: [[f64; 3]; MAX_OBSTACLES],
+    velocity: [Vec<T>; 2],
+    current_velocity: usize,
+    force_field: Vec<f64>,
+    uniform_force: [f64; 3],
+    open: Vec<OpenBoundary>,
+    ready: bool,
+    time_step: u64,
+    obstacle_force: ObstacleMomentum,
+    fault_check_interval: u64,
+    runaway_speed: f64,
+    last_good: Snapshot<T>,
+    simd: Simd,
+}
+
+fn index(dims: [usize; 3], p: [usize; 3]) -> usize {
+    p[0] + dims[0] * (p[1] + dims[1] * p[2])
+}
+
+impl<T: Storage> Fluid<T> {
+    /// An all-fluid grid at rest, density 1.
+    pub fn new(cfg: &FluidConfig) -> Result<Self, InputError> {
+        for (a, &d) in cfg.dims.iter().enumerate() {
+            if d == 0 || d > (1 << 20) {
+                return Err(InputError::OutOfRange {
+                    name: ["dims.x", "dims.y", "dims.z"][a],
+                    value: d as f64,
+                    allowed: "1 ..= 2^20 nodes".into(),
+                });
+            }
+            if !cfg.periodic[a] && d < 3 {
+                return Err(InputError::OutOfRange {
+                    name: ["dims.x", "dims.y", "dims.z"][a],
+                    value: d as f64,
+                    allowed: ">= 3 nodes on a non-periodic axis".into(),
+                });
+            }
+        }
+        let nu = cfg.units.nu_lattice;
+        let tau = 3.0 * nu + 0.5;
+        let limit = cfg.operator.min_tau_minus_half();
+        if !(tau - 0.5 >= limit) {
+            return Err(InputError::TauBelowLimit {
+                tau,
+                excess: tau - 0.5,
+                operator: cfg.operator.name(),
+                limit,
+                fix: "raise dt or refine dx (nu_lattice = nu dt / dx^2), or use operator `rr`"
+                    .into(),
+            });
+        }
+        if let Some(cw) = cfg.wale_cw
+            && !(cw.is_finite() && (0.0..=2.0).contains(&cw))
+        {
+            return Err(InputError::OutOfRange {
+                name: "wale_cw",
+                value: cw,
+                allowed: "0 ..= 2".into(),
+            });
+        }
+        if !(cfg.runaway_speed_lattice > 0.0 && cfg.runaway_speed_lattice <= 1.0) {
+            return Err(InputError::OutOfRange {
+                name: "runaway_speed_lattice",
+                value: cfg.runaway_speed_lattice,
+                allowed: "(0, 1]".into(),
+            });
+        }
+        let n = cfg.dims[0] * cfg.dims[1] * cfg.dims[2];
+        let les = cfg.wale_cw.is_some();
+        Ok(Fluid {
+            dims: cfg.dims,
+            n,
+            periodic: cfg.periodic,
+            operator: cfg.operator,
+            cw_delta_sq: cfg.wale_cw.map(|c| c * c),
+            units: cfg.units,
+            origin_m: cfg.origin_m,
+            pops: vec![T::default(); Q * n],
+            kind: vec![kind::BULK; n],
+            obstacle: vec![0; n],
+            obstacles: 1,
+            wall_velocity: [[0.0; 3]; MAX_OBSTACLES],
+            velocity: if les {
+                [vec![T::default(); 3 * n], vec![T::default(); 3 * n]]
+            } else {
+                [Vec::new(), Vec::new()]
+            },
+            current_velocity: 0,
+            force_field: if cfg.force_field {
+                vec![0.0; 3 * n]
+            } else {
+                Vec::new()
+            },
+            uniform_force: [0.0; 3],
+            open: Vec::new(),
+            ready: false,
+            time_step: 0,
+            obstacle_force: [[0.0; 3]; MAX_OBSTACLES],
+            fault_check_interval: cfg.fault_check_interval,
+            runaway_speed: cfg.runaway_speed_lattice,
+            last_good: Snapshot::default(),
+            simd: Simd::detect(),
+        })
+    }
+
+    // ----- geometry -------------------------------------------------------
+
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+    pub fn cells(&self) -> usize {
+        self.n
+    }
+    pub fn units(&self) -> &LatticeUnits {
+        &self.units
+    }
+    pub fn operator(&self) -> Operator {
+        self.operator
+    }
+    pub fn time_step(&self) -> u64 {
+        self.time_step
+    }
+    /// Instruction set of the bulk sweep.
+    pub fn simd(&self) -> Simd {
+        self.simd
+    }
+    /// Restrict the instruction set (for benchmarks and tests).
+    pub fn set_simd(&mut self, simd: Simd) {
+        if simd == Simd::Portable || Simd::detect() == Simd::Avx512 || simd == Simd::detect() {
+            self.simd = simd;
+        }
+    }
+    pub fn cell_index(&self, ijk: [usize; 3]) -> usize {
+        index(self.dims, ijk)
+    }
+    pub fn cell_ijk(&self, c: usize) -> [usize; 3] {
+        let [nx, ny, _] = self.dims;
+        [c % nx, (c / nx) % ny, c / (nx * ny)]
+    }
+    /// Position of a node [m].
+    pub fn position_m(&self, ijk: [usize; 3]) -> [f64; 3] {
+        let dx = self.units.dx_m;
+        [0, 1, 2].map(|a| self.origin_m[a] + dx * ijk[a] as f64)
+    }
+    pub fn is_solid(&self, c: usize) -> bool {
+        self.kind[c] == kind::SOLID
+    }
+    pub fn fluid_cells(&self) -> usize {
+        self.kind.iter().filter(|&&k| k != kind::SOLID).count()
+    }
+
+    /// Mark one node solid, as part of obstacle `id` (0: domain walls).
+    pub fn set_solid(&mut self, ijk: [usize; 3], id: usize) -> Result<(), InputError> {
+        if id >= self.obstacles {
+            return Err(InputError::OutOfRange {
+                name: "obstacle id",
+                value: id as f64,
+                allowed: format!("0 ..= {}", self.obstacles - 1),
+            });
+        }
+        if (0..3).any(|a| ijk[a] >= self.dims[a]) {
+            return Err(InputError::Geometry {
+                what: format!("node {ijk:?} is outside the grid {:?}", self.dims),
+            });
+        }
+        let c = self.cell_index(ijk);
+        self.kind[c] = kind::SOLID;
+        self.obstacle[c] = id as u8;
+        self.ready = false;
+        Ok(())
+    }
+
+    /// Make both faces of every non-periodic axis solid walls (obstacle 0),
+    /// except where open boundaries will be placed later.
+    pub fn close_non_periodic_faces(&mut self) {
+        let [nx, ny, nz] = self.dims;
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let p = [x, y, z];
+                    let on_face = (0..3)
+                        .any(|a| !self.periodic[a] && (p[a] == 0 || p[a] == self.dims[a] - 1));
+                    if on_face {
+                        let c = self.cell_index(p);
+                        self.kind[c] = kind::SOLID;
+                        self.obstacle[c] = 0;
+                    }
+                }
+            }
+        }
+        self.ready = false;
+    }
+
+    /// Add a solid obstacle with a (rigid) wall velocity [m/s]; returns its
+    /// id for [`Fluid::obstacle_force_n`].
+    pub fn add_obstacle(
+        &mut self,
+        shape: &Shape,
+        wall_velocity_m_s: [f64; 3],
+    ) -> Result<usize, InputError> {
+        shape.validate()?;
+        if self.obstacles >= MAX_OBSTACLES {
+            return Err(InputError::OutOfRange {
+                name: "number of obstacles",
+                value: (self.obstacles + 1) as f64,
+                allowed: format!("at most {} including the domain walls", MAX_OBSTACLES - 1),
+            });
+        }
+        let id = self.obstacles;
+        self.obstacles += 1;
+        let mut inside = vec![false; self.n];
+        shape.voxelize(self.dims, self.origin_m, self.units.dx_m, &mut inside);
+        for (c, &s) in inside.iter().enumerate() {
+            if s {
+                self.kind[c] = kind::SOLID;
+                self.obstacle[c] = id as u8;
+            }
+        }
+        self.set_wall_velocity(id, wall_velocity_m_s)?;
+        self.ready = false;
+        Ok(id)
+    }
+
+    /// Velocity [m/s] of the walls of obstacle `id` (0: the domain walls),
+    /// for moving-wall bounce-back. May change between steps.
+    pub fn set_wall_velocity(&mut self, id: usize, u_m_s: [f64; 3]) -> Result<(), InputError> {
+        if id >= self.obstacles {
+            return Err(InputError::OutOfRange {
+                name: "obstacle id",
+                value: id as f64,
+                allowed: format!("0 ..= {}", self.obstacles - 1),
+            });
+        }
+        let s = self.units.velocity_m_s();
+        self.wall_velocity[id] = u_m_s.map(|v| v / s);
+        Ok(())
+    }
+
+    fn face_nodes(&self, face: Face) -> Vec<(usize, usize)> {
+        let (axis, high) = face.axis_side();
+        let [nx, ny, nz] = self.dims;
+        let mut out = Vec::new();
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let p = [x, y, z];
+                    let at = if high { self.dims[axis] - 1 } else { 0 };
+                    if p[axis] != at {
+                        continue;
+                    }
+                    // keep solid nodes of the other axes' walls solid
+                    let other_wall = (0..3).any(|a| {
+                        a != axis && !self.periodic[a] && (p[a] == 0 || p[a] == self.dims[a] - 1)
+                    });
+                    if other_wall {
+                        continue;
+                    }
+                    let mut q = p;
+                    q[axis] = if high { at - 1 } else { 1 };
+                    out.push((self.cell_index(p), self.cell_index(q)));
+                }
+            }
+        }
+        out
+    }
+
+    fn add_open(&mut self, face: Face, kind_: OpenKind) -> Result<usize, InputError> {
+        let (axis, _) = face.axis_side();
+        if self.periodic[axis] {
+            return Err(InputError::Geometry {
+                what: format!(
+                    "open boundary on {face:?}: axis {axis} is periodic; make it non-periodic"
+                ),
+            });
+        }
+        let nodes = self.face_nodes(face);
+        for &(b, _) in &nodes {
+            self.kind[b] = kind::EDGE;
+        }
+        self.open.push(OpenBoundary {
+            face,
+            kind: kind_,
+            nodes,
+        });
+        self.ready = false;
+        Ok(self.open.len() - 1)
+    }
+
+    /// A velocity inlet on `face`: the velocity [m/s] at each node is
+    /// `profile(position_m)` times a scale (initially 1) that can change
+    /// in time. Returns the boundary's index.
+    pub fn add_velocity_boundary(
+        &mut self,
+        face: Face,
+        profile: impl Fn([f64; 3]) -> [f64; 3],
+    ) -> Result<usize, InputError> {
+        let s = self.units.velocity_m_s();
+        let nodes = self.face_nodes(face);
+        let prof = nodes
+            .iter()
+            .map(|&(b, _)| profile(self.position_m(self.cell_ijk(b))).map(|v| v / s))
+            .collect::<Vec<_>>();
+        if let Some(bad) = prof.iter().flatten().find(|v| !v.is_finite()) {
+            return Err(InputError::OutOfRange {
+                name: "velocity boundary profile",
+                value: *bad,
+                allowed: "finite values".into(),
+            });
+        }
+        self.add_open(
+            face,
+            OpenKind::Velocity {
+                profile: prof,
+                scale: 1.0,
+            },
+        )
+    }
+
+    /// A pressure boundary on `face`, pressure [Pa] relative to the reference.
+    pub fn add_pressure_boundary(
+        &mut self,
+        face: Face,
+        pressure_pa: f64,
+    ) -> Result<usize, InputError> {
+        let p = self.pressure_to_lattice(pressure_pa)?;
+        self.add_open(face, OpenKind::Pressure { pressure: p })
+    }
+
+    fn pressure_to_lattice(&self, pressure_pa: f64) -> Result<f64, InputError> {
+        let p = pressure_pa / self.units.pressure_pa();
+        if !(p.is_finite() && p.abs() < 0.1) {
+            return Err(InputError::OutOfRange {
+                name: "pressure_pa",
+                value: pressure_pa,
+                allowed: format!(
+                    "|p| < {:.4e} Pa (density change below 30 %)",
+                    0.1 * self.units.pressure_pa()
+                ),
+            });
+        }
+        Ok(p)
+    }
+
+    /// Change the scale of a velocity boundary's profile (time-varying inflow).
+    pub fn set_open_boundary_scale(
+        &mut self,
+        boundary: usize,
+        scale: f64,
+    ) -> Result<(), InputError> {
+        match self.open.get_mut(boundary).map(|b| &mut b.kind) {
+            Some(OpenKind::Velocity { scale: s, .. }) if scale.is_finite() => {
+                *s = scale;
+                Ok(())
+            }
+            _ => Err(InputError::OutOfRange {
+                name: "velocity boundary scale",
+                value: scale,
+                allowed: "a finite scale on an existing velocity boundary".into(),
+            }),
+        }
+    }
+
+    /// Change the pressure [Pa] of a pressure boundary.
+    pub fn set_open_boundary_pressure(
+        &mut self,
+        boundary: usize,
+        pressure_pa: f64,
+    ) -> Result<(), InputError> {
+        let p = self.pressure_to_lattice(pressure_pa)?;
+        match self.open.get_mut(boundary).map(|b| &mut b.kind) {
+            Some(OpenKind::Pressure { pressure }) => {
+                *pressure = p;
+                Ok(())
+            }
+            _ => Err(InputError::OutOfRange {
+                name: "pressure boundary index",
+                value: boundary as f64,
+                allowed: "an existing pressure boundary".into(),
+            }),
+        }
+    }
+
+    /// Classify cells (bulk / edge) and check that every non-periodic face
+    /// is closed. Called by [`Fluid::step`] when the geometry changed.
+    pub fn finalize_geometry(&mut self) -> Result<(), InputError> {
+        let [nx, ny, nz] = self.dims;
+        let open: Vec<bool> = {
+            let mut o = vec![false; self.n];
+            for b in &self.open {
+                for &(c, _) in &b.nodes {
+                    o[c] = true;
+                }
+            }
+            o
+        };
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let p = [x, y, z];
+                    let c = self.cell_index(p);
+                    if self.kind[c] == kind::SOLID {
+                        continue;
+                    }
+                    let on_face = (0..3)
+                        .any(|a| !self.periodic[a] && (p[a] == 0 || p[a] == self.dims[a] - 1));
+                    if on_face && !open[c] {
+                        return Err(InputError::Geometry {
+                            what: format!(
+                                "fluid node {p:?} lies on a face of a non-periodic axis; \
+                                 close the face with walls or an open boundary"
+                            ),
+                        });
+                    }
+                    let near_wall = (1..Q).any(|i| {
+                        let q = [0, 1, 2].map(|a| {
+                            (p[a] as isize + C[i][a] as isize).rem_euclid(self.dims[a] as isize)
+                                as usize
+                        });
+                        self.kind[self.cell_index(q)] == kind::SOLID
+                    });
+                    self.kind[c] = if on_face || near_wall || open[c] {
+                        kind::EDGE
+                    } else {
+                        kind::BULK
+                    };
+                }
+            }
+        }
+        for b in &self.open {
+            for &(c, f) in &b.nodes {
+                if self.kind[f] == kind::SOLID {
+                    return Err(InputError::Geometry {
+                        what: format!(
+                            "open boundary {:?}: inward neighbour {:?} of node {:?} is solid",
+                            b.face,
+                            self.cell_ijk(f),
+                            self.cell_ijk(c)
+                        ),
+                    });
+                }
+            }
+        }
+        if self.fault_check_interval > 0 && self.last_good.density.len() != self.n {
+            self.last_good.density = vec![T::default(); self.n];
+            self.last_good.velocity = vec![T::default(); 3 * self.n];
+        }
+        self.ready = true;
+        Ok(())
+    }
+
+    // ----- initial state and forcing --------------------------------------
+
+    /// Set every fluid node to equilibrium at lattice density and velocity
+    /// `state(position_m) -> (rho_lattice, u_m_s)`. Resets the step counter.
+    pub fn initialise(&mut self, state: impl Fn([f64; 3]) -> (f64, [f64; 3]) + Sync) {
+        self.time_step = 0;
+        let s = self.units.velocity_m_s();
+        let n = self.n;
+        let les = self.cw_delta_sq.is_some();
+        for c in 0..n {
+            let (rho, u) = state(self.position_m(self.cell_ijk(c)));
+            let u = u.map(|v| v / s);
+            let mut feq = [0.0; Q];
+            collision::equilibrium(rho, u, &mut feq);
+            for i in 0..Q {
+                self.pops[i * n + c] = T::from_f64(feq[i]);
+            }
+            if les {
+                for a in 0..3 {
+                    self.velocity[0][a * n + c] = T::from_f64(u[a]);
+                    self.velocity[1][a * n + c] = T::from_f64(u[a]);
+                }
+            }
+        }
+    }
+
+    /// Uniform body-force density [N/m³] added to the force field.
+    pub fn set_uniform_force_density(&mut self, f_n_m3: [f64; 3]) {
+        let s = self.units.force_density_n_m3();
+        self.uniform_force = f_n_m3.map(|v| v / s);
+    }
+
+    /// Per-cell body force in lattice units (x block, y block, z block), for
+    /// immersed-boundary spreading; `None` unless the config asked for it.
+    /// Multiply a force density [N/m³] by `1 / units().force_density_n_m3()`.
+    pub fn force_field_lattice_mut(&mut self) -> Option<&mut [f64]> {
+        (!self.force_field.is_empty()).then_some(self.force_field.as_mut_slice())
+    }
+
+    // ----- the step ---------------------------------------------------------
+
+    /// Advance one time step.
+    pub fn step(&mut self) -> Result<(), LbmError> {
+        if !self.ready {
+            self.finalize_geometry()?;
+        }
+        self.apply_open_boundaries();
+        let odd = self.time_step % 2 == 1;
+        let acc = match self.operator {
+            Operator::Bgk => self.sweep_with(Bgk, odd),
+            Operator::Trt => self.sweep_with(Trt::default(), odd),
+            Operator::RecursiveRegularized => self.sweep_with(RecursiveRegularized, odd),
+        };
+        if odd {
+            for (o, a) in self.obstacle_force.iter_mut().zip(acc.iter()) {
+                *o = a.map(|v| 0.5 * v);
+            }
+        }
+        if self.cw_delta_sq.is_some() {
+            self.current_velocity ^= 1;
+        }
+        self.time_step += 1;
+        if self.fault_check_interval > 0 && self.time_step % self.fault_check_interval == 0 {
+            self.fault_check()?;
+        }
+        Ok(())
+    }
+
+    /// Advance `steps` time steps.
+    pub fn run(&mut self, steps: u64) -> Result<(), LbmError> {
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    fn sweep_with<R: Relaxation>(&mut self, op: R, odd: bool) -> ObstacleMomentum {
+        let les = self.cw_delta_sq.is_some();
+        let field = !self.force_field.is_empty();
+        match (odd, les, field) {
+            (false, false, false) => self.sweep::<R, false, false, false>(op),
+            (false, false, true) => self.sweep::<R, false, false, true>(op),
+            (false, true, false) => self.sweep::<R, false, true, false>(op),
+            (false, true, true) => self.sweep::<R, false, true, true>(op),
+            (true, false, false) => self.sweep::<R, true, false, false>(op),
+            (true, false, true) => self.sweep::<R, true, false, true>(op),
+            (true, true, false) => self.sweep::<R, true, true, false>(op),
+            (true, true, true) => self.sweep::<R, true, true, true>(op),
+        }
+    }
+
+    fn sweep<R: Relaxation, const ODD: bool, const LES: bool, const FIELD: bool>(
+        &mut self,
+        op: R,
+    ) -> ObstacleMomentum {
+        let (u_prev, u_next) = if LES {
+            let [a, b] = &mut self.velocity;
+            if self.current_velocity == 0 {
+                (a.as_ptr(), b.as_mut_ptr())
+            } else {
+                (b.as_ptr(), a.as_mut_ptr())
+            }
+        } else {
+            (std::ptr::null(), std::ptr::null_mut())
+        };
+        let sweep = Sweep {
+            pops: self.pops.as_mut_ptr(),
+            n: self.n,
+            dims: self.dims,
+            periodic: self.periodic,
+            kind: self.kind.as_ptr(),
+            obstacle: self.obstacle.as_ptr(),
+            wall_velocity: self.wall_velocity,
+            force_field: if FIELD {
+                self.force_field.as_ptr()
+            } else {
+                std::ptr::null()
+            },
+            uniform_force: self.uniform_force,
+            u_prev,
+            u_next,
+            nu: self.units.nu_lattice,
+            cw_delta_sq: self.cw_delta_sq.unwrap_or(0.0),
+        };
+        let simd = self.simd;
+        let rows = self.dims[1] * self.dims[2];
+        let zero = || [[0.0; 3]; MAX_OBSTACLES];
+        (0..rows)
+            .into_par_iter()
+            .with_min_len(4)
+            .fold(zero, |mut acc, row| {
+                dispatch_row::<T, R, ODD, LES, FIELD>(&sweep, &op, simd, row, &mut acc);
+                acc
+            })
+            .reduce(zero, |mut a, b| {
+                for (x, y) in a.iter_mut().zip(b.iter()) {
+                    for k in 0..3 {
+                        x[k] += y[k];
+                    }
+                }
+                a
+            })
+    }
+
+    // ----- reading the state between steps ----------------------------------
+
+    /// Slot holding the pre-collision population `i` of cell `c` for the
+    /// next step, and the moving-wall term a read adds to it.
+    #[inline]
+    fn pre_collision_slot(&self, c: usize, i: usize) -> (usize, f64) {
+        if self.time_step % 2 == 0 {
+            return (i * self.n + c, 0.0);
+        }
+        let p = self.cell_ijk(c);
+        let j = OPP[i];
+        let q = [0, 1, 2]
+            .map(|a| (p[a] as isize + C[j][a] as isize).rem_euclid(self.dims[a] as isize) as usize);
+        let m = self.cell_index(q);
+        if self.kind[m] == kind::SOLID {
+            let uw = self.wall_velocity[self.obstacle[m] as usize];
+            (
+                i * self.n + c,
+                6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]),
+            )
+        } else {
+            (j * self.n + m, 0.0)
+        }
+    }
+
+    /// Shifted pre-collision populations $\tilde f_i = f_i - w_i$ of a cell.
+    pub fn populations(&self, c: usize) -> [f64; Q] {
+        let mut f = [0.0; Q];
+        for (i, fi) in f.iter_mut().enumerate() {
+            let (s, corr) = self.pre_collision_slot(c, i);
+            *fi = self.pops[s].to_f64() + corr;
+        }
+        f
+    }
+
+    fn set_populations(&mut self, c: usize, f: &[f64; Q]) {
+        for (i, fi) in f.iter().enumerate() {
+            let (s, corr) = self.pre_collision_slot(c, i);
+            self.pops[s] = T::from_f64(fi - corr);
+        }
+    }
+
+    fn force_lattice(&self, c: usize) -> [f64; 3] {
+        let mut f = self.uniform_force;
+        if !self.force_field.is_empty() {
+            for (a, fa) in f.iter_mut().enumerate() {
+                *fa += self.force_field[a * self.n + c];
+            }
+        }
+        f
+    }
+
+    /// Lattice density and half-force-corrected lattice velocity of a cell.
+    pub fn density_velocity_lattice(&self, c: usize) -> (f64, [f64; 3]) {
+        collision::moments(&self.populations(c), self.force_lattice(c))
+    }
+
+    fn apply_open_boundaries(&mut self) {
+        for k in 0..self.open.len() {
+            for m in 0..self.open[k].nodes.len() {
+                let (b, f) = self.open[k].nodes[m];
+                let force = self.force_lattice(f);
+                let pf = self.populations(f);
+                let (rho_f, u_f) = collision::moments(&pf, force);
+                let (rho_b, u_b) = match &self.open[k].kind {
+                    OpenKind::Velocity { profile, scale } => (rho_f, profile[m].map(|v| v * scale)),
+                    OpenKind::Pressure { pressure } => (1.0 + pressure / CS2, u_f),
+                };
+                let mut eq_f = [0.0; Q];
+                let mut eq_b = [0.0; Q];
+                collision::equilibrium(rho_f, u_f, &mut eq_f);
+                collision::equilibrium(rho_b, u_b, &mut eq_b);
+                let mut fb = [0.0; Q];
+                for i in 0..Q {
+                    fb[i] = eq_b[i] + pf[i] - eq_f[i];
+                }
+                self.set_populations(b, &fb);
+            }
+        }
+    }
+
+    /// Local $\tau = 3(\nu + \nu_t) + 1/2$ as the next step will use it.
+    pub fn local_tau(&self, c: usize) -> f64 {
+        3.0 * (self.units.nu_lattice + self.eddy_viscosity_lattice(c)) + 0.5
+    }
+
+    /// WALE eddy viscosity (lattice units) of a fluid cell, as the next step
+    /// will compute it from the stored velocity of the last step.
+    pub fn eddy_viscosity_lattice(&self, c: usize) -> f64 {
+        let Some(cw2) = self.cw_delta_sq else {
+            return 0.0;
+        };
+        if self.kind[c] == kind::SOLID {
+            return 0.0;
+        }
+        let u = &self.velocity[self.current_velocity];
+        let n = self.n;
+        let p = self.cell_ijk(c);
+        let nb = |axis: usize, sign: isize| -> Option<usize> {
+            let v = p[axis] as isize + sign;
+            let d = self.dims[axis];
+            if (v < 0 || v >= d as isize) && !self.periodic[axis] {
+                return None;
+            }
+            let mut q = p;
+            q[axis] = v.rem_euclid(d as isize) as usize;
+            let m = self.cell_index(q);
+            (self.kind[m] != kind::SOLID).then_some(m)
+        };
+        let mut g = [[0.0; 3]; 3];
+        for b in 0..3 {
+            let (m, pl) = (nb(b, -1), nb(b, 1));
+            for (a, row) in g.iter_mut().enumerate() {
+                let at = |k: usize| u[a * n + k].to_f64();
+                row[b] = derivative(m.map(at), at(c), pl.map(at));
+            }
+        }
+        wale::eddy_viscosity(&g, cw2)
+    }
+
+    // ----- fields in SI -------------------------------------------------------
+
+    /// Velocity [m/s] (x, y, z blocks of n); zero in solid nodes.
+    pub fn velocity_field_m_s(&self, out: &mut [f64]) {
+        let s = self.units.velocity_m_s();
+        let n = self.n;
+        for c in 0..n {
+            let u = if self.is_solid(c) {
+                [0.0; 3]
+            } else {
+                self.density_velocity_lattice(c).1
+            };
+            for a in 0..3 {
+                out[a * n + c] = u[a] * s;
+            }
+        }
+    }
+
+    /// Pressure relative to the reference [Pa], $p = c_s^2(\rho - 1)$ scaled.
+    pub fn pressure_field_pa(&self, out: &mut [f64]) {
+        let s = self.units.pressure_pa();
+        for (c, o) in out.iter_mut().enumerate().take(self.n) {
+            *o = if self.is_solid(c) {
+                0.0
+            } else {
+                CS2 * (self.density_velocity_lattice(c).0 - 1.0) * s
+            };
+        }
+    }
+
+    /// Eddy viscosity [m²/s].
+    pub fn eddy_viscosity_field_m2_s(&self, out: &mut [f64]) {
+        let s = self.units.viscosity_m2_s();
+        for (c, o) in out.iter_mut().enumerate().take(self.n) {
+            *o = self.eddy_viscosity_lattice(c) * s;
+        }
+    }
+
+    /// Deviatoric viscous stress [Pa] (molecular + eddy) of a cell, from
+    /// the forcing-corrected non-equilibrium moments:
+    /// $\sigma = -(1 - \omega/2)\,\mathrm{dev}(\Pi^{neq})$; order xx yy zz xy xz yz.
+    pub fn viscous_stress_pa(&self, c: usize) -> [f64; 6] {
+        if self.is_solid(c) {
+            return [0.0; 6];
+        }
+        let (_, _, p) =
+            collision::nonequilibrium_stress(&self.populations(c), self.force_lattice(c));
+        let omega = 1.0 / self.local_tau(c);
+        let k = -(1.0 - 0.5 * omega) * self.units.pressure_pa();
+        let tr = (p[0] + p[1] + p[2]) / 3.0;
+        [
+            k * (p[0] - tr),
+            k * (p[1] - tr),
+            k * (p[2] - tr),
+            k * p[3],
+            k * p[4],
+            k * p[5],
+        ]
+    }
+
+    /// Stress field [Pa], 6 blocks of n (xx yy zz xy xz yz).
+    pub fn viscous_stress_field_pa(&self, out: &mut [f64]) {
+        let n = self.n;
+        for c in 0..n {
+            let s = self.viscous_stress_pa(c);
+            for k in 0..6 {
+                out[k * n + c] = s[k];
+            }
+        }
+    }
+
+    /// Total mass in lattice units, $\sum_{fluid} \rho$.
+    pub fn total_mass_lattice(&self) -> f64 {
+        (0..self.n)
+            .into_par_iter()
+            .filter(|&c| !self.is_solid(c))
+            .map(|c| 1.0 + self.populations(c).iter().sum::<f64>())
+            .sum()
+    }
+
+    /// Kinetic energy $\tfrac12\sum \rho u^2$ in lattice units.
+    pub fn kinetic_energy_lattice(&self) -> f64 {
+        (0..self.n)
+            .into_par_iter()
+            .filter(|&c| !self.is_solid(c))
+            .map(|c| {
+                let (r, u) = self.density_velocity_lattice(c);
+                0.5 * r * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+            })
+            .sum()
+    }
+
+    /// Force [N] on obstacle `id` by momentum exchange, averaged over the
+    /// last two steps (updated every second step).
+    pub fn obstacle_force_n(&self, id: usize) -> [f64; 3] {
+        let s = self.units.force_n();
+        self.obstacle_force
+            .get(id)
+            .copied()
+            .unwrap_or([0.0; 3])
+            .map(|v| v * s)
+    }
+
+    /// Same, in lattice units (momentum per step).
+    pub fn obstacle_force_lattice(&self, id: usize) -> [f64; 3] {
+        self.obstacle_force.get(id).copied().unwrap_or([0.0; 3])
+    }
+
+    // ----- faults ---------------------------------------------------------------
+
+    /// Check every fluid node for NaN and runaway speed. On success the
+    /// state is saved as the last good snapshot; on failure the snapshot is
+    /// left as it was and the first bad node is reported.
+    pub fn fault_check(&mut self) -> Result<(), Box<Fault>> {
+        let limit2 = self.runaway_speed * self.runaway_speed;
+        let bad = (0..self.n).into_par_iter().find_first(|&c| {
+            if self.is_solid(c) {
+                return false;
+            }
+            let (r, u) = self.density_velocity_lattice(c);
+            let u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+            !(r.is_finite() && u2.is_finite() && u2 <= limit2 && r > 0.0)
+        });
+        if let Some(c) = bad {
+            let (r, u) = self.density_velocity_lattice(c);
+            let ijk = self.cell_ijk(c);
+            let reason = if r.is_finite() && u.iter().all(|v| v.is_finite()) {
+                if r > 0.0 {
+                    "runaway velocity"
+                } else {
+                    "non-positive density"
+                }
+            } else {
+                "NaN or infinite value"
+            };
+            return Err(Box::new(Fault {
+                reason,
+                step: self.time_step,
+                cell: c,
+                ijk,
+                position_m: self.position_m(ijk),
+                tau: self.local_tau(c),
+                velocity_lattice: u,
+                density_lattice: r,
+            }));
+        }
+        if self.last_good.density.len() == self.n {
+            let n = self.n;
+            for c in 0..n {
+                let (r, u) = if self.is_solid(c) {
+                    (1.0, [0.0; 3])
+                } else {
+                    self.density_velocity_lattice(c)
+                };
+                self.last_good.density[c] = T::from_f64(r);
+                for a in 0..3 {
+                    self.last_good.velocity[a * n + c] = T::from_f64(u[a]);
+                }
+            }
+            self.last_good.step = self.time_step;
+        }
+        Ok(())
+    }
+
+    /// The last state that passed the fault check (empty before the first).
+    pub fn last_good_snapshot(&self) -> &Snapshot<T> {
+        &self.last_good
+    }
+}
