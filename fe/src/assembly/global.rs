@@ -1,0 +1,359 @@
+//! Global assembly into a fixed compressed-sparse-column pattern.
+//!
+//! The pattern holds every node-to-node 3x3 block that shares an element,
+//! over all $3N$ degrees of freedom (constrained ones included: their rows
+//! and columns are replaced by the identity after assembly, which keeps the
+//! matrix symmetric). Element contributions are scattered through per-element
+//! offset tables built once. Elements are colored so that no two elements of
+//! a color share a node; each color is assembled in parallel with rayon
+//! without locks or atomics, and the result is bitwise independent of the
+//! thread count.
+
+use rayon::prelude::*;
+
+use crate::assembly::local::{self, ElementInput};
+use crate::element::hex8::{self, QP_XI};
+use crate::element::quad4;
+use crate::error::StepFailure;
+use crate::model::Model;
+
+/// Fixed sparsity pattern, scatter tables and element coloring of a model.
+#[derive(Debug, Clone)]
+pub struct Pattern {
+    pub n: usize,
+    pub col_ptr: Vec<u32>,
+    pub row_idx: Vec<u32>,
+    /// Position of each diagonal entry in `row_idx`.
+    pub diag: Vec<u32>,
+    /// Per element, per (a, b) node pair: offset of node a's rows within
+    /// node b's columns (add `col_ptr[3 n_b + c] + r`).
+    elem_offsets: Vec<[u32; 64]>,
+    face_offsets: Vec<[u32; 16]>,
+    /// Element ids per color.
+    pub colors: Vec<Vec<u32>>,
+    /// Constrained flag per dof.
+    pub constrained: Vec<bool>,
+    /// Body-force nodal loads at lambda = 1 [N].
+    body_load: Vec<f64>,
+}
+
+struct SyncPtr(*mut f64);
+unsafe impl Sync for SyncPtr {}
+unsafe impl Send for SyncPtr {}
+
+impl Pattern {
+    pub fn new(model: &Model) -> Self {
+        let mesh = &model.mesh;
+        let nn = mesh.nodes.len();
+        let n = 3 * nn;
+        // node adjacency (sorted, unique)
+        let mut adj: Vec<Vec<u32>> = vec![Vec::new(); nn];
+        for el in &mesh.elements {
+            for &a in el {
+                for &b in el {
+                    adj[a].push(b as u32);
+                }
+            }
+        }
+        for (i, l) in adj.iter_mut().enumerate() {
+            l.push(i as u32);
+            l.sort_unstable();
+            l.dedup();
+        }
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        col_ptr.push(0u32);
+        let mut row_idx = Vec::new();
+        let mut diag = vec![0u32; n];
+        for (b, l) in adj.iter().enumerate() {
+            for c in 0..3 {
+                for &a in l {
+                    for r in 0..3 {
+                        if a as usize == b && r == c {
+                            diag[3 * b + c] = row_idx.len() as u32;
+                        }
+                        row_idx.push(3 * a + r as u32);
+                    }
+                }
+                col_ptr.push(row_idx.len() as u32);
+            }
+        }
+        let off = |a: usize, b: usize| -> u32 {
+            3 * adj[b].binary_search(&(a as u32)).expect("adjacent") as u32
+        };
+        let elem_offsets = mesh
+            .elements
+            .iter()
+            .map(|el| std::array::from_fn(|ab| off(el[ab / 8], el[ab % 8])))
+            .collect();
+        let face_offsets = model
+            .pressure_faces
+            .iter()
+            .map(|(f, _)| std::array::from_fn(|ab| off(f[ab / 4], f[ab % 4])))
+            .collect();
+        // greedy coloring
+        let mut node_elems: Vec<Vec<u32>> = vec![Vec::new(); nn];
+        for (e, el) in mesh.elements.iter().enumerate() {
+            for &a in el {
+                if node_elems[a].last() != Some(&(e as u32)) {
+                    node_elems[a].push(e as u32);
+                }
+            }
+        }
+        let mut color = vec![u32::MAX; mesh.elements.len()];
+        let mut used: Vec<bool> = Vec::new();
+        let mut colors: Vec<Vec<u32>> = Vec::new();
+        for (e, el) in mesh.elements.iter().enumerate() {
+            used.iter_mut().for_each(|u| *u = false);
+            for &a in el {
+                for &o in &node_elems[a] {
+                    let c = color[o as usize];
+                    if c != u32::MAX {
+                        used[c as usize] = true;
+                    }
+                }
+            }
+            let c = used.iter().position(|u| !u).unwrap_or(used.len());
+            if c == used.len() {
+                used.push(false);
+                colors.push(Vec::new());
+            }
+            color[e] = c as u32;
+            colors[c].push(e as u32);
+        }
+        let mut constrained = vec![false; n];
+        for &(d, _) in &model.prescribed {
+            constrained[d] = true;
+        }
+        let mut body_load = vec![0.0; n];
+        for (e, el) in mesh.elements.iter().enumerate() {
+            let b = model.body_force[e];
+            if b == [0.0; 3] {
+                continue;
+            }
+            let x = mesh.element_coords(e, &mesh.nodes);
+            for &xi in &QP_XI {
+                let (_, det) = hex8::gradients(&x, xi);
+                let nsh = hex8::shape(xi);
+                for a in 0..8 {
+                    for i in 0..3 {
+                        body_load[3 * el[a] + i] += nsh[a] * b[i] * det;
+                    }
+                }
+            }
+        }
+        Self {
+            n,
+            col_ptr,
+            row_idx,
+            diag,
+            elem_offsets,
+            face_offsets,
+            colors,
+            constrained,
+            body_load,
+        }
+    }
+
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+}
+
+/// Totals of one assembly.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AssemblyTotals {
+    /// Strain energy [J] (elements + springs).
+    pub strain_energy: f64,
+    /// Norm of the external load vector on free dofs [N] (scale for tolerances).
+    pub external_norm: f64,
+}
+
+/// Assembles the residual $\mathbf R = \mathbf f_{int}(\mathbf x) - \lambda\,\mathbf f_{ext}(\mathbf x)$
+/// (zero on constrained dofs) and, when `TANGENT`, $\partial\mathbf R/\partial\mathbf x$
+/// into `values` (identity rows/columns on constrained dofs).
+/// Fails with the first inverted element (lowest id) if any J <= 0.
+pub fn assemble<const TANGENT: bool>(
+    model: &Model,
+    pat: &Pattern,
+    x: &[[f64; 3]],
+    lambda: f64,
+    values: &mut [f64],
+    residual: &mut [f64],
+) -> Result<AssemblyTotals, StepFailure> {
+    let mesh = &model.mesh;
+    residual.iter_mut().for_each(|r| *r = 0.0);
+    if TANGENT {
+        values.iter_mut().for_each(|v| *v = 0.0);
+    }
+    let rp = SyncPtr(residual.as_mut_ptr());
+    let vp = SyncPtr(values.as_mut_ptr());
+    let mut energy = 0.0;
+    let mut worst: Option<(usize, f64)> = None;
+    for color in &pat.colors {
+        let (e_sum, bad) = color
+            .par_iter()
+            .map(|&e| {
+                let e = e as usize;
+                let el = &mesh.elements[e];
+                let x0 = mesh.element_coords(e, &mesh.nodes);
+                let xc = mesh.element_coords(e, x);
+                let inp = ElementInput {
+                    reference: &x0,
+                    current: &xc,
+                    frames: &mesh.frames[e],
+                    material: model.material_of(e),
+                    active_tension: lambda * model.active_tension[e],
+                };
+                let mut f = [0.0; 24];
+                let mut k = [[0.0; 24]; 24];
+                let out = local::evaluate::<TANGENT>(&inp, &mut f, &mut k, None);
+                if !(out.min_j > 0.0) || !out.energy.is_finite() {
+                    return (0.0, Some((e, out.min_j)));
+                }
+                // SAFETY: elements of one color share no node, so no two
+                // threads write the same residual or matrix entry.
+                unsafe {
+                    let r = &rp;
+                    for a in 0..8 {
+                        for i in 0..3 {
+                            *r.0.add(3 * el[a] + i) += f[3 * a + i];
+                        }
+                    }
+                    if TANGENT {
+                        let v = &vp;
+                        let offs = &pat.elem_offsets[e];
+                        for b in 0..8 {
+                            for c in 0..3 {
+                                let base = pat.col_ptr[3 * el[b] + c] as usize;
+                                for a in 0..8 {
+                                    let p = base + offs[8 * a + b] as usize;
+                                    for rr in 0..3 {
+                                        *v.0.add(p + rr) += k[3 * a + rr][3 * b + c];
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+                (out.energy, None)
+            })
+            .reduce(
+                || (0.0, None),
+                |a, b| {
+                    let bad = match (a.1, b.1) {
+                        (Some(p), Some(q)) => Some(if p.0 <= q.0 { p } else { q }),
+                        (p, q) => p.or(q),
+                    };
+                    (a.0 + b.0, bad)
+                },
+            );
+        energy += e_sum;
+        if let Some(b) = bad {
+            worst = Some(match worst {
+                Some(w) if w.0 <= b.0 => w,
+                _ => b,
+            });
+        }
+    }
+    if let Some((e, j)) = worst {
+        let c = mesh.centroid(e, x);
+        return Err(StepFailure::InvertedElement {
+            element: e,
+            jacobian: j,
+            x: c[0],
+            y: c[1],
+            z: c[2],
+        });
+    }
+    // follower pressure
+    for (fi, (face, p)) in model.pressure_faces.iter().enumerate() {
+        let xf: [[f64; 3]; 4] = std::array::from_fn(|a| x[face[a]]);
+        let mut f = [0.0; 12];
+        let mut k = [[0.0; 12]; 12];
+        quad4::pressure_load(
+            &xf,
+            lambda * p,
+            &mut f,
+            if TANGENT { Some(&mut k) } else { None },
+        );
+        for a in 0..4 {
+            for i in 0..3 {
+                residual[3 * face[a] + i] -= f[3 * a + i];
+            }
+        }
+        if TANGENT {
+            let offs = &pat.face_offsets[fi];
+            for b in 0..4 {
+                for c in 0..3 {
+                    let base = pat.col_ptr[3 * face[b] + c] as usize;
+                    for a in 0..4 {
+                        let pos = base + offs[4 * a + b] as usize;
+                        for rr in 0..3 {
+                            values[pos + rr] -= k[3 * a + rr][3 * b + c];
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // body force and springs
+    for d in 0..pat.n {
+        residual[d] -= lambda * pat.body_load[d];
+    }
+    for (nidx, &ks) in model.spring.iter().enumerate() {
+        if ks == 0.0 {
+            continue;
+        }
+        for i in 0..3 {
+            let u = x[nidx][i] - mesh.nodes[nidx][i];
+            residual[3 * nidx + i] += ks * u;
+            energy += 0.5 * ks * u * u;
+            if TANGENT {
+                values[pat.diag[3 * nidx + i] as usize] += ks;
+            }
+        }
+    }
+    let mut ext2 = 0.0;
+    for d in 0..pat.n {
+        if pat.constrained[d] {
+            residual[d] = 0.0;
+        } else {
+            let b = lambda * pat.body_load[d];
+            ext2 += b * b;
+        }
+    }
+    // pressure loads: facet-wise norm (a scale for the tolerance only)
+    if !model.pressure_faces.is_empty() {
+        let mut s2 = 0.0;
+        for (face, p) in &model.pressure_faces {
+            let xf: [[f64; 3]; 4] = std::array::from_fn(|a| x[face[a]]);
+            let na = quad4::nodal_area_vectors(&xf);
+            for a in 0..4 {
+                for i in 0..3 {
+                    let v = lambda * p * na[a][i];
+                    s2 += v * v;
+                }
+            }
+        }
+        ext2 += s2;
+    }
+    if TANGENT {
+        for col in 0..pat.n {
+            let (s, e) = (pat.col_ptr[col] as usize, pat.col_ptr[col + 1] as usize);
+            if pat.constrained[col] {
+                values[s..e].iter_mut().for_each(|v| *v = 0.0);
+                values[pat.diag[col] as usize] = 1.0;
+            } else {
+                for p in s..e {
+                    if pat.constrained[pat.row_idx[p] as usize] {
+                        values[p] = 0.0;
+                    }
+                }
+            }
+        }
+    }
+    Ok(AssemblyTotals {
+        strain_energy: energy,
+        external_norm: ext2.sqrt(),
+    })
+}

@@ -1,0 +1,383 @@
+//! Element kernel: internal force, tangent stiffness and energy of one
+//! Q1/P0 hexahedron (see [`crate::element::hex8`]).
+//!
+//! With local-frame reference gradients $\mathbf G_a = \mathbf R^T \nabla_X N_a$
+//! ($\mathbf R$ = columns fibre, sheet, normal at the Gauss point) and
+//! $\mathbf F = \sum_a \mathbf x_a \otimes \mathbf G_a$:
+//!
+//! $$ \mathbf f_a = \sum_{qp} \mathbf F\,\mathbf S\,\mathbf G_a\, w\,dV
+//!   + p\, \frac{\partial v_e}{\partial \mathbf x_a}, \qquad
+//!    \frac{\partial v_e}{\partial \mathbf x_a} = \sum_{qp} J\,\mathbf g_a\, w\,dV, \quad
+//!    p = U'(\bar J_e) = K(\bar J_e - 1), $$
+//!
+//! with $\mathbf g_a = \mathbf F^{-T}\mathbf G_a$ the spatial gradient and
+//! $\mathbf S = \mathbf S_{iso} + T_a\,\mathbf f_0\otimes\mathbf f_0$. The tangent is
+//!
+//! $$ \mathbf K_{ab} = \sum_{qp}\left[\mathbf B_a^T \mathbb C_{iso}\mathbf B_b + (\mathbf G_a\cdot\mathbf S\mathbf G_b)\mathbf I\right] w\,dV
+//!   + \frac{K}{V_e}\,\frac{\partial v_e}{\partial\mathbf x_a}\otimes\frac{\partial v_e}{\partial\mathbf x_b}
+//!   + p\sum_{qp} J\left(\mathbf g_a\otimes\mathbf g_b - \mathbf g_b\otimes\mathbf g_a\right) w\,dV , $$
+//!
+//! the exact Hessian of $\sum_{qp}\Psi_{iso}\,w\,dV + V_e\,U(\bar J_e)$ (for $T_a = 0$).
+
+use crate::element::hex8::{self, NQP, QP_XI};
+use crate::material::{Material, VOIGT};
+
+/// Per-element inputs that do not change during a solve.
+#[derive(Debug, Clone, Copy)]
+pub struct ElementInput<'a> {
+    /// Reference node coordinates [m].
+    pub reference: &'a [[f64; 3]; 8],
+    /// Current node coordinates [m].
+    pub current: &'a [[f64; 3]; 8],
+    /// Local material frame per Gauss point: `frames[q][c]` is column c
+    /// (fibre, sheet, normal) as a unit vector in reference coordinates.
+    pub frames: &'a [[[f64; 3]; 3]; NQP],
+    pub material: &'a Material,
+    /// Active fibre tension $T_a$ [Pa] (second Piola-Kirchhoff).
+    pub active_tension: f64,
+}
+
+/// Scalar results of one element evaluation.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ElementOutput {
+    /// Strain energy [J] (isochoric + volumetric; excludes active work).
+    pub energy: f64,
+    /// Smallest Gauss-point J.
+    pub min_j: f64,
+    /// Mean dilatation $\bar J_e$.
+    pub mean_dilatation: f64,
+    /// Reference volume [m^3].
+    pub reference_volume: f64,
+}
+
+/// Per-Gauss-point stress state, for post-processing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PointState {
+    /// Deformation gradient in global axes, row-major.
+    pub f: [[f64; 3]; 3],
+    /// Cauchy stress (Voigt, global axes) [Pa], including the element pressure.
+    pub cauchy: [f64; 6],
+}
+
+/// Evaluates the element. Writes the internal force into `force` (24, node-major)
+/// and, when `TANGENT`, the stiffness into `stiffness` (24x24, row = force dof).
+/// Returns `None` in `min_j` terms if any J <= 0: the caller checks
+/// `output.min_j > 0` before using the force.
+#[inline]
+pub fn evaluate<const TANGENT: bool>(
+    inp: &ElementInput<'_>,
+    force: &mut [f64; 24],
+    stiffness: &mut [[f64; 24]; 24],
+    points: Option<&mut [PointState; NQP]>,
+) -> ElementOutput {
+    *force = [0.0; 24];
+    if TANGENT {
+        for r in stiffness.iter_mut() {
+            *r = [0.0; 24];
+        }
+    }
+    let mut out = ElementOutput {
+        min_j: f64::INFINITY,
+        ..Default::default()
+    };
+    // spatial gradients and J w dV per qp, kept for the volumetric terms
+    let mut gsp = [[[0.0f64; 3]; 8]; NQP];
+    let mut jw = [0.0f64; NQP];
+    let mut vol_ref = 0.0;
+    let mut vol_cur = 0.0;
+    let mut dv = [[0.0f64; 3]; 8];
+    let mut pts = points;
+    for q in 0..NQP {
+        let (g0, det0) = hex8::gradients(inp.reference, QP_XI[q]);
+        let wdv = det0; // Gauss weight 1
+        let r = &inp.frames[q];
+        // local gradients G_a = R^T g0_a
+        let mut gl = [[0.0f64; 3]; 8];
+        for a in 0..8 {
+            for c in 0..3 {
+                gl[a][c] = r[c][0] * g0[a][0] + r[c][1] * g0[a][1] + r[c][2] * g0[a][2];
+            }
+        }
+        // F (spatial x local) and global F
+        let mut f = [[0.0f64; 3]; 3];
+        let mut fg = [[0.0f64; 3]; 3];
+        for a in 0..8 {
+            let x = inp.current[a];
+            for i in 0..3 {
+                for c in 0..3 {
+                    f[i][c] += x[i] * gl[a][c];
+                    fg[i][c] += x[i] * g0[a][c];
+                }
+            }
+        }
+        let j = hex8::det3(&f);
+        out.min_j = out.min_j.min(j);
+        if j <= 0.0 || !j.is_finite() {
+            out.min_j = out.min_j.min(0.0);
+            continue;
+        }
+        let finv = hex8::inv3(&f, j);
+        // spatial gradients g_a = F^{-T} G_a
+        for a in 0..8 {
+            for i in 0..3 {
+                gsp[q][a][i] =
+                    finv[0][i] * gl[a][0] + finv[1][i] * gl[a][1] + finv[2][i] * gl[a][2];
+            }
+        }
+        jw[q] = j * wdv;
+        vol_ref += wdv;
+        vol_cur += j * wdv;
+        for a in 0..8 {
+            for i in 0..3 {
+                dv[a][i] += j * wdv * gsp[q][a][i];
+            }
+        }
+        // C = F^T F (local)
+        let c: [f64; 6] = std::array::from_fn(|k| {
+            let (p, s) = VOIGT[k];
+            f[0][p] * f[0][s] + f[1][p] * f[1][s] + f[2][p] * f[2][s]
+        });
+        let resp = inp.material.law.isochoric_response(&c, j, TANGENT);
+        out.energy += resp.energy * wdv;
+        let mut s = resp.stress;
+        s[0] += inp.active_tension;
+        let sm = [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]];
+        // FS (spatial x local)
+        let mut fs = [[0.0f64; 3]; 3];
+        for i in 0..3 {
+            for k in 0..3 {
+                fs[i][k] = f[i][0] * sm[0][k] + f[i][1] * sm[1][k] + f[i][2] * sm[2][k];
+            }
+        }
+        for a in 0..8 {
+            for i in 0..3 {
+                force[3 * a + i] +=
+                    (fs[i][0] * gl[a][0] + fs[i][1] * gl[a][1] + fs[i][2] * gl[a][2]) * wdv;
+            }
+        }
+        if let Some(p) = pts.as_deref_mut() {
+            // sigma_iso = F S F^T / J (the element pressure is added below)
+            let mut sig = [0.0; 6];
+            for (k, &(i, l)) in VOIGT.iter().enumerate() {
+                sig[k] = (fs[i][0] * f[l][0] + fs[i][1] * f[l][1] + fs[i][2] * f[l][2]) / j;
+            }
+            p[q] = PointState { f: fg, cauchy: sig };
+        }
+        if TANGENT {
+            // B_a (6x3): row k of dE (engineering) per unit dx_a,i
+            let mut b = [[[0.0f64; 3]; 6]; 8];
+            for a in 0..8 {
+                let g = gl[a];
+                for i in 0..3 {
+                    b[a][0][i] = f[i][0] * g[0];
+                    b[a][1][i] = f[i][1] * g[1];
+                    b[a][2][i] = f[i][2] * g[2];
+                    b[a][3][i] = f[i][0] * g[1] + f[i][1] * g[0];
+                    b[a][4][i] = f[i][1] * g[2] + f[i][2] * g[1];
+                    b[a][5][i] = f[i][0] * g[2] + f[i][2] * g[0];
+                }
+            }
+            let d = &resp.tangent;
+            for bb in 0..8 {
+                // DB_b = D B_b (6x3)
+                let mut db = [[0.0f64; 3]; 6];
+                for k in 0..6 {
+                    for j2 in 0..3 {
+                        let mut acc = 0.0;
+                        for m in 0..6 {
+                            acc += d[k][m] * b[bb][m][j2];
+                        }
+                        db[k][j2] = acc * wdv;
+                    }
+                }
+                let sg: [f64; 3] = std::array::from_fn(|k| {
+                    sm[k][0] * gl[bb][0] + sm[k][1] * gl[bb][1] + sm[k][2] * gl[bb][2]
+                });
+                for a in 0..8 {
+                    let geo = (gl[a][0] * sg[0] + gl[a][1] * sg[1] + gl[a][2] * sg[2]) * wdv;
+                    for i in 0..3 {
+                        let row = &mut stiffness[3 * a + i];
+                        for j2 in 0..3 {
+                            let mut acc = 0.0;
+                            for k in 0..6 {
+                                acc += b[a][k][i] * db[k][j2];
+                            }
+                            row[3 * bb + j2] += acc;
+                        }
+                        row[3 * bb + i] += geo;
+                    }
+                }
+            }
+        }
+    }
+    out.reference_volume = vol_ref;
+    if out.min_j <= 0.0 {
+        out.mean_dilatation = 0.0;
+        return out;
+    }
+    let k = inp.material.bulk_modulus;
+    let jbar = vol_cur / vol_ref;
+    out.mean_dilatation = jbar;
+    let p = k * (jbar - 1.0);
+    out.energy += vol_ref * 0.5 * k * (jbar - 1.0) * (jbar - 1.0);
+    for a in 0..8 {
+        for i in 0..3 {
+            force[3 * a + i] += p * dv[a][i];
+        }
+    }
+    if let Some(pp) = pts {
+        for st in pp.iter_mut() {
+            st.cauchy[0] += p;
+            st.cauchy[1] += p;
+            st.cauchy[2] += p;
+        }
+    }
+    if TANGENT {
+        let kv = k / vol_ref;
+        for a in 0..8 {
+            for i in 0..3 {
+                let row = &mut stiffness[3 * a + i];
+                for bb in 0..8 {
+                    for j2 in 0..3 {
+                        let mut geo = 0.0;
+                        for q in 0..NQP {
+                            geo += jw[q]
+                                * (gsp[q][a][i] * gsp[q][bb][j2] - gsp[q][a][j2] * gsp[q][bb][i]);
+                        }
+                        row[3 * bb + j2] += kv * dv[a][i] * dv[bb][j2] + p * geo;
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::MaterialSpec;
+
+    fn element() -> ([[f64; 3]; 8], [[f64; 3]; 8]) {
+        let x0: [[f64; 3]; 8] = std::array::from_fn(|a| {
+            let p = hex8::NODE_XI[a];
+            [
+                0.5 * p[0] + 0.05 * p[1] * p[2],
+                0.4 * p[1] + 0.03 * p[0],
+                0.6 * p[2] + 0.02 * p[0] * p[1],
+            ]
+        });
+        let x: [[f64; 3]; 8] = std::array::from_fn(|a| {
+            let p = x0[a];
+            [
+                1.1 * p[0] + 0.1 * p[1] + 0.02 * p[2] * p[2],
+                0.9 * p[1] + 0.05 * p[2],
+                1.05 * p[2] - 0.04 * p[0] + 0.03 * p[1] * p[0],
+            ]
+        });
+        (x0, x)
+    }
+
+    fn frames() -> [[[f64; 3]; 3]; NQP] {
+        let t: f64 = 0.4;
+        let f = [t.cos(), t.sin(), 0.0];
+        let s = [-t.sin(), t.cos(), 0.0];
+        [[f, s, [0.0, 0.0, 1.0]]; NQP]
+    }
+
+    fn check(spec: MaterialSpec, ta: f64) {
+        let m = spec.validate().unwrap();
+        let (x0, x) = element();
+        let fr = frames();
+        let inp = ElementInput {
+            reference: &x0,
+            current: &x,
+            frames: &fr,
+            material: &m,
+            active_tension: ta,
+        };
+        let mut f = [0.0; 24];
+        let mut k = [[0.0; 24]; 24];
+        let out = evaluate::<true>(&inp, &mut f, &mut k, None);
+        assert!(out.min_j > 0.0);
+        let h = 1e-7;
+        let mut kscale = 0.0f64;
+        for r in &k {
+            for v in r {
+                kscale = kscale.max(v.abs());
+            }
+        }
+        for b in 0..8 {
+            for j in 0..3 {
+                let mut xp = x;
+                xp[b][j] += h;
+                let mut xm = x;
+                xm[b][j] -= h;
+                let (mut fp, mut fm) = ([0.0; 24], [0.0; 24]);
+                let mut kd = [[0.0; 24]; 24];
+                let op = evaluate::<false>(
+                    &ElementInput {
+                        current: &xp,
+                        ..inp
+                    },
+                    &mut fp,
+                    &mut kd,
+                    None,
+                );
+                let om = evaluate::<false>(
+                    &ElementInput {
+                        current: &xm,
+                        ..inp
+                    },
+                    &mut fm,
+                    &mut kd,
+                    None,
+                );
+                if ta == 0.0 {
+                    // force = dEnergy/dx
+                    let fd = (op.energy - om.energy) / (2.0 * h);
+                    assert!(
+                        (fd - f[3 * b + j]).abs() < 1e-6 * kscale,
+                        "force {b},{j}: {fd} vs {}",
+                        f[3 * b + j]
+                    );
+                }
+                for r in 0..24 {
+                    let fd = (fp[r] - fm[r]) / (2.0 * h);
+                    assert!(
+                        (fd - k[r][3 * b + j]).abs() < 1e-6 * kscale,
+                        "K[{r}][{}]: {fd} vs {}",
+                        3 * b + j,
+                        k[r][3 * b + j]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn neo_hookean_element_tangent_is_derivative_of_force() {
+        check(
+            MaterialSpec::NeoHookeanAbaqus {
+                c10_pa: 11333.3,
+                d1_per_pa: 1.96e-6,
+                density_kg_m3: 1070.0,
+            },
+            0.0,
+        );
+    }
+
+    #[test]
+    fn guccione_element_with_active_tension_tangent_is_derivative_of_force() {
+        let g = MaterialSpec::Guccione {
+            c_pa: 2000.0,
+            b_f: 8.0,
+            b_t: 2.0,
+            b_fs: 4.0,
+            bulk_modulus_pa: 2e6,
+            density_kg_m3: 1000.0,
+        };
+        check(g, 0.0);
+        check(g, 6.0e4);
+    }
+}

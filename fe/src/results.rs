@@ -1,0 +1,122 @@
+//! Solution data as plain vectors (SI units), ready for the HDF5 writer.
+
+use std::collections::BTreeMap;
+
+use nalgebra::{Matrix3, SymmetricEigen};
+
+use crate::assembly::local::{self, ElementInput, PointState};
+use crate::element::hex8::NQP;
+use crate::model::Model;
+
+/// Counters and timings of a static solve.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SolveStats {
+    pub load_steps: usize,
+    pub cutbacks: usize,
+    /// Linear solves (Newton iterations) over all increments.
+    pub newton_iterations: usize,
+    /// Tangent assemblies.
+    pub assemblies: usize,
+    /// Wall time in assembly (tangent and line-search residuals) [s].
+    pub assembly_seconds: f64,
+    /// Wall time in sparse factorization and triangular solves [s].
+    pub factorization_seconds: f64,
+    pub total_seconds: f64,
+    /// Strain energy at the final state [J].
+    pub strain_energy: f64,
+    /// (load factor, Newton iterations) per converged increment.
+    pub history: Vec<(f64, usize)>,
+}
+
+/// Nodal and element results.
+#[derive(Debug, Clone, Default)]
+pub struct Solution {
+    /// Nodal displacement [m].
+    pub displacement: Vec<[f64; 3]>,
+    /// Current nodal positions [m].
+    pub position: Vec<[f64; 3]>,
+    /// Nodal velocity [m/s] (zero for a static solution).
+    pub velocity: Vec<[f64; 3]>,
+    /// Element-average Cauchy stress [Pa], Voigt order xx, yy, zz, xy, yz, xz.
+    pub cauchy_stress: Vec<[f64; 6]>,
+    /// Element-average von Mises stress of the Cauchy stress [Pa].
+    pub von_mises: Vec<f64>,
+    /// Element-average principal stretches, descending.
+    pub principal_stretches: Vec<[f64; 3]>,
+    /// Mean dilatation $\bar J_e$ per element.
+    pub mean_dilatation: Vec<f64>,
+    pub element_sets: BTreeMap<String, Vec<usize>>,
+    pub node_sets: BTreeMap<String, Vec<usize>>,
+    pub stats: SolveStats,
+}
+
+/// von Mises equivalent of a Cauchy stress (Voigt).
+pub fn von_mises(s: &[f64; 6]) -> f64 {
+    let d = (s[0] - s[1]).powi(2) + (s[1] - s[2]).powi(2) + (s[2] - s[0]).powi(2);
+    (0.5 * d + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5])).sqrt()
+}
+
+/// Element results at positions `x`. Elements that are inverted at `x`
+/// get NaN-free zero stress and zero stretches (the solvers never return
+/// such a state).
+pub fn postprocess(model: &Model, x: &[[f64; 3]]) -> Solution {
+    let mesh = &model.mesh;
+    let ne = mesh.elements.len();
+    let mut sol = Solution {
+        displacement: x
+            .iter()
+            .zip(&mesh.nodes)
+            .map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+            .collect(),
+        position: x.to_vec(),
+        velocity: vec![[0.0; 3]; x.len()],
+        cauchy_stress: vec![[0.0; 6]; ne],
+        von_mises: vec![0.0; ne],
+        principal_stretches: vec![[0.0; 3]; ne],
+        mean_dilatation: vec![0.0; ne],
+        element_sets: mesh.element_sets.clone(),
+        node_sets: mesh.node_sets.clone(),
+        stats: SolveStats::default(),
+    };
+    for e in 0..ne {
+        let x0 = mesh.element_coords(e, &mesh.nodes);
+        let xc = mesh.element_coords(e, x);
+        let inp = ElementInput {
+            reference: &x0,
+            current: &xc,
+            frames: &mesh.frames[e],
+            material: model.material_of(e),
+            active_tension: model.active_tension[e],
+        };
+        let mut f = [0.0; 24];
+        let mut k = [[0.0; 24]; 24];
+        let mut pts = [PointState::default(); NQP];
+        let out = local::evaluate::<false>(&inp, &mut f, &mut k, Some(&mut pts));
+        if !(out.min_j > 0.0) {
+            continue;
+        }
+        let mut sig = [0.0; 6];
+        let mut lam = [0.0; 3];
+        for p in &pts {
+            for i in 0..6 {
+                sig[i] += p.cauchy[i] / NQP as f64;
+            }
+            let fm = Matrix3::from_fn(|i, j| p.f[i][j]);
+            let c = fm.transpose() * fm;
+            let mut ev: Vec<f64> = SymmetricEigen::new(c)
+                .eigenvalues
+                .iter()
+                .map(|v| v.max(0.0).sqrt())
+                .collect();
+            ev.sort_by(|a, b| b.total_cmp(a));
+            for i in 0..3 {
+                lam[i] += ev[i] / NQP as f64;
+            }
+        }
+        sol.cauchy_stress[e] = sig;
+        sol.von_mises[e] = von_mises(&sig);
+        sol.principal_stretches[e] = lam;
+        sol.mean_dilatation[e] = out.mean_dilatation;
+    }
+    sol
+}

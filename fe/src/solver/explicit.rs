@@ -1,0 +1,1 @@
+//! Explicit dynamics (to come in this file).

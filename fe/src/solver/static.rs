@@ -1,0 +1,400 @@
+//! Implicit quasi-static solution: Newton-Raphson with the consistent
+//! tangent, a backtracking line search, and adaptive load stepping with
+//! cut-back.
+//!
+//! The load factor $\lambda$ ramps every load and prescribed displacement from
+//! 0 to 1. Each increment $\Delta\lambda$ is solved by Newton iterations
+//! $\mathbf K\,\Delta\mathbf x = -\mathbf R$, $\mathbf x \leftarrow \mathbf x + \alpha\,\Delta\mathbf x$. An increment has
+//! converged when the residual norm satisfies
+//! $\|\mathbf R\| \le \epsilon_R\, \max(\|\mathbf R_0\|, \|\mathbf f_{ext}\|)$ or the energy norm
+//! $|\Delta\mathbf x\cdot\mathbf R| \le \epsilon_E\,|\Delta\mathbf x_0\cdot\mathbf R_0|$. If it does not converge
+//! in `max_newton_iterations`, or every line-search trial inverts an element,
+//! the state is restored and $\Delta\lambda$ halved; when $\Delta\lambda$ falls below
+//! `min_increment` the solve stops with [`FeError::StaticSolveFailed`], naming
+//! the step, the load factor and the cause (with the element id and position
+//! for an inversion). Converged increments in few iterations grow $\Delta\lambda$.
+
+use std::time::Instant;
+
+use crate::assembly::global::{self, Pattern};
+use crate::error::{FeError, StepFailure, check_range};
+use crate::model::Model;
+use crate::results::{self, Solution, SolveStats};
+use crate::solver::linear::{LinearSolver, LinearSolverKind};
+
+/// Settings of the static solver (dimensionless).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticSettings {
+    /// First load increment, fraction of the full load, in (0, 1].
+    pub initial_increment: f64,
+    /// Smallest increment before giving up.
+    pub min_increment: f64,
+    pub max_increment: f64,
+    pub max_newton_iterations: usize,
+    /// Relative residual tolerance $\epsilon_R$.
+    pub residual_tolerance: f64,
+    /// Relative energy tolerance $\epsilon_E$.
+    pub energy_tolerance: f64,
+    pub line_search: bool,
+    pub linear_solver: LinearSolverKind,
+}
+
+impl Default for StaticSettings {
+    fn default() -> Self {
+        Self {
+            initial_increment: 0.25,
+            min_increment: 1e-4,
+            max_increment: 1.0,
+            max_newton_iterations: 25,
+            residual_tolerance: 1e-8,
+            energy_tolerance: 1e-20,
+            line_search: true,
+            linear_solver: LinearSolverKind::Auto,
+        }
+    }
+}
+
+impl StaticSettings {
+    pub fn validate(&self) -> Result<(), FeError> {
+        check_range(
+            "initial_increment",
+            self.initial_increment,
+            0.0,
+            1.0,
+            false,
+            true,
+            "in (0, 1]",
+        )?;
+        check_range(
+            "min_increment",
+            self.min_increment,
+            0.0,
+            self.initial_increment,
+            false,
+            true,
+            "in (0, initial_increment]",
+        )?;
+        check_range(
+            "max_increment",
+            self.max_increment,
+            self.initial_increment,
+            1.0,
+            true,
+            true,
+            "in [initial_increment, 1]",
+        )?;
+        check_range(
+            "max_newton_iterations",
+            self.max_newton_iterations as f64,
+            1.0,
+            1000.0,
+            true,
+            true,
+            "in [1, 1000]",
+        )?;
+        check_range(
+            "residual_tolerance",
+            self.residual_tolerance,
+            0.0,
+            1.0,
+            false,
+            false,
+            "in (0, 1)",
+        )?;
+        check_range(
+            "energy_tolerance",
+            self.energy_tolerance,
+            0.0,
+            1.0,
+            false,
+            false,
+            "in (0, 1)",
+        )?;
+        Ok(())
+    }
+}
+
+/// A static solver bound to one mesh and constraint set. Reuse it to solve
+/// the same model with other material parameters or load magnitudes: the
+/// pattern, coloring and symbolic factorization are kept.
+pub struct StaticSolver {
+    pub settings: StaticSettings,
+    pat: Pattern,
+    lin: LinearSolver,
+    values: Vec<f64>,
+    residual: Vec<f64>,
+    trial_residual: Vec<f64>,
+    dx: Vec<f64>,
+    n_nodes: usize,
+    n_elements: usize,
+    prescribed_dofs: Vec<usize>,
+    n_pressure_faces: usize,
+}
+
+/// Solves `model` from the reference configuration (convenience wrapper
+/// around [`StaticSolver`]).
+pub fn solve_static(model: &Model, settings: &StaticSettings) -> Result<Solution, FeError> {
+    StaticSolver::new(model, *settings)?.solve(model)
+}
+
+/// True if every boundary edge of the pressure surfaces is fully fixed
+/// (then the load stiffness is symmetric on the free dofs).
+fn pressure_boundary_fixed(model: &Model) -> bool {
+    use std::collections::HashMap;
+    let mut edges: HashMap<(usize, usize), i32> = HashMap::new();
+    for (f, _) in &model.pressure_faces {
+        for a in 0..4 {
+            let (p, q) = (f[a], f[(a + 1) % 4]);
+            if p != q {
+                *edges.entry((p.min(q), p.max(q))).or_default() += 1;
+            }
+        }
+    }
+    let mut fixed = vec![0u8; model.mesh.nodes.len()];
+    for &(d, _) in &model.prescribed {
+        fixed[d / 3] += 1;
+    }
+    edges
+        .iter()
+        .filter(|(_, c)| **c == 1)
+        .all(|((p, q), _)| fixed[*p] == 3 && fixed[*q] == 3)
+}
+
+impl StaticSolver {
+    pub fn new(model: &Model, settings: StaticSettings) -> Result<Self, FeError> {
+        settings.validate()?;
+        let pat = Pattern::new(model);
+        let symmetric = model.pressure_faces.is_empty() || pressure_boundary_fixed(model);
+        let lin = LinearSolver::new(&pat, settings.linear_solver, symmetric).map_err(|cause| {
+            FeError::StaticSolveFailed {
+                load_step: 0,
+                load_factor: 0.0,
+                increment: 0.0,
+                cause,
+            }
+        })?;
+        let n = pat.n;
+        Ok(Self {
+            settings,
+            values: vec![0.0; pat.nnz()],
+            residual: vec![0.0; n],
+            trial_residual: vec![0.0; n],
+            dx: vec![0.0; n],
+            pat,
+            lin,
+            n_nodes: model.mesh.nodes.len(),
+            n_elements: model.mesh.elements.len(),
+            prescribed_dofs: model.prescribed.iter().map(|p| p.0).collect(),
+            n_pressure_faces: model.pressure_faces.len(),
+        })
+    }
+
+    fn check_compatible(&self, model: &Model) -> Result<(), FeError> {
+        let same = model.mesh.nodes.len() == self.n_nodes
+            && model.mesh.elements.len() == self.n_elements
+            && model.pressure_faces.len() == self.n_pressure_faces
+            && model.prescribed.len() == self.prescribed_dofs.len()
+            && model
+                .prescribed
+                .iter()
+                .zip(&self.prescribed_dofs)
+                .all(|(a, b)| a.0 == *b);
+        if same {
+            Ok(())
+        } else {
+            Err(FeError::IncompatibleModel { reason: "node, element, pressure-facet or constrained-dof sets differ from the model the solver was built for".into() })
+        }
+    }
+
+    /// Solves the model from its reference configuration.
+    pub fn solve(&mut self, model: &Model) -> Result<Solution, FeError> {
+        self.check_compatible(model)?;
+        let t0 = Instant::now();
+        let s = self.settings;
+        let mut stats = SolveStats::default();
+        let mut x: Vec<[f64; 3]> = model.mesh.nodes.clone();
+        let mut x_saved = x.clone();
+        let mut x_trial = x.clone();
+        let mut lambda = 0.0f64;
+        let mut dl = s.initial_increment;
+        let mut step = 0usize;
+        let mut energy = 0.0;
+        while lambda < 1.0 - 1e-12 {
+            step += 1;
+            let dl_now = dl.min(1.0 - lambda);
+            let target = lambda + dl_now;
+            x_saved.copy_from_slice(&x);
+            for &(d, u) in &model.prescribed {
+                x[d / 3][d % 3] = model.mesh.nodes[d / 3][d % 3] + target * u;
+            }
+            match self.newton(model, &mut x, &mut x_trial, target, &mut stats) {
+                Ok((iters, e)) => {
+                    energy = e;
+                    lambda = target;
+                    stats.load_steps += 1;
+                    stats.history.push((lambda, iters));
+                    if iters <= 5 {
+                        dl = (dl_now * 1.5).min(s.max_increment);
+                    } else {
+                        dl = dl_now;
+                    }
+                }
+                Err(cause) => {
+                    x.copy_from_slice(&x_saved);
+                    stats.cutbacks += 1;
+                    dl = 0.5 * dl_now;
+                    if dl < s.min_increment {
+                        return Err(FeError::StaticSolveFailed {
+                            load_step: step,
+                            load_factor: lambda,
+                            increment: dl_now,
+                            cause,
+                        });
+                    }
+                }
+            }
+        }
+        stats.strain_energy = energy;
+        stats.total_seconds = t0.elapsed().as_secs_f64();
+        let mut sol = results::postprocess(model, &x);
+        sol.stats = stats;
+        Ok(sol)
+    }
+
+    /// Newton iterations at load factor `lambda`; returns (iterations, strain energy).
+    fn newton(
+        &mut self,
+        model: &Model,
+        x: &mut [[f64; 3]],
+        x_trial: &mut [[f64; 3]],
+        lambda: f64,
+        stats: &mut SolveStats,
+    ) -> Result<(usize, f64), StepFailure> {
+        let s = self.settings;
+        let mut scale = 0.0f64;
+        let mut e0 = 0.0f64;
+        let mut rnorm_last = f64::INFINITY;
+        for iter in 0..s.max_newton_iterations {
+            let ta = Instant::now();
+            let tot = global::assemble::<true>(
+                model,
+                &self.pat,
+                x,
+                lambda,
+                &mut self.values,
+                &mut self.residual,
+            )?;
+            stats.assembly_seconds += ta.elapsed().as_secs_f64();
+            stats.assemblies += 1;
+            let rnorm = norm(&self.residual);
+            if let Some(d) = self.residual.iter().position(|v| !v.is_finite()) {
+                return Err(StepFailure::NonFinite {
+                    dof: d,
+                    node: d / 3,
+                });
+            }
+            if iter == 0 {
+                scale = rnorm.max(tot.external_norm).max(1e-300);
+            }
+            if rnorm <= s.residual_tolerance * scale {
+                return Ok((iter, tot.strain_energy));
+            }
+            rnorm_last = rnorm;
+            for (d, r) in self.dx.iter_mut().zip(&self.residual) {
+                *d = -r;
+            }
+            let tf = Instant::now();
+            self.lin.solve(&self.values, &mut self.dx)?;
+            stats.factorization_seconds += tf.elapsed().as_secs_f64();
+            stats.newton_iterations += 1;
+            let en = dot(&self.dx, &self.residual).abs();
+            if iter == 0 {
+                e0 = en.max(1e-300);
+            }
+            // line search on the residual norm
+            let mut alpha = 1.0;
+            let mut accepted = false;
+            let mut best: Option<(f64, f64)> = None;
+            let tries = if s.line_search { 6 } else { 1 };
+            let mut last_inversion = None;
+            for _ in 0..tries {
+                for (n, xt) in x_trial.iter_mut().enumerate() {
+                    for i in 0..3 {
+                        xt[i] = x[n][i] + alpha * self.dx[3 * n + i];
+                    }
+                }
+                let ta = Instant::now();
+                let r = global::assemble::<false>(
+                    model,
+                    &self.pat,
+                    x_trial,
+                    lambda,
+                    &mut [],
+                    &mut self.trial_residual,
+                );
+                stats.assembly_seconds += ta.elapsed().as_secs_f64();
+                match r {
+                    Err(e) => {
+                        last_inversion = Some(e);
+                        alpha *= 0.5;
+                    }
+                    Ok(_) => {
+                        let rt = norm(&self.trial_residual);
+                        if !rt.is_finite() {
+                            alpha *= 0.5;
+                            continue;
+                        }
+                        if best.is_none_or(|b| rt < b.1) {
+                            best = Some((alpha, rt));
+                        }
+                        if rt <= rnorm || !s.line_search {
+                            accepted = true;
+                            break;
+                        }
+                        alpha *= 0.5;
+                    }
+                }
+            }
+            let alpha = match (accepted, best) {
+                (true, _) => alpha,
+                (false, Some((a, _))) => a,
+                (false, None) => {
+                    return Err(last_inversion.unwrap_or(StepFailure::NotConverged {
+                        iterations: iter + 1,
+                        residual: rnorm,
+                        tolerance: s.residual_tolerance * scale,
+                    }));
+                }
+            };
+            for (n, xn) in x.iter_mut().enumerate() {
+                for i in 0..3 {
+                    xn[i] += alpha * self.dx[3 * n + i];
+                }
+            }
+            if iter > 0 && alpha == 1.0 && en <= s.energy_tolerance * e0 {
+                let tot = global::assemble::<false>(
+                    model,
+                    &self.pat,
+                    x,
+                    lambda,
+                    &mut [],
+                    &mut self.trial_residual,
+                )?;
+                return Ok((iter + 1, tot.strain_energy));
+            }
+        }
+        Err(StepFailure::NotConverged {
+            iterations: s.max_newton_iterations,
+            residual: rnorm_last,
+            tolerance: s.residual_tolerance * scale,
+        })
+    }
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|a| a * a).sum::<f64>().sqrt()
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}

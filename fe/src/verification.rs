@@ -1,0 +1,482 @@
+//! Verification problems with known answers, shared by the crate's tests
+//! and by `systole validate`. Each function builds its model from the
+//! problem statement, solves it and returns the measured and reference
+//! quantities; the callers decide tolerances.
+
+use crate::error::FeError;
+use crate::material::MaterialSpec;
+use crate::mesh::{BoxSpec, EllipsoidSpec};
+use crate::model::{Constraint, Load, Model, Part};
+use crate::solver::statics::{StaticSettings, solve_static};
+
+/// Ecoflex 00-30, Abaqus neo-Hookean (REFERENCE.md).
+pub const ECOFLEX: MaterialSpec = MaterialSpec::NeoHookeanAbaqus {
+    c10_pa: 11_333.3,
+    d1_per_pa: 1.96e-6,
+    density_kg_m3: 1070.0,
+};
+
+/// Analytic Cauchy stress of the Abaqus neo-Hookean law for a diagonal
+/// deformation gradient diag(l1, l2, l3):
+/// $\sigma_i = \frac{2C_{10}}{J}\left(\bar\lambda_i^2 - \tfrac13\sum_k\bar\lambda_k^2\right) + \frac{2}{D_1}(J-1)$.
+pub fn neo_hookean_principal_cauchy(c10: f64, d1: f64, l: [f64; 3]) -> [f64; 3] {
+    let j = l[0] * l[1] * l[2];
+    let j23 = j.powf(-2.0 / 3.0);
+    let b: [f64; 3] = std::array::from_fn(|i| j23 * l[i] * l[i]);
+    let tr = (b[0] + b[1] + b[2]) / 3.0;
+    std::array::from_fn(|i| 2.0 * c10 / j * (b[i] - tr) + 2.0 / d1 * (j - 1.0))
+}
+
+/// Bisection for the root of a continuous `f` on [a, b] with a sign change.
+pub fn bisect(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let mut fa = f(a);
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        let fm = f(m);
+        if (fm > 0.0) == (fa > 0.0) {
+            a = m;
+            fa = fm;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+fn tight() -> StaticSettings {
+    StaticSettings {
+        residual_tolerance: 1e-12,
+        ..Default::default()
+    }
+}
+
+/// Result of the large-deformation patch test.
+#[derive(Debug, Clone, Copy)]
+pub struct PatchResult {
+    /// Max |x - F X| over interior (free) nodes [m].
+    pub max_position_error_m: f64,
+    /// Max relative deviation of element Cauchy stress from the analytic one.
+    pub max_stress_error_rel: f64,
+    pub elements: usize,
+}
+
+/// Patch test: a distorted 3x3x3 mesh of the unit cube, Ecoflex, every
+/// boundary node moved by a homogeneous large deformation $\mathbf x = \mathbf F\mathbf X$
+/// (stretches up to 30 %, shear 20 %); the free interior nodes must land at
+/// $\mathbf F\mathbf X$ and every element must carry the analytic stress.
+pub fn patch_test() -> Result<PatchResult, FeError> {
+    let mut spec = BoxSpec::new([1.0, 1.0, 1.0], [3, 3, 3]);
+    spec.distortion = 0.2;
+    spec.seed = 7;
+    let mesh = spec.build()?;
+    let f = [[1.3, 0.2, 0.1], [-0.1, 0.8, 0.15], [0.05, -0.2, 1.1]];
+    let map =
+        |x: [f64; 3]| -> [f64; 3] { std::array::from_fn(|i| (0..3).map(|k| f[i][k] * x[k]).sum()) };
+    let boundary = mesh.node_sets["boundary"].clone();
+    let disp: Vec<[f64; 3]> = boundary
+        .iter()
+        .map(|&n| {
+            let y = map(mesh.nodes[n]);
+            [
+                y[0] - mesh.nodes[n][0],
+                y[1] - mesh.nodes[n][1],
+                y[2] - mesh.nodes[n][2],
+            ]
+        })
+        .collect();
+    let mut model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: ECOFLEX,
+        }],
+        vec![],
+        vec![],
+    )?;
+    model.prescribe_nodes(&boundary, &disp)?;
+    let sol = solve_static(&model, &tight())?;
+    let mut err = 0.0f64;
+    for &n in &model.mesh.node_sets["interior"] {
+        let y = map(model.mesh.nodes[n]);
+        for i in 0..3 {
+            err = err.max((sol.position[n][i] - y[i]).abs());
+        }
+    }
+    // analytic Cauchy stress: sigma = 2 C10/J dev(Bbar) + 2/D1 (J-1) I
+    let (c10, d1) = (11_333.3, 1.96e-6);
+    let j = crate::element::hex8::det3(&f);
+    let mut b = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for k in 0..3 {
+            b[i][k] = (0..3).map(|m| f[i][m] * f[k][m]).sum::<f64>() * j.powf(-2.0 / 3.0);
+        }
+    }
+    let tr = (b[0][0] + b[1][1] + b[2][2]) / 3.0;
+    let p = 2.0 / d1 * (j - 1.0);
+    let exact: [f64; 6] = std::array::from_fn(|k| {
+        let (i, l) = crate::material::VOIGT[k];
+        2.0 * c10 / j * (b[i][l] - if i == l { tr } else { 0.0 }) + if i == l { p } else { 0.0 }
+    });
+    let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut serr = 0.0f64;
+    for s in &sol.cauchy_stress {
+        for k in 0..6 {
+            serr = serr.max((s[k] - exact[k]).abs() / scale);
+        }
+    }
+    Ok(PatchResult {
+        max_position_error_m: err,
+        max_stress_error_rel: serr,
+        elements: model.mesh.elements.len(),
+    })
+}
+
+/// Homogeneous stress-stretch test result.
+#[derive(Debug, Clone, Copy)]
+pub struct StretchResult {
+    pub stretch: f64,
+    /// FE Cauchy stress in the loaded direction [Pa].
+    pub stress_fe_pa: f64,
+    pub stress_analytic_pa: f64,
+    /// FE transverse (free) stretch.
+    pub free_stretch_fe: f64,
+    pub free_stretch_analytic: f64,
+}
+
+/// Uniaxial (`biaxial = false`) or equibiaxial stretch `stretch` of an
+/// Ecoflex cube (2x2x2 elements, symmetry planes, loaded faces displaced,
+/// other faces traction free), against the analytic neo-Hookean response.
+pub fn neo_hookean_stretch(stretch: f64, biaxial: bool) -> Result<StretchResult, FeError> {
+    let mesh = BoxSpec::new([1e-2, 1e-2, 1e-2], [2, 2, 2]).build()?;
+    let d = (stretch - 1.0) * 1e-2;
+    let mut cons = vec![
+        Constraint {
+            node_set: "x_min".into(),
+            components: [true, false, false],
+            displacement_m: [0.0; 3],
+        },
+        Constraint {
+            node_set: "y_min".into(),
+            components: [false, true, false],
+            displacement_m: [0.0; 3],
+        },
+        Constraint {
+            node_set: "z_min".into(),
+            components: [false, false, true],
+            displacement_m: [0.0; 3],
+        },
+        Constraint {
+            node_set: "x_max".into(),
+            components: [true, false, false],
+            displacement_m: [d, 0.0, 0.0],
+        },
+    ];
+    if biaxial {
+        cons.push(Constraint {
+            node_set: "y_max".into(),
+            components: [false, true, false],
+            displacement_m: [0.0, d, 0.0],
+        });
+    }
+    let model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: ECOFLEX,
+        }],
+        vec![],
+        cons,
+    )?;
+    let sol = solve_static(&model, &tight())?;
+    let nz = model.mesh.node_sets["z_max"][0];
+    let free_fe = 1.0 + sol.displacement[nz][2] / 1e-2;
+    let (c10, d1) = (11_333.3, 1.96e-6);
+    let lat = |m: f64| {
+        if biaxial {
+            [stretch, stretch, m]
+        } else {
+            [stretch, m, m]
+        }
+    };
+    let free = bisect(
+        |m| neo_hookean_principal_cauchy(c10, d1, lat(m))[2],
+        0.2,
+        3.0,
+    );
+    let s_exact = neo_hookean_principal_cauchy(c10, d1, lat(free))[0];
+    let s_fe = sol.cauchy_stress.iter().map(|s| s[0]).sum::<f64>() / sol.cauchy_stress.len() as f64;
+    Ok(StretchResult {
+        stretch,
+        stress_fe_pa: s_fe,
+        stress_analytic_pa: s_exact,
+        free_stretch_fe: free_fe,
+        free_stretch_analytic: free,
+    })
+}
+
+/// Bulk modulus used for the incompressible Land problems, as a multiple
+/// of the Guccione C.
+pub const LAND_BULK_RATIO: f64 = 1000.0;
+
+fn guccione(c: f64, bf: f64, bt: f64, bfs: f64, k_ratio: f64) -> MaterialSpec {
+    MaterialSpec::Guccione {
+        c_pa: c,
+        b_f: bf,
+        b_t: bt,
+        b_fs: bfs,
+        bulk_modulus_pa: k_ratio * c,
+        density_kg_m3: 1000.0,
+    }
+}
+
+/// Land 2015 problem 1: deformed z [m] of the point (10, 0.5, 1) mm of the
+/// beam, on a mesh of `divisions` elements (ny, nz even).
+pub fn land_p1(
+    divisions: [usize; 3],
+    k_ratio: f64,
+) -> Result<(f64, crate::results::SolveStats), FeError> {
+    let mesh = BoxSpec::new([10e-3, 1e-3, 1e-3], divisions).build()?;
+    let model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: guccione(2000.0, 8.0, 2.0, 4.0, k_ratio),
+        }],
+        vec![Load::Pressure {
+            surface: "z_min".into(),
+            pressure_pa: 4.0,
+        }],
+        vec![Constraint::fixed("x_min")],
+    )?;
+    let sol = solve_static(
+        &model,
+        &StaticSettings {
+            initial_increment: 0.1,
+            ..Default::default()
+        },
+    )?;
+    let tip = model
+        .mesh
+        .nodes
+        .iter()
+        .position(|p| {
+            (p[0] - 10e-3).abs() < 1e-12
+                && (p[1] - 0.5e-3).abs() < 1e-12
+                && (p[2] - 1e-3).abs() < 1e-12
+        })
+        .ok_or(FeError::InvalidParameter {
+            name: "divisions",
+            value: divisions[1] as f64,
+            allowed: "even in y and z so that (10, 0.5, 1) mm is a node",
+        })?;
+    Ok((sol.position[tip][2], sol.stats))
+}
+
+/// Land 2015 problems 2 (`active = false`) and 3: deformed apex z [m] at
+/// the endocardium and epicardium, on an LV mesh with the given divisions
+/// (circumferential, longitudinal, transmural).
+pub fn land_lv(
+    active: bool,
+    divisions: [usize; 3],
+    k_ratio: f64,
+) -> Result<(f64, f64, crate::results::SolveStats), FeError> {
+    let mesh = EllipsoidSpec::land2015(divisions[0], divisions[1], divisions[2]).build()?;
+    let (mat, p, ta) = if active {
+        (guccione(2000.0, 8.0, 2.0, 4.0, k_ratio), 15e3, 60e3)
+    } else {
+        (guccione(10e3, 1.0, 1.0, 1.0, k_ratio), 10e3, 0.0)
+    };
+    let mut loads = vec![Load::Pressure {
+        surface: "endo".into(),
+        pressure_pa: p,
+    }];
+    if active {
+        loads.push(Load::ActiveTension {
+            element_set: "all".into(),
+            tension_pa: ta,
+        });
+    }
+    let model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: mat,
+        }],
+        loads,
+        vec![Constraint::fixed("base")],
+    )?;
+    let sol = solve_static(
+        &model,
+        &StaticSettings {
+            initial_increment: 0.1,
+            ..Default::default()
+        },
+    )?;
+    let e = model.mesh.node_sets["apex_endo"][0];
+    let o = model.mesh.node_sets["apex_epi"][0];
+    Ok((sol.position[e][2], sol.position[o][2], sol.stats))
+}
+
+/// Thick-sphere inflation result.
+#[derive(Debug, Clone, Copy)]
+pub struct SphereResult {
+    pub pressure_pa: f64,
+    /// FE inner radius [m] (mean over the equator ring and the pole).
+    pub inner_radius_fe_m: f64,
+    pub inner_radius_analytic_m: f64,
+    /// Analytic pressure at the FE inner radius [Pa].
+    pub pressure_analytic_at_fe_radius_pa: f64,
+    pub elements: usize,
+}
+
+/// Incompressible neo-Hookean thick sphere: internal pressure as a function
+/// of the inner stretch $\lambda_a = a/A$,
+/// $p = \int_A^B 2\mu\,(\lambda^2 - \lambda^{-4})\,\frac{R^2}{r^3}\,dR$ with
+/// $r^3 = R^3 + a^3 - A^3$, $\lambda = r/R$ (64-point Gauss-Legendre on [A, B]).
+pub fn sphere_pressure(mu: f64, a0: f64, b0: f64, a: f64) -> f64 {
+    let (x, w) = gauss_legendre_64();
+    let mut p = 0.0;
+    for k in 0..64 {
+        let r0 = 0.5 * (a0 + b0) + 0.5 * (b0 - a0) * x[k];
+        let r = (r0.powi(3) + a.powi(3) - a0.powi(3)).cbrt();
+        let l = r / r0;
+        p += 0.5 * (b0 - a0) * w[k] * 2.0 * mu * (l * l - l.powi(-4)) * r0 * r0 / r.powi(3);
+    }
+    p
+}
+
+fn gauss_legendre_64() -> ([f64; 64], [f64; 64]) {
+    let n = 64;
+    let mut x = [0.0; 64];
+    let mut w = [0.0; 64];
+    for i in 0..n {
+        let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, z);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
+            let dz = p1 / dp;
+            z -= dz;
+            if dz.abs() < 1e-16 {
+                let dp2 = {
+                    let (mut p0, mut p1) = (1.0, z);
+                    for k in 2..=n {
+                        let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+                        p0 = p1;
+                        p1 = p2;
+                    }
+                    n as f64 * (z * p1 - p0) / (z * z - 1.0)
+                };
+                x[i] = z;
+                w[i] = 2.0 / ((1.0 - z * z) * dp2 * dp2);
+                break;
+            }
+        }
+    }
+    (x, w)
+}
+
+/// Inflation of a thick neo-Hookean hemisphere (A = 10 mm, B = 15 mm,
+/// symmetry plane z = 0) to inner stretch about `target_stretch`, with
+/// K/mu = `k_ratio` (the analytic solution is incompressible).
+pub fn sphere_inflation(
+    divisions: [usize; 3],
+    target_stretch: f64,
+    k_ratio: f64,
+) -> Result<SphereResult, FeError> {
+    let (a0, b0) = (10e-3, 15e-3);
+    let mut mesh = EllipsoidSpec {
+        endo_short_radius_m: a0,
+        endo_long_radius_m: a0,
+        epi_short_radius_m: b0,
+        epi_long_radius_m: b0,
+        base_z_m: 0.0,
+        circumferential_divisions: divisions[0],
+        longitudinal_divisions: divisions[1],
+        transmural_divisions: divisions[2],
+        helix_endo_rad: 0.0,
+        helix_epi_rad: 0.0,
+    }
+    .build()?;
+    let mu = 2.0 * 11_333.3;
+    let p = sphere_pressure(mu, a0, b0, target_stretch * a0);
+    // base nodes on the +x axis (v = 0): pin y to remove the rotation about z
+    let pin: Vec<usize> = mesh.node_sets["base"]
+        .iter()
+        .copied()
+        .filter(|&n| mesh.nodes[n][1].abs() < 1e-15 && mesh.nodes[n][0] > 0.0)
+        .collect();
+    mesh.node_sets.insert("pin".into(), pin);
+    let mut axis = mesh.node_sets["apex_endo"].clone();
+    axis.extend_from_slice(&mesh.node_sets["apex_epi"]);
+    mesh.node_sets.insert("axis".into(), axis);
+    let spec = MaterialSpec::NeoHookeanAbaqus {
+        c10_pa: 11_333.3,
+        d1_per_pa: 2.0 / (k_ratio * mu),
+        density_kg_m3: 1070.0,
+    };
+    let model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: spec,
+        }],
+        vec![Load::Pressure {
+            surface: "endo".into(),
+            pressure_pa: p,
+        }],
+        vec![
+            Constraint {
+                node_set: "base".into(),
+                components: [false, false, true],
+                displacement_m: [0.0; 3],
+            },
+            Constraint {
+                node_set: "axis".into(),
+                components: [true, true, false],
+                displacement_m: [0.0; 3],
+            },
+            Constraint {
+                node_set: "pin".into(),
+                components: [false, true, false],
+                displacement_m: [0.0; 3],
+            },
+        ],
+    )?;
+    let sol = solve_static(
+        &model,
+        &StaticSettings {
+            initial_increment: 0.1,
+            ..Default::default()
+        },
+    )?;
+    let ring: Vec<usize> = model.mesh.node_sets["base"]
+        .iter()
+        .copied()
+        .filter(|n| model.mesh.node_sets["endo"].contains(n))
+        .collect();
+    let mut r = 0.0;
+    for &n in &ring {
+        let q = sol.position[n];
+        r += (q[0] * q[0] + q[1] * q[1]).sqrt();
+    }
+    let r_ring = r / ring.len() as f64;
+    let pole = -sol.position[model.mesh.node_sets["apex_endo"][0]][2];
+    let r_fe = 0.5 * (r_ring + pole);
+    let a_exact = bisect(
+        |a| sphere_pressure(mu, a0, b0, a) - p,
+        a0,
+        2.0 * a0 * target_stretch,
+    );
+    Ok(SphereResult {
+        pressure_pa: p,
+        inner_radius_fe_m: r_fe,
+        inner_radius_analytic_m: a_exact,
+        pressure_analytic_at_fe_radius_pa: sphere_pressure(mu, a0, b0, r_fe),
+        elements: model.mesh.elements.len(),
+    })
+}
