@@ -718,20 +718,48 @@ fn abort_between_snapshot_and_rename_keeps_last_complete_snapshot() {
     assert_eq!(files(dir.path()), ["run.xdmf"]);
 }
 
+fn wait_for(path: &Path) {
+    let start = std::time::Instant::now();
+    while !path.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "{} never appeared",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
 #[test]
 fn sigkill_at_arbitrary_moments_never_leaves_unreadable_output() {
     let mut listed = vec![];
-    for delay_ms in [5, 40, 90, 160, 270] {
+    let mut left_temporaries = 0;
+    // Kill 0..150 ms after the writer exists, then once right after a snapshot's rename.
+    for (delay_ms, after) in [
+        (0, "run.xdmf"),
+        (3, "run.xdmf"),
+        (17, "run.xdmf"),
+        (45, "run.xdmf"),
+        (150, "run.xdmf"),
+        (0, "snap_000002.h5"),
+    ] {
         let dir = tempfile::tempdir().unwrap();
         let mut child = spawn_child("loop", dir.path());
+        wait_for(&dir.path().join(after));
         std::thread::sleep(Duration::from_millis(delay_ms));
         child.kill().unwrap(); // SIGKILL: no destructor, no flush
         child.wait().unwrap();
         listed.push(check_killed_run(dir.path()));
+        left_temporaries += files(dir.path())
+            .iter()
+            .filter(|n| n.ends_with(".tmp"))
+            .count();
     }
-    eprintln!("snapshots listed after SIGKILL at 5, 40, 90, 160, 270 ms: {listed:?}");
+    eprintln!(
+        "snapshots listed after each SIGKILL: {listed:?}; temporary files left: {left_temporaries}"
+    );
     assert!(
-        listed.iter().any(|&n| n > 0),
-        "the longest run should have completed a snapshot: {listed:?}"
+        listed[5] >= 2,
+        "killed after snap_000002.h5 appeared, so 2 or 3 are listed: {listed:?}"
     );
 }

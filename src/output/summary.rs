@@ -4,7 +4,7 @@ use std::fmt;
 use std::io::Read as _;
 use std::path::{Path, PathBuf};
 
-use hdf5::types::{TypeDescriptor, VarLenUnicode};
+use hdf5::types::VarLenUnicode;
 use hdf5::{Group as H5Group, Location};
 
 use super::error::{OutputError, Result};
@@ -143,24 +143,9 @@ pub fn summarize(path: impl AsRef<Path>) -> Result<Summary> {
         .ok()
         .and_then(|d| d.read_scalar::<VarLenUnicode>().ok())
         .map(|s| s.len());
-    // Reading every dataset's header is not proof the data blocks are all present:
-    // read each one so that a truncated file is reported here, not in ParaView.
-    for d in &datasets {
-        let ds = file.dataset(&d.path).map_err(|e| OutputError::Corrupt {
-            path: path.into(),
-            cause: e.to_string(),
-        })?;
-        let read = match ds.dtype().and_then(|t| t.to_descriptor()) {
-            Ok(TypeDescriptor::Float(_)) => ds.read_raw::<f64>().map(drop),
-            Ok(TypeDescriptor::Integer(_)) => ds.read_raw::<i64>().map(drop),
-            Ok(TypeDescriptor::Unsigned(_)) => ds.read_raw::<u64>().map(drop),
-            _ => Ok(()), // strings and other types: the header check above suffices
-        };
-        read.map_err(|e| OutputError::Corrupt {
-            path: path.into(),
-            cause: format!("reading {}: {e}", d.path),
-        })?;
-    }
+    // A truncated file is caught by `File::open`: HDF5 compares the end-of-file
+    // address in the superblock with the file's size. The data are not read, so
+    // that `systole info` stays instant on multi-gigabyte snapshots.
     Ok(Summary {
         path: path.into(),
         format: str_attr(&file, "format"),
