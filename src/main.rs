@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use systole::case::{Case, CaseErrors};
-use systole::{bench, run, validate};
+use systole::{bench, output, run, validate};
 
 #[derive(Parser)]
 #[command(
@@ -195,7 +195,7 @@ fn cmd_check(cli: &Cli, paths: &[PathBuf]) -> ExitCode {
 }
 
 fn cmd_info(cli: &Cli, file: &std::path::Path) -> ExitCode {
-    match Err::<String, String>(format!("{}: output reader not merged yet", file.display())) {
+    match output::summarize(file) {
         Ok(summary) => {
             if cli.json {
                 print_json(&serde_json::to_value(&summary).unwrap_or_default());
