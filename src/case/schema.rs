@@ -97,6 +97,10 @@ pub struct Geometry {
     pub gauge_length_mm: Option<f64>,
     pub gauge_width_mm: Option<f64>,
     pub capped: Option<bool>,
+    /// LV fibre helix angle at the endocardium and the epicardium, linear
+    /// through the wall (Land P3: +90 and -90). Default 0 (circumferential).
+    pub fiber_helix_endo_deg: Option<f64>,
+    pub fiber_helix_epi_deg: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
@@ -116,8 +120,9 @@ pub enum GeometryKind {
     Tube,
 }
 
-/// Mesh resolution. For an LV: circumferential, longitudinal, transmural
-/// element counts; for a box or tube: along length, width, height.
+/// Mesh resolution. For an LV or a tube: circumferential, longitudinal
+/// (axial), transmural (radial) element counts; for a box or dog-bone:
+/// along length, width, height.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Mesh {
@@ -147,6 +152,9 @@ pub struct Material {
     pub bf: Option<f64>,
     pub bt: Option<f64>,
     pub bfs: Option<f64>,
+    /// Guccione penalty bulk modulus (the law is incompressible); default
+    /// 1000 C, which keeps |J - 1| below about 1e-3.
+    pub bulk_modulus_kpa: Option<f64>,
     // hgo (fiber-reinforced lamina)
     pub k1_mpa: Option<f64>,
     pub k2: Option<f64>,
@@ -269,6 +277,9 @@ pub struct Loads {
     /// Follower pressure on the endocardium (LV) or on the bottom face
     /// (beam), reached at the end of the load ramp.
     pub pressure_kpa: Option<f64>,
+    /// Surface the pressure acts on: default `endo` for an LV, `z_min` for a
+    /// box (Land P1's bottom face).
+    pub pressure_surface: Option<String>,
     /// Active tension along fibres (Land P3).
     pub active_tension_kpa: Option<f64>,
     /// Body force density (gravity: density x g).

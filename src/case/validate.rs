@@ -322,6 +322,25 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
             _ => {}
         }
     }
+    let lv = matches!(g.kind, IdealizedLv | TruncatedEllipsoid);
+    for (name, v) in [
+        ("fiber_helix_endo_deg", g.fiber_helix_endo_deg),
+        ("fiber_helix_epi_deg", g.fiber_helix_epi_deg),
+    ] {
+        let k = key("geometry", name);
+        match (lv, v) {
+            (true, Some(a)) => ck.range(
+                &k,
+                a,
+                -90.0,
+                90.0,
+                "deg",
+                "fibre angle from the circumferential direction",
+            ),
+            (false, v) => ck.unused(&k, &v, "only LV geometries have a fibre helix"),
+            _ => {}
+        }
+    }
     match g.kind {
         IdealizedLv => {
             if let (Some(r), Some(t)) = (g.outer_radius_mm, g.wall_thickness_mm)
@@ -419,9 +438,10 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
 }
 
 fn mesh(kind: GeometryKind, m: &Mesh, ck: &mut Checker) {
+    // LVs and tubes are meshed in (circumferential, longitudinal, transmural).
     let lv = matches!(
         kind,
-        GeometryKind::IdealizedLv | GeometryKind::TruncatedEllipsoid
+        GeometryKind::IdealizedLv | GeometryKind::TruncatedEllipsoid | GeometryKind::Tube
     );
     let lv_keys = [
         ("circumferential", m.circumferential, 4),
@@ -434,9 +454,9 @@ fn mesh(kind: GeometryKind, m: &Mesh, ck: &mut Checker) {
         ("along_height", m.along_height, 1),
     ];
     let (used, unused, what) = if lv {
-        (lv_keys, box_keys, "an LV geometry")
+        (lv_keys, box_keys, "an LV or tube geometry")
     } else {
-        (box_keys, lv_keys, "a box, dogbone or tube geometry")
+        (box_keys, lv_keys, "a box or dogbone geometry")
     };
     for (name, v, lo) in used {
         let k = key("mesh", name);
@@ -510,6 +530,21 @@ fn material(s: &str, m: &Material, ck: &mut Checker) {
             },
             (false, None) => {}
         }
+    }
+    match (m.model, m.bulk_modulus_kpa) {
+        (Guccione, Some(k)) => ck.positive_up_to(
+            &key(s, "bulk_modulus_kpa"),
+            k,
+            1.0e9,
+            "kPa",
+            "penalty bulk modulus",
+        ),
+        (_, v @ Some(_)) => ck.unused(
+            &key(s, "bulk_modulus_kpa"),
+            &v,
+            "only model = Guccione takes a penalty bulk modulus; others derive K from d1 or nu",
+        ),
+        _ => {}
     }
     match (m.model, m.fiber_angle_deg) {
         (Hgo, Some(a)) => ck.range(
@@ -1058,6 +1093,11 @@ fn time(t: &Time, ck: &mut Checker) {
 }
 
 fn output(o: &Output, ck: &mut Checker) {
+    if !o.fields.is_empty()
+        && let Err(e) = crate::output::Selection::parse(&o.fields)
+    {
+        ck.fail("output.fields", format!("{:?}", o.fields), e.to_string());
+    }
     ck.positive_up_to(
         "output.interval_s",
         o.interval_s,

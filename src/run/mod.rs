@@ -28,8 +28,28 @@ pub struct RunReport {
     pub figures: Vec<(String, f64)>,
 }
 
+pub mod structure;
+
+/// Open the run's output folder (inside the working directory, see
+/// [`crate::output::resolve_run_dir`]) with the case's field selection.
+pub fn open_writer(case: &Case) -> Result<crate::output::OutputWriter, RunError> {
+    let fail = |e: crate::output::OutputError| RunError::Failed(format!("output: {e}"));
+    let dir = crate::output::resolve_run_dir(std::path::Path::new("."), &case.output_dir())
+        .map_err(fail)?;
+    let selection = match case.file.output.as_ref().map(|o| &o.fields) {
+        Some(f) if !f.is_empty() => crate::output::Selection::parse(f).map_err(fail)?,
+        _ => crate::output::Selection::All,
+    };
+    let options = crate::output::OutputOptions {
+        selection,
+        overwrite: true,
+        ..Default::default()
+    };
+    crate::output::OutputWriter::create(dir, &case.text, crate::VERSION, options).map_err(fail)
+}
+
 /// Run a validated case.
-pub fn run_case(case: &Case, _opts: &RunOptions) -> Result<RunReport, RunError> {
+pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
     match case.file.case.physics {
         Physics::Fsi => Err(RunError::SolverMissing {
             physics: "fsi",
@@ -41,11 +61,7 @@ pub fn run_case(case: &Case, _opts: &RunOptions) -> Result<RunReport, RunError> 
             what: "Lattice Boltzmann fluid run driver",
             issue: "the lbm issue",
         }),
-        Physics::Structure => Err(RunError::SolverMissing {
-            physics: "structure",
-            what: "finite-element structural run driver",
-            issue: "the fe core issue",
-        }),
+        Physics::Structure => structure::run(case, opts),
     }
 }
 

@@ -1,0 +1,371 @@
+//! Structural runs: a `physics = "structure"` case mapped onto `fe::Model`
+//! and solved quasi-statically, with the result written through the output
+//! writer. Every value is converted from the case's units to SI here, once.
+
+use std::time::Instant;
+
+use fe::{BoxSpec, Constraint, EllipsoidSpec, Load, MaterialSpec, Mesh, Model, Part, TubeSpec};
+
+use super::{RunError, RunOptions, RunReport, open_writer};
+use crate::case::{Case, CaseFile, GeometryKind, Material, MaterialModel, SolverKind, SupportKind};
+use crate::output::{ElementKind, ElementSet, Field, Snapshot, SolidMesh, TimeSeries};
+
+const MM: f64 = 1e-3;
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// What the case asks for that this build's structural solver cannot do.
+fn missing(what: &'static str) -> RunError {
+    RunError::SolverMissing {
+        physics: "structure",
+        what,
+        issue: "the fe myocardium issue",
+    }
+}
+
+/// Build the mesh from `[geometry]` and `[mesh]` (validated).
+pub fn build_mesh(c: &CaseFile) -> Result<(Mesh, Option<f64>), RunError> {
+    let g = c
+        .geometry
+        .as_ref()
+        .ok_or_else(|| RunError::Failed("no [geometry]".into()))?;
+    let m = c
+        .mesh
+        .as_ref()
+        .ok_or_else(|| RunError::Failed("no [mesh]".into()))?;
+    let n = |v: Option<i64>| v.unwrap_or(1).max(1) as usize;
+    let v = |x: Option<f64>| x.unwrap_or(0.0) * MM;
+    let helix = (
+        g.fiber_helix_endo_deg.unwrap_or(0.0) * DEG,
+        g.fiber_helix_epi_deg.unwrap_or(0.0) * DEG,
+    );
+    let fe_err = |e: fe::FeError| RunError::Failed(format!("mesh generation: {e}"));
+    match g.kind {
+        GeometryKind::IdealizedLv | GeometryKind::TruncatedEllipsoid => {
+            // The seeds' ellipsoid: outer radius R, base-to-apex height H and
+            // wall t, truncated at its equator (base plane z = 0); the
+            // endocardium is the epicardium offset inwards by t on both axes.
+            let spec = if g.kind == GeometryKind::IdealizedLv {
+                let (r, h, t) = (
+                    v(g.outer_radius_mm),
+                    v(g.base_to_apex_mm),
+                    v(g.wall_thickness_mm),
+                );
+                EllipsoidSpec {
+                    endo_short_radius_m: r - t,
+                    endo_long_radius_m: h - t,
+                    epi_short_radius_m: r,
+                    epi_long_radius_m: h,
+                    base_z_m: 0.0,
+                    circumferential_divisions: n(m.circumferential),
+                    longitudinal_divisions: n(m.longitudinal),
+                    transmural_divisions: n(m.transmural),
+                    helix_endo_rad: helix.0,
+                    helix_epi_rad: helix.1,
+                }
+            } else {
+                EllipsoidSpec {
+                    endo_short_radius_m: v(g.endo_short_radius_mm),
+                    endo_long_radius_m: v(g.endo_long_radius_mm),
+                    epi_short_radius_m: v(g.epi_short_radius_mm),
+                    epi_long_radius_m: v(g.epi_long_radius_mm),
+                    base_z_m: v(g.base_z_mm),
+                    circumferential_divisions: n(m.circumferential),
+                    longitudinal_divisions: n(m.longitudinal),
+                    transmural_divisions: n(m.transmural),
+                    helix_endo_rad: helix.0,
+                    helix_epi_rad: helix.1,
+                }
+            };
+            Ok((spec.build().map_err(fe_err)?, Some(spec.base_z_m)))
+        }
+        GeometryKind::Box => {
+            let spec = BoxSpec::new(
+                [v(g.length_mm), v(g.width_mm), v(g.height_mm)],
+                [n(m.along_length), n(m.along_width), n(m.along_height)],
+            );
+            Ok((spec.build().map_err(fe_err)?, None))
+        }
+        GeometryKind::Tube => {
+            if g.capped == Some(true) {
+                return Err(missing("capped tube mesh"));
+            }
+            let (r, t) = (v(g.outer_radius_mm), v(g.wall_thickness_mm));
+            let spec = TubeSpec {
+                inner_radius_m: r - t,
+                outer_radius_m: r,
+                length_m: v(g.length_mm),
+                circumferential_divisions: n(m.circumferential),
+                axial_divisions: n(m.longitudinal),
+                radial_divisions: n(m.transmural),
+            };
+            Ok((spec.build().map_err(fe_err)?, None))
+        }
+        GeometryKind::Dogbone => Err(missing("dog-bone specimen mesh")),
+    }
+}
+
+/// A case material in SI, as the fe crate takes it.
+pub fn material_spec(m: &Material) -> Result<MaterialSpec, RunError> {
+    let need = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    Ok(match m.model {
+        MaterialModel::NeoHookean => MaterialSpec::NeoHookeanAbaqus {
+            c10_pa: need(m.c10_mpa) * 1e6,
+            d1_per_pa: need(m.d1_per_mpa) * 1e-6,
+            density_kg_m3: m.density_kg_m3,
+        },
+        MaterialModel::LinearElastic => MaterialSpec::NeoHookeanFromYoungs {
+            youngs_modulus_pa: need(m.youngs_modulus_mpa) * 1e6,
+            poisson_ratio: need(m.poisson_ratio),
+            density_kg_m3: m.density_kg_m3,
+        },
+        MaterialModel::Guccione => {
+            let c = need(m.c_kpa) * 1e3;
+            MaterialSpec::Guccione {
+                c_pa: c,
+                b_f: need(m.bf),
+                b_t: need(m.bt),
+                b_fs: need(m.bfs),
+                bulk_modulus_pa: m.bulk_modulus_kpa.map(|k| k * 1e3).unwrap_or(1000.0 * c),
+                density_kg_m3: m.density_kg_m3,
+            }
+        }
+        MaterialModel::Hgo => return Err(missing("HGO fibre-reinforced material")),
+    })
+}
+
+/// Map a structure case onto a validated `fe::Model`.
+pub fn build_model(c: &CaseFile) -> Result<(Model, Option<f64>), RunError> {
+    if !c.actuators.is_empty() {
+        return Err(missing("actuators with active strain"));
+    }
+    if c.restraint.is_some() {
+        return Err(missing("restraint layers"));
+    }
+    if c.cavity.is_some() {
+        return Err(missing("fluid cavity modes"));
+    }
+    let (mesh, base_z) = build_mesh(c)?;
+    let g = c.geometry.as_ref().expect("checked by build_mesh");
+    let lv = base_z.is_some();
+    let mat = c
+        .materials
+        .iter()
+        .find(|m| m.name == g.material)
+        .ok_or_else(|| {
+            RunError::Failed(format!("geometry.material {:?} not defined", g.material))
+        })?;
+    let parts = vec![Part {
+        element_set: "all".into(),
+        material: material_spec(mat)?,
+    }];
+    let mut loads = Vec::new();
+    if let Some(l) = &c.loads {
+        if let Some(p) = l.pressure_kpa {
+            let surface = l
+                .pressure_surface
+                .clone()
+                .unwrap_or_else(|| if lv { "endo".into() } else { "z_min".into() });
+            loads.push(Load::Pressure {
+                surface,
+                pressure_pa: p * 1e3,
+            });
+        }
+        if let Some(t) = l.active_tension_kpa {
+            loads.push(Load::ActiveTension {
+                element_set: "all".into(),
+                tension_pa: t * 1e3,
+            });
+        }
+        if let Some(b) = l.body_force_n_m3 {
+            loads.push(Load::BodyForce {
+                element_set: "all".into(),
+                force_per_volume_n_m3: b,
+            });
+        }
+    }
+    let support = c.support.as_ref().map(|s| s.kind).unwrap_or(if lv {
+        SupportKind::FixedBase
+    } else {
+        SupportKind::ClampedEnd
+    });
+    let constraints = match support {
+        SupportKind::FixedBase => vec![Constraint::fixed("base")],
+        SupportKind::ClampedEnd => vec![Constraint::fixed("x_min")],
+        SupportKind::FlexibleBand => return Err(missing("flexible-band support")),
+    };
+    let model = Model::new(mesh, parts, loads, constraints)
+        .map_err(|e| RunError::Failed(format!("model set-up: {e}")))?;
+    Ok((model, base_z))
+}
+
+fn solid_snapshot(model: &Model, positions: &[[f64; 3]], sol: Option<&fe::Solution>) -> SolidMesh {
+    let mesh = &model.mesh;
+    let elements: Vec<usize> = mesh
+        .elements
+        .iter()
+        .flat_map(|e| e.iter().copied())
+        .collect();
+    let element_sets = mesh
+        .element_sets
+        .iter()
+        .map(|(name, els)| ElementSet {
+            name: name.clone(),
+            elements: els.clone(),
+        })
+        .collect();
+    let flat3 = |v: &[[f64; 3]]| {
+        v.iter()
+            .flat_map(|x| x.iter().copied())
+            .collect::<Vec<f64>>()
+    };
+    let mut node_fields = Vec::new();
+    let mut element_fields = Vec::new();
+    if let Some(s) = sol {
+        node_fields.push(Field::vector("displacement", "m", flat3(&s.displacement)));
+        element_fields.push(Field::symmetric_tensor(
+            "cauchy_stress",
+            "Pa",
+            s.cauchy_stress
+                .iter()
+                .flat_map(|x| x.iter().copied())
+                .collect::<Vec<f64>>(),
+        ));
+        element_fields.push(Field::scalar("von_mises_stress", "Pa", s.von_mises.clone()));
+        element_fields.push(Field::vector(
+            "principal_stretches",
+            "1",
+            flat3(&s.principal_stretches),
+        ));
+        element_fields.push(Field::scalar(
+            "volume_ratio",
+            "1",
+            s.mean_dilatation.clone(),
+        ));
+    } else {
+        node_fields.push(Field::vector(
+            "displacement",
+            "m",
+            vec![0.0; 3 * positions.len()],
+        ));
+    }
+    SolidMesh {
+        nodes_m: positions.to_vec(),
+        element_kind: ElementKind::Hex8,
+        elements,
+        element_sets,
+        node_fields,
+        element_fields,
+    }
+}
+
+/// Run a structure case: static solve, output, summary figures.
+pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
+    let c = &case.file;
+    if let Some(s) = &c.solver
+        && s.kind == SolverKind::Explicit
+    {
+        return Err(missing("explicit-dynamics structural run driver"));
+    }
+    let (model, base_z) = build_model(c)?;
+    let mut settings = fe::StaticSettings::default();
+    if let Some(s) = &c.solver {
+        settings.initial_increment = 1.0 / s.load_steps as f64;
+        settings.max_newton_iterations = s.max_newton_iterations as usize;
+        settings.residual_tolerance = s.residual_tolerance;
+    }
+    let mut writer = open_writer(case)?;
+    let reference = model.mesh.nodes.clone();
+    let snap0 = Snapshot {
+        time_s: 0.0,
+        solid: Some(solid_snapshot(&model, &reference, None)),
+        ..Default::default()
+    };
+    writer
+        .write_snapshot(&snap0)
+        .map_err(|e| RunError::Failed(format!("output: {e}")))?;
+    if !opts.quiet && !opts.json {
+        eprintln!(
+            "structure: {} nodes, {} hexahedra, {} load(s); solving quasi-statically",
+            model.mesh.nodes.len(),
+            model.mesh.elements.len(),
+            model.loads.len()
+        );
+    }
+    let start = Instant::now();
+    let sol = fe::solve_static(&model, &settings)
+        .map_err(|e| RunError::Failed(format!("structural solve: {e}")))?;
+    let wall = start.elapsed().as_secs_f64();
+    // The load factor plays the role of time in a quasi-static run.
+    let snap1 = Snapshot {
+        time_s: 1.0,
+        solid: Some(solid_snapshot(&model, &sol.position, Some(&sol))),
+        ..Default::default()
+    };
+    writer
+        .write_snapshot(&snap1)
+        .map_err(|e| RunError::Failed(format!("output: {e}")))?;
+
+    let mut figures: Vec<(String, f64)> = Vec::new();
+    let max_u = sol
+        .displacement
+        .iter()
+        .map(|u| (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt())
+        .fold(0.0, f64::max);
+    figures.push(("max_displacement_mm".into(), max_u / MM));
+    let mut series = TimeSeries::new([("load_factor", "1"), ("lv_volume_m3", "m3")]);
+    if let Some(zb) = base_z {
+        for set in ["apex_endo", "apex_epi"] {
+            if let Some(nodes) = sol.node_sets.get(set)
+                && let Some(&n) = nodes.first()
+            {
+                figures.push((format!("{set}_z_mm"), sol.position[n][2] / MM));
+            }
+        }
+        let v0 = model.mesh.cavity_volume("endo", &reference, zb);
+        let v1 = model.mesh.cavity_volume("endo", &sol.position, zb);
+        if let (Ok(v0), Ok(v1)) = (v0, v1) {
+            figures.push(("cavity_volume_initial_ml".into(), v0 / crate::units::ML_M3));
+            figures.push(("cavity_volume_final_ml".into(), v1 / crate::units::ML_M3));
+            figures.push(("cavity_volume_change_pct".into(), 100.0 * (v1 - v0) / v0));
+            let _ = series.push_row(&[0.0, v0]);
+            let _ = series.push_row(&[1.0, v1]);
+        }
+    }
+    if base_z.is_none()
+        && let Some(g) = &c.geometry
+        && g.kind == GeometryKind::Box
+    {
+        // The far-end probe of a beam: the node nearest (L, W/2, H) in the
+        // reference configuration (Land P1's point (10, 0.5, 1) mm).
+        let probe = [
+            g.length_mm.unwrap_or(0.0) * MM,
+            0.5 * g.width_mm.unwrap_or(0.0) * MM,
+            g.height_mm.unwrap_or(0.0) * MM,
+        ];
+        let d2 = |x: &[f64; 3]| (0..3).map(|i| (x[i] - probe[i]).powi(2)).sum::<f64>();
+        if let Some((n, _)) = reference
+            .iter()
+            .enumerate()
+            .min_by(|a, b| d2(a.1).total_cmp(&d2(b.1)))
+        {
+            figures.push(("probe_x_mm".into(), sol.position[n][0] / MM));
+            figures.push(("probe_z_mm".into(), sol.position[n][2] / MM));
+        }
+    }
+    figures.push((
+        "newton_iterations".into(),
+        sol.stats.newton_iterations as f64,
+    ));
+    figures.push(("load_steps".into(), sol.stats.load_steps as f64));
+    figures.push(("solve_wall_time_s".into(), wall));
+    if series.rows() > 0 {
+        writer
+            .write_time_series(&series)
+            .map_err(|e| RunError::Failed(format!("output: {e}")))?;
+    }
+    Ok(RunReport {
+        case: c.case.name.clone(),
+        output_dir: writer.run_dir().display().to_string(),
+        figures,
+    })
+}
