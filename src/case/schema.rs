@@ -371,9 +371,107 @@ pub struct Fluid {
     pub wale_cw: f64,
     /// Uniform body force density (e.g. a pressure gradient).
     pub body_force_n_m3: Option<[f64; 3]>,
-    /// Fluid-only: the named flow set-up, such as a periodic box or a channel
-    /// (the lbm issue fills in the list).
-    pub setup: Option<String>,
+    /// Fluid-only: axes that wrap around (x, y, z). A face of a
+    /// non-periodic axis is a no-slip wall unless `boundaries` opens it.
+    pub periodic: Option<[bool; 3]>,
+    /// Fluid-only: position of lattice node (0, 0, 0).
+    pub origin_mm: Option<[f64; 3]>,
+    /// Fluid-only: initial state (`rest` or `taylor_green`, the latter with
+    /// amplitude `velocity_scale_m_s` over the periodic box).
+    #[serde(default)]
+    pub initial: InitialFlow,
+    /// Steps between NaN / runaway checks.
+    #[serde(default = "default_fault_interval")]
+    pub fault_check_interval: i64,
+    /// Fluid-only: open or moving boundaries on the box faces.
+    #[serde(default)]
+    pub boundaries: Vec<FluidBoundary>,
+    /// Fluid-only: solid obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+}
+
+fn default_fault_interval() -> i64 {
+    100
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialFlow {
+    #[default]
+    Rest,
+    TaylorGreen,
+}
+
+/// A boundary condition on one face of the fluid box.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidBoundary {
+    pub face: BoxFace,
+    pub kind: FluidBoundaryKind,
+    /// Velocity inlet (peak value for a parabolic profile) or moving-wall
+    /// velocity.
+    pub velocity_m_s: Option<[f64; 3]>,
+    /// Velocity inlet profile.
+    pub profile: Option<InletProfile>,
+    /// Pressure outlet: pressure relative to the reference.
+    pub pressure_pa: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoxFace {
+    XMin,
+    XMax,
+    YMin,
+    YMax,
+    ZMin,
+    ZMax,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FluidBoundaryKind {
+    VelocityInlet,
+    PressureOutlet,
+    MovingWall,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InletProfile {
+    Uniform,
+    /// Parabolic over the non-periodic transverse axes (channel or duct).
+    Parabolic,
+}
+
+/// A solid obstacle in a fluid-only case (lengths in mm).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    pub name: String,
+    pub shape: ObstacleShape,
+    pub centre_mm: Option<[f64; 3]>,
+    pub radius_mm: Option<f64>,
+    /// Cylinder axis (need not be unit); infinite unless `length_mm`.
+    pub axis: Option<[f64; 3]>,
+    pub length_mm: Option<f64>,
+    /// Box corners.
+    pub min_mm: Option<[f64; 3]>,
+    pub max_mm: Option<[f64; 3]>,
+    /// Closed triangulated surface (ASCII STL, mm), relative to the case file.
+    pub stl_file: Option<String>,
+    /// Rigid wall velocity.
+    pub velocity_m_s: Option<[f64; 3]>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObstacleShape {
+    Sphere,
+    Cylinder,
+    Box,
+    Stl,
 }
 
 fn blood_density() -> f64 {
