@@ -9,6 +9,7 @@
 //! - [`units`]: SI to lattice, and the checks that refuse a bad case;
 //! - [`fluid`]: the state and its step; [`problems`]: verification problems.
 
+pub mod bench;
 pub mod boundary;
 pub mod collision;
 pub mod error;
@@ -16,6 +17,7 @@ pub mod fluid;
 pub mod geometry;
 pub mod kernel;
 pub mod lattice;
+pub mod problems;
 pub mod real;
 pub mod units;
 pub mod wale;

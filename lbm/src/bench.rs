@@ -1,0 +1,113 @@
+//! Measurement kernels for `systole bench lbm` (never timed tests).
+//!
+//! - [`stream_bandwidth`]: the in-place read-modify-write kernel
+//!   $a_i \leftarrow c\,a_i + b_i$, counted as 3 streams of 8 bytes per element
+//!   (no write-allocate, as in AA streaming).
+//! - [`sweep_mlups`]: million lattice-node updates per second of a periodic box.
+//! - [`cavity_mlups`]: the same on an ellipsoid filling about a quarter of its
+//!   box, counting fluid updates only, to price skipping solid nodes.
+
+use crate::collision::Operator;
+use crate::error::LbmError;
+use crate::fluid::{Fluid, FluidConfig};
+use crate::real::Storage;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Bytes one node update moves: 19 populations read and written, plus the
+/// WALE velocity (3 read, 3 written; neighbours come from cache).
+pub fn bytes_per_update(storage_bytes: usize, les: bool) -> usize {
+    2 * 19 * storage_bytes + if les { 6 * storage_bytes } else { 0 }
+}
+
+/// Best bandwidth [B/s] of `a = c a + b` over `repeats` passes on two arrays
+/// of `len` f64, on the current rayon pool.
+pub fn stream_bandwidth(len: usize, repeats: usize) -> f64 {
+    let mut a = vec![1.0f64; len];
+    let b = vec![0.5f64; len];
+    let c = 0.999;
+    let chunk = 1 << 16;
+    let mut best = f64::INFINITY;
+    for _ in 0..repeats {
+        let t = Instant::now();
+        a.par_chunks_mut(chunk)
+            .zip(b.par_chunks(chunk))
+            .for_each(|(a, b)| {
+                for (x, y) in a.iter_mut().zip(b) {
+                    *x = c * *x + *y;
+                }
+            });
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    std::hint::black_box(&a);
+    (3 * 8 * len) as f64 / best
+}
+
+/// Measured rate of one configuration.
+#[derive(Debug, Clone)]
+pub struct Rate {
+    pub mlups: f64,
+    pub steps: u64,
+    pub seconds: f64,
+}
+
+fn time_steps<T: Storage>(
+    f: &mut Fluid<T>,
+    steps: u64,
+    updates_per_step: f64,
+) -> Result<Rate, LbmError> {
+    f.run(2)?; // warm-up, one even and one odd step
+    let t = Instant::now();
+    f.run(steps)?;
+    let seconds = t.elapsed().as_secs_f64();
+    Ok(Rate {
+        mlups: updates_per_step * steps as f64 / seconds / 1e6,
+        steps,
+        seconds,
+    })
+}
+
+/// MLUPS of a periodic `n`^3 box (a decaying shear wave, so the collision
+/// works on non-trivial values) on the current rayon pool.
+pub fn sweep_mlups<T: Storage>(
+    n: usize,
+    operator: Operator,
+    wale: Option<f64>,
+    steps: u64,
+) -> Result<Rate, LbmError> {
+    let mut cfg = FluidConfig::lattice([n, n, n], 1e-3, operator);
+    cfg.wale_cw = wale;
+    let mut f = Fluid::<T>::new(&cfg)?;
+    let k = 2.0 * std::f64::consts::PI / n as f64;
+    f.initialise(|p| (1.0, [0.03 * (k * p[1]).sin(), 0.01 * (k * p[2]).cos(), 0.0]));
+    time_steps(&mut f, steps, (n * n * n) as f64)
+}
+
+/// Fluid-node MLUPS in an `n`^3 box holding a fluid ellipsoid with
+/// semi-axes (0.28, 0.28, 0.45) n: about 24 % of the box is fluid.
+pub fn cavity_mlups<T: Storage>(
+    n: usize,
+    operator: Operator,
+    wale: Option<f64>,
+    steps: u64,
+) -> Result<(Rate, f64), LbmError> {
+    let mut cfg = FluidConfig::lattice([n, n, n], 1e-3, operator);
+    cfg.wale_cw = wale;
+    let mut f = Fluid::<T>::new(&cfg)?;
+    let c = 0.5 * (n as f64 - 1.0);
+    let (a, b) = (0.28 * n as f64, 0.45 * n as f64);
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                let (dx, dy, dz) = (x as f64 - c, y as f64 - c, z as f64 - c);
+                if (dx * dx + dy * dy) / (a * a) + dz * dz / (b * b) > 1.0 {
+                    f.set_solid([x, y, z], 0)?;
+                }
+            }
+        }
+    }
+    f.initialise(|p| (1.0, [0.01 * ((p[2] - c) / b).sin(), 0.0, 0.0]));
+    let fluid = f.fluid_cells() as f64;
+    let rate = time_steps(&mut f, steps, fluid)?;
+    Ok((rate, fluid / (n * n * n) as f64))
+}
