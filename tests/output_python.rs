@@ -143,8 +143,15 @@ fn python_reader_rejects_damaged_output() {
 }
 
 #[test]
-#[ignore = "debugging aid: writes a run to $SYSTOLE_KEEP_RUN"]
+#[ignore = "debugging aid: writes a run to $SYSTOLE_KEEP_RUN (element kind $SYSTOLE_KEEP_KIND, default Hex27)"]
 fn keep_a_run_for_inspection() {
     let dir = std::env::var("SYSTOLE_KEEP_RUN").unwrap();
-    sup::write_run(Path::new(&dir), 3, ElementKind::Hex27);
+    let kind = match std::env::var("SYSTOLE_KEEP_KIND").as_deref() {
+        Ok("Tet4") => ElementKind::Tet4,
+        Ok("Tet10") => ElementKind::Tet10,
+        Ok("Hex8") => ElementKind::Hex8,
+        Ok("Hex20") => ElementKind::Hex20,
+        _ => ElementKind::Hex27,
+    };
+    sup::write_run(Path::new(&dir), 3, kind);
 }

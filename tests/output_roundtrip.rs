@@ -763,3 +763,47 @@ fn sigkill_at_arbitrary_moments_never_leaves_unreadable_output() {
         "killed after snap_000002.h5 appeared, so 2 or 3 are listed: {listed:?}"
     );
 }
+
+/// Measurement aid, not a test: write throughput of a 128^3 fluid snapshot
+/// (pressure f32 + velocity f32, 33.5 MB), with and without fsync.
+/// `cargo test --release --test output_roundtrip -- --ignored --nocapture measure`
+#[test]
+#[ignore = "measurement aid; prints timings"]
+fn measure_write_throughput() {
+    let n = 128;
+    let cells = n * n * n;
+    let grid = systole::output::UniformGrid {
+        origin_m: [0.0; 3],
+        spacing_m: [1e-4; 3],
+        cells: [n; 3],
+        cell_fields: vec![
+            systole::output::Field::scalar("pressure", "Pa", vec![1.0f32; cells]),
+            systole::output::Field::vector("velocity", "m/s", vec![0.5f32; 3 * cells]),
+        ],
+    };
+    let mb = (cells * 16) as f64 / 1e6;
+    for fsync in [true, false] {
+        let dir = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
+        let opts = OutputOptions {
+            fsync,
+            ..Default::default()
+        };
+        let mut w = OutputWriter::create(dir.path(), "", "v", opts).unwrap();
+        let mut snap = Snapshot {
+            fluid: Some(grid.clone()),
+            ..Default::default()
+        };
+        let start = std::time::Instant::now();
+        let reps = 5;
+        for k in 0..reps {
+            snap.time_s = k as f64;
+            w.write_snapshot(&snap).unwrap();
+        }
+        let s = start.elapsed().as_secs_f64() / reps as f64;
+        eprintln!(
+            "fsync {fsync}: {:.1} ms per {mb:.1} MB snapshot = {:.0} MB/s",
+            s * 1e3,
+            mb / s
+        );
+    }
+}

@@ -86,11 +86,14 @@
 //!
 //! ## Opening the output
 //!
-//! - **ParaView**: File > Open `run.xdmf`, choose the *XDMF Reader*
-//!   (`Xdmf3ReaderS` or `Xdmf3ReaderT`). The time slider steps through the
-//!   snapshots; the blocks are `fluid` (cell data), `solid` (with the element
-//!   sets as sets), `surface_<name>` and `particles` (points; use the *Point
-//!   Gaussian* representation).
+//! - **ParaView**: File > Open `run.xdmf` and pick an XDMF reader. The time
+//!   slider steps through the snapshots; the blocks are `fluid` (cell data on a
+//!   rectilinear grid), `solid` (with one sub-block per element set),
+//!   `surface_<name>` and `particles` (vertices; use the *Point Gaussian*
+//!   representation). Symmetric tensors appear with 9 components. This was
+//!   checked with VTK's `vtkXdmfReader` (ParaView's "Xdmf Reader") from the
+//!   `vtk` wheel, by `tests/python/check_vtk.py` (manual: the wheel is large);
+//!   ParaView's newer "Xdmf3 Reader S/T" were not available to test here.
 //! - **h5py**:
 //!   ```python
 //!   import h5py
