@@ -17,5 +17,5 @@ pub use mesh::{BoxSpec, EllipsoidSpec, Mesh, TubeSpec};
 pub use model::{Constraint, Load, Model, Part};
 pub use results::{Solution, SolveStats};
 pub use solver::linear::LinearSolverKind;
-pub use solver::statics::{StaticSettings, StaticSolver, solve_static};
+pub use solver::statics::{AugmentedLagrangian, StaticSettings, StaticSolver, solve_static};
 pub mod verification;

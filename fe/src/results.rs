@@ -22,8 +22,20 @@ pub struct SolveStats {
     /// Wall time in sparse factorization and triangular solves [s].
     pub factorization_seconds: f64,
     pub total_seconds: f64,
+    /// Augmented-Lagrangian multiplier updates done.
+    pub augmented_updates: usize,
+    /// Final max over elements of |Jbar - 1|.
+    pub max_volume_change: f64,
+    /// Numeric factorizations by kind (a failed Cholesky falls back to LU).
+    pub cholesky_factorizations: usize,
+    pub lu_factorizations: usize,
+    /// Unknowns (3 per node, constrained included) and stored matrix entries.
+    pub dofs: usize,
+    pub matrix_entries: usize,
     /// Strain energy at the final state [J].
     pub strain_energy: f64,
+    /// Residual norms [N] of the Newton iterations of the last converged increment.
+    pub last_increment_residuals: Vec<f64>,
     /// (load factor, Newton iterations) per converged increment.
     pub history: Vec<(f64, usize)>,
 }
@@ -87,6 +99,8 @@ pub fn postprocess(model: &Model, x: &[[f64; 3]]) -> Solution {
             frames: &mesh.frames[e],
             material: model.material_of(e),
             active_tension: model.active_tension[e],
+            pressure_multiplier: 0.0,
+            velocity: None,
         };
         let mut f = [0.0; 24];
         let mut k = [[0.0; 24]; 24];

@@ -7,7 +7,7 @@ use crate::error::FeError;
 use crate::material::MaterialSpec;
 use crate::mesh::{BoxSpec, EllipsoidSpec};
 use crate::model::{Constraint, Load, Model, Part};
-use crate::solver::statics::{StaticSettings, solve_static};
+use crate::solver::statics::{AugmentedLagrangian, StaticSettings, solve_static};
 
 /// Ecoflex 00-30, Abaqus neo-Hookean (REFERENCE.md).
 pub const ECOFLEX: MaterialSpec = MaterialSpec::NeoHookeanAbaqus {
@@ -234,6 +234,7 @@ fn guccione(c: f64, bf: f64, bt: f64, bfs: f64, k_ratio: f64) -> MaterialSpec {
 pub fn land_p1(
     divisions: [usize; 3],
     k_ratio: f64,
+    al: Option<AugmentedLagrangian>,
 ) -> Result<(f64, crate::results::SolveStats), FeError> {
     let mesh = BoxSpec::new([10e-3, 1e-3, 1e-3], divisions).build()?;
     let model = Model::new(
@@ -252,6 +253,7 @@ pub fn land_p1(
         &model,
         &StaticSettings {
             initial_increment: 0.1,
+            augmented_lagrangian: al,
             ..Default::default()
         },
     )?;
@@ -279,6 +281,7 @@ pub fn land_lv(
     active: bool,
     divisions: [usize; 3],
     k_ratio: f64,
+    al: Option<AugmentedLagrangian>,
 ) -> Result<(f64, f64, crate::results::SolveStats), FeError> {
     let mesh = EllipsoidSpec::land2015(divisions[0], divisions[1], divisions[2]).build()?;
     let (mat, p, ta) = if active {
@@ -309,6 +312,7 @@ pub fn land_lv(
         &model,
         &StaticSettings {
             initial_increment: 0.1,
+            augmented_lagrangian: al,
             ..Default::default()
         },
     )?;

@@ -159,6 +159,26 @@ impl Pattern {
     }
 }
 
+/// Mean dilatation $\bar J_e = v_e/V_e$ of every element at positions `x`
+/// (0 for an element with a non-positive Gauss-point J).
+pub fn mean_dilatations(model: &Model, x: &[[f64; 3]], out: &mut [f64]) {
+    let mesh = &model.mesh;
+    out.par_iter_mut().enumerate().for_each(|(e, o)| {
+        let x0 = mesh.element_coords(e, &mesh.nodes);
+        let xc = mesh.element_coords(e, x);
+        let (mut v0, mut v) = (0.0, 0.0);
+        let mut ok = true;
+        for &xi in &QP_XI {
+            let d0 = hex8::gradients(&x0, xi).1;
+            let d = hex8::gradients(&xc, xi).1;
+            ok &= d > 0.0;
+            v0 += d0;
+            v += d;
+        }
+        *o = if ok { v / v0 } else { 0.0 };
+    });
+}
+
 /// Totals of one assembly.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct AssemblyTotals {
@@ -180,8 +200,50 @@ pub fn assemble<const TANGENT: bool>(
     values: &mut [f64],
     residual: &mut [f64],
 ) -> Result<AssemblyTotals, StepFailure> {
+    assemble_with::<TANGENT>(
+        model,
+        pat,
+        &Extras {
+            x,
+            lambda,
+            multipliers: None,
+            velocity: None,
+        },
+        values,
+        residual,
+        None,
+    )
+}
+
+/// Optional inputs of [`assemble_with`].
+#[derive(Clone, Copy)]
+pub struct Extras<'a> {
+    /// Current positions [m].
+    pub x: &'a [[f64; 3]],
+    /// Load factor.
+    pub lambda: f64,
+    /// Augmented-Lagrangian pressure multiplier per element [Pa].
+    pub multipliers: Option<&'a [f64]>,
+    /// Nodal velocities [m/s] and bulk viscosity (b1, b2), explicit only.
+    pub velocity: Option<(&'a [[f64; 3]], [f64; 2])>,
+}
+
+/// [`assemble`] with multipliers, velocities, and the external force
+/// (pressure + body force, before constraints) written to `external` if given.
+pub fn assemble_with<const TANGENT: bool>(
+    model: &Model,
+    pat: &Pattern,
+    ex: &Extras<'_>,
+    values: &mut [f64],
+    residual: &mut [f64],
+    mut external: Option<&mut [f64]>,
+) -> Result<AssemblyTotals, StepFailure> {
+    let (x, lambda) = (ex.x, ex.lambda);
     let mesh = &model.mesh;
     residual.iter_mut().for_each(|r| *r = 0.0);
+    if let Some(ext) = external.as_deref_mut() {
+        ext.iter_mut().for_each(|r| *r = 0.0);
+    }
     if TANGENT {
         values.iter_mut().for_each(|v| *v = 0.0);
     }
@@ -203,6 +265,18 @@ pub fn assemble<const TANGENT: bool>(
                     frames: &mesh.frames[e],
                     material: model.material_of(e),
                     active_tension: lambda * model.active_tension[e],
+                    pressure_multiplier: ex.multipliers.map_or(0.0, |m| m[e]),
+                    velocity: None,
+                };
+                let vel;
+                let inp = if let Some((v, b)) = ex.velocity {
+                    vel = mesh.element_coords(e, v);
+                    ElementInput {
+                        velocity: Some((&vel, b)),
+                        ..inp
+                    }
+                } else {
+                    inp
                 };
                 let mut f = [0.0; 24];
                 let mut k = [[0.0; 24]; 24];
@@ -281,6 +355,13 @@ pub fn assemble<const TANGENT: bool>(
                 residual[3 * face[a] + i] -= f[3 * a + i];
             }
         }
+        if let Some(ext) = external.as_deref_mut() {
+            for a in 0..4 {
+                for i in 0..3 {
+                    ext[3 * face[a] + i] += f[3 * a + i];
+                }
+            }
+        }
         if TANGENT {
             let offs = &pat.face_offsets[fi];
             for b in 0..4 {
@@ -299,6 +380,11 @@ pub fn assemble<const TANGENT: bool>(
     // body force and springs
     for d in 0..pat.n {
         residual[d] -= lambda * pat.body_load[d];
+    }
+    if let Some(ext) = external.as_deref_mut() {
+        for d in 0..pat.n {
+            ext[d] += lambda * pat.body_load[d];
+        }
     }
     for (nidx, &ks) in model.spring.iter().enumerate() {
         if ks == 0.0 {
@@ -356,4 +442,76 @@ pub fn assemble<const TANGENT: bool>(
         strain_energy: energy,
         external_norm: ext2.sqrt(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::MaterialSpec;
+    use crate::mesh::EllipsoidSpec;
+    use crate::model::{Constraint, Load, Part};
+
+    /// Max |K_ij - K_ji| / max |K| over the assembled matrix.
+    fn asymmetry(pat: &Pattern, v: &[f64]) -> f64 {
+        let mut map = std::collections::HashMap::new();
+        let mut kmax = 0.0f64;
+        for c in 0..pat.n {
+            for p in pat.col_ptr[c] as usize..pat.col_ptr[c + 1] as usize {
+                map.insert((pat.row_idx[p] as usize, c), v[p]);
+                kmax = kmax.max(v[p].abs());
+            }
+        }
+        map.iter()
+            .map(|(&(r, c), &a)| (a - map[&(c, r)]).abs())
+            .fold(0.0, f64::max)
+            / kmax
+    }
+
+    #[test]
+    fn pressure_tangent_symmetric_when_surface_boundary_fixed() {
+        let mesh = EllipsoidSpec::land2015(12, 6, 2).build().unwrap();
+        let mat = MaterialSpec::NeoHookeanAbaqus {
+            c10_pa: 5e3,
+            d1_per_pa: 1e-5,
+            density_kg_m3: 1e3,
+        };
+        let model = Model::new(
+            mesh,
+            vec![Part {
+                element_set: "all".into(),
+                material: mat,
+            }],
+            vec![Load::Pressure {
+                surface: "endo".into(),
+                pressure_pa: 2e3,
+            }],
+            vec![Constraint::fixed("base")],
+        )
+        .unwrap();
+        let pat = Pattern::new(&model);
+        // a deformed, non-symmetric state
+        let x: Vec<[f64; 3]> = model
+            .mesh
+            .nodes
+            .iter()
+            .map(|p| {
+                if model.mesh.node_sets["base"]
+                    .contains(&model.mesh.nodes.iter().position(|q| q == p).unwrap())
+                {
+                    *p
+                } else {
+                    [
+                        p[0] * 1.05 + 1e-4 * p[2].sin(),
+                        p[1] * 0.98 + 2e-4,
+                        p[2] * 1.02 + 0.1 * p[0] * p[1] / 1e-2,
+                    ]
+                }
+            })
+            .collect();
+        let mut v = vec![0.0; pat.nnz()];
+        let mut r = vec![0.0; pat.n];
+        assemble::<true>(&model, &pat, &x, 1.0, &mut v, &mut r).unwrap();
+        let a = asymmetry(&pat, &v);
+        assert!(a < 1e-12, "asymmetry {a}");
+    }
 }

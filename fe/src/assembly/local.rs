@@ -35,6 +35,16 @@ pub struct ElementInput<'a> {
     pub material: &'a Material,
     /// Active fibre tension $T_a$ [Pa] (second Piola-Kirchhoff).
     pub active_tension: f64,
+    /// Augmented-Lagrangian pressure multiplier $\hat p_e$ [Pa]: the volumetric
+    /// energy becomes $V_e[\hat p_e(\bar J_e - 1) + U(\bar J_e)]$ (0 = pure penalty).
+    pub pressure_multiplier: f64,
+    /// Explicit dynamics only: nodal velocities [m/s] and the bulk viscosity
+    /// coefficients $(b_1, b_2)$. The element pressure gains
+    /// $q = b_1\rho c_d L\,\dot\varepsilon_v - \rho\,(b_2 L\,\dot\varepsilon_v)^2\,[\dot\varepsilon_v<0]$
+    /// with $\dot\varepsilon_v = \dot{\bar J}_e/\bar J_e$, $L = v_e^{1/3}$ and
+    /// $c_d = \sqrt{(K + \tfrac43\mu)/\rho}$ (as Abaqus/Explicit; tension positive).
+    /// Not differentiated: no tangent.
+    pub velocity: Option<(&'a [[f64; 3]; 8], [f64; 2])>,
 }
 
 /// Scalar results of one element evaluation.
@@ -218,8 +228,23 @@ pub fn evaluate<const TANGENT: bool>(
     let k = inp.material.bulk_modulus;
     let jbar = vol_cur / vol_ref;
     out.mean_dilatation = jbar;
-    let p = k * (jbar - 1.0);
-    out.energy += vol_ref * 0.5 * k * (jbar - 1.0) * (jbar - 1.0);
+    let mut p = inp.pressure_multiplier + k * (jbar - 1.0);
+    if let Some((vel, [b1, b2])) = inp.velocity {
+        let mut dvdt = 0.0;
+        for a in 0..8 {
+            dvdt += dv[a][0] * vel[a][0] + dv[a][1] * vel[a][1] + dv[a][2] * vel[a][2];
+        }
+        let rate = dvdt / vol_cur;
+        let rho = inp.material.density;
+        let len = vol_cur.cbrt();
+        let cd = ((k + 4.0 / 3.0 * inp.material.shear_modulus()) / rho).sqrt();
+        p += b1 * rho * cd * len * rate;
+        if rate < 0.0 {
+            p -= rho * (b2 * len * rate).powi(2);
+        }
+    }
+    out.energy +=
+        vol_ref * (inp.pressure_multiplier * (jbar - 1.0) + 0.5 * k * (jbar - 1.0) * (jbar - 1.0));
     for a in 0..8 {
         for i in 0..3 {
             force[3 * a + i] += p * dv[a][i];
@@ -295,6 +320,8 @@ mod tests {
             frames: &fr,
             material: &m,
             active_tension: ta,
+            pressure_multiplier: 0.0,
+            velocity: None,
         };
         let mut f = [0.0; 24];
         let mut k = [[0.0; 24]; 24];

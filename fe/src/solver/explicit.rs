@@ -1,1 +1,489 @@
-//! Explicit dynamics (to come in this file).
+//! Explicit dynamics: central differences with a lumped mass matrix.
+//!
+//! $$ \mathbf v^{n+1/2} = \frac{(1 - \tfrac12\alpha\Delta t)\,\mathbf v^{n-1/2}
+//!      + \Delta t\,\mathbf M^{-1}\left(\mathbf f_{ext}^n - \mathbf f_{int}^n\right)}{1 + \tfrac12\alpha\Delta t},
+//!    \qquad \mathbf x^{n+1} = \mathbf x^n + \Delta t\,\mathbf v^{n+1/2}, $$
+//!
+//! with $\mathbf M$ the row-sum lumped mass ($m_a = \int \rho N_a\,dV$), optional
+//! mass-proportional damping $\alpha$ [1/s], and bulk viscosity in the element
+//! pressure (see [`crate::assembly::local::ElementInput::velocity`]).
+//!
+//! Stable time step: $\Delta t = s\,\min_e L_e / c_d$, with $L_e = V_e / A_{max}$
+//! (element volume over its largest face area, current configuration),
+//! $c_d = \sqrt{(K + \tfrac43\mu)/\rho}$ and the safety factor $s$. It is
+//! re-estimated every `dt_update_interval` steps. Mass scaling raises the
+//! density of every element whose own step is below `target_time_step` so
+//! that it reaches it; the added mass is reported.
+//!
+//! Energies: kinetic $\tfrac12\sum m v^2$, internal (strain energy of the
+//! elements and springs), external work $\sum \tfrac12(\mathbf f^n_{ext}+\mathbf f^{n+1}_{ext})\cdot\Delta\mathbf x$
+//! and damping dissipation. The balance
+//! $E_{kin} + E_{int} + E_{damp} - W_{ext}$ stays near zero for a correct run.
+//!
+//! # FSI interface
+//!
+//! [`ExplicitDynamics::advance`] integrates over a given interval with
+//! given tractions [Pa] on the nodes of the coupling surface and returns the
+//! surface positions and velocities. It allocates nothing: every buffer is
+//! created in [`ExplicitDynamics::new`].
+
+use crate::assembly::global::{self, Extras, Pattern};
+use crate::element::hex8::{self, FACES, QP_XI};
+use crate::element::quad4;
+use crate::error::{FeError, StepFailure, check_range};
+use crate::model::Model;
+use crate::results::{self, Solution};
+
+/// Settings of the explicit solver (SI).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExplicitSettings {
+    /// Fraction of the estimated stable step used, in (0, 1].
+    pub time_step_safety: f64,
+    /// Mass scaling target step [s] (None: no mass scaling).
+    pub target_time_step: Option<f64>,
+    /// Linear and quadratic bulk viscosity coefficients (Abaqus defaults 0.06, 1.2).
+    pub bulk_viscosity: [f64; 2],
+    /// Mass-proportional damping alpha [1/s].
+    pub mass_damping_per_s: f64,
+    /// Steps between stable-step re-estimates.
+    pub dt_update_interval: usize,
+    /// Surface set exchanged with the fluid (None: no coupling surface).
+    pub coupling_surface: Option<String>,
+}
+
+impl Default for ExplicitSettings {
+    fn default() -> Self {
+        Self {
+            time_step_safety: 0.8,
+            target_time_step: None,
+            bulk_viscosity: [0.06, 1.2],
+            mass_damping_per_s: 0.0,
+            dt_update_interval: 50,
+            coupling_surface: None,
+        }
+    }
+}
+
+/// Energy history sample.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnergySample {
+    pub time_s: f64,
+    pub kinetic_j: f64,
+    pub internal_j: f64,
+    pub external_work_j: f64,
+    pub damping_j: f64,
+}
+
+impl EnergySample {
+    /// $E_{kin} + E_{int} + E_{damp} - W_{ext}$ [J].
+    pub fn balance_error_j(&self) -> f64 {
+        self.kinetic_j + self.internal_j + self.damping_j - self.external_work_j
+    }
+}
+
+/// Borrowed view of the coupling surface after [`ExplicitDynamics::advance`].
+#[derive(Debug, Clone, Copy)]
+pub struct SurfaceState<'a> {
+    /// Node ids of the coupling surface (the order of the two arrays below).
+    pub nodes: &'a [usize],
+    pub positions: &'a [[f64; 3]],
+    pub velocities: &'a [[f64; 3]],
+}
+
+/// Explicit dynamics state and scratch.
+pub struct ExplicitDynamics {
+    pub model: Model,
+    pub settings: ExplicitSettings,
+    pat: Pattern,
+    mass: Vec<f64>,
+    /// Mass added by mass scaling [kg].
+    pub added_mass_kg: f64,
+    pub total_mass_kg: f64,
+    x: Vec<[f64; 3]>,
+    v: Vec<[f64; 3]>,
+    residual: Vec<f64>,
+    external: Vec<f64>,
+    external_prev: Vec<f64>,
+    coupling_nodes: Vec<usize>,
+    coupling_faces: Vec<[usize; 4]>,
+    /// Position of each face node in `coupling_nodes`.
+    coupling_face_local: Vec<[usize; 4]>,
+    coupling_force: Vec<[f64; 3]>,
+    coupling_area: Vec<[f64; 3]>,
+    surface_x: Vec<[f64; 3]>,
+    surface_v: Vec<[f64; 3]>,
+    /// Per-element density scale (mass scaling), for the stable step.
+    density_scale: Vec<f64>,
+    lambda: f64,
+    pub time_s: f64,
+    pub steps: usize,
+    pub dt_s: f64,
+    pub energy: EnergySample,
+    strain_energy: f64,
+}
+
+impl ExplicitDynamics {
+    pub fn new(model: Model, settings: ExplicitSettings) -> Result<Self, FeError> {
+        check_range(
+            "time_step_safety",
+            settings.time_step_safety,
+            0.0,
+            1.0,
+            false,
+            true,
+            "in (0, 1]",
+        )?;
+        if let Some(t) = settings.target_time_step {
+            check_range(
+                "target_time_step",
+                t,
+                0.0,
+                f64::INFINITY,
+                false,
+                false,
+                "finite and > 0",
+            )?;
+        }
+        check_range(
+            "bulk_viscosity[0]",
+            settings.bulk_viscosity[0],
+            0.0,
+            10.0,
+            true,
+            true,
+            "in [0, 10]",
+        )?;
+        check_range(
+            "bulk_viscosity[1]",
+            settings.bulk_viscosity[1],
+            0.0,
+            10.0,
+            true,
+            true,
+            "in [0, 10]",
+        )?;
+        check_range(
+            "mass_damping_per_s",
+            settings.mass_damping_per_s,
+            0.0,
+            f64::INFINITY,
+            true,
+            false,
+            "finite and >= 0",
+        )?;
+        check_range(
+            "dt_update_interval",
+            settings.dt_update_interval as f64,
+            1.0,
+            1e9,
+            true,
+            true,
+            ">= 1",
+        )?;
+        let pat = Pattern::new(&model);
+        let mesh = &model.mesh;
+        let nn = mesh.nodes.len();
+        let ne = mesh.elements.len();
+        let mut density_scale = vec![1.0; ne];
+        if let Some(target) = settings.target_time_step {
+            for e in 0..ne {
+                let dt = element_stable_dt(&model, e, &mesh.nodes, 1.0) * settings.time_step_safety;
+                if dt < target {
+                    density_scale[e] = (target / dt).powi(2);
+                }
+            }
+        }
+        let mut mass = vec![0.0; nn];
+        let mut added = 0.0;
+        let mut total = 0.0;
+        for (e, el) in mesh.elements.iter().enumerate() {
+            let x = mesh.element_coords(e, &mesh.nodes);
+            let rho = model.material_of(e).density;
+            for &xi in &QP_XI {
+                let (_, det) = hex8::gradients(&x, xi);
+                let n = hex8::shape(xi);
+                for a in 0..8 {
+                    let m = rho * n[a] * det;
+                    mass[el[a]] += m * density_scale[e];
+                    total += m;
+                    added += m * (density_scale[e] - 1.0);
+                }
+            }
+        }
+        let (coupling_nodes, coupling_faces) = match &settings.coupling_surface {
+            Some(name) => {
+                let faces = mesh.surface_set(name)?.to_vec();
+                let mut nodes: Vec<usize> = faces.iter().flatten().copied().collect();
+                nodes.sort_unstable();
+                nodes.dedup();
+                (nodes, faces)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        let coupling_face_local = coupling_faces
+            .iter()
+            .map(|f| {
+                std::array::from_fn(|a| {
+                    coupling_nodes
+                        .binary_search(&f[a])
+                        .expect("face node in list")
+                })
+            })
+            .collect();
+        let nc = coupling_nodes.len();
+        let n = pat.n;
+        let x = mesh.nodes.clone();
+        let mut s = Self {
+            settings,
+            pat,
+            mass,
+            added_mass_kg: added,
+            total_mass_kg: total,
+            v: vec![[0.0; 3]; nn],
+            residual: vec![0.0; n],
+            external: vec![0.0; n],
+            external_prev: vec![0.0; n],
+            coupling_nodes,
+            coupling_faces,
+            coupling_face_local,
+            coupling_force: vec![[0.0; 3]; nc],
+            coupling_area: vec![[0.0; 3]; nc],
+            surface_x: vec![[0.0; 3]; nc],
+            surface_v: vec![[0.0; 3]; nc],
+            density_scale,
+            lambda: 0.0,
+            time_s: 0.0,
+            steps: 0,
+            dt_s: 0.0,
+            energy: EnergySample::default(),
+            strain_energy: 0.0,
+            x,
+            model,
+        };
+        s.dt_s = s.stable_time_step();
+        s.compute_forces()
+            .map_err(|cause| FeError::ExplicitFailed {
+                step: 0,
+                time: 0.0,
+                cause,
+            })?;
+        s.external_prev.copy_from_slice(&s.external);
+        Ok(s)
+    }
+
+    /// Current stable time step estimate [s] (with the safety factor).
+    pub fn stable_time_step(&self) -> f64 {
+        let ne = self.model.mesh.elements.len();
+        (0..ne)
+            .map(|e| element_stable_dt(&self.model, e, &self.x, self.density_scale[e]))
+            .fold(f64::INFINITY, f64::min)
+            * self.settings.time_step_safety
+    }
+
+    /// Sets the load factor applied to every load and prescribed displacement.
+    pub fn set_load_factor(&mut self, lambda: f64) {
+        self.lambda = lambda;
+    }
+
+    pub fn positions(&self) -> &[[f64; 3]] {
+        &self.x
+    }
+    pub fn velocities(&self) -> &[[f64; 3]] {
+        &self.v
+    }
+    /// Nodes of the coupling surface.
+    pub fn coupling_nodes(&self) -> &[usize] {
+        &self.coupling_nodes
+    }
+
+    fn compute_forces(&mut self) -> Result<(), StepFailure> {
+        let ex = Extras {
+            x: &self.x,
+            lambda: self.lambda,
+            multipliers: None,
+            velocity: Some((&self.v, self.settings.bulk_viscosity)),
+        };
+        let tot = global::assemble_with::<false>(
+            &self.model,
+            &self.pat,
+            &ex,
+            &mut [],
+            &mut self.residual,
+            Some(&mut self.external),
+        )?;
+        self.strain_energy = tot.strain_energy;
+        // coupling tractions -> nodal forces with the current lumped areas
+        if !self.coupling_nodes.is_empty() {
+            self.coupling_area.iter_mut().for_each(|a| *a = [0.0; 3]);
+            for (f, loc) in self.coupling_faces.iter().zip(&self.coupling_face_local) {
+                let xf: [[f64; 3]; 4] = std::array::from_fn(|a| self.x[f[a]]);
+                let na = quad4::nodal_area_vectors(&xf);
+                for a in 0..4 {
+                    for i in 0..3 {
+                        self.coupling_area[loc[a]][i] += na[a][i];
+                    }
+                }
+            }
+            for (k, &nd) in self.coupling_nodes.iter().enumerate() {
+                let a = self.coupling_area[k];
+                let area = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+                for i in 0..3 {
+                    let f = self.coupling_force[k][i] * area;
+                    self.residual[3 * nd + i] -= f;
+                    self.external[3 * nd + i] += f;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// One central-difference step of size `dt`.
+    fn step(&mut self, dt: f64) -> Result<(), StepFailure> {
+        let alpha = self.settings.mass_damping_per_s;
+        let c1 = 1.0 - 0.5 * alpha * dt;
+        let c2 = 1.0 / (1.0 + 0.5 * alpha * dt);
+        let mut kinetic = 0.0;
+        let mut damping = 0.0;
+        let mut work = 0.0;
+        for nidx in 0..self.x.len() {
+            let m = self.mass[nidx];
+            for i in 0..3 {
+                let d = 3 * nidx + i;
+                let v_old = self.v[nidx][i];
+                let v_new = if self.pat.constrained[d] {
+                    0.0
+                } else {
+                    (c1 * v_old + dt * (-self.residual[d]) / m) * c2
+                };
+                let v_mid = 0.5 * (v_old + v_new);
+                damping += alpha * m * v_mid * v_mid * dt;
+                self.v[nidx][i] = v_new;
+                let dx = dt * v_new;
+                work += 0.5 * self.external_prev[d] * dx;
+                self.x[nidx][i] += dx;
+                kinetic += 0.5 * m * v_new * v_new;
+            }
+        }
+        // prescribed motion
+        for &(d, u) in &self.model.prescribed {
+            let (nidx, i) = (d / 3, d % 3);
+            let target = self.model.mesh.nodes[nidx][i] + self.lambda * u;
+            self.v[nidx][i] = (target - self.x[nidx][i]) / dt;
+            self.x[nidx][i] = target;
+        }
+        self.compute_forces()?;
+        for nidx in 0..self.x.len() {
+            for i in 0..3 {
+                let d = 3 * nidx + i;
+                work += 0.5 * self.external[d] * dt * self.v[nidx][i];
+            }
+        }
+        if let Some(d) = self.residual.iter().position(|r| !r.is_finite()) {
+            return Err(StepFailure::NonFinite {
+                dof: d,
+                node: d / 3,
+            });
+        }
+        self.external_prev.copy_from_slice(&self.external);
+        self.time_s += dt;
+        self.steps += 1;
+        self.energy.time_s = self.time_s;
+        self.energy.kinetic_j = kinetic;
+        self.energy.internal_j = self.strain_energy;
+        self.energy.damping_j += damping;
+        self.energy.external_work_j += work;
+        if self.steps.is_multiple_of(self.settings.dt_update_interval) {
+            self.dt_s = self.stable_time_step();
+        }
+        Ok(())
+    }
+
+    /// Advances by `interval` [s] with the tractions [Pa] (one per coupling
+    /// node, current configuration, held constant over the interval) and
+    /// returns the coupling surface state. Allocation-free.
+    pub fn advance(
+        &mut self,
+        interval: f64,
+        tractions: &[[f64; 3]],
+    ) -> Result<SurfaceState<'_>, FeError> {
+        if tractions.len() != self.coupling_nodes.len() {
+            return Err(FeError::WrongLength {
+                name: "tractions",
+                got: tractions.len(),
+                expected: self.coupling_nodes.len(),
+            });
+        }
+        check_range(
+            "interval",
+            interval,
+            0.0,
+            f64::INFINITY,
+            true,
+            false,
+            "finite and >= 0",
+        )?;
+        if let Some((k, _)) = tractions
+            .iter()
+            .enumerate()
+            .find(|(_, t)| !t.iter().all(|v| v.is_finite()))
+        {
+            return Err(FeError::InvalidParameter {
+                name: "tractions (non-finite entry)",
+                value: k as f64,
+                allowed: "finite values",
+            });
+        }
+        self.coupling_force.copy_from_slice(tractions);
+        let t_end = self.time_s + interval;
+        while self.time_s < t_end - 1e-15 * t_end.abs().max(1e-300) {
+            let dt = self.dt_s.min(t_end - self.time_s);
+            self.step(dt).map_err(|cause| FeError::ExplicitFailed {
+                step: self.steps,
+                time: self.time_s,
+                cause,
+            })?;
+        }
+        for (k, &nd) in self.coupling_nodes.iter().enumerate() {
+            self.surface_x[k] = self.x[nd];
+            self.surface_v[k] = self.v[nd];
+        }
+        Ok(SurfaceState {
+            nodes: &self.coupling_nodes,
+            positions: &self.surface_x,
+            velocities: &self.surface_v,
+        })
+    }
+
+    /// Nodal and element results of the current state.
+    pub fn solution(&self) -> Solution {
+        let mut s = results::postprocess(&self.model, &self.x);
+        s.velocity = self.v.clone();
+        s
+    }
+}
+
+/// Stable step of one element [s]: $L_e / c_d$ with $L_e = V_e/A_{max}$.
+fn element_stable_dt(model: &Model, e: usize, x: &[[f64; 3]], density_scale: f64) -> f64 {
+    let xe = model.mesh.element_coords(e, x);
+    let vol: f64 = QP_XI.iter().map(|&xi| hex8::gradients(&xe, xi).1).sum();
+    let mut amax = 0.0f64;
+    for f in &FACES {
+        let xf: [[f64; 3]; 4] = std::array::from_fn(|a| xe[f[a]]);
+        let na = quad4::nodal_area_vectors(&xf);
+        let mut s = [0.0; 3];
+        for v in &na {
+            for i in 0..3 {
+                s[i] += v[i];
+            }
+        }
+        amax = amax.max((s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt());
+    }
+    let m = model.material_of(e);
+    let cd =
+        ((m.bulk_modulus + 4.0 / 3.0 * m.shear_modulus()) / (m.density * density_scale)).sqrt();
+    if vol > 0.0 && amax > 0.0 {
+        vol / amax / cd
+    } else {
+        f64::INFINITY
+    }
+}

@@ -32,6 +32,10 @@ pub struct LinearSolver {
     pub kind: LinearSolverKind,
     /// True when `Auto` chose Cholesky for this model.
     pub symmetric: bool,
+    /// Numeric factorizations done so far: (Cholesky, LU).
+    pub factorizations: (usize, usize),
+    /// Cholesky attempts that found the tangent not positive definite.
+    pub cholesky_failures: usize,
 }
 
 impl LinearSolver {
@@ -53,6 +57,8 @@ impl LinearSolver {
             lu: None,
             kind,
             symmetric,
+            factorizations: (0, 0),
+            cholesky_failures: 0,
         })
     }
 
@@ -80,6 +86,7 @@ impl LinearSolver {
             }
             match Llt::try_new_with_symbolic(self.llt.clone().expect("set"), mat, Side::Lower) {
                 Ok(f) => {
+                    self.factorizations.0 += 1;
                     f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, 1));
                     return Ok(());
                 }
@@ -89,8 +96,10 @@ impl LinearSolver {
                             reason: format!("Cholesky: {e:?}"),
                         });
                     }
-                    // Auto: indefinite tangent (near a limit point): use LU from now on
-                    self.symmetric = false;
+                    // Auto: this tangent is not positive definite (a Newton
+                    // iterate far from equilibrium, or near a limit point):
+                    // LU for this iteration only
+                    self.cholesky_failures += 1;
                 }
             }
         }
@@ -106,7 +115,42 @@ impl LinearSolver {
                 reason: format!("LU: {e:?}"),
             }
         })?;
+        self.factorizations.1 += 1;
         f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, 1));
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::SymbolicSparseColMat;
+
+    #[test]
+    fn lu_solves_nonsymmetric_system_not_its_transpose() {
+        // K = [[4, 1, 0], [2, 5, 1], [0, 3, 6]] stored by columns
+        let col_ptr = vec![0u32, 2, 5, 7];
+        let row_idx = vec![0u32, 1, 0, 1, 2, 1, 2];
+        let vals = vec![4.0, 2.0, 1.0, 5.0, 3.0, 1.0, 6.0];
+        let symbolic = SymbolicSparseColMat::new_checked(3, 3, col_ptr, None, row_idx);
+        let mut s = LinearSolver {
+            symbolic,
+            llt: None,
+            lu: None,
+            kind: LinearSolverKind::Lu,
+            symmetric: false,
+            factorizations: (0, 0),
+            cholesky_failures: 0,
+        };
+        let x = [1.0, -2.0, 3.0];
+        let mut b = vec![
+            4.0 * x[0] + x[1],
+            2.0 * x[0] + 5.0 * x[1] + x[2],
+            3.0 * x[1] + 6.0 * x[2],
+        ];
+        s.solve(&vals, &mut b).unwrap();
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-13, "{b:?}");
+        }
     }
 }

@@ -16,7 +16,7 @@
 
 use std::time::Instant;
 
-use crate::assembly::global::{self, Pattern};
+use crate::assembly::global::{self, Extras, Pattern};
 use crate::error::{FeError, StepFailure, check_range};
 use crate::model::Model;
 use crate::results::{self, Solution, SolveStats};
@@ -37,6 +37,20 @@ pub struct StaticSettings {
     pub energy_tolerance: f64,
     pub line_search: bool,
     pub linear_solver: LinearSolverKind,
+    /// Augmented-Lagrangian (Uzawa) enforcement of near-incompressibility:
+    /// after the full load has converged, the element pressure multipliers
+    /// are updated, $\hat p_e \leftarrow \hat p_e + K(\bar J_e - 1)$, and Newton re-run,
+    /// until $\max_e|\bar J_e - 1| \le$ `volume_tolerance`. Lets a moderate penalty
+    /// K (good Newton convergence) reach the incompressible limit.
+    pub augmented_lagrangian: Option<AugmentedLagrangian>,
+}
+
+/// Settings of the Uzawa loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AugmentedLagrangian {
+    /// Allowed max |Jbar - 1|.
+    pub volume_tolerance: f64,
+    pub max_updates: usize,
 }
 
 impl Default for StaticSettings {
@@ -50,6 +64,7 @@ impl Default for StaticSettings {
             energy_tolerance: 1e-20,
             line_search: true,
             linear_solver: LinearSolverKind::Auto,
+            augmented_lagrangian: None,
         }
     }
 }
@@ -129,6 +144,11 @@ pub struct StaticSolver {
     n_elements: usize,
     prescribed_dofs: Vec<usize>,
     n_pressure_faces: usize,
+    /// Round-off force level [N]: 1e-6 mu_max V^(2/3); residuals below
+    /// `residual_tolerance` times this count as zero.
+    force_floor: f64,
+    multipliers: Vec<f64>,
+    jbar: Vec<f64>,
 }
 
 /// Solves `model` from the reference configuration (convenience wrapper
@@ -186,6 +206,15 @@ impl StaticSolver {
             n_elements: model.mesh.elements.len(),
             prescribed_dofs: model.prescribed.iter().map(|p| p.0).collect(),
             n_pressure_faces: model.pressure_faces.len(),
+            multipliers: vec![0.0; model.mesh.elements.len()],
+            jbar: vec![0.0; model.mesh.elements.len()],
+            force_floor: 1e-6
+                * model
+                    .materials
+                    .iter()
+                    .map(|m| m.shear_modulus())
+                    .fold(0.0, f64::max)
+                * model.mesh.volume().powf(2.0 / 3.0),
         })
     }
 
@@ -212,6 +241,7 @@ impl StaticSolver {
         let t0 = Instant::now();
         let s = self.settings;
         let mut stats = SolveStats::default();
+        self.multipliers.iter_mut().for_each(|m| *m = 0.0);
         let mut x: Vec<[f64; 3]> = model.mesh.nodes.clone();
         let mut x_saved = x.clone();
         let mut x_trial = x.clone();
@@ -254,7 +284,43 @@ impl StaticSolver {
                 }
             }
         }
+        if let Some(al) = s.augmented_lagrangian {
+            for _ in 0..=al.max_updates {
+                global::mean_dilatations(model, &x, &mut self.jbar);
+                let dev = self.jbar.iter().fold(0.0f64, |m, j| m.max((j - 1.0).abs()));
+                stats.max_volume_change = dev;
+                if dev <= al.volume_tolerance || stats.augmented_updates == al.max_updates {
+                    break;
+                }
+                for (e, m) in self.multipliers.iter_mut().enumerate() {
+                    *m += model.material_of(e).bulk_modulus * (self.jbar[e] - 1.0);
+                }
+                stats.augmented_updates += 1;
+                step += 1;
+                match self.newton(model, &mut x, &mut x_trial, 1.0, &mut stats) {
+                    Ok((iters, e)) => {
+                        energy = e;
+                        stats.history.push((1.0, iters));
+                    }
+                    Err(cause) => {
+                        return Err(FeError::StaticSolveFailed {
+                            load_step: step,
+                            load_factor: 1.0,
+                            increment: 0.0,
+                            cause,
+                        });
+                    }
+                }
+            }
+        } else {
+            global::mean_dilatations(model, &x, &mut self.jbar);
+            stats.max_volume_change = self.jbar.iter().fold(0.0f64, |m, j| m.max((j - 1.0).abs()));
+        }
         stats.strain_energy = energy;
+        stats.cholesky_factorizations = self.lin.factorizations.0;
+        stats.lu_factorizations = self.lin.factorizations.1;
+        stats.dofs = self.pat.n;
+        stats.matrix_entries = self.pat.nnz();
         stats.total_seconds = t0.elapsed().as_secs_f64();
         let mut sol = results::postprocess(model, &x);
         sol.stats = stats;
@@ -276,17 +342,26 @@ impl StaticSolver {
         let mut rnorm_last = f64::INFINITY;
         for iter in 0..s.max_newton_iterations {
             let ta = Instant::now();
-            let tot = global::assemble::<true>(
+            let tot = global::assemble_with::<true>(
                 model,
                 &self.pat,
-                x,
-                lambda,
+                &Extras {
+                    x: x,
+                    lambda,
+                    multipliers: Some(&self.multipliers),
+                    velocity: None,
+                },
                 &mut self.values,
                 &mut self.residual,
+                None,
             )?;
             stats.assembly_seconds += ta.elapsed().as_secs_f64();
             stats.assemblies += 1;
             let rnorm = norm(&self.residual);
+            if iter == 0 {
+                stats.last_increment_residuals.clear();
+            }
+            stats.last_increment_residuals.push(rnorm);
             if let Some(d) = self.residual.iter().position(|v| !v.is_finite()) {
                 return Err(StepFailure::NonFinite {
                     dof: d,
@@ -294,7 +369,7 @@ impl StaticSolver {
                 });
             }
             if iter == 0 {
-                scale = rnorm.max(tot.external_norm).max(1e-300);
+                scale = rnorm.max(tot.external_norm).max(self.force_floor);
             }
             if rnorm <= s.residual_tolerance * scale {
                 return Ok((iter, tot.strain_energy));
@@ -311,26 +386,35 @@ impl StaticSolver {
             if iter == 0 {
                 e0 = en.max(1e-300);
             }
-            // line search on the residual norm
-            let mut alpha = 1.0;
-            let mut accepted = false;
-            let mut best: Option<(f64, f64)> = None;
-            let tries = if s.line_search { 6 } else { 1 };
+            // line search on the energy (directional derivative)
+            // g(alpha) = dx . R(x + alpha dx), Bonet and Wood (2008) sec. 7.6.3:
+            // accept unless the step overshoots the energy minimum along dx by more
+            // than a factor 2 (g(alpha)/g(0) < -1); then
+            // move to the secant root; halve on inversion.
+            let g0 = dot(&self.dx, &self.residual);
+            let mut alpha = 1.0f64;
+            let mut accepted = None;
             let mut last_inversion = None;
-            for _ in 0..tries {
+            let mut refinements = 0;
+            for _ in 0..12 {
                 for (n, xt) in x_trial.iter_mut().enumerate() {
                     for i in 0..3 {
                         xt[i] = x[n][i] + alpha * self.dx[3 * n + i];
                     }
                 }
                 let ta = Instant::now();
-                let r = global::assemble::<false>(
+                let r = global::assemble_with::<false>(
                     model,
                     &self.pat,
-                    x_trial,
-                    lambda,
+                    &Extras {
+                        x: x_trial,
+                        lambda,
+                        multipliers: Some(&self.multipliers),
+                        velocity: None,
+                    },
                     &mut [],
                     &mut self.trial_residual,
+                    None,
                 );
                 stats.assembly_seconds += ta.elapsed().as_secs_f64();
                 match r {
@@ -339,32 +423,28 @@ impl StaticSolver {
                         alpha *= 0.5;
                     }
                     Ok(_) => {
-                        let rt = norm(&self.trial_residual);
-                        if !rt.is_finite() {
+                        let g = dot(&self.dx, &self.trial_residual);
+                        if !g.is_finite() {
                             alpha *= 0.5;
                             continue;
                         }
-                        if best.is_none_or(|b| rt < b.1) {
-                            best = Some((alpha, rt));
-                        }
-                        if rt <= rnorm || !s.line_search {
-                            accepted = true;
+                        let rho = if g0 != 0.0 { g / g0 } else { 0.0 };
+                        if !s.line_search || rho >= -1.0 || refinements >= 2 {
+                            accepted = Some(alpha);
                             break;
                         }
-                        alpha *= 0.5;
+                        // derivative changed sign: secant root on [0, alpha]
+                        alpha *= (1.0 / (1.0 - rho)).max(0.1);
+                        refinements += 1;
                     }
                 }
             }
-            let alpha = match (accepted, best) {
-                (true, _) => alpha,
-                (false, Some((a, _))) => a,
-                (false, None) => {
-                    return Err(last_inversion.unwrap_or(StepFailure::NotConverged {
-                        iterations: iter + 1,
-                        residual: rnorm,
-                        tolerance: s.residual_tolerance * scale,
-                    }));
-                }
+            let Some(alpha) = accepted else {
+                return Err(last_inversion.unwrap_or(StepFailure::NotConverged {
+                    iterations: iter + 1,
+                    residual: rnorm,
+                    tolerance: s.residual_tolerance * scale,
+                }));
             };
             for (n, xn) in x.iter_mut().enumerate() {
                 for i in 0..3 {
@@ -372,13 +452,18 @@ impl StaticSolver {
                 }
             }
             if iter > 0 && alpha == 1.0 && en <= s.energy_tolerance * e0 {
-                let tot = global::assemble::<false>(
+                let tot = global::assemble_with::<false>(
                     model,
                     &self.pat,
-                    x,
-                    lambda,
+                    &Extras {
+                        x: x,
+                        lambda,
+                        multipliers: Some(&self.multipliers),
+                        velocity: None,
+                    },
                     &mut [],
                     &mut self.trial_residual,
+                    None,
                 )?;
                 return Ok((iter + 1, tot.strain_energy));
             }
