@@ -19,66 +19,67 @@ fn d(key: &str, value: f64, note: &str) -> Derived {
     }
 }
 
-/// Lattice quantities of the `[fluid]` section, in the standard D3Q19
-/// scaling: nu_lb = nu dt / dx^2, tau = 3 nu_lb + 1/2, u_lb = U dt / dx,
-/// Ma = u_lb / c_s with c_s = 1/sqrt(3), and the lattice's effective bulk
-/// modulus K = rho c_s^2 (dx/dt)^2.
+/// Lattice quantities of the `[fluid]` section, from `lbm`'s unit
+/// conversion: nu_lb = nu dt / dx^2, tau = 3 nu_lb + 1/2, u_lb = U dt / dx,
+/// Ma = sqrt(3) u_lb, and the lattice's effective bulk modulus
+/// K = rho c_s^2 (dx/dt)^2, which sets how stiff the "incompressible" fluid
+/// is in the isovolumetric phase.
 pub fn derived_quantities(case: &Case) -> Vec<Derived> {
     let mut out = Vec::new();
-    if let Some(f) = &case.file.fluid {
-        let dx = f.dx_mm * 1e-3;
-        let dt = f.dt_s;
-        let nu = f.viscosity_pa_s / f.density_kg_m3;
-        let nu_lb = nu * dt / (dx * dx);
-        let tau = 3.0 * nu_lb + 0.5;
-        let u_lb = f.velocity_scale_m_s * dt / dx;
-        let mach = u_lb * 3f64.sqrt();
-        let bulk = f.density_kg_m3 * (dx / dt).powi(2) / 3.0;
-        out.push(d("lattice_viscosity", nu_lb, "nu dt/dx^2"));
-        out.push(d("lattice_tau", tau, "3 nu_lb + 1/2"));
-        out.push(d("lattice_tau_minus_half", tau - 0.5, ""));
-        out.push(d("lattice_velocity", u_lb, "U dt/dx"));
-        out.push(d("mach_number", mach, "u_lb / c_s"));
+    let Some(f) = &case.file.fluid else {
+        return out;
+    };
+    let Ok(u) = crate::run::fluid::lattice_units(f) else {
+        return out;
+    };
+    let bulk = u.pressure_pa() / 3.0;
+    out.push(d("lattice_viscosity", u.nu_lattice, "nu dt/dx^2"));
+    out.push(d("lattice_tau", u.tau(), "3 nu_lb + 1/2"));
+    out.push(d("lattice_tau_minus_half", u.tau() - 0.5, ""));
+    out.push(d(
+        "collision_min_tau_minus_half",
+        crate::run::fluid::operator(f.collision).min_tau_minus_half(),
+        "stability limit of the chosen collision operator",
+    ));
+    out.push(d("lattice_velocity", u.velocity_scale_lattice, "U dt/dx"));
+    out.push(d("mach_number", u.mach(), "sqrt(3) u_lb"));
+    out.push(d(
+        "cell_reynolds_number",
+        f.velocity_scale_m_s * u.dx_m / u.kinematic_viscosity_m2_s,
+        "U dx / nu",
+    ));
+    out.push(d("lattice_bulk_modulus_pa", bulk, "rho c_s^2 (dx/dt)^2"));
+    out.push(d(
+        "lattice_bulk_modulus_mmhg",
+        bulk / crate::units::MMHG_PA,
+        "",
+    ));
+    if let Ok(Some(c)) = crate::run::fluid::check(f) {
+        out.push(d("fluid_cells", c.cells as f64, ""));
         out.push(d(
-            "cell_reynolds_number",
-            f.velocity_scale_m_s * dx / nu,
-            "U dx / nu",
+            "fluid_memory_mib",
+            c.memory_bytes as f64 / (1024.0 * 1024.0),
+            "populations, flags, LES buffers, last good state",
         ));
-        out.push(d("lattice_bulk_modulus_pa", bulk, "rho c_s^2 (dx/dt)^2"));
-        out.push(d(
-            "lattice_bulk_modulus_mmhg",
-            bulk / crate::units::MMHG_PA,
-            "",
-        ));
-        if let Some(c) = f.cells {
-            let cells = (c[0] * c[1] * c[2]) as f64;
-            let bytes = match f.precision {
-                crate::case::Precision::F32 => 4.0,
-                crate::case::Precision::F64 => 8.0,
-            };
-            out.push(d("fluid_cells", cells, ""));
-            out.push(d(
-                "fluid_memory_estimate_mib",
-                cells * (19.0 * bytes + 1.0 + 3.0 * bytes) / (1024.0 * 1024.0),
-                "19 populations + flag + force field",
-            ));
-        }
     }
     out
 }
 
-/// Reasons a case is refused although each value is in range.
+/// Reasons a case is refused although each value is in range: the lattice
+/// refusals of `lbm::units::check_case` (tau below the collision
+/// operator's limit, Mach above 0.1, a grid larger than the free memory),
+/// each with its fix.
 pub fn refusals(case: &Case) -> Vec<String> {
     let mut out = Vec::new();
     if let Some(f) = &case.file.fluid {
-        let u_lb = f.velocity_scale_m_s * f.dt_s / (f.dx_mm * 1e-3);
-        let mach = u_lb * 3f64.sqrt();
-        if mach > 0.1 {
-            out.push(format!(
-                "fluid: Mach number {mach:.3} at fluid.velocity_scale_m_s = {} exceeds 0.1: compressibility errors grow as Ma^2. Fix: reduce fluid.dt_s below {:.3e} s",
-                f.velocity_scale_m_s,
-                f.dt_s * 0.1 / mach
-            ));
+        // An fsi box is sized later, around the solid: check tau and Mach on
+        // a single cell, memory once the box is known.
+        let mut probe = f.clone();
+        if probe.cells.is_none() {
+            probe.cells = Some([1, 1, 1]);
+        }
+        if let Err(e) = crate::run::fluid::check(&probe) {
+            out.push(format!("fluid: {e}"));
         }
     }
     out

@@ -923,21 +923,47 @@ fn fluid(f: &Fluid, physics: Physics, ck: &mut Checker) {
             );
         }
     }
-    ck.count("fluid.fault_check_interval", f.fault_check_interval, 1, 1_000_000, "steps between NaN / runaway checks");
+    ck.count(
+        "fluid.fault_check_interval",
+        f.fault_check_interval,
+        1,
+        1_000_000,
+        "steps between NaN / runaway checks",
+    );
     let fluid_only = physics == Physics::Fluid;
     if !fluid_only {
-        ck.unused("fluid.periodic", &f.periodic, "an fsi case sizes and closes the box around the solid");
-        ck.unused("fluid.origin_mm", &f.origin_mm, "an fsi case places the box around the solid");
+        ck.unused(
+            "fluid.periodic",
+            &f.periodic,
+            "an fsi case sizes and closes the box around the solid",
+        );
+        ck.unused(
+            "fluid.origin_mm",
+            &f.origin_mm,
+            "an fsi case places the box around the solid",
+        );
         if !f.boundaries.is_empty() {
-            ck.fail("fluid.boundaries", "", "not used: the fsi outlet is set in [outlet]");
+            ck.fail(
+                "fluid.boundaries",
+                "",
+                "not used: the fsi outlet is set in [outlet]",
+            );
         }
         if !f.obstacles.is_empty() {
-            ck.fail("fluid.obstacles", "", "not used: the fsi wall is the immersed boundary");
+            ck.fail(
+                "fluid.obstacles",
+                "",
+                "not used: the fsi wall is the immersed boundary",
+            );
         }
     }
     let periodic = f.periodic.unwrap_or([false; 3]);
     if f.initial == InitialFlow::TaylorGreen && periodic != [true; 3] {
-        ck.fail("fluid.initial", "\"taylor_green\"", "a Taylor-Green vortex needs fluid.periodic = [true, true, true]");
+        ck.fail(
+            "fluid.initial",
+            "\"taylor_green\"",
+            "a Taylor-Green vortex needs fluid.periodic = [true, true, true]",
+        );
     }
     let mut seen = Vec::new();
     for (i, b) in f.boundaries.iter().enumerate() {
@@ -948,37 +974,87 @@ fn fluid(f: &Fluid, physics: Physics, ck: &mut Checker) {
             BoxFace::ZMin | BoxFace::ZMax => 2,
         };
         if periodic[axis] {
-            ck.fail(key(&s, "face"), format!("{:?}", b.face), "this face's axis is periodic: it has no boundary");
+            ck.fail(
+                key(&s, "face"),
+                format!("{:?}", b.face),
+                "this face's axis is periodic: it has no boundary",
+            );
         }
         if seen.contains(&b.face) {
-            ck.fail(key(&s, "face"), format!("{:?}", b.face), "a face takes one boundary");
+            ck.fail(
+                key(&s, "face"),
+                format!("{:?}", b.face),
+                "a face takes one boundary",
+            );
         }
         seen.push(b.face);
         let speed_ok = |ck: &mut Checker, v: &[f64; 3]| {
             for (j, x) in v.iter().enumerate() {
-                ck.range(&format!("{s}.velocity_m_s[{j}]"), *x, -100.0, 100.0, "m/s", "boundary velocity");
+                ck.range(
+                    &format!("{s}.velocity_m_s[{j}]"),
+                    *x,
+                    -100.0,
+                    100.0,
+                    "m/s",
+                    "boundary velocity",
+                );
             }
         };
         match b.kind {
             FluidBoundaryKind::VelocityInlet => {
-                if let Some(v) = ck.required(&key(&s, "velocity_m_s"), &b.velocity_m_s, "an inlet needs its velocity") {
+                if let Some(v) = ck.required(
+                    &key(&s, "velocity_m_s"),
+                    &b.velocity_m_s,
+                    "an inlet needs its velocity",
+                ) {
                     speed_ok(ck, v);
                 }
-                ck.unused(&key(&s, "pressure_pa"), &b.pressure_pa, "an inlet prescribes velocity");
+                ck.unused(
+                    &key(&s, "pressure_pa"),
+                    &b.pressure_pa,
+                    "an inlet prescribes velocity",
+                );
             }
             FluidBoundaryKind::MovingWall => {
-                if let Some(v) = ck.required(&key(&s, "velocity_m_s"), &b.velocity_m_s, "a moving wall needs its velocity") {
+                if let Some(v) = ck.required(
+                    &key(&s, "velocity_m_s"),
+                    &b.velocity_m_s,
+                    "a moving wall needs its velocity",
+                ) {
                     speed_ok(ck, v);
                 }
-                ck.unused(&key(&s, "pressure_pa"), &b.pressure_pa, "a wall prescribes velocity");
+                ck.unused(
+                    &key(&s, "pressure_pa"),
+                    &b.pressure_pa,
+                    "a wall prescribes velocity",
+                );
                 ck.unused(&key(&s, "profile"), &b.profile, "a wall moves rigidly");
             }
             FluidBoundaryKind::PressureOutlet => {
-                if let Some(p) = ck.required(&key(&s, "pressure_pa"), &b.pressure_pa, "an outlet needs its pressure") {
-                    ck.range(&key(&s, "pressure_pa"), *p, -1.0e6, 1.0e6, "Pa", "pressure relative to the reference");
+                if let Some(p) = ck.required(
+                    &key(&s, "pressure_pa"),
+                    &b.pressure_pa,
+                    "an outlet needs its pressure",
+                ) {
+                    ck.range(
+                        &key(&s, "pressure_pa"),
+                        *p,
+                        -1.0e6,
+                        1.0e6,
+                        "Pa",
+                        "pressure relative to the reference",
+                    );
                 }
-                ck.unused(&key(&s, "velocity_m_s"), &b.velocity_m_s, "an outlet prescribes pressure");
-                ck.unused(&key(&s, "profile"), &b.profile, "an outlet prescribes pressure");
+                ck.unused(
+                    &key(&s, "velocity_m_s"),
+                    &b.velocity_m_s,
+                    "an outlet prescribes pressure",
+                );
+                ck.unused(
+                    &key(&s, "profile"),
+                    &b.profile,
+                    "an outlet prescribes pressure",
+                );
             }
         }
     }
@@ -986,7 +1062,11 @@ fn fluid(f: &Fluid, physics: Physics, ck: &mut Checker) {
     for (i, o) in f.obstacles.iter().enumerate() {
         let s = format!("fluid.obstacles[{i}]");
         if names.contains(&o.name.as_str()) {
-            ck.fail(key(&s, "name"), format!("{:?}", o.name), "obstacle names must be unique");
+            ck.fail(
+                key(&s, "name"),
+                format!("{:?}", o.name),
+                "obstacle names must be unique",
+            );
         }
         names.push(&o.name);
         let needs: &[&str] = match o.shape {
@@ -1025,16 +1105,31 @@ fn fluid(f: &Fluid, physics: Physics, ck: &mut Checker) {
         if let Some(a) = o.axis
             && !(a.iter().all(|x| x.is_finite()) && a.iter().map(|x| x * x).sum::<f64>() > 0.0)
         {
-            ck.fail(key(&s, "axis"), format!("{a:?}"), "must be a finite, non-zero direction");
+            ck.fail(
+                key(&s, "axis"),
+                format!("{a:?}"),
+                "must be a finite, non-zero direction",
+            );
         }
         if let (Some(lo), Some(hi)) = (o.min_mm, o.max_mm)
             && (0..3).any(|j| !(hi[j] > lo[j]))
         {
-            ck.fail(key(&s, "max_mm"), format!("{hi:?}"), format!("must exceed min_mm = {lo:?} on every axis"));
+            ck.fail(
+                key(&s, "max_mm"),
+                format!("{hi:?}"),
+                format!("must exceed min_mm = {lo:?} on every axis"),
+            );
         }
         if let Some(v) = o.velocity_m_s {
             for (j, x) in v.iter().enumerate() {
-                ck.range(&format!("{s}.velocity_m_s[{j}]"), *x, -100.0, 100.0, "m/s", "wall velocity");
+                ck.range(
+                    &format!("{s}.velocity_m_s[{j}]"),
+                    *x,
+                    -100.0,
+                    100.0,
+                    "m/s",
+                    "wall velocity",
+                );
             }
         }
     }

@@ -28,6 +28,8 @@ pub struct RunReport {
     pub figures: Vec<(String, f64)>,
 }
 
+pub mod fluid;
+pub mod stl;
 pub mod structure;
 
 /// Open the run's output folder (inside the working directory, see
@@ -56,11 +58,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
             what: "two-way immersed-boundary FSI coupling",
             issue: "the coupling issue",
         }),
-        Physics::Fluid => Err(RunError::SolverMissing {
-            physics: "fluid",
-            what: "Lattice Boltzmann fluid run driver",
-            issue: "the lbm issue",
-        }),
+        Physics::Fluid => fluid::run(case, opts),
         Physics::Structure => structure::run(case, opts),
     }
 }
