@@ -464,6 +464,7 @@ fn existing_output_is_kept_unless_overwrite_is_set() {
     let dir = tempfile::tempdir().unwrap();
     sup::write_run(dir.path(), 1, ElementKind::Tet4);
     std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
+    std::fs::write(dir.path().join("runbook.xdmf"), "mine").unwrap();
     let err = OutputWriter::create(dir.path(), "", "v", OutputOptions::default()).unwrap_err();
     assert!(matches!(err, OutputError::RunDirNotEmpty { .. }), "{err}");
     assert!(dir.path().join("snap_000000.h5").exists());
@@ -474,7 +475,7 @@ fn existing_output_is_kept_unless_overwrite_is_set() {
     OutputWriter::create(dir.path(), "", "v", opts).unwrap();
     assert_eq!(
         files(dir.path()),
-        ["notes.txt", "run.xdmf"],
+        ["notes.txt", "run.xdmf", "runbook.xdmf"],
         "overwrite deletes only Systole's files"
     );
 }

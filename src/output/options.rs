@@ -147,7 +147,7 @@ pub struct OutputOptions {
     /// Which groups and fields to write.
     pub selection: Selection,
     /// Whether to delete earlier Systole output found in the run folder
-    /// (only files this writer makes: `snap_*.h5`, `run*.xdmf`, `timeseries.h5`, their
+    /// (only files this writer makes: `snap_*.h5`, `run.xdmf`, `run_*.xdmf`, `timeseries.h5`, their
     /// temporaries). When false, such files make [`OutputWriter::create`](super::OutputWriter::create) fail.
     pub overwrite: bool,
     /// Whether to `fsync` each file and the folder before and after the rename.

@@ -38,7 +38,8 @@ fn is_own_file(name: &str) -> bool {
         .and_then(|n| n.strip_suffix(".tmp"))
         .unwrap_or(name);
     (base.starts_with("snap_") && base.ends_with(".h5"))
-        || (base.starts_with("run") && base.ends_with(".xdmf"))
+        || base == RUN_XDMF
+        || (base.starts_with("run_") && base.ends_with(".xdmf"))
         || base == TIME_SERIES_FILE
 }
 
