@@ -456,6 +456,13 @@ fn bad_data_is_refused_before_anything_is_written() {
     ts.columns[2].values.pop();
     let err = w.write_time_series(&ts).unwrap_err();
     assert!(err.to_string().contains("lv_pressure_pa"), "{err}");
+    let mut ts = sup::time_series(3);
+    ts.columns[0].values[2] = ts.columns[0].values[1];
+    let err = w.write_time_series(&ts).unwrap_err();
+    assert!(
+        err.to_string().contains("time_series[time_s]") && err.to_string().contains("row 2"),
+        "{err}"
+    );
     assert!(!dir.path().join("timeseries.h5").exists());
 }
 

@@ -292,7 +292,8 @@ impl OutputWriter {
     /// at each snapshot and at the end of the run.
     ///
     /// # Errors
-    /// [`OutputError::InvalidData`] for bad names or units or unequal column lengths,
+    /// [`OutputError::InvalidData`] for bad names or units, unequal column lengths or a
+    /// `time_s` column that does not increase strictly,
     /// [`OutputError::NonFinite`] for NaN or infinite values; I/O and HDF5 failures.
     pub fn write_time_series(&self, series: &TimeSeries) -> Result<PathBuf> {
         let target = self.path_in_run_dir(TIME_SERIES_FILE)?;
@@ -326,6 +327,16 @@ impl OutputWriter {
                     index: k,
                     value: c.values[k].to_string(),
                 });
+            }
+            if c.name == "time_s"
+                && let Some(k) = c.values.windows(2).position(|w| w[1] <= w[0])
+            {
+                return Err(invalid(format!(
+                    "time must increase strictly: row {} has {} s after {} s",
+                    k + 1,
+                    c.values[k + 1],
+                    c.values[k]
+                )));
             }
         }
         let temporary = self.path_in_run_dir(&temporary_name(TIME_SERIES_FILE))?;
