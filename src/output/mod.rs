@@ -12,6 +12,35 @@
 //! | `timeseries.h5` | scalars over time: `time_s`, `lv_volume_m3`, `lv_pressure_pa`, ... |
 //! | `.snap_000012.h5.tmp`, `.run.xdmf.tmp` | a file being written; left only by a killed run, never referenced |
 //!
+//! ## Writing it
+//!
+//! ```no_run
+//! use systole::output::*;
+//! # fn main() -> Result<(), OutputError> {
+//! let options = OutputOptions {
+//!     selection: Selection::parse(&["fluid.velocity", "solid", "particles"])?,
+//!     ..Default::default()
+//! };
+//! let mut out = OutputWriter::create("runs/demo", "case text", systole::VERSION, options)?;
+//! let mut series = TimeSeries::heart();
+//! // In the time loop, every output interval (the case decides the interval):
+//! let grid = UniformGrid {
+//!     origin_m: [0.0; 3],
+//!     spacing_m: [1e-3; 3],
+//!     cells: [2, 2, 2],
+//!     cell_fields: vec![Field::vector("velocity", "m/s", vec![0.0f32; 24])],
+//! };
+//! out.write_snapshot(&Snapshot { time_s: 0.0, fluid: Some(grid), ..Default::default() })?;
+//! series.push_row(&[0.0, 1.2e-4, 1.0e3, 1.0e4, 0.0, 0.0]).expect("6 finite values");
+//! out.write_time_series(&series)?;
+//! # Ok(()) }
+//! ```
+//!
+//! The writer checks every snapshot before touching a file: lengths, indices,
+//! names, units, strictly increasing times, and that no value is NaN or
+//! infinite (a diverged solver must report its own error; the writer will not
+//! store a NaN).
+//!
 //! ## Layout of a snapshot file
 //!
 //! Every dataset has a `units` attribute holding an SI unit in UDUNITS spelling
