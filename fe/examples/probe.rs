@@ -1,32 +1,39 @@
+use fe::solver::explicit::{ExplicitDynamics, ExplicitSettings};
+use fe::*;
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let d: Vec<usize> = args[1..4].iter().map(|a| a.parse().unwrap()).collect();
-    let k: f64 = args[4].parse().unwrap();
-    let al = args.get(5).map(|t| fe::AugmentedLagrangian {
-        volume_tolerance: t.parse().unwrap(),
-        max_updates: 20,
-    });
-    let t = std::time::Instant::now();
-    match args[0].as_str() {
-        "p1" => {
-            let (z, st) = fe::verification::land_p1([d[0], d[1], d[2]], k, al).unwrap();
-            println!("P1 tip z {:.4} mm  {:?}", z * 1e3, st);
-        }
-        "p2" | "p3" => {
-            let (a, b, st) =
-                fe::verification::land_lv(args[0] == "p3", [d[0], d[1], d[2]], k, al).unwrap();
-            println!(
-                "{} apex endo {:.4} epi {:.4} mm {:?}",
-                args[0],
-                a * 1e3,
-                b * 1e3,
-                st
-            );
-        }
-        _ => {
-            let r = fe::verification::sphere_inflation([d[0], d[1], d[2]], 1.3, k).unwrap();
-            println!("{r:?}");
+    let mesh = BoxSpec::new([4e-3, 4e-3, 4e-3], [2, 2, 2]).build().unwrap();
+    let model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: fe::verification::ECOFLEX,
+        }],
+        vec![],
+        vec![Constraint::fixed("z_min")],
+    )
+    .unwrap();
+    let damp: f64 = std::env::args().nth(1).unwrap().parse().unwrap();
+    let bv: f64 = std::env::args().nth(2).unwrap().parse().unwrap();
+    let settings = ExplicitSettings {
+        coupling_surface: Some("z_max".into()),
+        mass_damping_per_s: damp,
+        bulk_viscosity: [0.06 * bv, 1.2 * bv],
+        ..Default::default()
+    };
+    let mut ex = ExplicitDynamics::new(model, settings).unwrap();
+    println!("dt {}", ex.dt_s);
+    let n = ex.coupling_nodes().len();
+    let t = vec![[0.0, 0.0, -1000.0]; n];
+    for _ in 0..20 {
+        match ex.advance(ex.dt_s, &t) {
+            Ok(s) => {
+                let z = s.positions[4][2];
+                println!("z {z:.6e} E {:?}", ex.energy);
+            }
+            Err(e) => {
+                println!("{e}");
+                break;
+            }
         }
     }
-    println!("{:?}", t.elapsed());
 }

@@ -484,3 +484,119 @@ pub fn sphere_inflation(
         elements: model.mesh.elements.len(),
     })
 }
+
+/// Explicit-versus-implicit comparison result.
+#[derive(Debug, Clone, Copy)]
+pub struct ExplicitImplicitResult {
+    /// Tip deflection (z displacement) of the static solution [m].
+    pub tip_static_m: f64,
+    /// Same, explicit dynamics at the end of the slow ramp and hold [m].
+    pub tip_explicit_m: f64,
+    /// Kinetic / internal energy at the end.
+    pub kinetic_over_internal: f64,
+    /// |E_kin + E_int + E_damp - W_ext| / W_ext at the end.
+    pub energy_balance_error: f64,
+    /// Max over the run of kinetic / internal energy during the ramp's second half.
+    pub max_kinetic_over_internal: f64,
+    pub steps: usize,
+    pub time_step_s: f64,
+}
+
+/// Ecoflex cantilever (20 x 4 x 4 mm, 8x2x2 elements, clamped at x = 0)
+/// under a dead body force of 1e4 N/m^3 along -z (about gravity): the static
+/// tip deflection against explicit dynamics with the load ramped smoothly,
+/// $\lambda = \tfrac12(1-\cos(\pi t/T))$, over T = `ramp_s` (several first-mode
+/// periods, about 0.08 s), then held for `hold_s`, with mass damping 20 1/s.
+pub fn explicit_vs_implicit(ramp_s: f64, hold_s: f64) -> Result<ExplicitImplicitResult, FeError> {
+    use crate::solver::explicit::{ExplicitDynamics, ExplicitSettings};
+    let mesh = BoxSpec::new([20e-3, 4e-3, 4e-3], [8, 2, 2]).build()?;
+    let model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: ECOFLEX,
+        }],
+        vec![Load::BodyForce {
+            element_set: "all".into(),
+            force_per_volume_n_m3: [0.0, 0.0, -1e4],
+        }],
+        vec![Constraint::fixed("x_min")],
+    )?;
+    let tip = model
+        .mesh
+        .nodes
+        .iter()
+        .position(|p| {
+            (p[0] - 20e-3).abs() < 1e-12
+                && (p[1] - 2e-3).abs() < 1e-12
+                && (p[2] - 2e-3).abs() < 1e-12
+        })
+        .expect("tip node exists on this mesh");
+    let st = solve_static(&model, &StaticSettings::default())?;
+    let settings = ExplicitSettings {
+        mass_damping_per_s: 20.0,
+        ..Default::default()
+    };
+    let mut dyn_ = ExplicitDynamics::new(model, settings)?;
+    let dt = dyn_.dt_s;
+    let total = ramp_s + hold_s;
+    let chunk: f64 = 1e-3;
+    let mut t = 0.0;
+    let mut max_ratio = 0.0f64;
+    while t < total - 1e-12 {
+        let lam = if t >= ramp_s {
+            1.0
+        } else {
+            0.5 * (1.0 - (std::f64::consts::PI * t / ramp_s).cos())
+        };
+        dyn_.set_load_factor(lam);
+        dyn_.advance(chunk.min(total - t), &[])?;
+        t = dyn_.time_s;
+        if t > 0.5 * ramp_s && dyn_.energy.internal_j > 0.0 {
+            max_ratio = max_ratio.max(dyn_.energy.kinetic_j / dyn_.energy.internal_j);
+        }
+    }
+    let e = dyn_.energy;
+    Ok(ExplicitImplicitResult {
+        tip_static_m: st.displacement[tip][2],
+        tip_explicit_m: dyn_.positions()[tip][2] - dyn_.model.mesh.nodes[tip][2],
+        kinetic_over_internal: e.kinetic_j / e.internal_j,
+        energy_balance_error: e.balance_error_j().abs() / e.external_work_j.abs(),
+        max_kinetic_over_internal: max_ratio,
+        steps: dyn_.steps,
+        time_step_s: dt,
+    })
+}
+
+/// The seeds' idealized LV (Park et al.): epicardium 42 mm radius, 71 mm base
+/// to apex (base plane z = 0), wall 13.4 mm, Ecoflex matrix, base fixed,
+/// endocardial pressure `pressure_pa`. `divisions` = (circumferential,
+/// longitudinal, transmural); (120, 104, 8) gives 99,840 elements.
+pub fn seed_lv_model(divisions: [usize; 3], pressure_pa: f64) -> Result<Model, FeError> {
+    let w = 13.4e-3;
+    let mesh = EllipsoidSpec {
+        endo_short_radius_m: 42e-3 - w,
+        endo_long_radius_m: 71e-3 - w,
+        epi_short_radius_m: 42e-3,
+        epi_long_radius_m: 71e-3,
+        base_z_m: 0.0,
+        circumferential_divisions: divisions[0],
+        longitudinal_divisions: divisions[1],
+        transmural_divisions: divisions[2],
+        helix_endo_rad: 60f64.to_radians(),
+        helix_epi_rad: -60f64.to_radians(),
+    }
+    .build()?;
+    Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: ECOFLEX,
+        }],
+        vec![Load::Pressure {
+            surface: "endo".into(),
+            pressure_pa,
+        }],
+        vec![Constraint::fixed("base")],
+    )
+}

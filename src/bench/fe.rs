@@ -1,7 +1,107 @@
-//! Benchmarks of the `fe` crate.
+//! Benchmarks of the `fe` crate: the seeds' LV at about 100,000 elements,
+//! quasi-static Newton solve and explicit step cost, on 1 and 2 threads.
 
-use super::Bench;
+use std::time::Instant;
+
+use super::{Bench, Figure};
+use fe::solver::explicit::{ExplicitDynamics, ExplicitSettings};
+use fe::{StaticSettings, StaticSolver};
 
 pub fn benches() -> Vec<Bench> {
-    Vec::new()
+    vec![Bench {
+        name: "fe",
+        description: "LV (Ecoflex, 99,840 Q1/P0 hexahedra, 2 kPa endocardial pressure, base fixed): assembly, Cholesky factorization, Newton iterations, total static solve; explicit step cost per element; 1 vs 2 threads",
+        run,
+    }]
+}
+
+/// Divisions (circumferential, longitudinal, transmural) of the benchmark LV.
+const DIVISIONS: [usize; 3] = [120, 104, 8];
+
+fn run() -> anyhow::Result<Vec<Figure>> {
+    let mut figs = Vec::new();
+    let model = fe::verification::seed_lv_model(DIVISIONS, 2000.0)?;
+    let ne = model.mesh.elements.len();
+    figs.push(Figure::new("elements", ne as f64, "1"));
+    figs.push(Figure::new("dofs", model.dofs() as f64, "1"));
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        let t = format!("{threads}threads");
+        let (stats, setup_s) = pool.install(|| -> anyhow::Result<_> {
+            let t0 = Instant::now();
+            let settings = StaticSettings {
+                initial_increment: 1.0,
+                ..Default::default()
+            };
+            let mut solver = StaticSolver::new(&model, settings)?;
+            let setup = t0.elapsed().as_secs_f64();
+            let sol = solver.solve(&model)?;
+            Ok((sol.stats, setup))
+        })?;
+        let nf = (stats.cholesky_factorizations + stats.lu_factorizations).max(1);
+        figs.push(
+            Figure::new(format!("static_setup_{t}_s"), setup_s, "s")
+                .with_note("pattern, coloring, scatter tables"),
+        );
+        figs.push(
+            Figure::new(
+                format!("assembly_{t}_s"),
+                stats.assembly_seconds / stats.assemblies.max(1) as f64,
+                "s",
+            )
+            .with_note("per tangent assembly (line-search residuals included in the average)"),
+        );
+        figs.push(
+            Figure::new(
+                format!("factorization_{t}_s"),
+                stats.factorization_seconds / nf as f64,
+                "s",
+            )
+            .with_note(format!(
+                "per numeric factorization + solve; {} Cholesky, {} LU, AMD ordering",
+                stats.cholesky_factorizations, stats.lu_factorizations
+            )),
+        );
+        figs.push(
+            Figure::new(
+                format!("newton_iterations_{t}"),
+                stats.newton_iterations as f64,
+                "1",
+            )
+            .with_note(format!(
+                "{} load steps, {} cut-backs",
+                stats.load_steps, stats.cutbacks
+            )),
+        );
+        figs.push(
+            Figure::new(
+                format!("static_solve_{t}_s"),
+                stats.total_seconds + setup_s,
+                "s",
+            )
+            .with_note("goal < 60 s on 2 cores"),
+        );
+        let per_el = pool.install(|| -> anyhow::Result<f64> {
+            let mut ex = ExplicitDynamics::new(model.clone(), ExplicitSettings::default())?;
+            ex.set_load_factor(1.0);
+            let dt = ex.dt_s;
+            ex.advance(5.0 * dt, &[])?;
+            let s0 = ex.steps;
+            let t0 = Instant::now();
+            ex.advance(40.0 * dt, &[])?;
+            let el = t0.elapsed().as_secs_f64();
+            Ok(el / ((ex.steps - s0) as f64 * ne as f64))
+        })?;
+        figs.push(
+            Figure::new(
+                format!("explicit_step_per_element_{t}_ns"),
+                per_el * 1e9,
+                "ns",
+            )
+            .with_note("central difference, internal force with bulk viscosity, lumped mass"),
+        );
+    }
+    Ok(figs)
 }

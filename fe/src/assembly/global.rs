@@ -254,6 +254,7 @@ pub fn assemble_with<const TANGENT: bool>(
     for color in &pat.colors {
         let (e_sum, bad) = color
             .par_iter()
+            .with_min_len(64)
             .map(|&e| {
                 let e = e as usize;
                 let el = &mesh.elements[e];

@@ -8,7 +8,7 @@
 //! mass-proportional damping $\alpha$ [1/s], and bulk viscosity in the element
 //! pressure (see [`crate::assembly::local::ElementInput::velocity`]).
 //!
-//! Stable time step: $\Delta t = s\,\min_e L_e / c_d$, with $L_e = V_e / A_{max}$
+//! Stable time step: $\Delta t = s\,\min_e L_e / (\sqrt3\,c_d)$, with $L_e = V_e / A_{max}$
 //! (element volume over its largest face area, current configuration),
 //! $c_d = \sqrt{(K + \tfrac43\mu)/\rho}$ and the safety factor $s$. It is
 //! re-estimated every `dt_update_interval` steps. Mass scaling raises the
@@ -462,7 +462,9 @@ impl ExplicitDynamics {
     }
 }
 
-/// Stable step of one element [s]: $L_e / c_d$ with $L_e = V_e/A_{max}$.
+/// Stable step of one element [s]: $L_e / (\sqrt3\, c_d)$ with $L_e = V_e/A_{max}$
+/// (exact for the dilatational mode of a cubic Q1/P0 element with lumped mass:
+/// $\omega_{max} = 2\sqrt3\,c_d/h$).
 fn element_stable_dt(model: &Model, e: usize, x: &[[f64; 3]], density_scale: f64) -> f64 {
     let xe = model.mesh.element_coords(e, x);
     let vol: f64 = QP_XI.iter().map(|&xi| hex8::gradients(&xe, xi).1).sum();
@@ -482,7 +484,7 @@ fn element_stable_dt(model: &Model, e: usize, x: &[[f64; 3]], density_scale: f64
     let cd =
         ((m.bulk_modulus + 4.0 / 3.0 * m.shear_modulus()) / (m.density * density_scale)).sqrt();
     if vol > 0.0 && amax > 0.0 {
-        vol / amax / cd
+        vol / amax / (3f64.sqrt() * cd)
     } else {
         f64::INFINITY
     }

@@ -1,0 +1,99 @@
+//! Explicit dynamics: agreement with the static solution on a slow ramp,
+//! energy balance, and the allocation-free coupling API.
+
+use fe::solver::explicit::{ExplicitDynamics, ExplicitSettings};
+use fe::verification::{ECOFLEX, explicit_vs_implicit};
+use fe::*;
+
+#[test]
+fn slow_ramp_matches_static_within_one_percent() {
+    let r = explicit_vs_implicit(0.4, 0.2).unwrap();
+    println!("{r:?}");
+    let rel = ((r.tip_explicit_m - r.tip_static_m) / r.tip_static_m).abs();
+    assert!(rel < 0.01, "explicit vs static {rel}");
+    assert!(r.max_kinetic_over_internal < 0.01, "{r:?}");
+    assert!(r.energy_balance_error < 0.01, "{r:?}");
+}
+
+#[test]
+fn coupling_traction_pushes_surface_and_checks_lengths() {
+    let mesh = BoxSpec::new([4e-3, 4e-3, 4e-3], [2, 2, 2]).build().unwrap();
+    let model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: ECOFLEX,
+        }],
+        vec![],
+        vec![Constraint::fixed("z_min")],
+    )
+    .unwrap();
+    let settings = ExplicitSettings {
+        coupling_surface: Some("z_max".into()),
+        mass_damping_per_s: 200.0,
+        ..Default::default()
+    };
+    let mut ex = ExplicitDynamics::new(model, settings).unwrap();
+    let n = ex.coupling_nodes().len();
+    assert_eq!(n, 9);
+    // compressive traction (pointing -z) of 1 kPa
+    let t = vec![[0.0, 0.0, -1000.0]; n];
+    let s = ex.advance(0.05, &t).unwrap();
+    let mean_z: f64 = s.positions.iter().map(|p| p[2]).sum::<f64>() / n as f64;
+    assert!(mean_z < 4e-3, "top face moved down: {mean_z}");
+    // small-strain estimate of the confined-ish compression: between the
+    // uniaxial (E) and the fully confined (K + 4/3 mu) responses
+    let strain = (4e-3 - mean_z) / 4e-3;
+    let mu = 2.0 * 11_333.3;
+    let k = 2.0 / 1.96e-6;
+    let e = 9.0 * k * mu / (3.0 * k + mu);
+    assert!(
+        strain < 1000.0 / e * 1.2 && strain > 1000.0 / (k + 4.0 / 3.0 * mu),
+        "strain {strain}"
+    );
+    assert!(matches!(
+        ex.advance(1e-3, &t[..3]),
+        Err(FeError::WrongLength {
+            name: "tractions",
+            ..
+        })
+    ));
+    let mut bad = t.clone();
+    bad[0][1] = f64::NAN;
+    assert!(matches!(
+        ex.advance(1e-3, &bad),
+        Err(FeError::InvalidParameter { .. })
+    ));
+}
+
+#[test]
+fn mass_scaling_reaches_target_step_and_reports_added_mass() {
+    let mesh = BoxSpec::new([4e-3, 4e-3, 4e-3], [2, 2, 2]).build().unwrap();
+    let model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: ECOFLEX,
+        }],
+        vec![],
+        vec![Constraint::fixed("z_min")],
+    )
+    .unwrap();
+    let plain = ExplicitDynamics::new(model.clone(), ExplicitSettings::default()).unwrap();
+    let target = 4.0 * plain.dt_s;
+    let scaled = ExplicitDynamics::new(
+        model,
+        ExplicitSettings {
+            target_time_step: Some(target),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        (scaled.dt_s - target).abs() < 1e-9 * target,
+        "{} vs {target}",
+        scaled.dt_s
+    );
+    // density x16 everywhere: added mass 15 times the physical mass
+    assert!((scaled.added_mass_kg / scaled.total_mass_kg - 15.0).abs() < 1e-9);
+}
