@@ -281,6 +281,25 @@ fn write_provenance(
     Ok(())
 }
 
+/// Creates (truncating) an HDF5 file without HDF5's advisory file lock.
+///
+/// The lock buys nothing here: a file is written once, under a temporary name,
+/// by one writer, and readers only open renamed, complete files. It does harm:
+/// the library opens files without `O_CLOEXEC`, so a process spawned while a
+/// file is open inherits the descriptor and its lock, and a reader then fails
+/// with "unable to lock file" until that process exits; and locking fails
+/// outright on some cluster file systems. Readers ([`summarize`](super::summarize),
+/// h5py, ParaView) keep the default shared lock, which never conflicts with a
+/// writer that takes none (and HDF5 refuses to open one file twice in a process
+/// with different locking flags, so a reader must not differ from the crate's
+/// default).
+pub(crate) fn create_file(path: &Path) -> Result<hdf5::File> {
+    hdf5::File::with_options()
+        .with_fapl(|p| p.file_locking(false))
+        .create(path)
+        .map_err(h5err(path, "creating the file"))
+}
+
 /// Everything stored in a snapshot file besides the parts.
 pub(crate) struct Provenance<'a> {
     pub case_text: &'a str,
@@ -296,7 +315,7 @@ pub(crate) fn write_snapshot_file(
     sel: &Selection,
     prov: &Provenance<'_>,
 ) -> Result<Vec<PartRecord>> {
-    let file = hdf5::File::create(path).map_err(h5err(path, "creating the file"))?;
+    let file = create_file(path)?;
     write_provenance(
         path,
         &file,
@@ -484,7 +503,7 @@ pub(crate) fn write_time_series_file(
     case_text: &str,
     code_version: &str,
 ) -> Result<()> {
-    let file = hdf5::File::create(path).map_err(h5err(path, "creating the file"))?;
+    let file = create_file(path)?;
     write_provenance(path, &file, TIME_SERIES_FORMAT, case_text, code_version)?;
     let g = create_group(path, &file, "time_series")?;
     let order: Vec<&str> = ts.columns.iter().map(|c| c.name.as_str()).collect();
