@@ -120,17 +120,15 @@ impl<T: Storage> Fluid<T> {
                 });
             }
         }
+        // Only a positive viscosity is required here; whether an operator is
+        // stable at this tau is the case check's business (`units::check_case`),
+        // so that stability studies can run past the limits.
         let nu = cfg.units.nu_lattice;
-        let tau = 3.0 * nu + 0.5;
-        let limit = cfg.operator.min_tau_minus_half();
-        if !(tau - 0.5 >= limit) {
-            return Err(InputError::TauBelowLimit {
-                tau,
-                excess: tau - 0.5,
-                operator: cfg.operator.name(),
-                limit,
-                fix: "raise dt or refine dx (nu_lattice = nu dt / dx^2), or use operator `rr`"
-                    .into(),
+        if !(nu.is_finite() && nu > 0.0) {
+            return Err(InputError::OutOfRange {
+                name: "nu_lattice",
+                value: nu,
+                allowed: "> 0 (tau > 1/2)".into(),
             });
         }
         if let Some(cw) = cfg.wale_cw

@@ -1,7 +1,120 @@
-//! Benchmarks of the `lbm` crate.
+//! Benchmarks of the `lbm` crate: MLUPS per operator, precision and thread
+//! count at 256^3 (out of the 480 MiB L3), against the in-place
+//! read-modify-write bandwidth measured in the same run.
 
-use super::Bench;
+use super::{Bench, Figure};
+use lbm::Operator;
+use lbm::bench::{bytes_per_update, cavity_mlups, stream_bandwidth, sweep_mlups};
+use lbm::wale::DEFAULT_CW;
 
 pub fn benches() -> Vec<Bench> {
-    Vec::new()
+    vec![Bench {
+        name: "lbm",
+        description: "LBM sweep MLUPS (256^3 periodic box) per operator / precision / threads, fraction of the a=c*a+b bandwidth",
+        run: lbm_bench,
+    }]
+}
+
+fn pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
+    Ok(rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?)
+}
+
+fn lbm_bench() -> anyhow::Result<Vec<Figure>> {
+    let n = std::env::var("SYSTOLE_BENCH_LBM_N")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(256usize);
+    let steps = 10;
+    let mut out = Vec::new();
+    let mut bandwidth = [0.0; 3];
+    for threads in [1usize, 2] {
+        // two arrays of 2^26 f64 (512 MiB each)
+        let bw = pool(threads)?.install(|| stream_bandwidth(1 << 26, 5));
+        bandwidth[threads] = bw;
+        out.push(
+            Figure::new(
+                format!("rmw_bandwidth_{threads}threads_gb_s"),
+                bw / 1e9,
+                "GB/s",
+            )
+            .with_note("a[i] = c a[i] + b[i], 3 streams x 8 B, 2 x 512 MiB"),
+        );
+    }
+    let configs: [(Operator, Option<f64>); 4] = [
+        (Operator::Bgk, None),
+        (Operator::Trt, None),
+        (Operator::RecursiveRegularized, None),
+        (Operator::RecursiveRegularized, Some(DEFAULT_CW)),
+    ];
+    let mut reference = [[0.0f64; 3]; 2]; // best of bgk/trt per precision, per threads
+    for (p, prec) in ["f64", "f32"].into_iter().enumerate() {
+        for threads in [1usize, 2] {
+            for (op, wale) in configs {
+                let rate = pool(threads)?.install(|| {
+                    if p == 0 {
+                        sweep_mlups::<f64>(n, op, wale, steps)
+                    } else {
+                        sweep_mlups::<f32>(n, op, wale, steps)
+                    }
+                })?;
+                let bytes = bytes_per_update(if p == 0 { 8 } else { 4 }, wale.is_some());
+                let label = format!(
+                    "{}{}_{prec}_{threads}threads",
+                    op.name(),
+                    if wale.is_some() { "_wale" } else { "" }
+                );
+                let fraction = rate.mlups * 1e6 * bytes as f64 / bandwidth[threads];
+                out.push(
+                    Figure::new(format!("{label}_mlups"), rate.mlups, "MLUPS").with_note(format!(
+                        "{n}^3, {} steps in {:.2} s, {bytes} B/update",
+                        rate.steps, rate.seconds
+                    )),
+                );
+                out.push(Figure::new(
+                    format!("{label}_bandwidth_fraction"),
+                    fraction,
+                    "-",
+                ));
+                if wale.is_none() && op != Operator::RecursiveRegularized {
+                    reference[p][threads] = reference[p][threads].max(rate.mlups);
+                }
+                if wale.is_some() {
+                    out.push(
+                        Figure::new(
+                            format!("{label}_slowdown_vs_bgk_trt"),
+                            reference[p][threads] / rate.mlups,
+                            "x",
+                        )
+                        .with_note("best of BGK/TRT MLUPS over rr + WALE MLUPS; target < 2"),
+                    );
+                }
+            }
+        }
+    }
+    // the systolic cavity fills about a quarter of its box: price of skipping solid nodes
+    let m = (n * 5 / 8).max(16);
+    let (rate, frac) = pool(2)?.install(|| {
+        cavity_mlups::<f64>(m, Operator::RecursiveRegularized, Some(DEFAULT_CW), steps)
+    })?;
+    let full = pool(2)?.install(|| {
+        sweep_mlups::<f64>(m, Operator::RecursiveRegularized, Some(DEFAULT_CW), steps)
+    })?;
+    out.push(
+        Figure::new(
+            "cavity_rr_wale_f64_2threads_fluid_mlups",
+            rate.mlups,
+            "MLUPS",
+        )
+        .with_note(format!(
+            "ellipsoid in a {m}^3 box, {:.1} % fluid; fluid-node updates per second",
+            100.0 * frac
+        )),
+    );
+    out.push(
+        Figure::new("cavity_vs_full_box_time_per_fluid_node", full.mlups / rate.mlups, "x")
+            .with_note("time per fluid update in the cavity over that in a full box (1 = skipping solids is free)"),
+    );
+    Ok(out)
 }
