@@ -106,7 +106,7 @@ pub fn postprocess(model: &Model, x: &[[f64; 3]]) -> Solution {
         let mut k = [[0.0; 24]; 24];
         let mut pts = [PointState::default(); NQP];
         let out = local::evaluate::<false>(&inp, &mut f, &mut k, Some(&mut pts));
-        if !(out.min_j > 0.0) {
+        if out.min_j.is_nan() || out.min_j <= 0.0 {
             continue;
         }
         let mut sig = [0.0; 6];

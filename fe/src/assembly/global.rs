@@ -282,7 +282,7 @@ pub fn assemble_with<const TANGENT: bool>(
                 let mut f = [0.0; 24];
                 let mut k = [[0.0; 24]; 24];
                 let out = local::evaluate::<TANGENT>(&inp, &mut f, &mut k, None);
-                if !(out.min_j > 0.0) || !out.energy.is_finite() {
+                if out.min_j.is_nan() || out.min_j <= 0.0 || !out.energy.is_finite() {
                     return (0.0, Some((e, out.min_j)));
                 }
                 // SAFETY: elements of one color share no node, so no two
@@ -382,7 +382,7 @@ pub fn assemble_with<const TANGENT: bool>(
     for d in 0..pat.n {
         residual[d] -= lambda * pat.body_load[d];
     }
-    if let Some(ext) = external.as_deref_mut() {
+    if let Some(ext) = external {
         for d in 0..pat.n {
             ext[d] += lambda * pat.body_load[d];
         }

@@ -5,17 +5,17 @@
 //! ($\mathbf R$ = columns fibre, sheet, normal at the Gauss point) and
 //! $\mathbf F = \sum_a \mathbf x_a \otimes \mathbf G_a$:
 //!
-//! $$ \mathbf f_a = \sum_{qp} \mathbf F\,\mathbf S\,\mathbf G_a\, w\,dV
-//!   + p\, \frac{\partial v_e}{\partial \mathbf x_a}, \qquad
+//! $$ \mathbf f_a = \sum_{qp} \mathbf F\,\mathbf S\,\mathbf G_a\, w\,dV +
+//!   p\, \frac{\partial v_e}{\partial \mathbf x_a}, \qquad
 //!    \frac{\partial v_e}{\partial \mathbf x_a} = \sum_{qp} J\,\mathbf g_a\, w\,dV, \quad
 //!    p = U'(\bar J_e) = K(\bar J_e - 1), $$
 //!
 //! with $\mathbf g_a = \mathbf F^{-T}\mathbf G_a$ the spatial gradient and
 //! $\mathbf S = \mathbf S_{iso} + T_a\,\mathbf f_0\otimes\mathbf f_0$. The tangent is
 //!
-//! $$ \mathbf K_{ab} = \sum_{qp}\left[\mathbf B_a^T \mathbb C_{iso}\mathbf B_b + (\mathbf G_a\cdot\mathbf S\mathbf G_b)\mathbf I\right] w\,dV
-//!   + \frac{K}{V_e}\,\frac{\partial v_e}{\partial\mathbf x_a}\otimes\frac{\partial v_e}{\partial\mathbf x_b}
-//!   + p\sum_{qp} J\left(\mathbf g_a\otimes\mathbf g_b - \mathbf g_b\otimes\mathbf g_a\right) w\,dV , $$
+//! $$ \mathbf K_{ab} = \sum_{qp}\left[\mathbf B_a^T \mathbb C_{iso}\mathbf B_b + (\mathbf G_a\cdot\mathbf S\mathbf G_b)\mathbf I\right] w\,dV +
+//!   \frac{K}{V_e}\,\frac{\partial v_e}{\partial\mathbf x_a}\otimes\frac{\partial v_e}{\partial\mathbf x_b} +
+//!   p\sum_{qp} J\left(\mathbf g_a\otimes\mathbf g_b - \mathbf g_b\otimes\mathbf g_a\right) w\,dV , $$
 //!
 //! the exact Hessian of $\sum_{qp}\Psi_{iso}\,w\,dV + V_e\,U(\bar J_e)$ (for $T_a = 0$).
 

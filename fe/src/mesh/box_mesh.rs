@@ -162,7 +162,7 @@ mod tests {
         assert!((m.volume() - 1.0).abs() < 1e-12);
         assert_eq!(m.node_sets["x_min"].len(), 12);
         assert_eq!(m.surface_sets["z_max"].len(), 12);
-        assert_eq!(m.node_sets["interior"].len(), 3 * 2 * 1);
+        assert_eq!(m.node_sets["interior"].len(), 6);
         assert!(
             BoxSpec {
                 distortion: 0.5,

@@ -111,7 +111,7 @@ impl Mesh {
             let x = self.element_coords(e, &self.nodes);
             for &xi in &QP_XI {
                 let (_, det) = hex8::gradients(&x, xi);
-                if !(det > 0.0) {
+                if det.is_nan() || det <= 0.0 {
                     let c = self.centroid(e, &self.nodes);
                     return Err(FeError::BadReferenceElement {
                         element: e,

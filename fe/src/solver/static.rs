@@ -346,7 +346,7 @@ impl StaticSolver {
                 model,
                 &self.pat,
                 &Extras {
-                    x: x,
+                    x,
                     lambda,
                     multipliers: Some(&self.multipliers),
                     velocity: None,
@@ -456,7 +456,7 @@ impl StaticSolver {
                     model,
                     &self.pat,
                     &Extras {
-                        x: x,
+                        x,
                         lambda,
                         multipliers: Some(&self.multipliers),
                         velocity: None,
