@@ -82,6 +82,9 @@ pub struct Model {
     pub(crate) body_force: Vec<[f64; 3]>,
     /// Spring stiffness [N/m] per node.
     pub(crate) spring: Vec<f64>,
+    /// Active deformation F_a per element and Gauss point (local frame) at
+    /// lambda = 1; None = no active strain anywhere.
+    pub(crate) active_strain: Option<Vec<[[[f64; 3]; 3]; crate::element::hex8::NQP]>>,
     /// Constrained dofs (3 n + c) and their displacement at lambda = 1.
     pub(crate) prescribed: Vec<(usize, f64)>,
 }
@@ -204,6 +207,7 @@ impl Model {
             pressure_faces,
             body_force,
             spring,
+            active_strain: None,
             prescribed,
         })
     }
@@ -285,6 +289,49 @@ impl Model {
             .filter(|(_, v)| !v.is_nan())
             .map(|(d, &v)| (d, v))
             .collect();
+        Ok(())
+    }
+
+    /// Sets the active (free) deformation $\mathbf F_a$ of element `element` at
+    /// every Gauss point, in the element's local frame (fibre, sheet, normal),
+    /// at full activation. The solvers ramp it as
+    /// $\mathbf F_a(\lambda) = \mathbf I + \lambda(\mathbf F_a - \mathbf I)$ (the thermal-expansion
+    /// analogy of the seeds' actuators: $\mathbf F_a = \mathrm{diag}(1+\varepsilon_f, 1+\varepsilon_s, 1+\varepsilon_n)$).
+    pub fn set_active_strain(
+        &mut self,
+        element: usize,
+        fa: [[[f64; 3]; 3]; crate::element::hex8::NQP],
+    ) -> Result<(), FeError> {
+        if element >= self.mesh.elements.len() {
+            return Err(FeError::InvalidParameter {
+                name: "element",
+                value: element as f64,
+                allowed: "< number of elements",
+            });
+        }
+        for q in &fa {
+            for r in q {
+                for &v in r {
+                    check_finite("active_strain", v)?;
+                }
+            }
+            let det = crate::element::hex8::det3(q);
+            check_range(
+                "det(active_strain)",
+                det,
+                0.0,
+                f64::INFINITY,
+                false,
+                false,
+                "> 0",
+            )?;
+        }
+        let ne = self.mesh.elements.len();
+        let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let v = self
+            .active_strain
+            .get_or_insert_with(|| vec![[id; crate::element::hex8::NQP]; ne]);
+        v[element] = fa;
         Ok(())
     }
 

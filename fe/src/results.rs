@@ -68,10 +68,11 @@ pub fn von_mises(s: &[f64; 6]) -> f64 {
     (0.5 * d + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5])).sqrt()
 }
 
-/// Element results at positions `x`. Elements that are inverted at `x`
+/// Element results at positions `x` and load factor `lambda` (which scales
+/// active tension and active strain, as in the solvers). Elements that are inverted at `x`
 /// get NaN-free zero stress and zero stretches (the solvers never return
 /// such a state).
-pub fn postprocess(model: &Model, x: &[[f64; 3]]) -> Solution {
+pub fn postprocess(model: &Model, x: &[[f64; 3]], lambda: f64) -> Solution {
     let mesh = &model.mesh;
     let ne = mesh.elements.len();
     let mut sol = Solution {
@@ -98,9 +99,27 @@ pub fn postprocess(model: &Model, x: &[[f64; 3]]) -> Solution {
             current: &xc,
             frames: &mesh.frames[e],
             material: model.material_of(e),
-            active_tension: model.active_tension[e],
+            active_tension: lambda * model.active_tension[e],
             pressure_multiplier: 0.0,
             velocity: None,
+            active_strain: None,
+        };
+        let fa_scaled: [[[f64; 3]; 3]; NQP];
+        let inp = if let Some(all) = &model.active_strain {
+            fa_scaled = std::array::from_fn(|q| {
+                std::array::from_fn(|i| {
+                    std::array::from_fn(|j| {
+                        let id = if i == j { 1.0 } else { 0.0 };
+                        id + lambda * (all[e][q][i][j] - id)
+                    })
+                })
+            });
+            ElementInput {
+                active_strain: Some(&fa_scaled),
+                ..inp
+            }
+        } else {
+            inp
         };
         let mut f = [0.0; 24];
         let mut k = [[0.0; 24]; 24];

@@ -50,3 +50,75 @@ fn thick_sphere_inflation_within_one_percent() {
     let perr = (r.pressure_analytic_at_fe_radius_pa - r.pressure_pa).abs() / r.pressure_pa;
     assert!(perr < 0.01, "pressure error {perr}: {r:?}");
 }
+
+#[test]
+fn free_active_strain_is_stress_free_and_exact() {
+    // a McKibben-like free strain (fibre contraction, transverse expansion)
+    // on a distorted block held only on three symmetry planes: the block must
+    // take the active shape exactly, with zero stress
+    use fe::*;
+    let mut spec = BoxSpec::new([1e-2, 1e-2, 1e-2], [3, 3, 3]);
+    spec.distortion = 0.2;
+    let mesh = spec.build().unwrap();
+    let cons = vec![
+        Constraint {
+            node_set: "x_min".into(),
+            components: [true, false, false],
+            displacement_m: [0.0; 3],
+        },
+        Constraint {
+            node_set: "y_min".into(),
+            components: [false, true, false],
+            displacement_m: [0.0; 3],
+        },
+        Constraint {
+            node_set: "z_min".into(),
+            components: [false, false, true],
+            displacement_m: [0.0; 3],
+        },
+    ];
+    let mut model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: ECOFLEX,
+        }],
+        vec![],
+        cons,
+    )
+    .unwrap();
+    let fa = [[0.8, 0.0, 0.0], [0.0, 1.1, 0.0], [0.0, 0.0, 1.15]];
+    for e in 0..model.mesh.elements.len() {
+        model.set_active_strain(e, [fa; 8]).unwrap();
+    }
+    let sol = solve_static(
+        &model,
+        &StaticSettings {
+            residual_tolerance: 1e-12,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut err = 0.0f64;
+    for (n, p) in model.mesh.nodes.iter().enumerate() {
+        for i in 0..3 {
+            err = err.max((sol.position[n][i] - fa[i][i] * p[i]).abs());
+        }
+    }
+    let smax = sol
+        .cauchy_stress
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    println!("position error {err:.3e} m, max |stress| {smax:.3e} Pa");
+    assert!(err < 1e-13, "{err}");
+    assert!(smax < 1e-6, "{smax}");
+    let bad = [[[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]; 8];
+    assert!(matches!(
+        model.set_active_strain(0, bad),
+        Err(FeError::InvalidParameter {
+            name: "det(active_strain)",
+            ..
+        })
+    ));
+}

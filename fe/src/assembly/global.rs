@@ -268,6 +268,24 @@ pub fn assemble_with<const TANGENT: bool>(
                     active_tension: lambda * model.active_tension[e],
                     pressure_multiplier: ex.multipliers.map_or(0.0, |m| m[e]),
                     velocity: None,
+                    active_strain: None,
+                };
+                let fa_scaled: [[[f64; 3]; 3]; hex8::NQP];
+                let inp = if let Some(all) = &model.active_strain {
+                    fa_scaled = std::array::from_fn(|q| {
+                        std::array::from_fn(|i| {
+                            std::array::from_fn(|j| {
+                                let id = if i == j { 1.0 } else { 0.0 };
+                                id + lambda * (all[e][q][i][j] - id)
+                            })
+                        })
+                    });
+                    ElementInput {
+                        active_strain: Some(&fa_scaled),
+                        ..inp
+                    }
+                } else {
+                    inp
                 };
                 let vel;
                 let inp = if let Some((v, b)) = ex.velocity {

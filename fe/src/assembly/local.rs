@@ -45,6 +45,37 @@ pub struct ElementInput<'a> {
     /// $c_d = \sqrt{(K + \tfrac43\mu)/\rho}$ (as Abaqus/Explicit; tension positive).
     /// Not differentiated: no tangent.
     pub velocity: Option<(&'a [[f64; 3]; 8], [f64; 2])>,
+    /// Active (free) deformation $\mathbf F_a$ per Gauss point, in the local
+    /// frame (row-major); `None` = identity. The law is evaluated on the
+    /// elastic part $\mathbf F_e = \mathbf F\mathbf F_a^{-1}$ (see [`active_strain_map`]).
+    pub active_strain: Option<&'a [[[f64; 3]; 3]; NQP]>,
+}
+
+/// Pull-back of the elastic response through an active deformation
+/// $\mathbf F = \mathbf F_e\mathbf F_a$ with $\mathbf A = \mathbf F_a^{-1}$, $J_a = \det\mathbf F_a$:
+///
+/// $$ \mathbf C_e = \mathbf A^T\mathbf C\mathbf A, \quad \delta\boldsymbol\varepsilon_e = \mathbf Q\,\delta\boldsymbol\varepsilon,\quad
+///    \mathbf S = J_a\,\mathbf A\mathbf S_e\mathbf A^T = J_a\mathbf Q^T\mathbf S_e,\quad \mathbb C = J_a\,\mathbf Q^T\mathbb C_e\mathbf Q , $$
+///
+/// in Voigt form (engineering strains); the energy per reference volume is
+/// $J_a\Psi(\mathbf C_e)$. Returns $(\mathbf Q, J_a)$.
+#[inline]
+pub fn active_strain_map(fa: &[[f64; 3]; 3]) -> ([[f64; 6]; 6], f64) {
+    let ja = hex8::det3(fa);
+    let a = hex8::inv3(fa, ja);
+    let mut q = [[0.0; 6]; 6];
+    for (ia, &(i, j)) in VOIGT.iter().enumerate() {
+        let fac = if i == j { 1.0 } else { 2.0 };
+        for (ib, &(k, l)) in VOIGT.iter().enumerate() {
+            q[ia][ib] = fac
+                * if k == l {
+                    a[k][i] * a[k][j]
+                } else {
+                    0.5 * (a[k][i] * a[l][j] + a[l][i] * a[k][j])
+                };
+        }
+    }
+    (q, ja)
 }
 
 /// Scalar results of one element evaluation.
@@ -94,6 +125,8 @@ pub fn evaluate<const TANGENT: bool>(
     let mut gsp = [[[0.0f64; 3]; 8]; NQP];
     let mut jw = [0.0f64; NQP];
     let mut vol_ref = 0.0;
+    // intermediate (actively deformed, stress-free) volume
+    let mut vol_act = 0.0;
     let mut vol_cur = 0.0;
     let mut dv = [[0.0f64; 3]; 8];
     let mut pts = points;
@@ -147,7 +180,58 @@ pub fn evaluate<const TANGENT: bool>(
             let (p, s) = VOIGT[k];
             f[0][p] * f[0][s] + f[1][p] * f[1][s] + f[2][p] * f[2][s]
         });
-        let resp = inp.material.law.isochoric_response(&c, j, TANGENT);
+        let (resp, ja) = if let Some(fa) = inp.active_strain {
+            let (qm, ja) = active_strain_map(&fa[q]);
+            // C_e = A^T C A with A = F_a^{-1}
+            let am = hex8::inv3(&fa[q], ja);
+            let cm = [[c[0], c[3], c[5]], [c[3], c[1], c[4]], [c[5], c[4], c[2]]];
+            let ce: [f64; 6] = std::array::from_fn(|r| {
+                let (i, jj) = VOIGT[r];
+                let mut acc = 0.0;
+                for k2 in 0..3 {
+                    for l2 in 0..3 {
+                        acc += am[k2][i] * cm[k2][l2] * am[l2][jj];
+                    }
+                }
+                acc
+            });
+            let re = inp.material.law.isochoric_response(&ce, j / ja, TANGENT);
+            let mut st = [0.0; 6];
+            let mut dd = [[0.0; 6]; 6];
+            for m in 0..6 {
+                for r in 0..6 {
+                    st[m] += ja * qm[r][m] * re.stress[r];
+                }
+            }
+            if TANGENT {
+                let mut dq = [[0.0; 6]; 6];
+                for r in 0..6 {
+                    for m in 0..6 {
+                        for t in 0..6 {
+                            dq[r][m] += re.tangent[r][t] * qm[t][m];
+                        }
+                    }
+                }
+                for m in 0..6 {
+                    for n in 0..6 {
+                        for r in 0..6 {
+                            dd[m][n] += ja * qm[r][m] * dq[r][n];
+                        }
+                    }
+                }
+            }
+            (
+                crate::material::IsoResponse {
+                    energy: ja * re.energy,
+                    stress: st,
+                    tangent: dd,
+                },
+                ja,
+            )
+        } else {
+            (inp.material.law.isochoric_response(&c, j, TANGENT), 1.0)
+        };
+        vol_act += ja * wdv;
         out.energy += resp.energy * wdv;
         let mut s = resp.stress;
         s[0] += inp.active_tension;
@@ -226,7 +310,7 @@ pub fn evaluate<const TANGENT: bool>(
         return out;
     }
     let k = inp.material.bulk_modulus;
-    let jbar = vol_cur / vol_ref;
+    let jbar = vol_cur / vol_act;
     out.mean_dilatation = jbar;
     let mut p = inp.pressure_multiplier + k * (jbar - 1.0);
     if let Some((vel, [b1, b2])) = inp.velocity {
@@ -244,7 +328,7 @@ pub fn evaluate<const TANGENT: bool>(
         }
     }
     out.energy +=
-        vol_ref * (inp.pressure_multiplier * (jbar - 1.0) + 0.5 * k * (jbar - 1.0) * (jbar - 1.0));
+        vol_act * (inp.pressure_multiplier * (jbar - 1.0) + 0.5 * k * (jbar - 1.0) * (jbar - 1.0));
     for a in 0..8 {
         for i in 0..3 {
             force[3 * a + i] += p * dv[a][i];
@@ -258,7 +342,7 @@ pub fn evaluate<const TANGENT: bool>(
         }
     }
     if TANGENT {
-        let kv = k / vol_ref;
+        let kv = k / vol_act;
         for a in 0..8 {
             for i in 0..3 {
                 let row = &mut stiffness[3 * a + i];
@@ -311,10 +395,15 @@ mod tests {
     }
 
     fn check(spec: MaterialSpec, ta: f64) {
+        check_with(spec, ta, None);
+    }
+
+    fn check_with(spec: MaterialSpec, ta: f64, fa: Option<&[[[f64; 3]; 3]; NQP]>) {
         let m = spec.validate().unwrap();
         let (x0, x) = element();
         let fr = frames();
         let inp = ElementInput {
+            active_strain: fa,
             reference: &x0,
             current: &x,
             frames: &fr,
@@ -406,5 +495,47 @@ mod tests {
         };
         check(g, 0.0);
         check(g, 6.0e4);
+    }
+
+    #[test]
+    fn active_strain_element_tangent_is_derivative_of_force() {
+        // a general (non-symmetric) active deformation, varying per Gauss point
+        let fa: [[[f64; 3]; 3]; NQP] = std::array::from_fn(|q| {
+            let t = 0.01 * q as f64;
+            [
+                [0.85 + t, 0.05, 0.0],
+                [-0.02, 1.08, 0.03],
+                [0.01, 0.0, 1.1 - t],
+            ]
+        });
+        check_with(
+            MaterialSpec::NeoHookeanAbaqus {
+                c10_pa: 11333.3,
+                d1_per_pa: 1.96e-6,
+                density_kg_m3: 1070.0,
+            },
+            0.0,
+            Some(&fa),
+        );
+        let g = MaterialSpec::Guccione {
+            c_pa: 2000.0,
+            b_f: 8.0,
+            b_t: 2.0,
+            b_fs: 4.0,
+            bulk_modulus_pa: 2e5,
+            density_kg_m3: 1000.0,
+        };
+        check_with(g, 0.0, Some(&fa));
+    }
+
+    #[test]
+    fn active_strain_map_is_identity_for_identity() {
+        let (q, ja) = active_strain_map(&[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        assert_eq!(ja, 1.0);
+        for i in 0..6 {
+            for j in 0..6 {
+                assert!((q[i][j] - if i == j { 1.0 } else { 0.0 }).abs() < 1e-15);
+            }
+        }
     }
 }

@@ -456,7 +456,7 @@ impl ExplicitDynamics {
 
     /// Nodal and element results of the current state.
     pub fn solution(&self) -> Solution {
-        let mut s = results::postprocess(&self.model, &self.x);
+        let mut s = results::postprocess(&self.model, &self.x, self.lambda);
         s.velocity = self.v.clone();
         s
     }

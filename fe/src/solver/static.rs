@@ -322,7 +322,7 @@ impl StaticSolver {
         stats.dofs = self.pat.n;
         stats.matrix_entries = self.pat.nnz();
         stats.total_seconds = t0.elapsed().as_secs_f64();
-        let mut sol = results::postprocess(model, &x);
+        let mut sol = results::postprocess(model, &x, 1.0);
         sol.stats = stats;
         Ok(sol)
     }
