@@ -456,6 +456,13 @@ fn bad_data_is_refused_before_anything_is_written() {
     ts.columns[2].values.pop();
     let err = w.write_time_series(&ts).unwrap_err();
     assert!(err.to_string().contains("lv_pressure_pa"), "{err}");
+    let mut ts = sup::time_series(3);
+    ts.columns[0].values[2] = ts.columns[0].values[1];
+    let err = w.write_time_series(&ts).unwrap_err();
+    assert!(
+        err.to_string().contains("time_series[time_s]") && err.to_string().contains("row 2"),
+        "{err}"
+    );
     assert!(!dir.path().join("timeseries.h5").exists());
 }
 
@@ -464,6 +471,7 @@ fn existing_output_is_kept_unless_overwrite_is_set() {
     let dir = tempfile::tempdir().unwrap();
     sup::write_run(dir.path(), 1, ElementKind::Tet4);
     std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
+    std::fs::write(dir.path().join("runbook.xdmf"), "mine").unwrap();
     let err = OutputWriter::create(dir.path(), "", "v", OutputOptions::default()).unwrap_err();
     assert!(matches!(err, OutputError::RunDirNotEmpty { .. }), "{err}");
     assert!(dir.path().join("snap_000000.h5").exists());
@@ -474,7 +482,7 @@ fn existing_output_is_kept_unless_overwrite_is_set() {
     OutputWriter::create(dir.path(), "", "v", opts).unwrap();
     assert_eq!(
         files(dir.path()),
-        ["notes.txt", "run.xdmf"],
+        ["notes.txt", "run.xdmf", "runbook.xdmf"],
         "overwrite deletes only Systole's files"
     );
 }

@@ -254,6 +254,7 @@ pub fn assemble_with<const TANGENT: bool>(
     for color in &pat.colors {
         let (e_sum, bad) = color
             .par_iter()
+            .with_min_len(64)
             .map(|&e| {
                 let e = e as usize;
                 let el = &mesh.elements[e];
@@ -267,6 +268,24 @@ pub fn assemble_with<const TANGENT: bool>(
                     active_tension: lambda * model.active_tension[e],
                     pressure_multiplier: ex.multipliers.map_or(0.0, |m| m[e]),
                     velocity: None,
+                    active_strain: None,
+                };
+                let fa_scaled: [[[f64; 3]; 3]; hex8::NQP];
+                let inp = if let Some(all) = &model.active_strain {
+                    fa_scaled = std::array::from_fn(|q| {
+                        std::array::from_fn(|i| {
+                            std::array::from_fn(|j| {
+                                let id = if i == j { 1.0 } else { 0.0 };
+                                id + lambda * (all[e][q][i][j] - id)
+                            })
+                        })
+                    });
+                    ElementInput {
+                        active_strain: Some(&fa_scaled),
+                        ..inp
+                    }
+                } else {
+                    inp
                 };
                 let vel;
                 let inp = if let Some((v, b)) = ex.velocity {
@@ -281,7 +300,7 @@ pub fn assemble_with<const TANGENT: bool>(
                 let mut f = [0.0; 24];
                 let mut k = [[0.0; 24]; 24];
                 let out = local::evaluate::<TANGENT>(&inp, &mut f, &mut k, None);
-                if !(out.min_j > 0.0) || !out.energy.is_finite() {
+                if out.min_j.is_nan() || out.min_j <= 0.0 || !out.energy.is_finite() {
                     return (0.0, Some((e, out.min_j)));
                 }
                 // SAFETY: elements of one color share no node, so no two
@@ -381,7 +400,7 @@ pub fn assemble_with<const TANGENT: bool>(
     for d in 0..pat.n {
         residual[d] -= lambda * pat.body_load[d];
     }
-    if let Some(ext) = external.as_deref_mut() {
+    if let Some(ext) = external {
         for d in 0..pat.n {
             ext[d] += lambda * pat.body_load[d];
         }
