@@ -1,2 +1,25 @@
-//! Two-way immersed-boundary coupling of the `lbm` fluid and the `fe`
-//! structure: valve and aortic model, tracer particles, WSS/TAWSS, metrics.
+//! Immersed-boundary fluid-structure coupling of the `lbm` fluid and the
+//! `fe` myocardium, the valve and aortic load, tracer particles, wall shear
+//! stress and the haemodynamic metrics of a systole.
+//!
+//! - [`grid`]: the Cartesian grid description shared with `lbm`;
+//! - [`delta`]: discrete delta kernels; [`ib`]: markers, transfer, forcing;
+//! - [`surface`]: triangulated-surface geometry;
+//! - [`valve`], [`aortic`]: the outlet: valve and aortic pressure;
+//! - [`particles`]: tracers and the low-velocity fraction;
+//! - [`wss`]: wall shear stress, TAWSS and OSI;
+//! - [`accel`]: Aitken and IQN-ILS acceleration of the interface iteration;
+//! - [`metrics`]: ejection fraction, pressures, rotation, time series.
+
+pub mod aortic;
+pub mod delta;
+pub mod error;
+pub mod grid;
+pub mod ib;
+pub mod particles;
+pub mod surface;
+pub mod units;
+pub mod valve;
+
+pub use error::CouplingError;
+pub use grid::Grid;

@@ -1,0 +1,153 @@
+//! Discrete delta kernels of the immersed-boundary method.
+//!
+//! The 3D kernel is a tensor product of a 1D kernel $\phi$ in grid units:
+//! $$\delta_h(\mathbf x) = \frac{1}{h^3}\prod_{a=1}^{3}\phi\!\left(\frac{x_a}{h}\right).$$
+//! Both kernels satisfy, for every shift $s$, the partition of unity
+//! $\sum_j \phi(s - j) = 1$ (the spread force equals the marker force) and
+//! the first-moment condition $\sum_j (s - j)\,\phi(s - j) = 0$ (linear fields
+//! interpolate exactly, torque is conserved).
+//!
+//! - Peskin 4-point (Peskin 2002, Acta Numerica 11, eq. 6.27), support
+//!   $|r| < 2$, also $\sum_j \phi^2(s-j) = 3/8$:
+//!   $\phi(r) = \frac18\left(3 - 2|r| + \sqrt{1 + 4|r| - 4r^2}\right)$ for $|r| \le 1$,
+//!   $\phi(r) = \frac18\left(5 - 2|r| - \sqrt{-7 + 12|r| - 4r^2}\right)$ for $1 \le |r| \le 2$.
+//! - Roma 3-point (Roma, Peskin and Berger 1999, J. Comput. Phys. 153),
+//!   support $|r| < 3/2$, $\sum_j \phi^2(s-j) = 1/2$:
+//!   $\phi(r) = \frac13\left(1 + \sqrt{1 - 3r^2}\right)$ for $|r| \le 1/2$,
+//!   $\phi(r) = \frac16\left(5 - 3|r| - \sqrt{1 - 3(1 - |r|)^2}\right)$ for $1/2 \le |r| \le 3/2$.
+//!
+//! Peskin 4-point is the default: it also satisfies the even-odd condition,
+//! which suppresses checkerboard modes, at the cost of a wider interface
+//! (64 nodes per marker instead of 27).
+
+/// A 1D discrete delta kernel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kernel {
+    /// Peskin 4-point, support 4 nodes per axis (the default).
+    #[default]
+    Peskin4,
+    /// Roma 3-point, support 3 nodes per axis.
+    Roma3,
+}
+
+/// Most nodes per axis in a kernel's support.
+pub const MAX_SUPPORT: usize = 4;
+
+impl Kernel {
+    /// Half-width of the support in grid units.
+    pub fn half_width(self) -> f64 {
+        match self {
+            Kernel::Peskin4 => 2.0,
+            Kernel::Roma3 => 1.5,
+        }
+    }
+
+    /// Nodes per axis in the support.
+    pub fn support(self) -> usize {
+        match self {
+            Kernel::Peskin4 => 4,
+            Kernel::Roma3 => 3,
+        }
+    }
+
+    /// $\phi(r)$, $r$ in grid units.
+    #[inline]
+    pub fn phi(self, r: f64) -> f64 {
+        let a = r.abs();
+        match self {
+            Kernel::Peskin4 => {
+                if a <= 1.0 {
+                    0.125 * (3.0 - 2.0 * a + (1.0 + 4.0 * a - 4.0 * a * a).sqrt())
+                } else if a < 2.0 {
+                    0.125 * (5.0 - 2.0 * a - (-7.0 + 12.0 * a - 4.0 * a * a).max(0.0).sqrt())
+                } else {
+                    0.0
+                }
+            }
+            Kernel::Roma3 => {
+                if a <= 0.5 {
+                    (1.0 + (1.0 - 3.0 * a * a).sqrt()) / 3.0
+                } else if a < 1.5 {
+                    let b = 1.0 - a;
+                    (5.0 - 3.0 * a - (1.0 - 3.0 * b * b).max(0.0).sqrt()) / 6.0
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// The support of a point at grid coordinate `s` along one axis: the
+    /// first node index and the weights $\phi(s - j)$ of the
+    /// [`Kernel::support`] consecutive nodes $j$ (unused entries are zero).
+    #[inline]
+    pub fn weights(self, s: f64) -> (i64, [f64; MAX_SUPPORT]) {
+        let first = match self {
+            Kernel::Peskin4 => s.floor() as i64 - 1,
+            Kernel::Roma3 => s.round() as i64 - 1,
+        };
+        let mut w = [0.0; MAX_SUPPORT];
+        for (m, wm) in w.iter_mut().enumerate().take(self.support()) {
+            *wm = self.phi(s - (first + m as i64) as f64);
+        }
+        (first, w)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shifts() -> impl Iterator<Item = f64> {
+        (0..=200).map(|k| -3.0 + 0.0371 * k as f64)
+    }
+
+    #[test]
+    fn partition_of_unity_first_moment_and_square_sum() {
+        for (kernel, square_sum) in [(Kernel::Peskin4, 0.375), (Kernel::Roma3, 0.5)] {
+            for s in shifts() {
+                let (first, w) = kernel.weights(s);
+                let sum: f64 = w.iter().sum();
+                let moment: f64 = (0..kernel.support())
+                    .map(|m| (s - (first + m as i64) as f64) * w[m])
+                    .sum();
+                let sq: f64 = w.iter().map(|v| v * v).sum();
+                assert!((sum - 1.0).abs() < 1e-13, "{kernel:?} s={s} sum={sum}");
+                assert!(moment.abs() < 1e-13, "{kernel:?} s={s} moment={moment}");
+                assert!((sq - square_sum).abs() < 1e-13, "{kernel:?} s={s} sq={sq}");
+            }
+        }
+    }
+
+    #[test]
+    fn support_holds_every_nonzero_weight() {
+        // nodes outside the returned window carry no weight
+        for kernel in [Kernel::Peskin4, Kernel::Roma3] {
+            for s in shifts() {
+                let (first, _) = kernel.weights(s);
+                for j in first - 3..first + 7 {
+                    let inside = j >= first && j < first + kernel.support() as i64;
+                    if !inside {
+                        assert_eq!(kernel.phi(s - j as f64), 0.0, "{kernel:?} s={s} j={j}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn kernels_are_continuous_and_peak_at_zero() {
+        for kernel in [Kernel::Peskin4, Kernel::Roma3] {
+            let mut prev = kernel.phi(-2.5);
+            for k in 1..=5000 {
+                let r = -2.5 + 1e-3 * k as f64;
+                let v = kernel.phi(r);
+                assert!((v - prev).abs() < 2e-3, "{kernel:?} jump at {r}");
+                assert!(v <= kernel.phi(0.0) + 1e-15);
+                prev = v;
+            }
+        }
+        assert!((Kernel::Peskin4.phi(0.0) - 0.5).abs() < 1e-15);
+        assert!((Kernel::Roma3.phi(0.0) - 2.0 / 3.0).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,84 @@
+//! Typed errors of the coupling crate.
+
+use thiserror::Error;
+
+/// Bad input or a failure of the coupling, with the parameter or the place.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CouplingError {
+    /// A parameter outside its allowed range.
+    #[error("{name} = {value}: allowed {allowed}")]
+    OutOfRange {
+        name: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
+    /// Two buffers that must agree in length do not.
+    #[error("{name} has length {found}, expected {expected}")]
+    Length {
+        name: &'static str,
+        found: usize,
+        expected: usize,
+    },
+    /// A Lagrangian marker whose kernel support leaves a non-periodic grid.
+    #[error(
+        "marker {marker} at {position_m:?} m: its delta-kernel support leaves the grid along axis {axis} (not periodic)"
+    )]
+    MarkerOutsideGrid {
+        marker: usize,
+        position_m: [f64; 3],
+        axis: usize,
+    },
+    /// A non-finite value where a number was required.
+    #[error("{name} is not finite at index {index}: {value}")]
+    NotFinite {
+        name: &'static str,
+        index: usize,
+        value: f64,
+    },
+    /// A malformed surface mesh.
+    #[error("surface mesh: {what}")]
+    Mesh { what: String },
+    /// A malformed waveform table (CSV).
+    #[error("aortic waveform line {line}: {what}")]
+    Waveform { line: usize, what: String },
+    /// The interface fixed-point iteration did not converge.
+    #[error(
+        "coupling iteration did not converge in {iterations} iterations at step {step}: residual {residual:.3e} > tolerance {tolerance:.3e}"
+    )]
+    NotConverged {
+        step: u64,
+        iterations: usize,
+        residual: f64,
+        tolerance: f64,
+    },
+}
+
+/// Check that a finite positive parameter is so.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, CouplingError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(CouplingError::OutOfRange {
+            name,
+            value,
+            allowed: "finite and > 0",
+        })
+    }
+}
+
+/// Check a buffer length.
+pub(crate) fn length(
+    name: &'static str,
+    found: usize,
+    expected: usize,
+) -> Result<(), CouplingError> {
+    if found == expected {
+        Ok(())
+    } else {
+        Err(CouplingError::Length {
+            name,
+            found,
+            expected,
+        })
+    }
+}

@@ -1,0 +1,182 @@
+//! Multi-direct forcing (Wang, Fan and Luo 2008, J. Comput. Phys. 227;
+//! Kang and Hassan 2011, Int. J. Numer. Meth. Fluids 66).
+//!
+//! Given the fluid velocity $\mathbf u^0$ predicted without the immersed
+//! boundary and the wall velocity $\mathbf U^b_k$ at the markers, repeat for
+//! $m = 1..M$:
+//! $$\mathbf U_k = I[\mathbf u^{m-1}](\mathbf X_k),\qquad
+//!   \Delta\mathbf F_k = \frac{\mathbf U^b_k - \mathbf U_k}{\beta}\,A_k h,$$
+//! $$\Delta\mathbf f = S[\Delta\mathbf F],\qquad
+//!   \mathbf u^m = \mathbf u^{m-1} + \beta\,\Delta\mathbf f,\qquad
+//!   \mathbf f \mathrel{+}= \Delta\mathbf f,$$
+//! with $I$, $S$ the interpolation and spreading of [`super::transfer`],
+//! $A_k h$ the marker's volume [m³] and $\beta$ [m³ s/kg] the velocity
+//! change per unit force density. For an LBM with Guo forcing, whose
+//! reported velocity carries half the step's force, $\beta = \Delta t/(2\rho)$.
+//! The spread force is then the force the wall exerts on the fluid; the
+//! hydrodynamic load on the wall is $-\sum_m \Delta\mathbf F_k$ per marker.
+//! One iteration is classical direct forcing; each further one removes part
+//! of the slip left by the overlap of neighbouring kernels.
+
+use super::transfer::Stencils;
+use crate::error::{CouplingError, length, positive};
+use crate::grid::Grid;
+
+/// Multi-direct forcing with its scratch buffers.
+#[derive(Debug, Clone)]
+pub struct DirectForcing {
+    /// Number of forcing iterations $M$ (>= 1).
+    iterations: usize,
+    marker_velocity: Vec<[f64; 3]>,
+    delta_force: Vec<[f64; 3]>,
+    /// Force on the fluid per marker, summed over the iterations [N].
+    pub marker_force_n: Vec<[f64; 3]>,
+}
+
+/// What a forcing pass achieved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForcingReport {
+    /// RMS slip $|\mathbf U^b - \mathbf U|$ [m/s] before the first iteration.
+    pub slip_before_m_s: f64,
+    /// RMS slip after the last iteration.
+    pub slip_after_m_s: f64,
+}
+
+impl DirectForcing {
+    /// `iterations` forcing passes on `markers` markers.
+    pub fn new(iterations: usize, markers: usize) -> Result<Self, CouplingError> {
+        if !(1..=50).contains(&iterations) {
+            return Err(CouplingError::OutOfRange {
+                name: "ib.forcing_iterations",
+                value: iterations as f64,
+                allowed: "1..=50 (3 to 5 is usual)",
+            });
+        }
+        Ok(DirectForcing {
+            iterations,
+            marker_velocity: vec![[0.0; 3]; markers],
+            delta_force: vec![[0.0; 3]; markers],
+            marker_force_n: vec![[0.0; 3]; markers],
+        })
+    }
+
+    pub fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    /// Run the iterations. `velocity_m_s` (3 blocks) enters as the
+    /// unforced prediction and leaves corrected; the force density [N/m³]
+    /// is added to `force_n_m3` (3 blocks). `area_m2` are the marker areas,
+    /// `wall_velocity_m_s` the target marker velocities.
+    #[allow(clippy::too_many_arguments)]
+    pub fn apply(
+        &mut self,
+        grid: &Grid,
+        stencils: &Stencils,
+        area_m2: &[f64],
+        wall_velocity_m_s: &[[f64; 3]],
+        beta_m3_s_kg: f64,
+        velocity_m_s: &mut [f64],
+        force_n_m3: &mut [f64],
+    ) -> Result<ForcingReport, CouplingError> {
+        positive("ib.beta_m3_s_kg", beta_m3_s_kg)?;
+        let nm = stencils.len();
+        length("marker areas", area_m2.len(), nm)?;
+        length("wall velocities", wall_velocity_m_s.len(), nm)?;
+        length("velocity field", velocity_m_s.len(), 3 * grid.nodes())?;
+        length("force field", force_n_m3.len(), 3 * grid.nodes())?;
+        self.marker_velocity.resize(nm, [0.0; 3]);
+        self.delta_force.resize(nm, [0.0; 3]);
+        self.marker_force_n.resize(nm, [0.0; 3]);
+        for f in self.marker_force_n.iter_mut() {
+            *f = [0.0; 3];
+        }
+        let h = grid.dx_m;
+        let mut slip_before = 0.0;
+        for m in 0..=self.iterations {
+            stencils.interpolate(grid, velocity_m_s, &mut self.marker_velocity);
+            let mut slip2 = 0.0;
+            for k in 0..nm {
+                let mut d = [0.0; 3];
+                for a in 0..3 {
+                    let s = wall_velocity_m_s[k][a] - self.marker_velocity[k][a];
+                    slip2 += s * s;
+                    d[a] = s / beta_m3_s_kg * area_m2[k] * h;
+                    self.marker_force_n[k][a] += if m < self.iterations { d[a] } else { 0.0 };
+                }
+                self.delta_force[k] = d;
+            }
+            let rms = (slip2 / nm.max(1) as f64).sqrt();
+            if !rms.is_finite() {
+                return Err(CouplingError::NotFinite {
+                    name: "immersed-boundary slip",
+                    index: m,
+                    value: rms,
+                });
+            }
+            if m == 0 {
+                slip_before = rms;
+            }
+            if m == self.iterations {
+                return Ok(ForcingReport {
+                    slip_before_m_s: slip_before,
+                    slip_after_m_s: rms,
+                });
+            }
+            stencils.spread_add(grid, &self.delta_force, 1.0, force_n_m3);
+            stencils.spread_add(grid, &self.delta_force, beta_m3_s_kg, velocity_m_s);
+        }
+        unreachable!("the loop returns at m == iterations")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::delta::Kernel;
+    use crate::ib::markers::MarkerSet;
+    use crate::surface::uv_sphere;
+
+    /// A sphere of markers moving at U in fluid at rest: the slip falls with
+    /// the iterations, and the spread force is the sum of the marker forces.
+    #[test]
+    fn slip_falls_with_iterations_and_force_is_conserved() {
+        let h = 1e-3;
+        let g = Grid::new([0.0; 3], h, [24, 24, 24], [true; 3]).unwrap();
+        let (v, t) = uv_sphere([0.0115, 0.0121, 0.0118], 0.006, 16, 32);
+        let markers = MarkerSet::from_surface(&v, &t, h).unwrap();
+        let mut st = Stencils::with_capacity(Kernel::Peskin4, markers.len());
+        st.update(&g, &markers.position_m).unwrap();
+        let wall = vec![[0.01, 0.0, -0.02]; markers.len()];
+        let beta = 1e-5 / (2.0 * 1050.0);
+        let mut previous = f64::INFINITY;
+        for iterations in [1, 3, 6, 12] {
+            let mut df = DirectForcing::new(iterations, markers.len()).unwrap();
+            let mut u = vec![0.0; 3 * g.nodes()];
+            let mut f = vec![0.0; 3 * g.nodes()];
+            let r = df
+                .apply(&g, &st, &markers.area_m2, &wall, beta, &mut u, &mut f)
+                .unwrap();
+            assert!(r.slip_after_m_s < r.slip_before_m_s);
+            assert!(r.slip_after_m_s < previous, "{iterations}: {r:?}");
+            previous = r.slip_after_m_s;
+            let n = g.nodes();
+            for a in 0..3 {
+                let grid_sum: f64 = f[a * n..(a + 1) * n].iter().sum::<f64>() * g.cell_volume_m3();
+                let marker_sum: f64 = df.marker_force_n.iter().map(|x| x[a]).sum();
+                assert!((grid_sum - marker_sum).abs() <= 1e-9 * marker_sum.abs().max(1e-12));
+            }
+        }
+        // measured: the slip falls by about 0.62 per iteration on this
+        // sphere (markers about h/2 to h apart); twelve leave under 1 %
+        assert!(
+            previous < 0.01 * (0.01f64.powi(2) + 0.02f64.powi(2)).sqrt(),
+            "{previous}"
+        );
+    }
+
+    #[test]
+    fn bad_iteration_count_is_rejected() {
+        assert!(DirectForcing::new(0, 10).is_err());
+    }
+}

@@ -1,0 +1,223 @@
+//! Lagrangian markers on a triangulated surface.
+//!
+//! Each triangle is split uniformly into $m^2$ congruent sub-triangles,
+//! $m = \lceil \ell_{max}/s \rceil$ with $\ell_{max}$ the triangle's longest
+//! edge and $s$ the target spacing (about one lattice spacing), and one
+//! marker sits at the centroid of each sub-triangle, carrying its area
+//! $A_k = A_t/m^2$ [m²]. Neighbouring markers are then at most about
+//! $\ell_{max}/m \le s$ apart.
+//!
+//! A marker keeps the barycentric coordinates $\lambda_{k,i}$ of its place in
+//! the parent triangle, which fixes both directions of the transfer with the
+//! surface mesh:
+//! - position and velocity of a marker from the vertices (e.g. the FE
+//!   endocardial nodes): $\mathbf X_k = \sum_i \lambda_{k,i}\,\mathbf x_{t(k),i}$;
+//! - nodal forces from marker forces, the transpose:
+//!   $\mathbf F_v = \sum_{k} \lambda_{k,i(v)}\,\mathbf F_k$, which conserves the
+//!   total force and the moment about any point (barycentric weights
+//!   reproduce linear functions).
+
+use crate::error::{CouplingError, positive};
+use crate::surface::{self, norm, sub};
+
+/// Markers on a surface: where they are, whom they belong to, their areas.
+#[derive(Debug, Clone)]
+pub struct MarkerSet {
+    /// Parent triangle of each marker.
+    pub triangle: Vec<usize>,
+    /// Barycentric coordinates in the parent triangle (sum to 1).
+    pub barycentric: Vec<[f64; 3]>,
+    /// Current positions [m].
+    pub position_m: Vec<[f64; 3]>,
+    /// Current areas $A_k$ [m²].
+    pub area_m2: Vec<f64>,
+    /// Sub-division count $m$ of each triangle (for area updates).
+    subdivisions: Vec<usize>,
+}
+
+impl MarkerSet {
+    /// Markers on the surface (`vertices` [m], `triangles`) at most about
+    /// `spacing_m` apart.
+    pub fn from_surface(
+        vertices: &[[f64; 3]],
+        triangles: &[[usize; 3]],
+        spacing_m: f64,
+    ) -> Result<Self, CouplingError> {
+        positive("ib.marker_spacing_m", spacing_m)?;
+        surface::check(vertices, triangles)?;
+        let mut set = MarkerSet {
+            triangle: Vec::new(),
+            barycentric: Vec::new(),
+            position_m: Vec::new(),
+            area_m2: Vec::new(),
+            subdivisions: Vec::with_capacity(triangles.len()),
+        };
+        for (t, &tri) in triangles.iter().enumerate() {
+            let p = tri.map(|i| vertices[i]);
+            let longest = norm(sub(p[1], p[0]))
+                .max(norm(sub(p[2], p[1])))
+                .max(norm(sub(p[0], p[2])));
+            let m = ((longest / spacing_m).ceil() as usize).max(1);
+            if m > 4096 {
+                return Err(CouplingError::Mesh {
+                    what: format!(
+                        "triangle {t} has an edge of {longest:.3e} m, {m} marker spacings of {spacing_m:.3e} m; refine the mesh or raise the spacing"
+                    ),
+                });
+            }
+            set.subdivisions.push(m);
+            let mf = m as f64;
+            // sub-triangle (a, b) "up": corners (a,b), (a+1,b), (a,b+1) in
+            // units of 1/m along the two edges; "down": (a+1,b), (a+1,b+1), (a,b+1)
+            for a in 0..m {
+                for b in 0..m - a {
+                    let up = [(a as f64 + 1.0 / 3.0) / mf, (b as f64 + 1.0 / 3.0) / mf];
+                    set.push_sub(t, up);
+                    if a + b + 1 < m {
+                        let down = [(a as f64 + 2.0 / 3.0) / mf, (b as f64 + 2.0 / 3.0) / mf];
+                        set.push_sub(t, down);
+                    }
+                }
+            }
+        }
+        set.update(vertices, triangles);
+        Ok(set)
+    }
+
+    fn push_sub(&mut self, t: usize, st: [f64; 2]) {
+        self.triangle.push(t);
+        self.barycentric.push([1.0 - st[0] - st[1], st[0], st[1]]);
+        self.position_m.push([0.0; 3]);
+        self.area_m2.push(0.0);
+    }
+
+    /// Number of markers.
+    pub fn len(&self) -> usize {
+        self.triangle.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.triangle.is_empty()
+    }
+
+    /// Move markers and their areas with the vertices (same topology).
+    pub fn update(&mut self, vertices: &[[f64; 3]], triangles: &[[usize; 3]]) {
+        for k in 0..self.len() {
+            let tri = triangles[self.triangle[k]];
+            self.position_m[k] = barycentric_combination(self.barycentric[k], tri, vertices);
+            let m = self.subdivisions[self.triangle[k]] as f64;
+            self.area_m2[k] = norm(surface::area_vector(vertices, tri)) / (m * m);
+        }
+    }
+
+    /// Marker values (e.g. velocities [m/s]) from vertex values.
+    pub fn from_vertices(
+        &self,
+        triangles: &[[usize; 3]],
+        vertex_values: &[[f64; 3]],
+        out: &mut [[f64; 3]],
+    ) {
+        for k in 0..self.len() {
+            out[k] = barycentric_combination(
+                self.barycentric[k],
+                triangles[self.triangle[k]],
+                vertex_values,
+            );
+        }
+    }
+
+    /// Vertex sums (e.g. nodal forces [N]) of marker values: the transpose
+    /// of [`MarkerSet::from_vertices`]. Overwrites `out[..n_vertices]`.
+    pub fn to_vertices(
+        &self,
+        triangles: &[[usize; 3]],
+        marker_values: &[[f64; 3]],
+        out: &mut [[f64; 3]],
+    ) {
+        for o in out.iter_mut() {
+            *o = [0.0; 3];
+        }
+        for k in 0..self.len() {
+            let tri = triangles[self.triangle[k]];
+            let l = self.barycentric[k];
+            for i in 0..3 {
+                for a in 0..3 {
+                    out[tri[i]][a] += l[i] * marker_values[k][a];
+                }
+            }
+        }
+    }
+}
+
+#[inline]
+fn barycentric_combination(l: [f64; 3], tri: [usize; 3], values: &[[f64; 3]]) -> [f64; 3] {
+    [0, 1, 2]
+        .map(|a| l[0] * values[tri[0]][a] + l[1] * values[tri[1]][a] + l[2] * values[tri[2]][a])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::surface::{dot, uv_sphere};
+
+    #[test]
+    fn markers_cover_the_area_and_are_spaced_as_asked() {
+        let (v, t) = uv_sphere([0.0; 3], 0.02, 12, 24);
+        let h = 1e-3;
+        let set = MarkerSet::from_surface(&v, &t, h).unwrap();
+        let mesh_area: f64 = t
+            .iter()
+            .map(|&tri| norm(surface::area_vector(&v, tri)))
+            .sum();
+        let marker_area: f64 = set.area_m2.iter().sum();
+        assert!((marker_area / mesh_area - 1.0).abs() < 1e-12);
+        // nearest-neighbour distance of every marker <= spacing
+        let mut worst: f64 = 0.0;
+        for k in (0..set.len()).step_by(37) {
+            let mut best = f64::INFINITY;
+            for j in 0..set.len() {
+                if j != k {
+                    best = best.min(norm(sub(set.position_m[k], set.position_m[j])));
+                }
+            }
+            worst = worst.max(best);
+        }
+        assert!(worst <= h, "nearest-neighbour distance {worst} > {h}");
+        // markers lie on the flat triangles, inside the sphere
+        for p in &set.position_m {
+            assert!(norm(*p) <= 0.02 + 1e-12);
+        }
+    }
+
+    #[test]
+    fn vertex_transfer_is_a_transpose_pair_and_conserves_force() {
+        let (v, t) = uv_sphere([0.0; 3], 0.01, 6, 10);
+        let set = MarkerSet::from_surface(&v, &t, 1.5e-3).unwrap();
+        let vertex_u: Vec<[f64; 3]> = (0..v.len())
+            .map(|i| [(i as f64).sin(), (i as f64 * 0.3).cos(), 0.1 * i as f64])
+            .collect();
+        let marker_f: Vec<[f64; 3]> = (0..set.len())
+            .map(|k| [(k as f64 * 0.7).cos(), 1.0, -(k as f64 * 0.11).sin()])
+            .collect();
+        let mut marker_u = vec![[0.0; 3]; set.len()];
+        set.from_vertices(&t, &vertex_u, &mut marker_u);
+        let mut vertex_f = vec![[0.0; 3]; v.len()];
+        set.to_vertices(&t, &marker_f, &mut vertex_f);
+        let lhs: f64 = marker_u
+            .iter()
+            .zip(&marker_f)
+            .map(|(a, b)| dot(*a, *b))
+            .sum();
+        let rhs: f64 = vertex_u
+            .iter()
+            .zip(&vertex_f)
+            .map(|(a, b)| dot(*a, *b))
+            .sum();
+        assert!((lhs - rhs).abs() < 1e-10 * lhs.abs().max(1.0));
+        for a in 0..3 {
+            let fm: f64 = marker_f.iter().map(|f| f[a]).sum();
+            let fv: f64 = vertex_f.iter().map(|f| f[a]).sum();
+            assert!((fm - fv).abs() < 1e-10);
+        }
+    }
+}
