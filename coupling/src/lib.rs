@@ -11,15 +11,18 @@
 //! - [`accel`]: Aitken and IQN-ILS acceleration of the interface iteration;
 //! - [`metrics`]: ejection fraction, pressures, rotation, time series.
 
+pub mod accel;
 pub mod aortic;
 pub mod delta;
 pub mod error;
 pub mod grid;
 pub mod ib;
+pub mod metrics;
 pub mod particles;
 pub mod surface;
 pub mod units;
 pub mod valve;
+pub mod wss;
 
 pub use error::CouplingError;
 pub use grid::Grid;
