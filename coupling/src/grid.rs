@@ -54,6 +54,11 @@ impl Grid {
         })
     }
 
+    /// The grid of an `lbm` fluid configuration.
+    pub fn of_fluid(cfg: &lbm::FluidConfig) -> Result<Self, CouplingError> {
+        Grid::new(cfg.origin_m, cfg.units.dx_m, cfg.dims, cfg.periodic)
+    }
+
     /// Number of nodes $n$.
     pub fn nodes(&self) -> usize {
         self.dims[0] * self.dims[1] * self.dims[2]

@@ -19,6 +19,7 @@ pub mod grid;
 pub mod ib;
 pub mod metrics;
 pub mod particles;
+pub mod problems;
 pub mod surface;
 pub mod units;
 pub mod valve;

@@ -65,9 +65,11 @@ impl DirectForcing {
     }
 
     /// Run the iterations. `velocity_m_s` (3 blocks) enters as the
-    /// unforced prediction and leaves corrected; the force density [N/m³]
-    /// is added to `force_n_m3` (3 blocks). `area_m2` are the marker areas,
-    /// `wall_velocity_m_s` the target marker velocities.
+    /// unforced prediction and leaves corrected (only at stencil nodes);
+    /// the force density [N/m³] times `force_field_scale` (e.g. the
+    /// conversion to lattice units) is added to `force_field` (3 blocks).
+    /// `area_m2` are the marker areas, `wall_velocity_m_s` the target
+    /// marker velocities.
     #[allow(clippy::too_many_arguments)]
     pub fn apply(
         &mut self,
@@ -76,15 +78,16 @@ impl DirectForcing {
         area_m2: &[f64],
         wall_velocity_m_s: &[[f64; 3]],
         beta_m3_s_kg: f64,
+        force_field_scale: f64,
         velocity_m_s: &mut [f64],
-        force_n_m3: &mut [f64],
+        force_field: &mut [f64],
     ) -> Result<ForcingReport, CouplingError> {
         positive("ib.beta_m3_s_kg", beta_m3_s_kg)?;
         let nm = stencils.len();
         length("marker areas", area_m2.len(), nm)?;
         length("wall velocities", wall_velocity_m_s.len(), nm)?;
         length("velocity field", velocity_m_s.len(), 3 * grid.nodes())?;
-        length("force field", force_n_m3.len(), 3 * grid.nodes())?;
+        length("force field", force_field.len(), 3 * grid.nodes())?;
         self.marker_velocity.resize(nm, [0.0; 3]);
         self.delta_force.resize(nm, [0.0; 3]);
         self.marker_force_n.resize(nm, [0.0; 3]);
@@ -123,7 +126,7 @@ impl DirectForcing {
                     slip_after_m_s: rms,
                 });
             }
-            stencils.spread_add(grid, &self.delta_force, 1.0, force_n_m3);
+            stencils.spread_add(grid, &self.delta_force, force_field_scale, force_field);
             stencils.spread_add(grid, &self.delta_force, beta_m3_s_kg, velocity_m_s);
         }
         unreachable!("the loop returns at m == iterations")
@@ -155,7 +158,7 @@ mod tests {
             let mut u = vec![0.0; 3 * g.nodes()];
             let mut f = vec![0.0; 3 * g.nodes()];
             let r = df
-                .apply(&g, &st, &markers.area_m2, &wall, beta, &mut u, &mut f)
+                .apply(&g, &st, &markers.area_m2, &wall, beta, 1.0, &mut u, &mut f)
                 .unwrap();
             assert!(r.slip_after_m_s < r.slip_before_m_s);
             assert!(r.slip_after_m_s < previous, "{iterations}: {r:?}");

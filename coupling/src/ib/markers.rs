@@ -1,11 +1,15 @@
 //! Lagrangian markers on a triangulated surface.
 //!
 //! Each triangle is split uniformly into $m^2$ congruent sub-triangles,
-//! $m = \lceil \ell_{max}/s \rceil$ with $\ell_{max}$ the triangle's longest
-//! edge and $s$ the target spacing (about one lattice spacing), and one
-//! marker sits at the centroid of each sub-triangle, carrying its area
-//! $A_k = A_t/m^2$ [m²]. Neighbouring markers are then at most about
-//! $\ell_{max}/m \le s$ apart.
+//! $m = \lceil \ell_{max}/(1.5\,s) \rceil$ with $\ell_{max}$ the triangle's
+//! longest edge and $s$ the target spacing (about one lattice spacing),
+//! and one marker sits at the centroid of each sub-triangle, carrying its
+//! area $A_k = A_t/m^2$ [m²]. Centroids of sub-triangles that share an
+//! edge are at most $\tfrac23$ of the longest median apart, below
+//! $\ell_{max}/m \cdot \tfrac{2}{3}\cdot\tfrac{\sqrt3}{2}\cdot 1.5 \approx 0.87\,\ell_{max}/(1.5m)$,
+//! so neighbouring markers are at most about $s$ apart, while a mesh of
+//! right triangles with legs $h$ is not refined further (about two markers
+//! per $h^2$; denser markers only slow the forcing iterations down).
 //!
 //! A marker keeps the barycentric coordinates $\lambda_{k,i}$ of its place in
 //! the parent triangle, which fixes both directions of the transfer with the
@@ -57,7 +61,7 @@ impl MarkerSet {
             let longest = norm(sub(p[1], p[0]))
                 .max(norm(sub(p[2], p[1])))
                 .max(norm(sub(p[0], p[2])));
-            let m = ((longest / spacing_m).ceil() as usize).max(1);
+            let m = ((longest / (1.5 * spacing_m)).ceil() as usize).max(1);
             if m > 4096 {
                 return Err(CouplingError::Mesh {
                     what: format!(

@@ -3,12 +3,15 @@
 //!
 //! - [`markers`]: Lagrangian markers refined from a triangulated surface;
 //! - [`transfer`]: interpolation and spreading with a discrete delta;
-//! - [`forcing`]: multi-direct forcing iterations.
+//! - [`forcing`]: multi-direct forcing iterations;
+//! - [`wall`]: the forcing stage of one wall in an `lbm` fluid.
 
 pub mod forcing;
 pub mod markers;
 pub mod transfer;
+pub mod wall;
 
 pub use forcing::{DirectForcing, ForcingReport};
 pub use markers::MarkerSet;
 pub use transfer::Stencils;
+pub use wall::ImmersedWall;

@@ -83,6 +83,23 @@ impl Stencils {
         Ok(())
     }
 
+    /// Call `visit` with the linear index of every node of every marker's
+    /// support (a node shared by several markers is visited once per
+    /// marker).
+    pub fn for_each_node(&self, grid: &Grid, mut visit: impl FnMut(usize)) {
+        let sup = self.kernel.support();
+        for nd in &self.nodes {
+            for c in 0..sup {
+                for b in 0..sup {
+                    let row = grid.dims[0] * (nd[1][b] + grid.dims[1] * nd[2][c]);
+                    for a in 0..sup {
+                        visit(row + nd[0][a]);
+                    }
+                }
+            }
+        }
+    }
+
     /// $\mathbf U_k$ from a 3-block field (same units as the field).
     pub fn interpolate(&self, grid: &Grid, field: &[f64], out: &mut [[f64; 3]]) {
         let n = grid.nodes();

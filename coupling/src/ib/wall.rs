@@ -1,0 +1,160 @@
+//! One immersed wall in an `lbm` fluid: the per-step forcing stage.
+//!
+//! Each fluid step, for a wall whose vertex positions and velocities are
+//! given (prescribed motion, or the FE endocardium inside a coupling
+//! iteration):
+//! 1. move the markers and rebuild their stencils;
+//! 2. clear the immersed-boundary force field; read the predicted velocity
+//!    $\mathbf u^*$ (Guo half-force corrected, carrying only the non-IB
+//!    forces) at the stencil nodes;
+//! 3. multi-direct forcing with $\beta = \Delta t/(2\rho)$ (Guo forcing puts
+//!    half of the step's force in the reported velocity, so the velocity
+//!    at the markers after the step's forcing is $\mathbf u^* + \beta\mathbf f$);
+//! 4. write the force density into the fluid's force field (lattice units).
+//!
+//! The fluid step itself is the caller's ([`lbm::Fluid::step`]), so the
+//! coupling loop stays visible in one place.
+//!
+//! **The region outside the cavity** is fictitious fluid: the lattice
+//! covers both sides of the wall and the wall is a thin interface. The
+//! fluid on the far side moves with the wall, so fluid is neither created
+//! nor destroyed where the wall sweeps; the volume the wall displaces
+//! inside must leave through the outlet, which the `moving-wall-mass`
+//! problem measures. The hydrodynamic load on the wall is
+//! $-\mathbf F_k$ per marker: the stress jump across the interface, i.e.
+//! the inner fluid's traction minus the fictitious fluid's.
+
+use super::{DirectForcing, ForcingReport, MarkerSet, Stencils};
+use crate::delta::Kernel;
+use crate::error::CouplingError;
+use crate::grid::Grid;
+use lbm::Fluid;
+use lbm::real::Storage;
+use std::time::Instant;
+
+/// A triangulated immersed wall with its markers and scratch.
+pub struct ImmersedWall {
+    pub grid: Grid,
+    pub triangles: Vec<[usize; 3]>,
+    pub markers: MarkerSet,
+    pub stencils: Stencils,
+    pub forcing: DirectForcing,
+    /// Marker target velocities [m/s].
+    marker_velocity: Vec<[f64; 3]>,
+    /// Velocity scratch (3 blocks) [m/s], valid only at stencil nodes.
+    velocity: Vec<f64>,
+    /// Seconds spent in the forcing stage since construction.
+    pub ib_time_s: f64,
+}
+
+impl ImmersedWall {
+    /// Markers at most `spacing_m` apart (about one lattice spacing) on the
+    /// surface `vertices_m`, `triangles`; `forcing_iterations` >= 1.
+    pub fn new(
+        grid: Grid,
+        vertices_m: &[[f64; 3]],
+        triangles: &[[usize; 3]],
+        spacing_m: f64,
+        kernel: Kernel,
+        forcing_iterations: usize,
+    ) -> Result<Self, CouplingError> {
+        let markers = MarkerSet::from_surface(vertices_m, triangles, spacing_m)?;
+        let mut stencils = Stencils::with_capacity(kernel, markers.len());
+        stencils.update(&grid, &markers.position_m)?;
+        let forcing = DirectForcing::new(forcing_iterations, markers.len())?;
+        Ok(ImmersedWall {
+            grid,
+            triangles: triangles.to_vec(),
+            marker_velocity: vec![[0.0; 3]; markers.len()],
+            velocity: vec![0.0; 3 * grid.nodes()],
+            markers,
+            stencils,
+            forcing,
+            ib_time_s: 0.0,
+        })
+    }
+
+    /// The forcing stage for a wall at `vertices_m` moving at
+    /// `vertex_velocity_m_s`; leaves the force in `fluid`'s force field.
+    /// `background` (3 blocks, lattice units), if given, is a non-IB force
+    /// field the step also applies (it is in the field while the predicted
+    /// velocity is read, so the forcing accounts for it).
+    pub fn apply<T: Storage>(
+        &mut self,
+        fluid: &mut Fluid<T>,
+        vertices_m: &[[f64; 3]],
+        vertex_velocity_m_s: &[[f64; 3]],
+        background: Option<&[f64]>,
+    ) -> Result<ForcingReport, CouplingError> {
+        let t0 = Instant::now();
+        let units = *fluid.units();
+        let n = self.grid.nodes();
+        if fluid.cells() != n {
+            return Err(CouplingError::Length {
+                name: "fluid cells",
+                found: fluid.cells(),
+                expected: n,
+            });
+        }
+        self.markers.update(vertices_m, &self.triangles);
+        self.markers.from_vertices(
+            &self.triangles,
+            vertex_velocity_m_s,
+            &mut self.marker_velocity,
+        );
+        self.stencils.update(&self.grid, &self.markers.position_m)?;
+        {
+            let field = fluid
+                .force_field_lattice_mut()
+                .ok_or(CouplingError::OutOfRange {
+                    name: "fluid.force_field",
+                    value: 0.0,
+                    allowed: "true (the immersed boundary needs a per-cell force field)",
+                })?;
+            match background {
+                Some(b) if b.len() == field.len() => field.copy_from_slice(b),
+                Some(b) => {
+                    return Err(CouplingError::Length {
+                        name: "background force field",
+                        found: b.len(),
+                        expected: field.len(),
+                    });
+                }
+                None => field.iter_mut().for_each(|f| *f = 0.0),
+            }
+        }
+        let vs = units.velocity_m_s();
+        let velocity = &mut self.velocity;
+        self.stencils.for_each_node(&self.grid, |c| {
+            let u = fluid.density_velocity_lattice(c).1;
+            for a in 0..3 {
+                velocity[a * n + c] = u[a] * vs;
+            }
+        });
+        let beta = units.dt_s / (2.0 * units.density_kg_m3);
+        let field = fluid.force_field_lattice_mut().expect("checked above");
+        let report = self.forcing.apply(
+            &self.grid,
+            &self.stencils,
+            &self.markers.area_m2,
+            &self.marker_velocity,
+            beta,
+            1.0 / units.force_density_n_m3(),
+            &mut self.velocity,
+            field,
+        )?;
+        self.ib_time_s += t0.elapsed().as_secs_f64();
+        Ok(report)
+    }
+
+    /// Hydrodynamic force on the wall [N], summed over markers.
+    pub fn total_wall_force_n(&self) -> [f64; 3] {
+        let mut s = [0.0; 3];
+        for f in &self.forcing.marker_force_n {
+            for a in 0..3 {
+                s[a] -= f[a];
+            }
+        }
+        s
+    }
+}

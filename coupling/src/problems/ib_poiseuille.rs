@@ -1,0 +1,287 @@
+//! Steady Poiseuille flow in a pipe whose wall is an immersed boundary not
+//! aligned with the grid; the wall shear stress against
+//! $\tau_w = \frac{R}{2}\left|\frac{dp}{dz}\right|$.
+//!
+//! Set-up: blood ($\rho = 1050$ kg/m³, $\mu = 0.0035$ Pa s), pipe radius
+//! $R = 4$ mm along z, the grid periodic along z (4 nodes) and walled in
+//! x and y, the pipe axis offset from the grid by (0.31 h, 0.17 h). The
+//! flow is driven by a body force $G = |dp/dz|$ on the nodes inside the
+//! pipe; the fluid outside is fictitious and at rest, so the marker force
+//! over the wall area is the inner traction (momentum balance). Peskin
+//! 4-point kernel, markers at most $h$ apart, 5 multi-direct forcing
+//! iterations. The run lasts $1.6\,R^2/\nu$, after which the slowest mode
+//! ($e^{-5.78\,\nu t/R^2}$) has decayed below $10^{-4}$.
+//!
+//! Measured: the WSS at the wall-mesh vertices by two-probe
+//! extrapolation ([`crate::wss`]) from the fluid's stress field, its mean
+//! and its worst vertex; and the flow rate against
+//! $Q = \pi G R^4/(8\mu)$, which shows the effective (hydraulic) radius of
+//! the diffuse wall.
+
+use crate::delta::Kernel;
+use crate::error::CouplingError;
+use crate::grid::Grid;
+use crate::ib::ImmersedWall;
+use crate::wss::{GridStress, Probes, pipe_wall, wall_shear_stress};
+use lbm::{Fluid, FluidConfig, LatticeUnits, Operator, PhysicalFluid, TimeStep};
+
+/// Parameters of the problem.
+#[derive(Debug, Clone, Copy)]
+pub struct PipeSetup {
+    /// Radius in lattice spacings, $R/h$.
+    pub radius_cells: f64,
+    pub operator: Operator,
+    pub kernel: Kernel,
+    pub forcing_iterations: usize,
+    /// Probe distances in lattice spacings (`None`: the default of
+    /// [`Probes::outside_kernel`]).
+    pub probes_cells: Option<(f64, f64)>,
+    /// $\nu$ in lattice units (sets $\Delta t$).
+    pub nu_lattice: f64,
+    /// Peak velocity in lattice units (sets $G$).
+    pub peak_velocity_lattice: f64,
+}
+
+impl PipeSetup {
+    /// The CI size: $R = 8h$ (1024 steps, about 15 s on a loaded 2-core
+    /// machine).
+    pub fn quick() -> Self {
+        PipeSetup {
+            radius_cells: 8.0,
+            operator: Operator::Trt,
+            kernel: Kernel::Peskin4,
+            forcing_iterations: 5,
+            probes_cells: None,
+            nu_lattice: 0.1,
+            peak_velocity_lattice: 0.02,
+        }
+    }
+}
+
+/// What the run measured.
+#[derive(Debug, Clone, Copy)]
+pub struct PipeResult {
+    pub radius_m: f64,
+    pub dx_m: f64,
+    pub steps: u64,
+    /// $G R/2$ [Pa].
+    pub wss_analytic_pa: f64,
+    /// Mean axial WSS over the vertices [Pa].
+    pub wss_mean_pa: f64,
+    /// Largest |vertex WSS - analytic| / analytic.
+    pub wss_worst_vertex_error: f64,
+    /// Wall force from the IB markers over the wall area [Pa].
+    pub marker_traction_pa: f64,
+    /// $G A_{driven}/(2\pi R)$ [Pa], $A_{driven}$ the area of the driven
+    /// (staircase) nodes: what the marker traction would be if the wall
+    /// took all the drive. It is exceeded: the diffuse wall pushes the
+    /// fictitious outer fluid into a counter-flow that the box walls hold,
+    /// so the marker force over-estimates the inner traction (by 11 % at
+    /// R = 8 h). The stress-probe traction does not have this bias.
+    pub marker_traction_balance_pa: f64,
+    /// Total drive $G A_{driven} L$ [N], the force of the fluid on the
+    /// immersed wall and on the box walls [N] (z).
+    pub drive_n: f64,
+    pub wall_force_n: f64,
+    pub box_force_n: f64,
+    pub markers: usize,
+    /// Seconds in the IB stage and in the LBM steps.
+    pub ib_time_s: f64,
+    pub lbm_time_s: f64,
+    /// Flow rate through the pipe cross-section over $\pi G R^4/(8\mu)$.
+    pub flow_rate_ratio: f64,
+    /// RMS marker slip at the end, over the peak velocity.
+    pub slip_relative: f64,
+    pub wall_time_s: f64,
+}
+
+/// Run the problem.
+pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
+    let t0 = std::time::Instant::now();
+    let (rho, mu) = (1050.0, 0.0035);
+    let nu = mu / rho;
+    let radius = 0.004;
+    let h = radius / setup.radius_cells;
+    let dt = setup.nu_lattice * h * h / nu;
+    // G from the peak velocity u_max = G R^2 / (4 mu)
+    let u_peak = setup.peak_velocity_lattice * h / dt;
+    let big_g = 4.0 * mu * u_peak / (radius * radius);
+    let margin = 4.0; // kernel support + probes + one wall node
+    let nxy = (2.0 * (setup.radius_cells + margin)).ceil() as usize + 2;
+    let dims = [nxy, nxy, 4];
+    let units = LatticeUnits::new(&PhysicalFluid {
+        dx_m: h,
+        time_step: TimeStep::Seconds(dt),
+        density_kg_m3: rho,
+        viscosity_pa_s: mu,
+        velocity_scale_m_s: u_peak,
+    })
+    .map_err(|e| CouplingError::Mesh {
+        what: e.to_string(),
+    })?;
+    let cfg = FluidConfig {
+        dims,
+        periodic: [false, false, true],
+        operator: setup.operator,
+        wale_cw: None,
+        units,
+        origin_m: [0.0; 3],
+        force_field: true,
+        fault_check_interval: 200,
+        runaway_speed_lattice: 0.5,
+    };
+    let grid = Grid::of_fluid(&cfg)?;
+    let mut fluid: Fluid<f64> = Fluid::new(&cfg).map_err(|e| CouplingError::Mesh {
+        what: e.to_string(),
+    })?;
+    fluid.close_non_periodic_faces();
+    let centre = [
+        0.5 * (nxy - 1) as f64 * h + 0.31 * h,
+        0.5 * (nxy - 1) as f64 * h + 0.17 * h,
+    ];
+    let n = grid.nodes();
+    let mut drive = vec![0.0; 3 * n];
+    let g_lattice = big_g / units.force_density_n_m3();
+    let mut driven_area = 0.0;
+    for j in 0..nxy {
+        for i in 0..nxy {
+            let x = grid.position_m([i, j, 0]);
+            if (x[0] - centre[0]).powi(2) + (x[1] - centre[1]).powi(2) < radius * radius {
+                driven_area += h * h;
+                for k in 0..dims[2] {
+                    drive[2 * n + grid.index([i, j, k])] = g_lattice;
+                }
+            }
+        }
+    }
+    let lz = dims[2] as f64 * h;
+    let n_theta = (2.0 * std::f64::consts::PI * setup.radius_cells).ceil() as usize;
+    let (vertices, triangles) = pipe_wall(centre, radius, 0.0, lz, n_theta, dims[2]);
+    let zero = vec![[0.0; 3]; vertices.len()];
+    let mut wall = ImmersedWall::new(
+        grid,
+        &vertices,
+        &triangles,
+        h,
+        setup.kernel,
+        setup.forcing_iterations,
+    )?;
+    let steps = (1.6 * setup.radius_cells * setup.radius_cells / setup.nu_lattice).ceil() as u64;
+    let mut report = None;
+    let mut lbm_time = 0.0;
+    for _ in 0..steps {
+        report = Some(wall.apply(&mut fluid, &vertices, &zero, Some(&drive))?);
+        let tl = std::time::Instant::now();
+        fluid.step().map_err(|e| CouplingError::Mesh {
+            what: e.to_string(),
+        })?;
+        lbm_time += tl.elapsed().as_secs_f64();
+    }
+
+    // fields after the last step: the force field still holds that step's
+    // IB force, so the reported velocity and stress are consistent with it
+    let mut stress = vec![0.0; 6 * n];
+    let mut pressure = vec![0.0; n];
+    let mut velocity = vec![0.0; 3 * n];
+    fluid.viscous_stress_field_pa(&mut stress);
+    fluid.pressure_field_pa(&mut pressure);
+    fluid.velocity_field_m_s(&mut velocity);
+    // one ring of vertices (the others repeat it along the periodic axis)
+    let ring = &vertices[..n_theta];
+    // the seam rings k = 0 and k = nz are open edges: use the exact inward
+    // normal of the ring's vertices there
+    let ring_normals: Vec<[f64; 3]> = ring
+        .iter()
+        .map(|x| {
+            let (dx, dy) = (x[0] - centre[0], x[1] - centre[1]);
+            let l = (dx * dx + dy * dy).sqrt();
+            [-dx / l, -dy / l, 0.0]
+        })
+        .collect();
+    let probes = match setup.probes_cells {
+        Some((a, b)) => Probes {
+            near_m: a * h,
+            far_m: b * h,
+        },
+        None => Probes::outside_kernel(h, setup.kernel.half_width()),
+    };
+    let sampler = GridStress {
+        grid: &grid,
+        stress_pa: &stress,
+        pressure_pa: &pressure,
+    };
+    let mut wss = vec![[0.0; 3]; ring.len()];
+    let missing = wall_shear_stress(&sampler, probes, ring, &ring_normals, &mut wss)?;
+    if missing > 0 {
+        return Err(CouplingError::Mesh {
+            what: format!("{missing} WSS probes fell outside the grid"),
+        });
+    }
+    let analytic = big_g * radius / 2.0;
+    let mean = wss.iter().map(|w| w[2]).sum::<f64>() / wss.len() as f64;
+    let worst = wss
+        .iter()
+        .map(|w| ((w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt() - analytic).abs() / analytic)
+        .fold(0.0, f64::max);
+    let wall_area = 2.0 * std::f64::consts::PI * radius * lz;
+    let marker_traction = wall.total_wall_force_n()[2] / wall_area;
+    // the staircase of driven nodes covers driven_area, not pi R^2: the
+    // momentum balance gives the marker traction G driven_area / (2 pi R)
+    let balance = big_g * driven_area / (2.0 * std::f64::consts::PI * radius);
+    // flow rate through the plane k = 0 inside the pipe radius
+    let mut q = 0.0;
+    for j in 0..nxy {
+        for i in 0..nxy {
+            let x = grid.position_m([i, j, 0]);
+            if (x[0] - centre[0]).powi(2) + (x[1] - centre[1]).powi(2) < radius * radius {
+                q += velocity[2 * n + grid.index([i, j, 0])] * h * h;
+            }
+        }
+    }
+    // global momentum balance: the drive goes into the immersed wall and,
+    // through the counter-flow of the fictitious outer fluid, the box walls
+    let drive_total_n = big_g * driven_area * lz;
+    let box_force_n = fluid.obstacle_force_n(0)[2];
+    let wall_force_n = wall.total_wall_force_n()[2];
+    let q_exact = std::f64::consts::PI * big_g * radius.powi(4) / (8.0 * mu);
+    Ok(PipeResult {
+        radius_m: radius,
+        dx_m: h,
+        steps,
+        wss_analytic_pa: analytic,
+        wss_mean_pa: mean,
+        wss_worst_vertex_error: worst,
+        marker_traction_pa: marker_traction,
+        marker_traction_balance_pa: balance,
+        drive_n: drive_total_n,
+        wall_force_n,
+        box_force_n,
+        markers: wall.markers.len(),
+        ib_time_s: wall.ib_time_s,
+        lbm_time_s: lbm_time,
+        flow_rate_ratio: q / q_exact,
+        slip_relative: report.map_or(f64::NAN, |r| r.slip_after_m_s / u_peak),
+        wall_time_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The CI check: WSS within 3 % of G R / 2 at R = 8 h, on average and
+    /// at every vertex; the marker force satisfies the momentum balance.
+    #[test]
+    fn immersed_pipe_wall_shear_within_three_percent_at_r_8h() {
+        let r = run(PipeSetup::quick()).unwrap();
+        eprintln!("{r:?}");
+        let mean_error = r.wss_mean_pa / r.wss_analytic_pa - 1.0;
+        assert!(mean_error.abs() < 0.03, "{r:?}");
+        assert!(r.wss_worst_vertex_error < 0.03, "{r:?}");
+        // steady state: the drive leaves through the immersed wall and the
+        // box walls, and nowhere else
+        let momentum = (r.wall_force_n + r.box_force_n) / r.drive_n - 1.0;
+        assert!(momentum.abs() < 0.01, "{momentum} {r:?}");
+        assert!(r.slip_relative < 0.01, "{r:?}");
+    }
+}
