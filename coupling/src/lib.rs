@@ -15,6 +15,7 @@ pub mod accel;
 pub mod aortic;
 pub mod delta;
 pub mod error;
+pub mod fsi;
 pub mod grid;
 pub mod ib;
 pub mod metrics;

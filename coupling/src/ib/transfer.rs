@@ -92,8 +92,8 @@ impl Stencils {
             for c in 0..sup {
                 for b in 0..sup {
                     let row = grid.dims[0] * (nd[1][b] + grid.dims[1] * nd[2][c]);
-                    for a in 0..sup {
-                        visit(row + nd[0][a]);
+                    for &i in &nd[0][..sup] {
+                        visit(row + i);
                     }
                 }
             }

@@ -43,6 +43,9 @@ pub struct ImmersedWall {
     marker_velocity: Vec<[f64; 3]>,
     /// Velocity scratch (3 blocks) [m/s], valid only at stencil nodes.
     velocity: Vec<f64>,
+    /// Step stamp per node: the node's velocity was read this step.
+    stamp: Vec<u32>,
+    step: u32,
     /// Seconds spent in the forcing stage since construction.
     pub ib_time_s: f64,
 }
@@ -67,6 +70,8 @@ impl ImmersedWall {
             triangles: triangles.to_vec(),
             marker_velocity: vec![[0.0; 3]; markers.len()],
             velocity: vec![0.0; 3 * grid.nodes()],
+            stamp: vec![0; grid.nodes()],
+            step: 0,
             markers,
             stencils,
             forcing,
@@ -125,10 +130,17 @@ impl ImmersedWall {
         }
         let vs = units.velocity_m_s();
         let velocity = &mut self.velocity;
+        let stamp = &mut self.stamp;
+        self.step = self.step.wrapping_add(1).max(1);
+        let now = self.step;
+        // each support node once (they are shared by several markers)
         self.stencils.for_each_node(&self.grid, |c| {
-            let u = fluid.density_velocity_lattice(c).1;
-            for a in 0..3 {
-                velocity[a * n + c] = u[a] * vs;
+            if stamp[c] != now {
+                stamp[c] = now;
+                let u = fluid.density_velocity_lattice(c).1;
+                for a in 0..3 {
+                    velocity[a * n + c] = u[a] * vs;
+                }
             }
         });
         let beta = units.dt_s / (2.0 * units.density_kg_m3);
