@@ -9,6 +9,8 @@
 //! - [`particles`]: tracers and the low-velocity fraction;
 //! - [`wss`]: wall shear stress, TAWSS and OSI;
 //! - [`accel`]: Aitken and IQN-ILS acceleration of the interface iteration;
+//! - [`fsi`]: the strongly coupled partitioned step over solver traits;
+//! - [`problems`]: verification problems (`ib-poiseuille`, `moving-wall-mass`);
 //! - [`metrics`]: ejection fraction, pressures, rotation, time series.
 
 pub mod accel;
