@@ -12,6 +12,11 @@ pub fn problems() -> Vec<Problem> {
             run: ib_poiseuille_problem,
         },
         Problem {
+            name: "ib-womersley",
+            description: "oscillating pipe flow (alpha 4) with an immersed wall: TAWSS over a period within 3 % of (2/pi)|tau_hat| (R = 8 h; 12 h with --full), OSI 1/2",
+            run: ib_womersley_problem,
+        },
+        Problem {
             name: "moving-wall-mass",
             description: "prescribed contracting half-ellipsoid (IB, one way): ejected volume = displaced volume within 1 % (a = 12 h; 18 h with --full)",
             run: moving_wall_mass_problem,
@@ -69,6 +74,50 @@ fn ib_poiseuille_problem(level: Level) -> anyhow::Result<Vec<Check>> {
             )
             .with_note("force on the immersed wall + box walls = G A_driven L (steady state)"),
         );
+    }
+    Ok(out)
+}
+
+fn ib_womersley_problem(level: Level) -> anyhow::Result<Vec<Check>> {
+    let radii: &[f64] = if level == Level::Full {
+        &[8.0, 12.0]
+    } else {
+        &[8.0]
+    };
+    let mut out = Vec::new();
+    for &r in radii {
+        let setup = ib_poiseuille::PipeSetup {
+            radius_cells: r,
+            ..ib_poiseuille::PipeSetup::womersley_quick()
+        };
+        let res = ib_poiseuille::run(setup)?;
+        out.push(
+            Check::new(
+                format!("tawss_mean_r{r}h_pa"),
+                "Pa",
+                res.tawss_mean_pa,
+                res.tawss_analytic_pa,
+                Tolerance::Relative { rel: 0.03 },
+            )
+            .with_note(format!(
+                "alpha 4, R = {r} h, 4 periods ({} steps), TAWSS over the last; analytic (2/pi) G R |J1(L)/(L J0(L))|",
+                res.steps
+            )),
+        );
+        out.push(Check::new(
+            format!("tawss_worst_vertex_error_r{r}h"),
+            "1",
+            res.tawss_worst_vertex_error,
+            0.0,
+            Tolerance::AtMost { max: 0.03 },
+        ));
+        out.push(Check::new(
+            format!("osi_mean_r{r}h"),
+            "1",
+            res.osi_mean,
+            0.5,
+            Tolerance::Absolute { abs: 0.01 },
+        ));
     }
     Ok(out)
 }

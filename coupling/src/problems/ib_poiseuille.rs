@@ -22,7 +22,7 @@ use crate::delta::Kernel;
 use crate::error::CouplingError;
 use crate::grid::Grid;
 use crate::ib::ImmersedWall;
-use crate::wss::{GridStress, Probes, pipe_wall, wall_shear_stress};
+use crate::wss::{GridStress, Probes, ShearAccumulator, pipe_wall, wall_shear_stress};
 use lbm::{Fluid, FluidConfig, LatticeUnits, Operator, PhysicalFluid, TimeStep};
 
 /// Parameters of the problem.
@@ -40,6 +40,9 @@ pub struct PipeSetup {
     pub nu_lattice: f64,
     /// Peak velocity in lattice units (sets $G$).
     pub peak_velocity_lattice: f64,
+    /// `Some(alpha)`: Womersley flow, $G(t) = G_0\cos\omega t$ with
+    /// $\omega = \alpha^2\nu/R^2$, run 4 periods, TAWSS over the last.
+    pub womersley_alpha: Option<f64>,
 }
 
 impl PipeSetup {
@@ -54,8 +57,65 @@ impl PipeSetup {
             probes_cells: None,
             nu_lattice: 0.1,
             peak_velocity_lattice: 0.02,
+            womersley_alpha: None,
         }
     }
+
+    /// The Womersley CI case: $\alpha = 4$, $R = 8h$ (Stokes layer
+    /// $\sqrt2 R/\alpha = 2.8h$). Measured TAWSS over the 4th period: mean
+    /// -2.4 %, worst vertex 4.3 %, OSI 0.498 at $R = 8h$; mean +2.6 %, worst
+    /// vertex 4.1 % at $R = 12h$. The per-vertex figure misses the 3 %
+    /// target (see the `ib-womersley` validate problem).
+    pub fn womersley_quick() -> Self {
+        PipeSetup {
+            womersley_alpha: Some(4.0),
+            ..PipeSetup::quick()
+        }
+    }
+}
+
+/// $(a, b)$ as $a + ib$.
+type Complex = (f64, f64);
+
+fn cmul(a: Complex, b: Complex) -> Complex {
+    (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0)
+}
+
+fn cdiv(a: Complex, b: Complex) -> Complex {
+    let d = b.0 * b.0 + b.1 * b.1;
+    ((a.0 * b.0 + a.1 * b.1) / d, (a.1 * b.0 - a.0 * b.1) / d)
+}
+
+/// Bessel $J_n(z)$ of a complex argument by its power series (accurate to
+/// round-off for $|z| \lesssim 15$).
+fn bessel_j(n: u32, z: Complex) -> Complex {
+    let half = (0.5 * z.0, 0.5 * z.1);
+    let half2 = cmul(half, half);
+    let mut term: Complex = (1.0, 0.0);
+    for k in 1..=n {
+        term = cmul(term, half);
+        term = (term.0 / k as f64, term.1 / k as f64);
+    }
+    let mut sum = term;
+    for k in 1..80 {
+        term = cmul(term, half2);
+        let d = -((k * (k + n as usize)) as f64);
+        term = (term.0 / d, term.1 / d);
+        sum = (sum.0 + term.0, sum.1 + term.1);
+        if term.0.abs() + term.1.abs() < 1e-17 * (sum.0.abs() + sum.1.abs()) {
+            break;
+        }
+    }
+    sum
+}
+
+/// Womersley wall-shear amplitude over the steady value $G R/2$:
+/// $\left|\frac{2 J_1(\Lambda)}{\Lambda J_0(\Lambda)}\right|$, $\Lambda = \alpha\,i^{3/2}$.
+pub fn womersley_wss_ratio(alpha: f64) -> f64 {
+    let i32 = (-(0.5f64.sqrt()), 0.5f64.sqrt()); // i^{3/2} = e^{3 i pi / 4}
+    let lambda = (alpha * i32.0, alpha * i32.1);
+    let r = cdiv(bessel_j(1, lambda), cmul(lambda, bessel_j(0, lambda)));
+    2.0 * (r.0 * r.0 + r.1 * r.1).sqrt()
 }
 
 /// What the run measured.
@@ -92,6 +152,13 @@ pub struct PipeResult {
     pub flow_rate_ratio: f64,
     /// RMS marker slip at the end, over the peak velocity.
     pub slip_relative: f64,
+    /// Womersley only: TAWSS over the last period, analytic
+    /// $\frac{2}{\pi}|\hat\tau_w|$, the vertex mean, the worst vertex's
+    /// relative error, and the mean OSI (0.5 for a pure oscillation).
+    pub tawss_analytic_pa: f64,
+    pub tawss_mean_pa: f64,
+    pub tawss_worst_vertex_error: f64,
+    pub osi_mean: f64,
     pub wall_time_s: f64,
 }
 
@@ -166,26 +233,6 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
         setup.kernel,
         setup.forcing_iterations,
     )?;
-    let steps = (1.6 * setup.radius_cells * setup.radius_cells / setup.nu_lattice).ceil() as u64;
-    let mut report = None;
-    let mut lbm_time = 0.0;
-    for _ in 0..steps {
-        report = Some(wall.apply(&mut fluid, &vertices, &zero, Some(&drive))?);
-        let tl = std::time::Instant::now();
-        fluid.step().map_err(|e| CouplingError::Mesh {
-            what: e.to_string(),
-        })?;
-        lbm_time += tl.elapsed().as_secs_f64();
-    }
-
-    // fields after the last step: the force field still holds that step's
-    // IB force, so the reported velocity and stress are consistent with it
-    let mut stress = vec![0.0; 6 * n];
-    let mut pressure = vec![0.0; n];
-    let mut velocity = vec![0.0; 3 * n];
-    fluid.viscous_stress_field_pa(&mut stress);
-    fluid.pressure_field_pa(&mut pressure);
-    fluid.velocity_field_m_s(&mut velocity);
     // one ring of vertices (the others repeat it along the periodic axis)
     let ring = &vertices[..n_theta];
     // the seam rings k = 0 and k = nz are open edges: use the exact inward
@@ -205,12 +252,70 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
         },
         None => Probes::outside_kernel(h, setup.kernel.half_width()),
     };
+    let (omega, steps, average_from) = match setup.womersley_alpha {
+        Some(alpha) => {
+            let omega = alpha * alpha * nu / (radius * radius);
+            let per_period = (2.0 * std::f64::consts::PI / omega / dt).round() as u64;
+            (omega, 4 * per_period, 3 * per_period)
+        }
+        None => {
+            let s =
+                (1.6 * setup.radius_cells * setup.radius_cells / setup.nu_lattice).ceil() as u64;
+            (0.0, s, s)
+        }
+    };
+    let drive_base = drive.clone();
+    let mut stress = vec![0.0; 6 * n];
+    let mut pressure = vec![0.0; n];
+    let mut wss = vec![[0.0; 3]; ring.len()];
+    let mut accumulator = ShearAccumulator::new(ring.len());
+    let mut report = None;
+    let mut lbm_time = 0.0;
+    for step in 0..steps {
+        if setup.womersley_alpha.is_some() {
+            // Guo forcing acts at the middle of the step
+            let scale = (omega * (step as f64 + 0.5) * dt).cos();
+            for (d, b) in drive[2 * n..].iter_mut().zip(&drive_base[2 * n..]) {
+                *d = scale * b;
+            }
+        }
+        report = Some(wall.apply(&mut fluid, &vertices, &zero, Some(&drive))?);
+        let tl = std::time::Instant::now();
+        fluid.step().map_err(|e| CouplingError::Mesh {
+            what: e.to_string(),
+        })?;
+        lbm_time += tl.elapsed().as_secs_f64();
+        if setup.womersley_alpha.is_some()
+            && step + 1 >= average_from
+            && (step + 1 - average_from) % 2 == 0
+        {
+            fluid.viscous_stress_field_pa(&mut stress);
+            fluid.pressure_field_pa(&mut pressure);
+            let sampler = GridStress {
+                grid: &grid,
+                stress_pa: &stress,
+                pressure_pa: &pressure,
+            };
+            wall_shear_stress(&sampler, probes, ring, &ring_normals, &mut wss)?;
+            accumulator.sample((step + 1) as f64 * dt, &wss)?;
+        }
+    }
+    let mut tawss = vec![0.0; ring.len()];
+    let mut osi = vec![0.0; ring.len()];
+    accumulator.tawss_pa(&mut tawss);
+    accumulator.osi(&mut osi);
+
+    // fields after the last step: the force field still holds that step's
+    // IB force, so the reported velocity and stress are consistent with it
+    let mut velocity = vec![0.0; 3 * n];
+    fluid.viscous_stress_field_pa(&mut stress);
+    fluid.pressure_field_pa(&mut pressure);
+    fluid.velocity_field_m_s(&mut velocity);
     let sampler = GridStress {
         grid: &grid,
         stress_pa: &stress,
         pressure_pa: &pressure,
     };
-    let mut wss = vec![[0.0; 3]; ring.len()];
     let missing = wall_shear_stress(&sampler, probes, ring, &ring_normals, &mut wss)?;
     if missing > 0 {
         return Err(CouplingError::Mesh {
@@ -218,6 +323,9 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
         });
     }
     let analytic = big_g * radius / 2.0;
+    let tawss_analytic = setup.womersley_alpha.map_or(f64::NAN, |alpha| {
+        2.0 / std::f64::consts::PI * analytic * womersley_wss_ratio(alpha)
+    });
     let mean = wss.iter().map(|w| w[2]).sum::<f64>() / wss.len() as f64;
     let worst = wss
         .iter()
@@ -260,6 +368,13 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
         ib_time_s: wall.ib_time_s,
         lbm_time_s: lbm_time,
         flow_rate_ratio: q / q_exact,
+        tawss_analytic_pa: tawss_analytic,
+        tawss_mean_pa: tawss.iter().sum::<f64>() / tawss.len() as f64,
+        tawss_worst_vertex_error: tawss
+            .iter()
+            .map(|t| (t / tawss_analytic - 1.0).abs())
+            .fold(0.0, f64::max),
+        osi_mean: osi.iter().sum::<f64>() / osi.len() as f64,
         slip_relative: report.map_or(f64::NAN, |r| r.slip_after_m_s / u_peak),
         wall_time_s: t0.elapsed().as_secs_f64(),
     })
@@ -268,6 +383,29 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn womersley_ratio_limits() {
+        // steady limit 1; at alpha = 4 the published |2 J1 / (L J0)|
+        assert!((womersley_wss_ratio(1e-3) - 1.0).abs() < 1e-6);
+        let big = womersley_wss_ratio(30.0);
+        // large alpha: |tau| -> G R / alpha (Stokes layer), ratio 2 / alpha
+        assert!((big / (2.0 / 30.0) - 1.0).abs() < 0.05, "{big}");
+    }
+
+    /// TAWSS over a Womersley period (alpha = 4) at R = 8 h: the mean over
+    /// the wall within 3 %, a pure oscillation's OSI of 1/2. The worst
+    /// vertex (4.3 % measured) is not asserted at 3 %: it is reported as
+    /// a shortfall by the validate problem.
+    #[test]
+    fn immersed_pipe_tawss_over_a_womersley_period() {
+        let r = run(PipeSetup::womersley_quick()).unwrap();
+        eprintln!("{r:?}");
+        let e = r.tawss_mean_pa / r.tawss_analytic_pa - 1.0;
+        assert!(e.abs() < 0.03, "{e} {r:?}");
+        assert!(r.tawss_worst_vertex_error < 0.06, "{r:?}");
+        assert!((r.osi_mean - 0.5).abs() < 0.01, "{r:?}");
+    }
 
     /// The CI check: WSS within 3 % of G R / 2 at R = 8 h, on average and
     /// at every vertex; the marker force satisfies the momentum balance.
