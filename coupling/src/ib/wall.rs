@@ -159,6 +159,19 @@ impl ImmersedWall {
         Ok(report)
     }
 
+    /// Hydrodynamic nodal forces on the surface vertices [N]: the marker
+    /// loads $-\mathbf F_k$ distributed with the markers' barycentric
+    /// weights (the transpose of the velocity transfer, so the power the
+    /// fluid does on the wall equals the power the wall receives). Divide by
+    /// [`crate::surface::vertex_areas`] for a traction [Pa].
+    pub fn vertex_loads_n(&self, out: &mut [[f64; 3]]) {
+        self.markers
+            .to_vertices(&self.triangles, &self.forcing.marker_force_n, out);
+        for o in out.iter_mut() {
+            *o = o.map(|v| -v);
+        }
+    }
+
     /// Hydrodynamic force on the wall [N], summed over markers.
     pub fn total_wall_force_n(&self) -> [f64; 3] {
         let mut s = [0.0; 3];

@@ -333,6 +333,18 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
         .fold(0.0, f64::max);
     let wall_area = 2.0 * std::f64::consts::PI * radius * lz;
     let marker_traction = wall.total_wall_force_n()[2] / wall_area;
+    // the nodal loads for the structure carry the same total force
+    let mut loads = vec![[0.0; 3]; vertices.len()];
+    wall.vertex_loads_n(&mut loads);
+    let nodal_total: f64 = loads.iter().map(|f| f[2]).sum();
+    if (nodal_total - wall.total_wall_force_n()[2]).abs() > 1e-9 * nodal_total.abs() {
+        return Err(CouplingError::Mesh {
+            what: format!(
+                "nodal loads {nodal_total:e} N differ from the marker total {:e} N",
+                wall.total_wall_force_n()[2]
+            ),
+        });
+    }
     // the staircase of driven nodes covers driven_area, not pi R^2: the
     // momentum balance gives the marker traction G driven_area / (2 pi R)
     let balance = big_g * driven_area / (2.0 * std::f64::consts::PI * radius);
