@@ -40,8 +40,10 @@ pub fn registry() -> Vec<Bench> {
     let mut all = Vec::new();
     all.extend(lbm::benches());
     all.extend(fe::benches());
+    all.extend(coupling::benches());
     all
 }
 
+pub mod coupling;
 pub mod fe;
 pub mod lbm;

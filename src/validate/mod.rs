@@ -116,9 +116,11 @@ pub fn registry() -> Vec<Problem> {
     let mut all = Vec::new();
     all.extend(lbm::problems());
     all.extend(fe::problems());
+    all.extend(coupling::problems());
     all
 }
 
+pub mod coupling;
 pub mod fe;
 pub mod lbm;
 
