@@ -66,10 +66,12 @@ impl Operator {
         Operator::ALL.into_iter().find(|o| o.name() == name)
     }
 
-    /// Smallest $\tau - 1/2$ the operator is allowed to run at. BGK and TRT
-    /// lose stability in under-resolved flow well before $\tau\to 1/2$ (see
-    /// the stability study in the crate README); the regularized operator
-    /// only needs a positive viscosity.
+    /// Smallest $\tau - 1/2$ a case may use with this operator
+    /// (`units::check_case`). BGK and TRT: 5e-3, a conservative default
+    /// chosen before the stability study (`examples/stability_study.rs`)
+    /// was run to completion; the regularized operator only needs a
+    /// positive viscosity (it ran the 64^3 Taylor-Green vortex at Re 1e4,
+    /// tau - 1/2 = 1.5e-4, with WALE for 10 turnovers).
     pub fn min_tau_minus_half(self) -> f64 {
         match self {
             Operator::Bgk | Operator::Trt => 5e-3,
