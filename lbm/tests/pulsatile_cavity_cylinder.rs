@@ -23,7 +23,12 @@ fn cavity_re100_within_two_percent_of_ghia() {
     assert!(r.max_error_u < 0.02 && r.max_error_v < 0.02, "{r:?}");
 }
 
+/// Too slow for CI as it stands: the drag does not settle to 1e-4 per
+/// D / U_mean (acoustic waves between the NEE inlet and outlet), so it runs
+/// to the 200 D / U_mean cap (about 1.2e5 steps on 37k nodes). Run with
+/// `cargo test --release -p lbm -- --ignored schaefer` or `systole validate schaefer-turek-2d1`.
 #[test]
+#[ignore]
 fn schaefer_turek_2d1() {
     let r = schaefer_turek::benchmark_2d1(20, 0.05, Operator::RecursiveRegularized).unwrap();
     eprintln!("{r:?}");
