@@ -592,7 +592,8 @@ impl<T: Storage> Fluid<T> {
             self.current_velocity ^= 1;
         }
         self.time_step += 1;
-        if self.fault_check_interval > 0 && self.time_step % self.fault_check_interval == 0 {
+        if self.fault_check_interval > 0 && self.time_step.is_multiple_of(self.fault_check_interval)
+        {
             self.fault_check()?;
         }
         Ok(())
@@ -680,7 +681,7 @@ impl<T: Storage> Fluid<T> {
     /// next step, and the moving-wall term a read adds to it.
     #[inline]
     fn pre_collision_slot(&self, c: usize, i: usize) -> (usize, f64) {
-        if self.time_step % 2 == 0 {
+        if self.time_step.is_multiple_of(2) {
             return (i * self.n + c, 0.0);
         }
         let p = self.cell_ijk(c);

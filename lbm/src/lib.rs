@@ -9,6 +9,12 @@
 //! - [`units`]: SI to lattice, and the checks that refuse a bad case;
 //! - [`fluid`]: the state and its step; [`problems`]: verification problems.
 
+// Index loops over lattice directions and tensor components mirror the
+// formulas in the docs; iterator chains over several arrays would hide them.
+#![allow(clippy::needless_range_loop)]
+// `!(x > 0.0)` is deliberate where it must also reject NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod bench;
 pub mod boundary;
 pub mod collision;

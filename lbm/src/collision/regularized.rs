@@ -51,7 +51,7 @@ const fn hermite3(i: usize, t: [usize; 3]) -> f64 {
 #[inline(always)]
 const fn psi(k: usize, i: usize) -> f64 {
     let (p, q) = PAIRS[k / 2];
-    if k % 2 == 0 {
+    if k.is_multiple_of(2) {
         hermite3(i, p) + hermite3(i, q)
     } else {
         hermite3(i, p) - hermite3(i, q)
