@@ -228,10 +228,10 @@ fn sphere(level: Level) -> anyhow::Result<Vec<Check>> {
         )
         .with_note(note.clone()),
         Check::new(
-            "inner_radius_mm",
+            "inner_radius_displacement_mm",
             "mm",
-            r.inner_radius_fe_m * 1e3,
-            r.inner_radius_analytic_m * 1e3,
+            (r.inner_radius_fe_m - 10e-3) * 1e3,
+            (r.inner_radius_analytic_m - 10e-3) * 1e3,
             Tolerance::Relative { rel: 0.01 },
         )
         .with_note(note),
