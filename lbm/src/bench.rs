@@ -84,7 +84,8 @@ pub fn sweep_mlups<T: Storage>(
 }
 
 /// Fluid-node MLUPS in an `n`^3 box holding a fluid ellipsoid with
-/// semi-axes (0.28, 0.28, 0.45) n: about 24 % of the box is fluid.
+/// semi-axes (0.28, 0.28, 0.45) n: about 15 % of the box is fluid (the
+/// systolic cavity is about 25 %).
 pub fn cavity_mlups<T: Storage>(
     n: usize,
     operator: Operator,
