@@ -2,12 +2,16 @@
 //! with embedded actuators. Knows nothing of fluids: the coupling passes
 //! surface tractions in and reads surface positions and velocities out.
 
+pub mod actuator;
 pub mod assembly;
+pub mod cavity;
 pub mod element;
 pub mod error;
+pub mod markers;
 pub mod material;
 pub mod mesh;
 pub mod model;
+pub mod myocardium;
 pub mod results;
 pub mod solver;
 

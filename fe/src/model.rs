@@ -6,6 +6,8 @@
 //! $\lambda \in [0, 1]$ of the static solver (linear ramp); the explicit solver
 //! scales them with a user ramp of time.
 
+use crate::assembly::local::ActivePoint;
+use crate::element::hex8::NQP;
 use crate::error::{FeError, check_finite, check_range};
 use crate::material::{Material, MaterialSpec};
 use crate::mesh::Mesh;
@@ -84,6 +86,14 @@ pub struct Model {
     pub(crate) spring: Vec<f64>,
     /// Constrained dofs (3 n + c) and their displacement at lambda = 1.
     pub(crate) prescribed: Vec<(usize, f64)>,
+    /// Embedded actuators: per element, an index into `active_points`
+    /// (`u32::MAX` = none); set by [`crate::actuator`].
+    pub(crate) active_index: Vec<u32>,
+    /// Actuator content per Gauss point, with the free stretches reached at
+    /// lambda = 1 (the assembly ramps $\lambda_i = 1 + \lambda(\lambda_i^{full} - 1)$).
+    pub(crate) active_points: Vec<[ActivePoint; NQP]>,
+    /// Blocked fluid cavity (hydrostatic, bulk modulus), set by [`crate::cavity`].
+    pub(crate) blocked_cavity: Option<crate::cavity::BlockedCavity>,
 }
 
 impl Model {
@@ -205,6 +215,9 @@ impl Model {
             body_force,
             spring,
             prescribed,
+            active_index: vec![u32::MAX; ne],
+            active_points: Vec::new(),
+            blocked_cavity: None,
         })
     }
 
@@ -286,6 +299,23 @@ impl Model {
             .map(|(d, &v)| (d, v))
             .collect();
         Ok(())
+    }
+
+    /// Actuator content of element `e` at load factor `lambda` (free
+    /// stretches ramped linearly from 1), if the element holds any.
+    #[inline]
+    pub fn active_at(&self, e: usize, lambda: f64) -> Option<[ActivePoint; NQP]> {
+        let i = self.active_index[e];
+        if i == u32::MAX {
+            return None;
+        }
+        let mut p = self.active_points[i as usize];
+        for q in p.iter_mut() {
+            for l in q.stretch.iter_mut() {
+                *l = 1.0 + lambda * (*l - 1.0);
+            }
+        }
+        Some(p)
     }
 
     /// Number of degrees of freedom (3 per node).

@@ -81,12 +81,14 @@ pub fn postprocess(model: &Model, x: &[[f64; 3]]) -> Solution {
     for e in 0..ne {
         let x0 = mesh.element_coords(e, &mesh.nodes);
         let xc = mesh.element_coords(e, x);
+        let active = model.active_at(e, 1.0);
         let inp = ElementInput {
             reference: &x0,
             current: &xc,
             frames: &mesh.frames[e],
             material: model.material_of(e),
             active_tension: model.active_tension[e],
+            active: active.as_ref(),
         };
         let mut f = [0.0; 24];
         let mut k = [[0.0; 24]; 24];

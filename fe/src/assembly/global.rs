@@ -197,12 +197,14 @@ pub fn assemble<const TANGENT: bool>(
                 let el = &mesh.elements[e];
                 let x0 = mesh.element_coords(e, &mesh.nodes);
                 let xc = mesh.element_coords(e, x);
+                let active = model.active_at(e, lambda);
                 let inp = ElementInput {
                     reference: &x0,
                     current: &xc,
                     frames: &mesh.frames[e],
                     material: model.material_of(e),
                     active_tension: lambda * model.active_tension[e],
+                    active: active.as_ref(),
                 };
                 let mut f = [0.0; 24];
                 let mut k = [[0.0; 24]; 24];

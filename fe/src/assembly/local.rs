@@ -35,6 +35,18 @@ pub struct ElementInput<'a> {
     pub material: &'a Material,
     /// Active fibre tension $T_a$ [Pa] (second Piola-Kirchhoff).
     pub active_tension: f64,
+    /// Embedded actuator per Gauss point (active strain), if any.
+    pub active: Option<&'a [ActivePoint; NQP]>,
+}
+
+/// Actuator content of one Gauss point: volume fraction $\phi\in[0,1]$,
+/// actuator material, and the free stretches $\lambda_i = 1 + \varepsilon_i$ of
+/// $\mathbf F_a$ along the point's local frame columns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActivePoint {
+    pub fraction: f64,
+    pub stretch: [f64; 3],
+    pub material: Material,
 }
 
 /// Scalar results of one element evaluation.
@@ -85,6 +97,8 @@ pub fn evaluate<const TANGENT: bool>(
     let mut jw = [0.0f64; NQP];
     let mut vol_ref = 0.0;
     let mut vol_cur = 0.0;
+    // volumetric energy U = (J^2 k1 - 2 J k0 + ke) / 2 in the mean dilatation J
+    let (mut vol_k0, mut vol_k1, mut vol_ke) = (0.0f64, 0.0f64, 0.0f64);
     let mut dv = [[0.0f64; 3]; 8];
     let mut pts = points;
     for q in 0..NQP {
@@ -137,7 +151,22 @@ pub fn evaluate<const TANGENT: bool>(
             let (p, s) = VOIGT[k];
             f[0][p] * f[0][s] + f[1][p] * f[1][s] + f[2][p] * f[2][s]
         });
-        let resp = inp.material.law.isochoric_response(&c, j, TANGENT);
+        let mut resp = inp.material.law.isochoric_response(&c, j, TANGENT);
+        let km = inp.material.bulk_modulus;
+        match inp.active.map(|a| &a[q]).filter(|a| a.fraction > 0.0) {
+            Some(ap) => {
+                let ja = mix_active_point(ap, &c, j, TANGENT, &mut resp);
+                let (phi, ka) = (ap.fraction, ap.material.bulk_modulus);
+                vol_k0 += wdv * ((1.0 - phi) * km + phi * ka);
+                vol_k1 += wdv * ((1.0 - phi) * km + phi * ka / ja);
+                vol_ke += wdv * ((1.0 - phi) * km + phi * ka * ja);
+            }
+            None => {
+                vol_k0 += wdv * km;
+                vol_k1 += wdv * km;
+                vol_ke += wdv * km;
+            }
+        }
         out.energy += resp.energy * wdv;
         let mut s = resp.stress;
         s[0] += inp.active_tension;
@@ -215,11 +244,11 @@ pub fn evaluate<const TANGENT: bool>(
         out.mean_dilatation = 0.0;
         return out;
     }
-    let k = inp.material.bulk_modulus;
     let jbar = vol_cur / vol_ref;
     out.mean_dilatation = jbar;
-    let p = k * (jbar - 1.0);
-    out.energy += vol_ref * 0.5 * k * (jbar - 1.0) * (jbar - 1.0);
+    // p = U'(J) / V_e; without actuators U = V_e K (J - 1)^2 / 2, p = K (J - 1)
+    let p = (jbar * vol_k1 - vol_k0) / vol_ref;
+    out.energy += 0.5 * (jbar * jbar * vol_k1 - 2.0 * jbar * vol_k0 + vol_ke);
     for a in 0..8 {
         for i in 0..3 {
             force[3 * a + i] += p * dv[a][i];
@@ -233,7 +262,7 @@ pub fn evaluate<const TANGENT: bool>(
         }
     }
     if TANGENT {
-        let kv = k / vol_ref;
+        let kv = vol_k1 / (vol_ref * vol_ref);
         for a in 0..8 {
             for i in 0..3 {
                 let row = &mut stiffness[3 * a + i];
@@ -251,6 +280,41 @@ pub fn evaluate<const TANGENT: bool>(
         }
     }
     out
+}
+
+/// Mixes the actuator phase of Gauss point `ap` into the matrix response
+/// `resp` (see the module docs) and returns $J_a$.
+#[inline]
+fn mix_active_point(
+    ap: &ActivePoint,
+    c: &[f64; 6],
+    j: f64,
+    tangent: bool,
+    resp: &mut crate::material::IsoResponse,
+) -> f64 {
+    let l = ap.stretch;
+    let ja = l[0] * l[1] * l[2];
+    // 1 / (lambda_I lambda_J) per Voigt component
+    let w: [f64; 6] = std::array::from_fn(|k| {
+        let (p, q) = VOIGT[k];
+        1.0 / (l[p] * l[q])
+    });
+    let ce: [f64; 6] = std::array::from_fn(|k| c[k] * w[k]);
+    let ra = ap.material.law.isochoric_response(&ce, j / ja, tangent);
+    let phi = ap.fraction;
+    resp.energy = (1.0 - phi) * resp.energy + phi * ja * ra.energy;
+    for k in 0..6 {
+        resp.stress[k] = (1.0 - phi) * resp.stress[k] + phi * ja * ra.stress[k] * w[k];
+    }
+    if tangent {
+        for a in 0..6 {
+            for b in 0..6 {
+                resp.tangent[a][b] =
+                    (1.0 - phi) * resp.tangent[a][b] + phi * ja * ra.tangent[a][b] * w[a] * w[b];
+            }
+        }
+    }
+    ja
 }
 
 #[cfg(test)]
@@ -295,6 +359,7 @@ mod tests {
             frames: &fr,
             material: &m,
             active_tension: ta,
+            active: None,
         };
         let mut f = [0.0; 24];
         let mut k = [[0.0; 24]; 24];

@@ -64,9 +64,11 @@ impl LinearSolver {
         }
     }
 
-    /// Solves $\mathbf K \mathbf x = \mathbf b$ in place (`rhs` holds b, then x).
+    /// Solves $\mathbf K \mathbf x = \mathbf b$ in place (`rhs` holds b, then x); `rhs`
+    /// may hold several right-hand sides, column-major (length a multiple of n).
     pub fn solve(&mut self, values: &[f64], rhs: &mut [f64]) -> Result<(), StepFailure> {
-        let n = rhs.len();
+        let n = self.symbolic.nrows();
+        let ncols = rhs.len() / n.max(1);
         let mat = SparseColMatRef::new(self.symbolic.as_ref(), values);
         if self.use_cholesky() {
             if self.llt.is_none() {
@@ -80,7 +82,7 @@ impl LinearSolver {
             }
             match Llt::try_new_with_symbolic(self.llt.clone().expect("set"), mat, Side::Lower) {
                 Ok(f) => {
-                    f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, 1));
+                    f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, ncols));
                     return Ok(());
                 }
                 Err(e) => {
@@ -106,7 +108,7 @@ impl LinearSolver {
                 reason: format!("LU: {e:?}"),
             }
         })?;
-        f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, 1));
+        f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, ncols));
         Ok(())
     }
 }

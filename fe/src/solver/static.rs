@@ -17,6 +17,7 @@
 use std::time::Instant;
 
 use crate::assembly::global::{self, Pattern};
+use crate::cavity::CavityWork;
 use crate::error::{FeError, StepFailure, check_range};
 use crate::model::Model;
 use crate::results::{self, Solution, SolveStats};
@@ -129,6 +130,10 @@ pub struct StaticSolver {
     n_elements: usize,
     prescribed_dofs: Vec<usize>,
     n_pressure_faces: usize,
+    /// Blocked fluid cavity terms (see [`crate::cavity`]).
+    cavity: Option<CavityWork>,
+    /// Scratch for the two right-hand sides of the Sherman-Morrison solve.
+    rhs2: Vec<f64>,
 }
 
 /// Solves `model` from the reference configuration (convenience wrapper
@@ -142,7 +147,8 @@ pub fn solve_static(model: &Model, settings: &StaticSettings) -> Result<Solution
 fn pressure_boundary_fixed(model: &Model) -> bool {
     use std::collections::HashMap;
     let mut edges: HashMap<(usize, usize), i32> = HashMap::new();
-    for (f, _) in &model.pressure_faces {
+    let cavity_faces = model.blocked_cavity.iter().flat_map(|c| c.faces.iter());
+    for f in model.pressure_faces.iter().map(|(f, _)| f).chain(cavity_faces) {
         for a in 0..4 {
             let (p, q) = (f[a], f[(a + 1) % 4]);
             if p != q {
@@ -164,7 +170,8 @@ impl StaticSolver {
     pub fn new(model: &Model, settings: StaticSettings) -> Result<Self, FeError> {
         settings.validate()?;
         let pat = Pattern::new(model);
-        let symmetric = model.pressure_faces.is_empty() || pressure_boundary_fixed(model);
+        let symmetric = (model.pressure_faces.is_empty() && model.blocked_cavity.is_none())
+            || pressure_boundary_fixed(model);
         let lin = LinearSolver::new(&pat, settings.linear_solver, symmetric).map_err(|cause| {
             FeError::StaticSolveFailed {
                 load_step: 0,
@@ -174,7 +181,10 @@ impl StaticSolver {
             }
         })?;
         let n = pat.n;
+        let cavity = CavityWork::new(model, &pat);
         Ok(Self {
+            rhs2: if cavity.is_some() { vec![0.0; 2 * n] } else { Vec::new() },
+            cavity,
             settings,
             values: vec![0.0; pat.nnz()],
             residual: vec![0.0; n],
@@ -193,6 +203,7 @@ impl StaticSolver {
         let same = model.mesh.nodes.len() == self.n_nodes
             && model.mesh.elements.len() == self.n_elements
             && model.pressure_faces.len() == self.n_pressure_faces
+            && model.blocked_cavity.is_some() == self.cavity.is_some()
             && model.prescribed.len() == self.prescribed_dofs.len()
             && model
                 .prescribed
@@ -284,6 +295,9 @@ impl StaticSolver {
                 &mut self.values,
                 &mut self.residual,
             )?;
+            if let Some(w) = self.cavity.as_mut() {
+                w.add::<true>(model, &self.pat, x, &mut self.values, &mut self.residual);
+            }
             stats.assembly_seconds += ta.elapsed().as_secs_f64();
             stats.assemblies += 1;
             let rnorm = norm(&self.residual);
@@ -304,7 +318,18 @@ impl StaticSolver {
                 *d = -r;
             }
             let tf = Instant::now();
-            self.lin.solve(&self.values, &mut self.dx)?;
+            if let Some(w) = self.cavity.as_mut() {
+                // two right-hand sides with one factorization, then Sherman-Morrison
+                let n = self.dx.len();
+                self.rhs2[..n].copy_from_slice(&self.dx);
+                self.rhs2[n..].copy_from_slice(&w.n_vec);
+                self.lin.solve(&self.values, &mut self.rhs2)?;
+                self.dx.copy_from_slice(&self.rhs2[..n]);
+                w.z.copy_from_slice(&self.rhs2[n..]);
+                w.rank_one_correct(&mut self.dx);
+            } else {
+                self.lin.solve(&self.values, &mut self.dx)?;
+            }
             stats.factorization_seconds += tf.elapsed().as_secs_f64();
             stats.newton_iterations += 1;
             let en = dot(&self.dx, &self.residual).abs();
@@ -332,6 +357,9 @@ impl StaticSolver {
                     &mut [],
                     &mut self.trial_residual,
                 );
+                if let (Ok(_), Some(w)) = (&r, self.cavity.as_mut()) {
+                    w.add::<false>(model, &self.pat, x_trial, &mut [], &mut self.trial_residual);
+                }
                 stats.assembly_seconds += ta.elapsed().as_secs_f64();
                 match r {
                     Err(e) => {

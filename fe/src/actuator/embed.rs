@@ -1,0 +1,234 @@
+//! Gauss-point membership of actuators and their local frames; installs
+//! the active strain into a [`Model`].
+
+use super::Actuator;
+use crate::assembly::local::ActivePoint;
+use crate::element::hex8::{self, NQP, QP_XI};
+use crate::error::FeError;
+use crate::material::IsoLaw;
+use crate::mesh::{Frame, cross, normalize};
+use crate::model::Model;
+
+/// What the embedding resolved, per actuator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmbedReport {
+    /// Nominal actuator volume, centreline length x cross-section area [m^3].
+    pub nominal_volume_m3: Vec<f64>,
+    /// Volume captured by the Gauss points, $\sum \phi\,w\,dV$ [m^3].
+    pub captured_volume_m3: Vec<f64>,
+    /// Gauss points with $\phi > 0$ per actuator.
+    pub points: Vec<usize>,
+    /// Gauss points claimed by more than one actuator (the one with the
+    /// largest fraction wins).
+    pub overlapping_points: usize,
+}
+
+/// Closest point of segment (a, b) to x: (parameter in [0, 1], distance^2).
+#[inline]
+fn closest_on_segment(a: [f64; 3], b: [f64; 3], x: [f64; 3]) -> (f64, f64) {
+    let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let ax = [x[0] - a[0], x[1] - a[1], x[2] - a[2]];
+    let l2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    let t = ((ax[0] * ab[0] + ax[1] * ab[1] + ax[2] * ab[2]) / l2).clamp(0.0, 1.0);
+    let d: [f64; 3] = std::array::from_fn(|i| ax[i] - t * ab[i]);
+    (t, d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+}
+
+/// Local frame and transverse offsets of point x from actuator `act`,
+/// restricted to the candidate segments `segs`: returns
+/// (frame, d1, d2, inside-the-length) or None if no candidate.
+fn locate(act: &Actuator, segs: &[usize], x: [f64; 3]) -> Option<(Frame, f64, f64, bool)> {
+    let n = act.centreline.len();
+    let mut best: Option<(usize, f64, f64)> = None;
+    for &s in segs {
+        let (t, d2) = closest_on_segment(act.centreline[s], act.centreline[(s + 1) % n], x);
+        if best.is_none_or(|b| d2 < b.2) {
+            best = Some((s, t, d2));
+        }
+    }
+    let (s, t, _) = best?;
+    let (a, b) = (act.centreline[s], act.centreline[(s + 1) % n]);
+    let (na, nb) = (act.wall_normal[s], act.wall_normal[(s + 1) % n]);
+    let axial = normalize([b[0] - a[0], b[1] - a[1], b[2] - a[2]]);
+    let nw: [f64; 3] = std::array::from_fn(|i| (1.0 - t) * na[i] + t * nb[i]);
+    let dn = nw[0] * axial[0] + nw[1] * axial[1] + nw[2] * axial[2];
+    let t2 = normalize(std::array::from_fn(|i| nw[i] - dn * axial[i]));
+    let t1 = cross(t2, axial);
+    let c: [f64; 3] = std::array::from_fn(|i| a[i] + t * (b[i] - a[i]));
+    let d: [f64; 3] = std::array::from_fn(|i| x[i] - c[i]);
+    let d1 = d[0] * t1[0] + d[1] * t1[1] + d[2] * t1[2];
+    let d2 = d[0] * t2[0] + d[1] * t2[1] + d[2] * t2[2];
+    // beyond the ends of an open centreline: outside
+    let along = d[0] * axial[0] + d[1] * axial[1] + d[2] * axial[2];
+    let inside_length = act.closed
+        || !((s == 0 && t == 0.0 && along < 0.0) || (s + 2 == n && t == 1.0 && along > 0.0));
+    Some(([axial, t1, t2], d1, d2, inside_length))
+}
+
+/// Embeds `actuators` into `model` at activation 1 (the static solver ramps
+/// the free strains with its load factor; call again with another
+/// `activation` for another level). `subsamples` = m sub-points per
+/// direction per Gauss-point octant (m^3 per point), in [1, 16].
+///
+/// Overrides the mesh frame at every Gauss point that holds actuator, so the
+/// matrix law there must be isotropic (neo-Hookean); otherwise an error
+/// names the element.
+pub fn embed_actuators(
+    model: &mut Model,
+    actuators: &[Actuator],
+    activation: f64,
+    subsamples: usize,
+) -> Result<EmbedReport, FeError> {
+    crate::error::check_range("activation", activation, 0.0, 1.0, true, true, "in [0, 1]")?;
+    if !(1..=16).contains(&subsamples) {
+        return Err(FeError::InvalidParameter {
+            name: "subsamples",
+            value: subsamples as f64,
+            allowed: "an integer in [1, 16]",
+        });
+    }
+    let mut mats = Vec::with_capacity(actuators.len());
+    for a in actuators {
+        a.validate()?;
+        mats.push(a.kind.material.validate()?);
+    }
+    let mesh = &model.mesh;
+    let ne = mesh.elements.len();
+    // segment bounding boxes, inflated by the cross-section radius
+    let seg_boxes: Vec<Vec<([f64; 3], [f64; 3])>> = actuators
+        .iter()
+        .map(|a| {
+            let n = a.centreline.len();
+            let r = a.kind.cross_section.outer_radius();
+            let segs = if a.closed { n } else { n - 1 };
+            (0..segs)
+                .map(|s| {
+                    let (p, q) = (a.centreline[s], a.centreline[(s + 1) % n]);
+                    (
+                        std::array::from_fn(|i| p[i].min(q[i]) - r),
+                        std::array::from_fn(|i| p[i].max(q[i]) + r),
+                    )
+                })
+                .collect()
+        })
+        .collect();
+    let mut report = EmbedReport {
+        nominal_volume_m3: actuators
+            .iter()
+            .map(|a| a.length() * a.kind.cross_section.area())
+            .collect(),
+        captured_volume_m3: vec![0.0; actuators.len()],
+        points: vec![0; actuators.len()],
+        overlapping_points: 0,
+    };
+    let m = subsamples;
+    let mut active_index = vec![u32::MAX; ne];
+    let mut active_points: Vec<[ActivePoint; NQP]> = Vec::new();
+    let mut new_frames: Vec<(usize, usize, Frame)> = Vec::new();
+    let mut segs: Vec<usize> = Vec::new();
+    for e in 0..ne {
+        let x0 = mesh.element_coords(e, &mesh.nodes);
+        let lo: [f64; 3] =
+            std::array::from_fn(|i| x0.iter().map(|p| p[i]).fold(f64::INFINITY, f64::min));
+        let hi: [f64; 3] =
+            std::array::from_fn(|i| x0.iter().map(|p| p[i]).fold(f64::NEG_INFINITY, f64::max));
+        // per qp: (fraction, actuator, frame)
+        let mut best: [(f64, usize, Frame); NQP] = [(0.0, usize::MAX, [[0.0; 3]; 3]); NQP];
+        let mut claimed = [0u8; NQP];
+        for (ia, act) in actuators.iter().enumerate() {
+            segs.clear();
+            for (s, (bl, bh)) in seg_boxes[ia].iter().enumerate() {
+                if (0..3).all(|i| bl[i] <= hi[i] && bh[i] >= lo[i]) {
+                    segs.push(s);
+                }
+            }
+            if segs.is_empty() {
+                continue;
+            }
+            let cs = act.kind.cross_section;
+            for q in 0..NQP {
+                let mut inside = 0usize;
+                for k in 0..m * m * m {
+                    let sub = [k % m, (k / m) % m, k / (m * m)];
+                    // octant of the Gauss point: xi in [0, 1] or [-1, 0] per direction
+                    let xi: [f64; 3] = std::array::from_fn(|i| {
+                        let u = (sub[i] as f64 + 0.5) / m as f64;
+                        if QP_XI[q][i] > 0.0 { u } else { -u }
+                    });
+                    let x = interpolate(&x0, xi);
+                    if let Some((_, d1, d2, ok)) = locate(act, &segs, x) {
+                        if ok && cs.contains(d1, d2) {
+                            inside += 1;
+                        }
+                    }
+                }
+                if inside == 0 {
+                    continue;
+                }
+                let phi = inside as f64 / (m * m * m) as f64;
+                claimed[q] += 1;
+                if phi > best[q].0 {
+                    let xq = interpolate(&x0, QP_XI[q]);
+                    let (fr, ..) = locate(act, &segs, xq).expect("candidate segments");
+                    best[q] = (phi, ia, fr);
+                }
+            }
+        }
+        if best.iter().all(|b| b.1 == usize::MAX) {
+            continue;
+        }
+        if !matches!(model.material_of(e).law, IsoLaw::NeoHookean(_)) {
+            return Err(FeError::InvalidParameter {
+                name: "actuator in an anisotropic matrix element (element id)",
+                value: e as f64,
+                allowed: "an isotropic (neo-Hookean) matrix wherever actuators are embedded",
+            });
+        }
+        let pts: [ActivePoint; NQP] = std::array::from_fn(|q| {
+            let (phi, ia, _) = best[q];
+            if ia == usize::MAX {
+                ActivePoint {
+                    fraction: 0.0,
+                    stretch: [1.0; 3],
+                    material: *model.material_of(e),
+                }
+            } else {
+                let eps = actuators[ia].free_strain_at(activation);
+                // axial free strain in full (the axial force phi A E eps of a
+                // partly filled point is the actuator's), transverse strains
+                // times phi (the displaced volume is the actuator's)
+                ActivePoint {
+                    fraction: phi,
+                    stretch: [1.0 + eps[0], 1.0 + phi * eps[1], 1.0 + phi * eps[2]],
+                    material: mats[ia],
+                }
+            }
+        });
+        for q in 0..NQP {
+            let (phi, ia, fr) = best[q];
+            if ia != usize::MAX {
+                let (_, det) = hex8::gradients(&x0, QP_XI[q]);
+                report.captured_volume_m3[ia] += phi * det;
+                report.points[ia] += 1;
+                new_frames.push((e, q, fr));
+                if claimed[q] > 1 {
+                    report.overlapping_points += 1;
+                }
+            }
+        }
+        active_index[e] = active_points.len() as u32;
+        active_points.push(pts);
+    }
+    for (e, q, fr) in new_frames {
+        model.mesh.frames[e][q] = fr;
+    }
+    model.active_index = active_index;
+    model.active_points = active_points;
+    Ok(report)
+}
+
+#[inline]
+fn interpolate(x0: &[[f64; 3]; 8], xi: [f64; 3]) -> [f64; 3] {
+    let n = hex8::shape(xi);
+    std::array::from_fn(|i| (0..8).map(|a| n[a] * x0[a][i]).sum())
+}

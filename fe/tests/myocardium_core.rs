@@ -1,0 +1,359 @@
+//! Actuator, cavity and marker checks against exact answers.
+
+use fe::actuator::lv::{LvPlacement, lv_position};
+use fe::actuator::{Actuator, ActuatorType, CrossSection, FreeStrain, embed_actuators};
+use fe::cavity::{self, PA_PER_MMHG};
+use fe::myocardium::*;
+use fe::{BoxSpec, Constraint, MaterialSpec, Model, Part, StaticSettings, solve_static};
+
+fn mckibben(axial: f64, t1: f64, t2: f64) -> ActuatorType {
+    ActuatorType {
+        name: "3DMcK".into(),
+        material: MaterialSpec::NeoHookeanFromYoungs {
+            youngs_modulus_pa: 15.34e6,
+            poisson_ratio: 0.3,
+            density_kg_m3: 1000.0,
+        },
+        cross_section: CrossSection::Circular { diameter_m: 3e-3 },
+        free_strain: FreeStrain {
+            axial,
+            transverse_1: t1,
+            transverse_2: t2,
+        },
+    }
+}
+
+/// A free actuator (the whole mesh is actuator, held only against rigid
+/// motion) ends exactly at its free strains with zero stress, at large strain
+/// and with unequal transverse strains.
+#[test]
+fn free_actuator_reaches_its_free_strains_with_zero_stress() {
+    let (lx, ly, lz) = (20e-3, 6e-3, 4e-3);
+    let mut mesh = BoxSpec::new([lx, ly, lz], [6, 3, 2]).build().unwrap();
+    let find = |m: &fe::Mesh, p: [f64; 3]| {
+        m.nodes
+            .iter()
+            .position(|q| (0..3).all(|i| (q[i] - p[i]).abs() < 1e-12))
+            .unwrap()
+    };
+    let (n0, n1, n2) = (
+        find(&mesh, [0.0; 3]),
+        find(&mesh, [lx, 0.0, 0.0]),
+        find(&mesh, [0.0, ly, 0.0]),
+    );
+    mesh.node_sets.insert("n0".into(), vec![n0]);
+    mesh.node_sets.insert("n1".into(), vec![n1]);
+    mesh.node_sets.insert("n2".into(), vec![n2]);
+    let kind = ActuatorType {
+        cross_section: CrossSection::Flat {
+            width_m: 4.0 * ly,
+            thickness_m: 4.0 * lz,
+        },
+        ..mckibben(-0.25, 0.15, 0.40)
+    };
+    let mut model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: kind.material,
+        }],
+        vec![],
+        vec![
+            Constraint::fixed("n0"),
+            Constraint {
+                node_set: "n1".into(),
+                components: [false, true, true],
+                displacement_m: [0.0; 3],
+            },
+            Constraint {
+                node_set: "n2".into(),
+                components: [false, false, true],
+                displacement_m: [0.0; 3],
+            },
+        ],
+    )
+    .unwrap();
+    // centreline along x through the box, beyond both ends; wall normal z
+    let act = Actuator {
+        name: "free".into(),
+        kind,
+        centreline: vec![[-lx, 0.5 * ly, 0.5 * lz], [2.0 * lx, 0.5 * ly, 0.5 * lz]],
+        closed: false,
+        wall_normal: vec![[0.0, 0.0, 1.0]; 2],
+        scale: 1.0,
+    };
+    let rep = embed_actuators(&mut model, &[act], 1.0, 2).unwrap();
+    assert_eq!(rep.points[0], 8 * 36, "every Gauss point is actuator");
+    let sol = solve_static(&model, &StaticSettings::default()).unwrap();
+    let lam = [0.75, 1.15, 1.40];
+    let mut err = 0.0f64;
+    for (x, x0) in sol.position.iter().zip(&model.mesh.nodes) {
+        for i in 0..3 {
+            err = err.max((x[i] - lam[i] * x0[i]).abs());
+        }
+    }
+    let smax = sol
+        .cauchy_stress
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, s| a.max(s.abs()));
+    println!("free actuator: max position error {err:.3e} m, max |stress| {smax:.3e} Pa");
+    assert!(err < 1e-12, "position error {err}");
+    // stress scale E * strain = 15 MPa * 0.4 = 6 MPa; zero to round-off
+    assert!(smax < 1e-3, "residual stress {smax} Pa");
+}
+
+fn seed1_shape() -> LvShape {
+    LvShape {
+        outer_radius_m: 42e-3,
+        base_to_apex_m: 71e-3,
+        wall_thickness_m: 13.4e-3,
+    }
+}
+
+fn ecoflex() -> MaterialSpec {
+    MaterialSpec::NeoHookeanAbaqus {
+        c10_pa: 11333.3,
+        d1_per_pa: 1.96e-6,
+        density_kg_m3: 1070.0,
+    }
+}
+
+fn design(mesh: LvMesh, families: Vec<ActuatorFamily>, cavity: CavityMode) -> Myocardium {
+    Myocardium {
+        shape: seed1_shape(),
+        mesh,
+        matrix: ecoflex(),
+        families,
+        restraint: None,
+        support: Support::FixedBase,
+        cavity,
+        marker_planes: vec![("subapical".into(), 0.25 * 71e-3)],
+        marker_phase_rad: std::f64::consts::FRAC_PI_4,
+        activation: 1.0,
+        subsamples: 3,
+    }
+}
+
+/// Cavity of the undeformed LV vs the half prolate ellipsoid (2/3) pi a^2 b.
+#[test]
+fn cavity_volume_matches_truncated_ellipsoid() {
+    let d = design(
+        LvMesh {
+            circumferential: 64,
+            longitudinal: 32,
+            transmural: 1,
+        },
+        vec![],
+        CavityMode::NoLoad,
+    );
+    let b = d.build().unwrap();
+    let (a, c) = (42e-3 - 13.4e-3, 71e-3 - 13.4e-3);
+    let exact = 2.0 / 3.0 * std::f64::consts::PI * a * a * c;
+    let rel = (b.cavity_volume0_m3 - exact) / exact;
+    println!(
+        "cavity volume {:.4} mL vs {:.4} mL analytic: {:.3} %",
+        b.cavity_volume0_m3 * 1e6,
+        exact * 1e6,
+        100.0 * rel
+    );
+    assert!(rel.abs() < 0.005, "{rel}");
+}
+
+fn circumferential_family(count: usize) -> ActuatorFamily {
+    ActuatorFamily {
+        name: "mid".into(),
+        kind: mckibben(-0.25, 0.3, 0.3),
+        placement: LvPlacement {
+            depth: 0.5,
+            helix_angle_rad: 0.0,
+            count,
+            s_lo: 0.3,
+            s_hi: 0.95,
+            phase_rad: 0.0,
+        },
+        scales: vec![],
+    }
+}
+
+const COARSE: LvMesh = LvMesh {
+    circumferential: 24,
+    longitudinal: 10,
+    transmural: 3,
+};
+
+/// Blocked mode: the solved pressure is p = -K dV / V0 of the solved volume,
+/// and the same pressure prescribed gives back the same volume (the blocked
+/// residual and the prescribed-pressure load are the same physics).
+#[test]
+fn blocked_cavity_pressure_is_bulk_modulus_times_volume_strain() {
+    let k = 2.4e6;
+    let d = design(
+        COARSE,
+        vec![circumferential_family(3)],
+        CavityMode::Blocked { bulk_modulus_pa: k },
+    );
+    let (built, r) = d.run(&StaticSettings::default()).unwrap();
+    let dv = r.cavity_volume_m3 - r.cavity_volume0_m3;
+    let p_expected = -k * dv / r.cavity_volume0_m3;
+    println!(
+        "blocked: dV/V0 = {:.4e}, p = {:.3} mmHg, newton {} in {} steps",
+        dv / r.cavity_volume0_m3,
+        r.dlvp_mmhg,
+        r.solution.stats.newton_iterations,
+        r.solution.stats.load_steps
+    );
+    assert!(r.dlvp_mmhg > 1.0, "actuation raises the blocked pressure");
+    assert!((r.dlvp_mmhg * PA_PER_MMHG - p_expected).abs() < 1e-9 * p_expected.abs());
+    assert!(built.model.blocked_cavity().is_some());
+    // same pressure prescribed (at full ramp) gives the same volume
+    let p = r.dlvp_mmhg * PA_PER_MMHG;
+    let d2 = Myocardium {
+        cavity: CavityMode::Prescribed { pressure_pa: p },
+        ..d
+    };
+    let (_, r2) = d2.run(&StaticSettings::default()).unwrap();
+    let rel = (r2.cavity_volume_m3 - r.cavity_volume_m3).abs() / r.cavity_volume0_m3;
+    println!(
+        "prescribed at {:.3} mmHg: volume differs by {rel:.3e} of V0",
+        r2.dlvp_mmhg
+    );
+    assert!(rel < 1e-6, "{rel}");
+    // a no-load run of the same design ejects; blocked it barely moves
+    let d3 = Myocardium {
+        cavity: CavityMode::NoLoad,
+        ..d2
+    };
+    let (_, r3) = d3.run(&StaticSettings::default()).unwrap();
+    println!(
+        "no-load dLVV {:.3} %, blocked {:.4} %",
+        r3.dlvv_percent, r.dlvv_percent
+    );
+    assert!(r3.dlvv_percent > 20.0 * r.dlvv_percent.abs());
+}
+
+/// A rigid rotation of the mesh about the long axis is read exactly, with
+/// the seeds' sign (counter-clockwise seen from the apex is positive).
+#[test]
+fn markers_read_rigid_rotation_exactly() {
+    let d = Myocardium {
+        marker_planes: vec![
+            ("apical".into(), 0.2 * 71e-3),
+            ("mid".into(), 0.5 * 71e-3),
+            ("basal".into(), 0.85 * 71e-3),
+        ],
+        ..design(COARSE, vec![], CavityMode::NoLoad)
+    };
+    let b = d.build().unwrap();
+    let mesh = &b.model.mesh;
+    for theta_deg in [7.78f64, -34.1, 150.0] {
+        let t = theta_deg.to_radians();
+        // +theta about +z is clockwise seen from the apex (from -z)
+        let x: Vec<[f64; 3]> = mesh
+            .nodes
+            .iter()
+            .map(|p| {
+                [
+                    t.cos() * p[0] - t.sin() * p[1],
+                    t.sin() * p[0] + t.cos() * p[1],
+                    p[2],
+                ]
+            })
+            .collect();
+        for pr in b.markers.plane_rotations(mesh, &x) {
+            assert_eq!(pr.per_marker_deg.len(), 4);
+            for r in &pr.per_marker_deg {
+                assert!(
+                    (r + theta_deg).abs() < 1e-9,
+                    "{} {r} vs {}",
+                    pr.plane,
+                    -theta_deg
+                );
+            }
+            assert!(pr.sd_deg < 1e-9);
+        }
+    }
+    // the marker heights are on their planes (to the facet interpolation)
+    let rot = b.markers.plane_rotations(mesh, &mesh.nodes);
+    for (pr, f) in rot.iter().zip([0.2, 0.5, 0.85]) {
+        let target = -71e-3 + f * 71e-3;
+        assert!(
+            (pr.height_m - target).abs() < 5e-4,
+            "{} at {} vs {target}",
+            pr.plane,
+            pr.height_m
+        );
+    }
+    // CSV: header with units, one row per state
+    let mut buf = Vec::new();
+    b.markers
+        .write_csv(
+            mesh,
+            &[(0.0, 0.0, &mesh.nodes[..]), (0.3, 1.0, &mesh.nodes[..])],
+            &mut buf,
+        )
+        .unwrap();
+    let s = String::from_utf8(buf).unwrap();
+    let head = s.lines().next().unwrap();
+    assert!(head.starts_with(
+        "time_s,activation,apical_1_x_m,apical_1_y_m,apical_1_z_m,apical_1_rotation_deg"
+    ));
+    assert_eq!(s.lines().count(), 3);
+    assert_eq!(head.split(',').count(), 2 + 12 * 4);
+}
+
+/// The helix runs at its angle: along the centreline, the angle between the
+/// tangent and the basal plane's circumferential direction is alpha.
+#[test]
+fn helical_centreline_has_its_helix_angle() {
+    let d = design(COARSE, vec![], CavityMode::NoLoad);
+    let wall = d.wall_spec().unwrap();
+    let place = LvPlacement {
+        depth: 0.25,
+        helix_angle_rad: (-60.0f64).to_radians(),
+        count: 3,
+        s_lo: 0.3,
+        s_hi: 0.95,
+        phase_rad: 0.0,
+    };
+    let acts =
+        fe::actuator::lv::lv_actuators(&wall, "endo", &mckibben(-0.2, 0.2, 0.2), &place, 400)
+            .unwrap();
+    assert_eq!(acts.len(), 3);
+    let a = &acts[0];
+    for i in (10..390).step_by(40) {
+        let (p, q) = (a.centreline[i], a.centreline[i + 1]);
+        let tng: Vec<f64> = (0..3).map(|k| q[k] - p[k]).collect();
+        let m = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+        let r = m[0].hypot(m[1]);
+        // circumferential unit vector (+v) at the midpoint
+        let ec = [-m[1] / r, m[0] / r, 0.0];
+        let n = tng.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let cosang = (tng[0] * ec[0] + tng[1] * ec[1]) / n;
+        // descending from base to apex at -60 deg: moving in -s, +v... tangent
+        // of the curve is +/-(cos a e_c + sin a e_l); angle to e_c is 60 deg
+        let ang = cosang.abs().acos().to_degrees();
+        assert!((ang - 60.0).abs() < 0.5, "angle {ang} at vertex {i}");
+    }
+    // the phase of actuator k at the base is 2 pi k / 3
+    let b0 = lv_position(&wall, 0.25, 0.95, 2.0 * std::f64::consts::PI / 3.0);
+    let c = acts[1].centreline[0];
+    assert!((0..3).all(|i| (b0[i] - c[i]).abs() < 1e-12));
+}
+
+/// Volume formula of the cavity is exact for a uniformly scaled mesh.
+#[test]
+fn cavity_volume_scales_with_the_cube() {
+    let d = design(COARSE, vec![], CavityMode::NoLoad);
+    let b = d.build().unwrap();
+    let faces = b.model.mesh.surface_set("endo").unwrap();
+    let x: Vec<[f64; 3]> = b
+        .model
+        .mesh
+        .nodes
+        .iter()
+        .map(|p| [1.1 * p[0], 1.1 * p[1], 1.1 * p[2]])
+        .collect();
+    let v = cavity::volume(faces, &x, 0.0);
+    assert!((v / b.cavity_volume0_m3 - 1.331).abs() < 1e-12);
+}
