@@ -456,6 +456,13 @@ fn bad_data_is_refused_before_anything_is_written() {
     ts.columns[2].values.pop();
     let err = w.write_time_series(&ts).unwrap_err();
     assert!(err.to_string().contains("lv_pressure_pa"), "{err}");
+    let mut ts = sup::time_series(3);
+    ts.columns[0].values[2] = ts.columns[0].values[1];
+    let err = w.write_time_series(&ts).unwrap_err();
+    assert!(
+        err.to_string().contains("time_series[time_s]") && err.to_string().contains("row 2"),
+        "{err}"
+    );
     assert!(!dir.path().join("timeseries.h5").exists());
 }
 
@@ -464,6 +471,7 @@ fn existing_output_is_kept_unless_overwrite_is_set() {
     let dir = tempfile::tempdir().unwrap();
     sup::write_run(dir.path(), 1, ElementKind::Tet4);
     std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
+    std::fs::write(dir.path().join("runbook.xdmf"), "mine").unwrap();
     let err = OutputWriter::create(dir.path(), "", "v", OutputOptions::default()).unwrap_err();
     assert!(matches!(err, OutputError::RunDirNotEmpty { .. }), "{err}");
     assert!(dir.path().join("snap_000000.h5").exists());
@@ -474,7 +482,7 @@ fn existing_output_is_kept_unless_overwrite_is_set() {
     OutputWriter::create(dir.path(), "", "v", opts).unwrap();
     assert_eq!(
         files(dir.path()),
-        ["notes.txt", "run.xdmf"],
+        ["notes.txt", "run.xdmf", "runbook.xdmf"],
         "overwrite deletes only Systole's files"
     );
 }
@@ -762,4 +770,48 @@ fn sigkill_at_arbitrary_moments_never_leaves_unreadable_output() {
         listed[5] >= 2,
         "killed after snap_000002.h5 appeared, so 2 or 3 are listed: {listed:?}"
     );
+}
+
+/// Measurement aid, not a test: write throughput of a 128^3 fluid snapshot
+/// (pressure f32 + velocity f32, 33.5 MB), with and without fsync.
+/// `cargo test --release --test output_roundtrip -- --ignored --nocapture measure`
+#[test]
+#[ignore = "measurement aid; prints timings"]
+fn measure_write_throughput() {
+    let n = 128;
+    let cells = n * n * n;
+    let grid = systole::output::UniformGrid {
+        origin_m: [0.0; 3],
+        spacing_m: [1e-4; 3],
+        cells: [n; 3],
+        cell_fields: vec![
+            systole::output::Field::scalar("pressure", "Pa", vec![1.0f32; cells]),
+            systole::output::Field::vector("velocity", "m/s", vec![0.5f32; 3 * cells]),
+        ],
+    };
+    let mb = (cells * 16) as f64 / 1e6;
+    for fsync in [true, false] {
+        let dir = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
+        let opts = OutputOptions {
+            fsync,
+            ..Default::default()
+        };
+        let mut w = OutputWriter::create(dir.path(), "", "v", opts).unwrap();
+        let mut snap = Snapshot {
+            fluid: Some(grid.clone()),
+            ..Default::default()
+        };
+        let start = std::time::Instant::now();
+        let reps = 5;
+        for k in 0..reps {
+            snap.time_s = k as f64;
+            w.write_snapshot(&snap).unwrap();
+        }
+        let s = start.elapsed().as_secs_f64() / reps as f64;
+        eprintln!(
+            "fsync {fsync}: {:.1} ms per {mb:.1} MB snapshot = {:.0} MB/s",
+            s * 1e3,
+            mb / s
+        );
+    }
 }

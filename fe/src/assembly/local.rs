@@ -35,6 +35,16 @@ pub struct ElementInput<'a> {
     pub material: &'a Material,
     /// Active fibre tension $T_a$ [Pa] (second Piola-Kirchhoff).
     pub active_tension: f64,
+    /// Augmented-Lagrangian pressure multiplier $\hat p_e$ [Pa]: the volumetric
+    /// energy becomes $V_e[\hat p_e(\bar J_e - 1) + U(\bar J_e)]$ (0 = pure penalty).
+    pub pressure_multiplier: f64,
+    /// Explicit dynamics only: nodal velocities [m/s] and the bulk viscosity
+    /// coefficients $(b_1, b_2)$. The element pressure gains
+    /// $q = b_1\rho c_d L\,\dot\varepsilon_v - \rho\,(b_2 L\,\dot\varepsilon_v)^2\,[\dot\varepsilon_v<0]$
+    /// with $\dot\varepsilon_v = \dot{\bar J}_e/\bar J_e$, $L = v_e^{1/3}$ and
+    /// $c_d = \sqrt{(K + \tfrac43\mu)/\rho}$ (as Abaqus/Explicit; tension positive).
+    /// Not differentiated: no tangent.
+    pub velocity: Option<(&'a [[f64; 3]; 8], [f64; 2])>,
     /// Embedded actuator per Gauss point (active strain), if any.
     pub active: Option<&'a [ActivePoint; NQP]>,
 }
@@ -246,9 +256,26 @@ pub fn evaluate<const TANGENT: bool>(
     }
     let jbar = vol_cur / vol_ref;
     out.mean_dilatation = jbar;
-    // p = U'(J) / V_e; without actuators U = V_e K (J - 1)^2 / 2, p = K (J - 1)
-    let p = (jbar * vol_k1 - vol_k0) / vol_ref;
-    out.energy += 0.5 * (jbar * jbar * vol_k1 - 2.0 * jbar * vol_k0 + vol_ke);
+    // U'(J) / V_e; without actuators U = V_e K (J - 1)^2 / 2 and this is K (J - 1);
+    // k = U''(J) / V_e is the element's effective bulk modulus
+    let k = vol_k1 / vol_ref;
+    let mut p = inp.pressure_multiplier + (jbar * vol_k1 - vol_k0) / vol_ref;
+    if let Some((vel, [b1, b2])) = inp.velocity {
+        let mut dvdt = 0.0;
+        for a in 0..8 {
+            dvdt += dv[a][0] * vel[a][0] + dv[a][1] * vel[a][1] + dv[a][2] * vel[a][2];
+        }
+        let rate = dvdt / vol_cur;
+        let rho = inp.material.density;
+        let len = vol_cur.cbrt();
+        let cd = ((k + 4.0 / 3.0 * inp.material.shear_modulus()) / rho).sqrt();
+        p += b1 * rho * cd * len * rate;
+        if rate < 0.0 {
+            p -= rho * (b2 * len * rate).powi(2);
+        }
+    }
+    out.energy += vol_ref * inp.pressure_multiplier * (jbar - 1.0)
+        + 0.5 * (jbar * jbar * vol_k1 - 2.0 * jbar * vol_k0 + vol_ke);
     for a in 0..8 {
         for i in 0..3 {
             force[3 * a + i] += p * dv[a][i];
@@ -359,6 +386,8 @@ mod tests {
             frames: &fr,
             material: &m,
             active_tension: ta,
+            pressure_multiplier: 0.0,
+            velocity: None,
             active: None,
         };
         let mut f = [0.0; 24];
