@@ -380,3 +380,228 @@ impl BuiltMyocardium {
         }
     }
 }
+
+/// The seeds' designs as Rust values (the `cases/seed*.toml` files map onto
+/// the same numbers). Where the seeds are silent the choice is stated here.
+pub mod presets {
+    use super::*;
+
+    /// Mesh of the cases: converged to 0.2 % in blocked dLVP and 4.5 % in
+    /// no-load dLVV against 48 x 20 x 6 for the control design.
+    pub const CASE_MESH: LvMesh = LvMesh {
+        circumferential: 32,
+        longitudinal: 14,
+        transmural: 4,
+    };
+    /// Coarse mesh of the CI trend tests.
+    pub const CI_MESH: LvMesh = LvMesh {
+        circumferential: 24,
+        longitudinal: 10,
+        transmural: 3,
+    };
+
+    /// Seed 1 geometry: mean wall 13.4 mm (given); outer radius 42 mm and
+    /// base-to-apex 71 mm are seed 0's LV (seed 1 gives no other size).
+    pub fn seed1_shape() -> LvShape {
+        LvShape {
+            outer_radius_m: 42e-3,
+            base_to_apex_m: 71e-3,
+            wall_thickness_m: 13.4e-3,
+        }
+    }
+
+    /// Ecoflex 00-30, seed 1: C10 = 0.0113333 MPa, D1 = 1.96 1/MPa.
+    pub fn ecoflex_neo_hookean() -> MaterialSpec {
+        MaterialSpec::NeoHookeanAbaqus {
+            c10_pa: 11333.3,
+            d1_per_pa: 1.96e-6,
+            density_kg_m3: 1070.0,
+        }
+    }
+
+    fn linear(e_pa: f64, nu: f64, rho: f64) -> MaterialSpec {
+        MaterialSpec::NeoHookeanFromYoungs {
+            youngs_modulus_pa: e_pa,
+            poisson_ratio: nu,
+            density_kg_m3: rho,
+        }
+    }
+
+    /// Cylindrical McKibben (3DMcK): E = 15.34 MPa (seed 1), 3 mm diameter
+    /// (seed 1's baseline); nu = 0.3 and density 1100 kg/m^3 chosen. Free
+    /// strains axial -s, transverse +s (equal; ratio 1 chosen, s calibrated).
+    pub fn mckibben_3d(s: f64) -> ActuatorType {
+        ActuatorType {
+            name: "3DMcK".into(),
+            material: linear(15.34e6, 0.3, 1100.0),
+            cross_section: crate::actuator::CrossSection::Circular { diameter_m: 3e-3 },
+            free_strain: crate::actuator::FreeStrain {
+                axial: -s,
+                transverse_1: s,
+                transverse_2: s,
+            },
+        }
+    }
+
+    /// Flattened McKibben (2DMcK): seed 1 gives no modulus or size; chosen
+    /// as the 3DMcK's modulus, 8 mm x 2 mm, free strains axial -s, width 0,
+    /// thickness (transmural) +2s (the same first-order area change as the
+    /// 3DMcK, all of it in one transverse direction, as seed 1 describes).
+    pub fn flat_mckibben(s: f64) -> ActuatorType {
+        ActuatorType {
+            name: "2DMcK".into(),
+            material: linear(15.34e6, 0.3, 1100.0),
+            cross_section: crate::actuator::CrossSection::Flat {
+                width_m: 8e-3,
+                thickness_m: 2e-3,
+            },
+            free_strain: crate::actuator::FreeStrain {
+                axial: -s,
+                transverse_1: 0.0,
+                transverse_2: 2.0 * s,
+            },
+        }
+    }
+
+    /// Flat pleated PAM: E = 0.5 MPa (seed 1); 8 mm x 2 mm and free strains
+    /// axial -s, both transverse +s chosen ("highly expanding in both directions").
+    pub fn fppam(s: f64) -> ActuatorType {
+        ActuatorType {
+            name: "fPPAM".into(),
+            material: linear(0.5e6, 0.3, 1100.0),
+            cross_section: crate::actuator::CrossSection::Flat {
+                width_m: 8e-3,
+                thickness_m: 2e-3,
+            },
+            free_strain: crate::actuator::FreeStrain {
+                axial: -s,
+                transverse_1: s,
+                transverse_2: s,
+            },
+        }
+    }
+
+    /// Transmural depth of seed 1's layers: centres of the wall's thirds.
+    pub fn layer_depth(layer: &str) -> f64 {
+        match layer {
+            "endo" => 1.0 / 6.0,
+            "mid" => 0.5,
+            _ => 5.0 / 6.0,
+        }
+    }
+
+    /// A family of `count` actuators on `layer` at `angle_deg`; helices and
+    /// ring stacks span s in [0.3, 0.95] (chosen: from near the base to
+    /// about a fifth of the height above the apex).
+    pub fn family(layer: &str, kind: ActuatorType, angle_deg: f64, count: usize) -> ActuatorFamily {
+        ActuatorFamily {
+            name: layer.into(),
+            kind,
+            placement: LvPlacement {
+                depth: layer_depth(layer),
+                helix_angle_rad: angle_deg.to_radians(),
+                count,
+                s_lo: 0.3,
+                s_hi: 0.95,
+                phase_rad: 0.0,
+            },
+            scales: vec![],
+        }
+    }
+
+    /// Seed 1 design with base fixed and a sub-apical marker plane at 25 %
+    /// of the height above the apex (17.75 mm; seed 1 does not state it).
+    pub fn seed1(mesh: LvMesh, families: Vec<ActuatorFamily>, cavity: CavityMode) -> Myocardium {
+        Myocardium {
+            shape: seed1_shape(),
+            mesh,
+            matrix: ecoflex_neo_hookean(),
+            families,
+            restraint: None,
+            support: Support::FixedBase,
+            cavity,
+            marker_planes: vec![("subapical".into(), 0.25 * 71e-3)],
+            marker_phase_rad: std::f64::consts::FRAC_PI_4,
+            activation: 1.0,
+            subsamples: 3,
+        }
+    }
+
+    /// Seed 1's endo + mid design (3 x 3DMcK at +60 deg endo, 3 rings mid).
+    pub fn seed1_endo_mid(mesh: LvMesh, s: f64, cavity: CavityMode) -> Myocardium {
+        seed1(
+            mesh,
+            vec![
+                family("endo", mckibben_3d(s), 60.0, 3),
+                family("mid", mckibben_3d(s), 0.0, 3),
+            ],
+            cavity,
+        )
+    }
+
+    /// Seed 0's PAM: E = 1.78 MPa, 5 mm diameter, density 450 kg/m^3
+    /// (given); nu = 0.3 chosen; free strains axial -s, transverse +s.
+    pub fn seed0_pam(s: f64) -> ActuatorType {
+        ActuatorType {
+            name: "PAM2014".into(),
+            material: linear(1.78e6, 0.3, 450.0),
+            cross_section: crate::actuator::CrossSection::Circular { diameter_m: 5e-3 },
+            free_strain: crate::actuator::FreeStrain {
+                axial: -s,
+                transverse_1: s,
+                transverse_2: s,
+            },
+        }
+    }
+
+    /// Seed 0's LV: base to apex 71 mm, wall 10 mm, radius 42 mm, linear
+    /// elastic Ecoflex E = 68.9 kPa, nu = 0.499 (given); `count` epicardial
+    /// PAMs (seed 0 does not give the number; 8 chosen in the cases) in a
+    /// left-handed helix at -60 deg, centred 6.5 mm from the endocardium
+    /// (1 mm of matrix outside the 5 mm PAM; chosen), spanning s in
+    /// [0.25, 0.95] (about 75 mm long, the PAMs' length). Apical, mid and
+    /// basal marker planes at 20, 50 and 85 % of the height above the apex
+    /// (chosen), marker 1 midway between PAMs 0 and 1 at the apical plane's
+    /// azimuth... (markers start at angle 0: on PAM 0's basal end azimuth).
+    pub fn seed0(
+        mesh: LvMesh,
+        count: usize,
+        s: f64,
+        scales: Vec<f64>,
+        support: Support,
+    ) -> Myocardium {
+        Myocardium {
+            shape: LvShape {
+                outer_radius_m: 42e-3,
+                base_to_apex_m: 71e-3,
+                wall_thickness_m: 10e-3,
+            },
+            mesh,
+            matrix: linear(68.9e3, 0.499, 1070.0),
+            families: vec![ActuatorFamily {
+                name: "epi".into(),
+                kind: seed0_pam(s),
+                placement: LvPlacement {
+                    depth: 0.65,
+                    helix_angle_rad: (-60.0f64).to_radians(),
+                    count,
+                    s_lo: 0.25,
+                    s_hi: 0.95,
+                    phase_rad: 0.0,
+                },
+                scales,
+            }],
+            restraint: None,
+            support,
+            cavity: CavityMode::NoLoad,
+            marker_planes: vec![
+                ("apical".into(), 0.2 * 71e-3),
+                ("mid".into(), 0.5 * 71e-3),
+                ("basal".into(), 0.85 * 71e-3),
+            ],
+            marker_phase_rad: 0.0,
+            activation: 1.0,
+            subsamples: 3,
+        }
+    }
+}
