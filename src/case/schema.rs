@@ -197,6 +197,25 @@ pub struct Actuator {
     /// Activation multiplier, 0 = switched off (pathology), 1 = nominal.
     #[serde(default = "one_f")]
     pub activation_scale: f64,
+    /// Per-actuator multipliers (length `count`) on top of
+    /// `activation_scale`, for switching single actuators off (seed 0's
+    /// pathology). Default: all 1.
+    #[serde(default)]
+    pub scales: Option<Vec<f64>>,
+    /// Transmural depth of the centreline as a fraction of the wall (0 endo,
+    /// 1 epi). Default by layer: endo 1/6, mid 1/2, epi 5/6.
+    #[serde(default)]
+    pub depth: Option<f64>,
+    /// Longitudinal extent along the meridian, as fractions from the apex (0)
+    /// to the base (1): helices run between them, rings are stacked between
+    /// them. Defaults 0.3 and 0.95.
+    #[serde(default)]
+    pub span_apex_fraction: Option<f64>,
+    #[serde(default)]
+    pub span_base_fraction: Option<f64>,
+    /// Azimuth of the first actuator's basal end.
+    #[serde(default)]
+    pub phase_deg: Option<f64>,
 }
 
 fn one() -> i64 {
@@ -306,6 +325,9 @@ pub enum CavityMode {
     Blocked,
     /// Given pressure (PV curves, FSI).
     Prescribed,
+    /// Two runs of the same design: no-load (dLVV, rotation) and blocked
+    /// (dLVP), as seed 1 reports every design.
+    NoLoadAndBlocked,
 }
 
 /// Structural solver choice.
@@ -641,6 +663,25 @@ pub struct Metrics {
     /// measured from the apex.
     #[serde(default = "default_marker_plane")]
     pub marker_plane_fraction: f64,
+    /// Rotation marker planes (4 epicardial markers each); when given they
+    /// replace the single sub-apical plane at `marker_plane_fraction`.
+    #[serde(default)]
+    pub marker_planes: Vec<MarkerPlane>,
+    /// Azimuth of marker 1 on every plane.
+    #[serde(default = "default_marker_phase")]
+    pub marker_phase_deg: f64,
+}
+
+/// A named marker plane at a height fraction of base-to-apex, from the apex.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MarkerPlane {
+    pub name: String,
+    pub height_fraction: f64,
+}
+
+fn default_marker_phase() -> f64 {
+    45.0
 }
 
 fn default_tawss() -> f64 {

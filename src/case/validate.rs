@@ -600,6 +600,23 @@ fn actuator(s: &str, a: &Actuator, ck: &mut Checker) {
         "",
         "free transverse active strain (positive = expansion)",
     );
+    if let Some(sc) = &a.scales {
+        if sc.len() as i64 != a.count {
+            ck.fail(key(s, "scales"), format!("{} values", sc.len()), format!("must have `count` = {} values", a.count));
+        }
+        for (i, v) in sc.iter().enumerate() {
+            ck.range(&format!("{}[{i}]", key(s, "scales")), *v, 0.0, 2.0, "", "0 switches that actuator off");
+        }
+    }
+    if let Some(d) = a.depth {
+        ck.range(&key(s, "depth"), d, 0.0, 1.0, "", "transmural fraction, 0 endo to 1 epi");
+    }
+    let (lo, hi) = (a.span_apex_fraction.unwrap_or(0.3), a.span_base_fraction.unwrap_or(0.95));
+    ck.range(&key(s, "span_apex_fraction"), lo, 0.05, 0.99, "", "meridian fraction from the apex");
+    ck.range(&key(s, "span_base_fraction"), hi, lo + 1e-3, 1.0, "", "meridian fraction, above span_apex_fraction");
+    if let Some(p) = a.phase_deg {
+        ck.range(&key(s, "phase_deg"), p, -360.0, 360.0, "deg", "azimuth of the first actuator");
+    }
     ck.range(
         &key(s, "activation_scale"),
         a.activation_scale,
@@ -779,7 +796,7 @@ fn cavity(c: &Cavity, ck: &mut Checker) {
                 "no-load mode has p = 0",
             );
         }
-        CavityMode::Blocked => {
+        CavityMode::Blocked | CavityMode::NoLoadAndBlocked => {
             if let Some(k) = c.bulk_modulus_mpa {
                 ck.positive_up_to(
                     "cavity.bulk_modulus_mpa",

@@ -28,6 +28,7 @@ pub struct RunReport {
     pub figures: Vec<(String, f64)>,
 }
 
+pub mod myocardium;
 pub mod structure;
 
 /// Open the run's output folder (inside the working directory, see

@@ -198,7 +198,7 @@ pub fn build_model(c: &CaseFile) -> Result<(Model, Option<f64>), RunError> {
     Ok((model, base_z))
 }
 
-fn solid_snapshot(model: &Model, positions: &[[f64; 3]], sol: Option<&fe::Solution>) -> SolidMesh {
+pub(crate) fn solid_snapshot(model: &Model, positions: &[[f64; 3]], sol: Option<&fe::Solution>) -> SolidMesh {
     let mesh = &model.mesh;
     let elements: Vec<usize> = mesh
         .elements
@@ -266,13 +266,16 @@ pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
     {
         return Err(missing("explicit-dynamics structural run driver"));
     }
-    let (model, base_z) = build_model(c)?;
     let mut settings = fe::StaticSettings::default();
     if let Some(s) = &c.solver {
         settings.initial_increment = 1.0 / s.load_steps as f64;
         settings.max_newton_iterations = s.max_newton_iterations as usize;
         settings.residual_tolerance = s.residual_tolerance;
     }
+    if super::myocardium::applies(c) {
+        return super::myocardium::run(case, opts, settings);
+    }
+    let (model, base_z) = build_model(c)?;
     let mut writer = open_writer(case)?;
     let reference = model.mesh.nodes.clone();
     let snap0 = Snapshot {

@@ -1,0 +1,325 @@
+//! Myocardium runs: an `idealized_lv` structure case with actuators, a
+//! cavity, a restraint or a flexible band, mapped onto
+//! [`fe::myocardium::Myocardium`] (units converted to SI here, once), solved
+//! quasi-statically, reported as dLVV, dLVP and rotation (mean +- SD), and
+//! written through the output writer (HDF5 snapshots, a time series and the
+//! markers' CSV).
+
+use fe::actuator::lv::LvPlacement;
+use fe::actuator::{ActuatorType, CrossSection, FreeStrain};
+use fe::myocardium::{
+    ActuatorFamily, BuiltMyocardium, CavityMode as FeCavity, LvMesh, LvShape, Myocardium,
+    MyocardiumResult, RestraintLayer, Support,
+};
+
+use super::structure::{material_spec, solid_snapshot};
+use super::{RunError, RunOptions, RunReport, open_writer};
+use crate::case::{ActuatorKind, Case, CaseFile, CavityMode, GeometryKind, Layer, SupportKind};
+use crate::output::{Snapshot, TimeSeries};
+
+const MM: f64 = 1e-3;
+
+/// True if the case needs the myocardium driver.
+pub fn applies(c: &CaseFile) -> bool {
+    let lv = c
+        .geometry
+        .as_ref()
+        .is_some_and(|g| g.kind == GeometryKind::IdealizedLv);
+    let flexible = c
+        .support
+        .as_ref()
+        .is_some_and(|s| s.kind == SupportKind::FlexibleBand);
+    lv && (!c.actuators.is_empty() || c.cavity.is_some() || c.restraint.is_some() || flexible)
+}
+
+fn fail(what: &str) -> impl Fn(fe::FeError) -> RunError + '_ {
+    move |e| RunError::Failed(format!("{what}: {e}"))
+}
+
+/// The design of a case, with the cavity mode of its first run.
+pub fn design(c: &CaseFile) -> Result<(Myocardium, CavityMode), RunError> {
+    let g = c
+        .geometry
+        .as_ref()
+        .ok_or_else(|| RunError::Failed("no [geometry]".into()))?;
+    let m = c
+        .mesh
+        .as_ref()
+        .ok_or_else(|| RunError::Failed("no [mesh]".into()))?;
+    let n = |v: Option<i64>| v.unwrap_or(1).max(1) as usize;
+    let mat = |name: &str| {
+        c.materials
+            .iter()
+            .find(|m| m.name == name)
+            .ok_or_else(|| RunError::Failed(format!("material {name:?} not defined")))
+            .and_then(material_spec)
+    };
+    let shape = LvShape {
+        outer_radius_m: g.outer_radius_mm.unwrap_or(f64::NAN) * MM,
+        base_to_apex_m: g.base_to_apex_mm.unwrap_or(f64::NAN) * MM,
+        wall_thickness_m: g.wall_thickness_mm.unwrap_or(f64::NAN) * MM,
+    };
+    let mut families = Vec::new();
+    for a in &c.actuators {
+        let cross_section = match a.kind {
+            ActuatorKind::Mckibben => CrossSection::Circular {
+                diameter_m: a.diameter_mm.unwrap_or(f64::NAN) * MM,
+            },
+            ActuatorKind::FlatMckibben | ActuatorKind::Fppam => CrossSection::Flat {
+                width_m: a.width_mm.unwrap_or(f64::NAN) * MM,
+                thickness_m: a.thickness_mm.unwrap_or(f64::NAN) * MM,
+            },
+        };
+        let depth = a.depth.unwrap_or(match a.layer {
+            Layer::Endo => 1.0 / 6.0,
+            Layer::Mid => 0.5,
+            Layer::Epi => 5.0 / 6.0,
+        });
+        let scales = match &a.scales {
+            Some(s) => s.iter().map(|v| v * a.activation_scale).collect(),
+            None if a.activation_scale != 1.0 => vec![a.activation_scale; a.count as usize],
+            None => vec![],
+        };
+        families.push(ActuatorFamily {
+            name: a.name.clone(),
+            kind: ActuatorType {
+                name: a.name.clone(),
+                material: mat(&a.material)?,
+                cross_section,
+                free_strain: FreeStrain {
+                    axial: a.axial_strain,
+                    transverse_1: a.transverse_strain,
+                    transverse_2: a.transverse_strain_2.unwrap_or(a.transverse_strain),
+                },
+            },
+            placement: LvPlacement {
+                depth,
+                helix_angle_rad: a.helix_angle_deg.to_radians(),
+                count: a.count as usize,
+                s_lo: a.span_apex_fraction.unwrap_or(0.3),
+                s_hi: a.span_base_fraction.unwrap_or(0.95),
+                phase_rad: a.phase_deg.unwrap_or(0.0).to_radians(),
+            },
+            scales,
+        });
+    }
+    let restraint = match &c.restraint {
+        Some(r) => Some(RestraintLayer {
+            thickness_m: r.thickness_mm * MM,
+            material: fe::MaterialSpec::NeoHookeanFromYoungs {
+                youngs_modulus_pa: r.youngs_modulus_mpa * 1e6,
+                poisson_ratio: r.poisson_ratio,
+                density_kg_m3: 1200.0,
+            },
+        }),
+        None => None,
+    };
+    let support = match c.support.as_ref().map(|s| s.kind) {
+        None | Some(SupportKind::FixedBase) => Support::FixedBase,
+        Some(SupportKind::FlexibleBand) => {
+            let s = c.support.as_ref().expect("some");
+            Support::FlexibleBand {
+                // kPa/mm -> Pa/m
+                stiffness_pa_per_m: s.stiffness_kpa_per_mm.unwrap_or(f64::NAN) * 1e6,
+                from_base_m: s.band_start_mm.unwrap_or(f64::NAN) * MM,
+                to_base_m: s.band_end_mm.unwrap_or(f64::NAN) * MM,
+            }
+        }
+        Some(SupportKind::ClampedEnd) => {
+            return Err(RunError::Failed(
+                "support.kind = clamped_end does not apply to an LV".into(),
+            ));
+        }
+    };
+    let mode = c
+        .cavity
+        .as_ref()
+        .map(|c| c.mode)
+        .unwrap_or(CavityMode::NoLoad);
+    let metrics = c.metrics.as_ref();
+    let h = shape.base_to_apex_m;
+    let marker_planes = match metrics {
+        Some(mt) if !mt.marker_planes.is_empty() => mt
+            .marker_planes
+            .iter()
+            .map(|p| (p.name.clone(), p.height_fraction * h))
+            .collect(),
+        Some(mt) => vec![("subapical".to_string(), mt.marker_plane_fraction * h)],
+        None => vec![("subapical".to_string(), 0.25 * h)],
+    };
+    let d = Myocardium {
+        shape,
+        mesh: LvMesh {
+            circumferential: n(m.circumferential),
+            longitudinal: n(m.longitudinal),
+            transmural: n(m.transmural),
+        },
+        matrix: mat(&g.material)?,
+        families,
+        restraint,
+        support,
+        cavity: fe_cavity(c, mode),
+        marker_planes,
+        marker_phase_rad: metrics.map_or(45.0, |m| m.marker_phase_deg).to_radians(),
+        activation: 1.0,
+        subsamples: 3,
+    };
+    Ok((d, mode))
+}
+
+fn fe_cavity(c: &CaseFile, mode: CavityMode) -> FeCavity {
+    let k = c
+        .cavity
+        .as_ref()
+        .and_then(|c| c.bulk_modulus_mpa)
+        .unwrap_or(2.4)
+        * 1e6;
+    match mode {
+        CavityMode::NoLoad | CavityMode::NoLoadAndBlocked => FeCavity::NoLoad,
+        CavityMode::Blocked => FeCavity::Blocked { bulk_modulus_pa: k },
+        CavityMode::Prescribed => FeCavity::Prescribed {
+            pressure_pa: c
+                .cavity
+                .as_ref()
+                .and_then(|c| c.pressure_mmhg)
+                .unwrap_or(f64::NAN)
+                * fe::cavity::PA_PER_MMHG,
+        },
+    }
+}
+
+fn solve(
+    d: &Myocardium,
+    settings: &fe::StaticSettings,
+) -> Result<(BuiltMyocardium, MyocardiumResult), RunError> {
+    d.run(settings).map_err(fail("structural solve"))
+}
+
+/// Run a myocardium case.
+pub fn run(
+    case: &Case,
+    opts: &RunOptions,
+    settings: fe::StaticSettings,
+) -> Result<RunReport, RunError> {
+    let c = &case.file;
+    let (d, mode) = design(c)?;
+    let mut writer = open_writer(case)?;
+    let built = d.build().map_err(fail("model set-up"))?;
+    let reference = built.model.mesh.nodes.clone();
+    let ofail = |e: crate::output::OutputError| RunError::Failed(format!("output: {e}"));
+    writer
+        .write_snapshot(&Snapshot {
+            time_s: 0.0,
+            solid: Some(solid_snapshot(&built.model, &reference, None)),
+            ..Default::default()
+        })
+        .map_err(ofail)?;
+    if !opts.quiet && !opts.json {
+        let cap: f64 = built.embed.captured_volume_m3.iter().sum();
+        let nom: f64 = built.embed.nominal_volume_m3.iter().sum();
+        eprintln!(
+            "myocardium: {} nodes, {} hexahedra, {} actuators (captured volume {:.3} of nominal); solving",
+            built.model.mesh.nodes.len(),
+            built.model.mesh.elements.len(),
+            built.actuators.len(),
+            if nom > 0.0 { cap / nom } else { 0.0 },
+        );
+    }
+    let t0 = std::time::Instant::now();
+    let r = built.solve(&settings).map_err(fail("structural solve"))?;
+    let mut figures: Vec<(String, f64)> = Vec::new();
+    figures.push(("cavity_volume_initial_ml".into(), r.cavity_volume0_m3 * 1e6));
+    figures.push(("cavity_volume_final_ml".into(), r.cavity_volume_m3 * 1e6));
+    figures.push(("dlvv_pct".into(), r.dlvv_percent));
+    let mut dlvp = r.dlvp_mmhg;
+    let mut newton = r.solution.stats.newton_iterations;
+    if mode == CavityMode::NoLoadAndBlocked {
+        let blocked = Myocardium {
+            cavity: FeCavity::Blocked {
+                bulk_modulus_pa: c
+                    .cavity
+                    .as_ref()
+                    .and_then(|c| c.bulk_modulus_mpa)
+                    .unwrap_or(2.4)
+                    * 1e6,
+            },
+            ..d.clone()
+        };
+        let (_, rb) = solve(&blocked, &settings)?;
+        dlvp = rb.dlvp_mmhg;
+        newton += rb.solution.stats.newton_iterations;
+        figures.push(("blocked_dlvv_pct".into(), rb.dlvv_percent));
+    }
+    figures.push(("dlvp_mmhg".into(), dlvp));
+    for p in &r.rotations {
+        figures.push((format!("rotation_{}_mean_deg", p.plane), p.mean_deg));
+        figures.push((format!("rotation_{}_sd_deg", p.plane), p.sd_deg));
+        for (k, v) in p.per_marker_deg.iter().enumerate() {
+            figures.push((format!("rotation_{}_{}_deg", p.plane, k + 1), *v));
+        }
+        figures.push((format!("marker_plane_{}_z_mm", p.plane), p.height_m / MM));
+    }
+    figures.push(("newton_iterations".into(), newton as f64));
+    figures.push(("solve_wall_time_s".into(), t0.elapsed().as_secs_f64()));
+    writer
+        .write_snapshot(&Snapshot {
+            time_s: 1.0,
+            solid: Some(solid_snapshot(
+                &built.model,
+                &r.solution.position,
+                Some(&r.solution),
+            )),
+            ..Default::default()
+        })
+        .map_err(ofail)?;
+    let mut series = TimeSeries::new([
+        ("load_factor", "1"),
+        ("lv_volume_m3", "m3"),
+        ("lv_pressure_pa", "Pa"),
+    ]);
+    let _ = series.push_row(&[0.0, r.cavity_volume0_m3, 0.0]);
+    let _ = series.push_row(&[
+        1.0,
+        r.cavity_volume_m3,
+        r.dlvp_mmhg * fe::cavity::PA_PER_MMHG,
+    ]);
+    writer.write_time_series(&series).map_err(ofail)?;
+    // markers: CSV with units in the header, reference and final state
+    let csv = writer.run_dir().join("markers.csv");
+    let file = std::fs::File::create(&csv)
+        .map_err(|e| RunError::Failed(format!("output {}: {e}", csv.display())))?;
+    built
+        .markers
+        .write_csv(
+            &built.model.mesh,
+            &[
+                (0.0, 0.0, &reference[..]),
+                (1.0, d.activation, &r.solution.position[..]),
+            ],
+            std::io::BufWriter::new(file),
+        )
+        .map_err(|e| RunError::Failed(format!("output {}: {e}", csv.display())))?;
+    if !opts.quiet && !opts.json {
+        let rot: Vec<String> = r
+            .rotations
+            .iter()
+            .map(|p| format!("{} {:.2} +- {:.2} deg", p.plane, p.mean_deg, p.sd_deg))
+            .collect();
+        let dlvp_s = if matches!(mode, CavityMode::NoLoad) {
+            "- (no-load run)".to_string()
+        } else {
+            format!("{dlvp:.1} mmHg")
+        };
+        eprintln!(
+            "dLVV {:.2} %   dLVP {}   rotation (ccw seen from apex > 0): {}",
+            r.dlvv_percent,
+            dlvp_s,
+            rot.join(", ")
+        );
+    }
+    Ok(RunReport {
+        case: c.case.name.clone(),
+        output_dir: writer.run_dir().display().to_string(),
+        figures,
+    })
+}

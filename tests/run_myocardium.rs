@@ -1,0 +1,57 @@
+//! `systole run` on a myocardium case (seed 1's control design on the
+//! coarse CI mesh): prints dLVV, dLVP and rotation, writes HDF5, the time
+//! series and the markers' CSV.
+
+use std::process::Command;
+
+#[test]
+fn seed1_control_case_runs_both_cavity_modes_and_writes_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/seed1_control.toml"),
+    )
+    .unwrap()
+    .replace(
+        "circumferential = 32\nlongitudinal = 14\ntransmural = 4",
+        "circumferential = 24\nlongitudinal = 10\ntransmural = 3",
+    );
+    assert!(text.contains("circumferential = 24"));
+    let p = tmp.path().join("control.toml");
+    std::fs::write(&p, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
+        .args(["--json", "run", p.to_str().unwrap()])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let dlvv = v["dlvv_pct"].as_f64().unwrap();
+    let dlvp = v["dlvp_mmhg"].as_f64().unwrap();
+    let rot = v["rotation_subapical_mean_deg"].as_f64().unwrap();
+    let sd = v["rotation_subapical_sd_deg"].as_f64().unwrap();
+    println!("dLVV {dlvv} %, dLVP {dlvp} mmHg, rotation {rot} +- {sd} deg");
+    // the same design as fe's trend tests (s = 0.3 there, 0.3116 here): a
+    // unit slip (mm, MPa, mmHg) would move these by orders of magnitude
+    assert!(dlvv > 20.0 && dlvv < 60.0, "{dlvv}");
+    assert!(dlvp > 50.0 && dlvp < 300.0, "{dlvp}");
+    assert!(
+        rot.abs() < 1e-6 && sd < 1e-6,
+        "axisymmetric design: no rotation"
+    );
+    let dir = tmp.path().join("runs/seed1_control");
+    for f in [
+        "snap_000000.h5",
+        "snap_000001.h5",
+        "run.xdmf",
+        "timeseries.h5",
+        "markers.csv",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(dir.join("markers.csv")).unwrap();
+    assert!(csv.starts_with(
+        "time_s,activation,subapical_1_x_m,subapical_1_y_m,subapical_1_z_m,subapical_1_rotation_deg"
+    ));
+    assert_eq!(csv.lines().count(), 3);
+}
