@@ -70,7 +70,7 @@ impl Model {
         check_positive("bulk_modulus_pa", bulk_modulus_pa)?;
         let faces = self.mesh.surface_set(surface)?.to_vec();
         let v0 = volume(&faces, &self.mesh.nodes, z_cap_m);
-        if !(v0 > 0.0) {
+        if v0.is_nan() || v0 <= 0.0 {
             return Err(FeError::InvalidParameter {
                 name: "cavity reference volume [m^3] (surface orientation?)",
                 value: v0,
@@ -170,11 +170,11 @@ impl CavityWork {
             }
             if TANGENT {
                 let na = quad4::nodal_area_vectors(&xf);
-                for a in 0..4 {
-                    for i in 0..3 {
+                for (a, nv) in na.iter().enumerate() {
+                    for (i, v) in nv.iter().enumerate() {
                         let d = 3 * face[a] + i;
                         if !pat.constrained[d] {
-                            self.n_vec[d] += na[a][i];
+                            self.n_vec[d] += v;
                         }
                     }
                 }

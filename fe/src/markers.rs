@@ -65,6 +65,7 @@ impl MarkerSet {
     /// `spec.transmural_divisions` layers, plus any extra the caller added
     /// outside) at height `z_m`, the first at angle `phase_rad`. `wall` is
     /// the shell whose outer surface is the epicardium (t = 1 of `wall`).
+    #[allow(clippy::too_many_arguments)] // plain geometric inputs, each documented above
     pub fn add_lv_plane(
         &mut self,
         mesh: &Mesh,

@@ -103,17 +103,15 @@ pub fn design(c: &CaseFile) -> Result<(Myocardium, CavityMode), RunError> {
             scales,
         });
     }
-    let restraint = match &c.restraint {
-        Some(r) => Some(RestraintLayer {
-            thickness_m: r.thickness_mm * MM,
-            material: fe::MaterialSpec::NeoHookeanFromYoungs {
-                youngs_modulus_pa: r.youngs_modulus_mpa * 1e6,
-                poisson_ratio: r.poisson_ratio,
-                density_kg_m3: 1200.0,
-            },
-        }),
-        None => None,
-    };
+    let restraint = c.restraint.as_ref().map(|r| RestraintLayer {
+        thickness_m: r.thickness_mm * MM,
+        material: fe::MaterialSpec::NeoHookeanFromYoungs {
+            youngs_modulus_pa: r.youngs_modulus_mpa * 1e6,
+            poisson_ratio: r.poisson_ratio,
+            density_kg_m3: 1200.0,
+        },
+    });
+
     let support = match c.support.as_ref().map(|s| s.kind) {
         None | Some(SupportKind::FixedBase) => Support::FixedBase,
         Some(SupportKind::FlexibleBand) => {

@@ -49,7 +49,7 @@ fn check_table(name: &'static str, xs: &[f64], ys: &[f64]) -> Result<(), FeError
         });
     }
     for w in xs.windows(2) {
-        if !(w[1] > w[0]) {
+        if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
             return Err(FeError::InvalidParameter {
                 name,
                 value: w[1],

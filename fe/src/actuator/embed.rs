@@ -126,6 +126,7 @@ pub fn embed_actuators(
     let mut active_points: Vec<[ActivePoint; NQP]> = Vec::new();
     let mut new_frames: Vec<(usize, usize, Frame)> = Vec::new();
     let mut segs: Vec<usize> = Vec::new();
+    #[allow(clippy::needless_range_loop)] // e indexes the mesh and two per-element tables
     for e in 0..ne {
         let x0 = mesh.element_coords(e, &mesh.nodes);
         let lo: [f64; 3] =
@@ -156,10 +157,10 @@ pub fn embed_actuators(
                         if QP_XI[q][i] > 0.0 { u } else { -u }
                     });
                     let x = interpolate(&x0, xi);
-                    if let Some((_, d1, d2, ok)) = locate(act, &segs, x) {
-                        if ok && cs.contains(d1, d2) {
-                            inside += 1;
-                        }
+                    if let Some((_, d1, d2, true)) = locate(act, &segs, x)
+                        && cs.contains(d1, d2)
+                    {
+                        inside += 1;
                     }
                 }
                 if inside == 0 {
