@@ -120,17 +120,15 @@ impl<T: Storage> Fluid<T> {
                 });
             }
         }
+        // Only a positive viscosity is required here; whether an operator is
+        // stable at this tau is the case check's business (`units::check_case`),
+        // so that stability studies can run past the limits.
         let nu = cfg.units.nu_lattice;
-        let tau = 3.0 * nu + 0.5;
-        let limit = cfg.operator.min_tau_minus_half();
-        if !(tau - 0.5 >= limit) {
-            return Err(InputError::TauBelowLimit {
-                tau,
-                excess: tau - 0.5,
-                operator: cfg.operator.name(),
-                limit,
-                fix: "raise dt or refine dx (nu_lattice = nu dt / dx^2), or use operator `rr`"
-                    .into(),
+        if !(nu.is_finite() && nu > 0.0) {
+            return Err(InputError::OutOfRange {
+                name: "nu_lattice",
+                value: nu,
+                allowed: "> 0 (tau > 1/2)".into(),
             });
         }
         if let Some(cw) = cfg.wale_cw
@@ -594,7 +592,8 @@ impl<T: Storage> Fluid<T> {
             self.current_velocity ^= 1;
         }
         self.time_step += 1;
-        if self.fault_check_interval > 0 && self.time_step % self.fault_check_interval == 0 {
+        if self.fault_check_interval > 0 && self.time_step.is_multiple_of(self.fault_check_interval)
+        {
             self.fault_check()?;
         }
         Ok(())
@@ -682,7 +681,7 @@ impl<T: Storage> Fluid<T> {
     /// next step, and the moving-wall term a read adds to it.
     #[inline]
     fn pre_collision_slot(&self, c: usize, i: usize) -> (usize, f64) {
-        if self.time_step % 2 == 0 {
+        if self.time_step.is_multiple_of(2) {
             return (i * self.n + c, 0.0);
         }
         let p = self.cell_ijk(c);

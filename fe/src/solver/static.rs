@@ -333,7 +333,7 @@ impl StaticSolver {
         stats.dofs = self.pat.n;
         stats.matrix_entries = self.pat.nnz();
         stats.total_seconds = t0.elapsed().as_secs_f64();
-        let mut sol = results::postprocess(model, &x);
+        let mut sol = results::postprocess(model, &x, 1.0);
         sol.stats = stats;
         Ok(sol)
     }
@@ -357,7 +357,7 @@ impl StaticSolver {
                 model,
                 &self.pat,
                 &Extras {
-                    x: x,
+                    x,
                     lambda,
                     multipliers: Some(&self.multipliers),
                     velocity: None,
@@ -484,7 +484,7 @@ impl StaticSolver {
                     model,
                     &self.pat,
                     &Extras {
-                        x: x,
+                        x,
                         lambda,
                         multipliers: Some(&self.multipliers),
                         velocity: None,
