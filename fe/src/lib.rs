@@ -83,12 +83,16 @@
 // Index loops mirror the index notation of the formulas in the docs.
 #![allow(clippy::needless_range_loop)]
 
+pub mod actuator;
 pub mod assembly;
+pub mod cavity;
 pub mod element;
 pub mod error;
+pub mod markers;
 pub mod material;
 pub mod mesh;
 pub mod model;
+pub mod myocardium;
 pub mod results;
 pub mod solver;
 pub mod verification;

@@ -94,12 +94,14 @@ pub fn postprocess(model: &Model, x: &[[f64; 3]], lambda: f64) -> Solution {
     for e in 0..ne {
         let x0 = mesh.element_coords(e, &mesh.nodes);
         let xc = mesh.element_coords(e, x);
+        let active = model.active_at(e, lambda);
         let inp = ElementInput {
             reference: &x0,
             current: &xc,
             frames: &mesh.frames[e],
             material: model.material_of(e),
             active_tension: lambda * model.active_tension[e],
+            active: active.as_ref(),
             pressure_multiplier: 0.0,
             velocity: None,
             active_strain: None,

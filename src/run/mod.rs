@@ -29,6 +29,7 @@ pub struct RunReport {
 }
 
 pub mod fluid;
+pub mod myocardium;
 pub mod stl;
 pub mod structure;
 

@@ -260,12 +260,14 @@ pub fn assemble_with<const TANGENT: bool>(
                 let el = &mesh.elements[e];
                 let x0 = mesh.element_coords(e, &mesh.nodes);
                 let xc = mesh.element_coords(e, x);
+                let active = model.active_at(e, lambda);
                 let inp = ElementInput {
                     reference: &x0,
                     current: &xc,
                     frames: &mesh.frames[e],
                     material: model.material_of(e),
                     active_tension: lambda * model.active_tension[e],
+                    active: active.as_ref(),
                     pressure_multiplier: ex.multipliers.map_or(0.0, |m| m[e]),
                     velocity: None,
                     active_strain: None,

@@ -49,6 +49,8 @@ pub struct ElementInput<'a> {
     /// frame (row-major); `None` = identity. The law is evaluated on the
     /// elastic part $\mathbf F_e = \mathbf F\mathbf F_a^{-1}$ (see [`active_strain_map`]).
     pub active_strain: Option<&'a [[[f64; 3]; 3]; NQP]>,
+    /// Embedded actuator per Gauss point (active strain), if any.
+    pub active: Option<&'a [ActivePoint; NQP]>,
 }
 
 /// Pull-back of the elastic response through an active deformation
@@ -76,6 +78,16 @@ pub fn active_strain_map(fa: &[[f64; 3]; 3]) -> ([[f64; 6]; 6], f64) {
         }
     }
     (q, ja)
+}
+
+/// Actuator content of one Gauss point: volume fraction $\phi\in[0,1]$,
+/// actuator material, and the free stretches $\lambda_i = 1 + \varepsilon_i$ of
+/// $\mathbf F_a$ along the point's local frame columns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActivePoint {
+    pub fraction: f64,
+    pub stretch: [f64; 3],
+    pub material: Material,
 }
 
 /// Scalar results of one element evaluation.
@@ -128,6 +140,8 @@ pub fn evaluate<const TANGENT: bool>(
     // intermediate (actively deformed, stress-free) volume
     let mut vol_act = 0.0;
     let mut vol_cur = 0.0;
+    // volumetric energy U = (J^2 k1 - 2 J k0 + ke) / 2 in the mean dilatation J
+    let (mut vol_k0, mut vol_k1, mut vol_ke) = (0.0f64, 0.0f64, 0.0f64);
     let mut dv = [[0.0f64; 3]; 8];
     let mut pts = points;
     for q in 0..NQP {
@@ -180,7 +194,7 @@ pub fn evaluate<const TANGENT: bool>(
             let (p, s) = VOIGT[k];
             f[0][p] * f[0][s] + f[1][p] * f[1][s] + f[2][p] * f[2][s]
         });
-        let (resp, ja) = if let Some(fa) = inp.active_strain {
+        let (mut resp, ja_m) = if let Some(fa) = inp.active_strain {
             let (qm, ja) = active_strain_map(&fa[q]);
             // C_e = A^T C A with A = F_a^{-1}
             let am = hex8::inv3(&fa[q], ja);
@@ -231,7 +245,23 @@ pub fn evaluate<const TANGENT: bool>(
         } else {
             (inp.material.law.isochoric_response(&c, j, TANGENT), 1.0)
         };
-        vol_act += ja * wdv;
+        vol_act += ja_m * wdv;
+        let km = inp.material.bulk_modulus;
+        // volumetric energy per phase: w ja K/2 (J/ja - 1)^2 with J = v/V_ref
+        match inp.active.map(|a| &a[q]).filter(|a| a.fraction > 0.0) {
+            Some(ap) => {
+                let ja = mix_active_point(ap, &c, j, TANGENT, &mut resp);
+                let (phi, ka) = (ap.fraction, ap.material.bulk_modulus);
+                vol_k0 += wdv * ((1.0 - phi) * km + phi * ka);
+                vol_k1 += wdv * ((1.0 - phi) * km / ja_m + phi * ka / ja);
+                vol_ke += wdv * ((1.0 - phi) * km * ja_m + phi * ka * ja);
+            }
+            None => {
+                vol_k0 += wdv * km;
+                vol_k1 += wdv * km / ja_m;
+                vol_ke += wdv * km * ja_m;
+            }
+        }
         out.energy += resp.energy * wdv;
         let mut s = resp.stress;
         s[0] += inp.active_tension;
@@ -309,10 +339,13 @@ pub fn evaluate<const TANGENT: bool>(
         out.mean_dilatation = 0.0;
         return out;
     }
-    let k = inp.material.bulk_modulus;
-    let jbar = vol_cur / vol_act;
-    out.mean_dilatation = jbar;
-    let mut p = inp.pressure_multiplier + k * (jbar - 1.0);
+    let jbar = vol_cur / vol_ref;
+    // reported: the elastic volume ratio v / V_act of the matrix's active state
+    out.mean_dilatation = vol_cur / vol_act;
+    // U'(J) / V_e; without actuators U = V_e K (J - 1)^2 / 2 and this is K (J - 1);
+    // k = U''(J) / V_e is the element's effective bulk modulus
+    let k = vol_k1 / vol_ref;
+    let mut p = inp.pressure_multiplier + (jbar * vol_k1 - vol_k0) / vol_ref;
     if let Some((vel, [b1, b2])) = inp.velocity {
         let mut dvdt = 0.0;
         for a in 0..8 {
@@ -327,8 +360,9 @@ pub fn evaluate<const TANGENT: bool>(
             p -= rho * (b2 * len * rate).powi(2);
         }
     }
-    out.energy +=
-        vol_act * (inp.pressure_multiplier * (jbar - 1.0) + 0.5 * k * (jbar - 1.0) * (jbar - 1.0));
+    // multiplier energy p_hat (v - V_act): its gradient is p_hat dv
+    out.energy += inp.pressure_multiplier * (vol_cur - vol_act)
+        + 0.5 * (jbar * jbar * vol_k1 - 2.0 * jbar * vol_k0 + vol_ke);
     for a in 0..8 {
         for i in 0..3 {
             force[3 * a + i] += p * dv[a][i];
@@ -342,7 +376,7 @@ pub fn evaluate<const TANGENT: bool>(
         }
     }
     if TANGENT {
-        let kv = k / vol_act;
+        let kv = vol_k1 / (vol_ref * vol_ref);
         for a in 0..8 {
             for i in 0..3 {
                 let row = &mut stiffness[3 * a + i];
@@ -360,6 +394,41 @@ pub fn evaluate<const TANGENT: bool>(
         }
     }
     out
+}
+
+/// Mixes the actuator phase of Gauss point `ap` into the matrix response
+/// `resp` (see the module docs) and returns $J_a$.
+#[inline]
+fn mix_active_point(
+    ap: &ActivePoint,
+    c: &[f64; 6],
+    j: f64,
+    tangent: bool,
+    resp: &mut crate::material::IsoResponse,
+) -> f64 {
+    let l = ap.stretch;
+    let ja = l[0] * l[1] * l[2];
+    // 1 / (lambda_I lambda_J) per Voigt component
+    let w: [f64; 6] = std::array::from_fn(|k| {
+        let (p, q) = VOIGT[k];
+        1.0 / (l[p] * l[q])
+    });
+    let ce: [f64; 6] = std::array::from_fn(|k| c[k] * w[k]);
+    let ra = ap.material.law.isochoric_response(&ce, j / ja, tangent);
+    let phi = ap.fraction;
+    resp.energy = (1.0 - phi) * resp.energy + phi * ja * ra.energy;
+    for k in 0..6 {
+        resp.stress[k] = (1.0 - phi) * resp.stress[k] + phi * ja * ra.stress[k] * w[k];
+    }
+    if tangent {
+        for a in 0..6 {
+            for b in 0..6 {
+                resp.tangent[a][b] =
+                    (1.0 - phi) * resp.tangent[a][b] + phi * ja * ra.tangent[a][b] * w[a] * w[b];
+            }
+        }
+    }
+    ja
 }
 
 #[cfg(test)]
@@ -411,6 +480,7 @@ mod tests {
             active_tension: ta,
             pressure_multiplier: 0.0,
             velocity: None,
+            active: None,
         };
         let mut f = [0.0; 24];
         let mut k = [[0.0; 24]; 24];

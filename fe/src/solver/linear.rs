@@ -70,9 +70,11 @@ impl LinearSolver {
         }
     }
 
-    /// Solves $\mathbf K \mathbf x = \mathbf b$ in place (`rhs` holds b, then x).
+    /// Solves $\mathbf K \mathbf x = \mathbf b$ in place (`rhs` holds b, then x); `rhs`
+    /// may hold several right-hand sides, column-major (length a multiple of n).
     pub fn solve(&mut self, values: &[f64], rhs: &mut [f64]) -> Result<(), StepFailure> {
-        let n = rhs.len();
+        let n = self.symbolic.nrows();
+        let ncols = rhs.len() / n.max(1);
         let mat = SparseColMatRef::new(self.symbolic.as_ref(), values);
         if self.use_cholesky() {
             if self.llt.is_none() {
@@ -87,7 +89,7 @@ impl LinearSolver {
             match Llt::try_new_with_symbolic(self.llt.clone().expect("set"), mat, Side::Lower) {
                 Ok(f) => {
                     self.factorizations.0 += 1;
-                    f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, 1));
+                    f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, ncols));
                     return Ok(());
                 }
                 Err(e) => {
@@ -116,7 +118,7 @@ impl LinearSolver {
             }
         })?;
         self.factorizations.1 += 1;
-        f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, 1));
+        f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, ncols));
         Ok(())
     }
 }
