@@ -602,20 +602,62 @@ fn actuator(s: &str, a: &Actuator, ck: &mut Checker) {
     );
     if let Some(sc) = &a.scales {
         if sc.len() as i64 != a.count {
-            ck.fail(key(s, "scales"), format!("{} values", sc.len()), format!("must have `count` = {} values", a.count));
+            ck.fail(
+                key(s, "scales"),
+                format!("{} values", sc.len()),
+                format!("must have `count` = {} values", a.count),
+            );
         }
         for (i, v) in sc.iter().enumerate() {
-            ck.range(&format!("{}[{i}]", key(s, "scales")), *v, 0.0, 2.0, "", "0 switches that actuator off");
+            ck.range(
+                &format!("{}[{i}]", key(s, "scales")),
+                *v,
+                0.0,
+                2.0,
+                "",
+                "0 switches that actuator off",
+            );
         }
     }
     if let Some(d) = a.depth {
-        ck.range(&key(s, "depth"), d, 0.0, 1.0, "", "transmural fraction, 0 endo to 1 epi");
+        ck.range(
+            &key(s, "depth"),
+            d,
+            0.0,
+            1.0,
+            "",
+            "transmural fraction, 0 endo to 1 epi",
+        );
     }
-    let (lo, hi) = (a.span_apex_fraction.unwrap_or(0.3), a.span_base_fraction.unwrap_or(0.95));
-    ck.range(&key(s, "span_apex_fraction"), lo, 0.05, 0.99, "", "meridian fraction from the apex");
-    ck.range(&key(s, "span_base_fraction"), hi, lo + 1e-3, 1.0, "", "meridian fraction, above span_apex_fraction");
+    let (lo, hi) = (
+        a.span_apex_fraction.unwrap_or(0.3),
+        a.span_base_fraction.unwrap_or(0.95),
+    );
+    ck.range(
+        &key(s, "span_apex_fraction"),
+        lo,
+        0.05,
+        0.99,
+        "",
+        "meridian fraction from the apex",
+    );
+    ck.range(
+        &key(s, "span_base_fraction"),
+        hi,
+        lo + 1e-3,
+        1.0,
+        "",
+        "meridian fraction, above span_apex_fraction",
+    );
     if let Some(p) = a.phase_deg {
-        ck.range(&key(s, "phase_deg"), p, -360.0, 360.0, "deg", "azimuth of the first actuator");
+        ck.range(
+            &key(s, "phase_deg"),
+            p,
+            -360.0,
+            360.0,
+            "deg",
+            "azimuth of the first actuator",
+        );
     }
     ck.range(
         &key(s, "activation_scale"),

@@ -198,7 +198,11 @@ pub fn build_model(c: &CaseFile) -> Result<(Model, Option<f64>), RunError> {
     Ok((model, base_z))
 }
 
-pub(crate) fn solid_snapshot(model: &Model, positions: &[[f64; 3]], sol: Option<&fe::Solution>) -> SolidMesh {
+pub(crate) fn solid_snapshot(
+    model: &Model,
+    positions: &[[f64; 3]],
+    sol: Option<&fe::Solution>,
+) -> SolidMesh {
     let mesh = &model.mesh;
     let elements: Vec<usize> = mesh
         .elements

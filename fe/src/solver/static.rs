@@ -16,8 +16,8 @@
 
 use std::time::Instant;
 
-use crate::cavity::CavityWork;
 use crate::assembly::global::{self, Extras, Pattern};
+use crate::cavity::CavityWork;
 use crate::error::{FeError, StepFailure, check_range};
 use crate::model::Model;
 use crate::results::{self, Solution, SolveStats};
@@ -168,7 +168,12 @@ fn pressure_boundary_fixed(model: &Model) -> bool {
     use std::collections::HashMap;
     let mut edges: HashMap<(usize, usize), i32> = HashMap::new();
     let cavity_faces = model.blocked_cavity.iter().flat_map(|c| c.faces.iter());
-    for f in model.pressure_faces.iter().map(|(f, _)| f).chain(cavity_faces) {
+    for f in model
+        .pressure_faces
+        .iter()
+        .map(|(f, _)| f)
+        .chain(cavity_faces)
+    {
         for a in 0..4 {
             let (p, q) = (f[a], f[(a + 1) % 4]);
             if p != q {
@@ -203,7 +208,11 @@ impl StaticSolver {
         let n = pat.n;
         let cavity = CavityWork::new(model, &pat);
         Ok(Self {
-            rhs2: if cavity.is_some() { vec![0.0; 2 * n] } else { Vec::new() },
+            rhs2: if cavity.is_some() {
+                vec![0.0; 2 * n]
+            } else {
+                Vec::new()
+            },
             cavity,
             settings,
             values: vec![0.0; pat.nnz()],
