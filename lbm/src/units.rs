@@ -211,7 +211,7 @@ pub fn check_case(
             )
         } else {
             format!(
-                "use operator `rr` (limit tau - 1/2 >= {:.0e}), or raise dt to {dt_needed:.3e} s",
+                "use the recursive regularized operator (`rr`; in a case file collision = \"recursive_regularized\", limit tau - 1/2 >= {:.0e}), or raise dt to {dt_needed:.3e} s",
                 Operator::RecursiveRegularized.min_tau_minus_half()
             )
         };
