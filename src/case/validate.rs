@@ -1060,34 +1060,24 @@ fn fluid(f: &Fluid, physics: Physics, ck: &mut Checker) {
             }
         };
         match b.kind {
-            FluidBoundaryKind::VelocityInlet => {
+            FluidBoundaryKind::VelocityInlet | FluidBoundaryKind::MovingWall => {
+                let inlet = b.kind == FluidBoundaryKind::VelocityInlet;
+                let what = if inlet { "an inlet" } else { "a moving wall" };
                 if let Some(v) = ck.required(
                     &key(&s, "velocity_m_s"),
                     &b.velocity_m_s,
-                    "an inlet needs its velocity",
+                    &format!("{what} needs its velocity"),
                 ) {
                     speed_ok(ck, v);
                 }
                 ck.unused(
                     &key(&s, "pressure_pa"),
                     &b.pressure_pa,
-                    "an inlet prescribes velocity",
+                    &format!("{what} prescribes velocity"),
                 );
-            }
-            FluidBoundaryKind::MovingWall => {
-                if let Some(v) = ck.required(
-                    &key(&s, "velocity_m_s"),
-                    &b.velocity_m_s,
-                    "a moving wall needs its velocity",
-                ) {
-                    speed_ok(ck, v);
+                if !inlet {
+                    ck.unused(&key(&s, "profile"), &b.profile, "a wall moves rigidly");
                 }
-                ck.unused(
-                    &key(&s, "pressure_pa"),
-                    &b.pressure_pa,
-                    "a wall prescribes velocity",
-                );
-                ck.unused(&key(&s, "profile"), &b.profile, "a wall moves rigidly");
             }
             FluidBoundaryKind::PressureOutlet => {
                 if let Some(p) = ck.required(
