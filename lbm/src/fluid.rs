@@ -20,6 +20,9 @@ use crate::real::Storage;
 use crate::units::LatticeUnits;
 use crate::wale::{self, derivative};
 
+mod checkpoint;
+pub use checkpoint::FluidCheckpoint;
+
 /// Set-up of a fluid grid.
 #[derive(Debug, Clone)]
 pub struct FluidConfig {

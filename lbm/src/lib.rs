@@ -30,5 +30,5 @@ pub mod wale;
 
 pub use collision::Operator;
 pub use error::{Fault, InputError, LbmError};
-pub use fluid::{Fluid, FluidConfig};
+pub use fluid::{Fluid, FluidCheckpoint, FluidConfig};
 pub use units::{LatticeUnits, PhysicalFluid, TimeStep};
