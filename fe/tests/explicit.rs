@@ -97,3 +97,43 @@ fn mass_scaling_reaches_target_step_and_reports_added_mass() {
     // density x16 everywhere: added mass 15 times the physical mass
     assert!((scaled.added_mass_kg / scaled.total_mass_kg - 15.0).abs() < 1e-9);
 }
+
+/// The FSI sub-iteration advances the structure several times from one
+/// checkpoint: each pass must respond to its own traction from the first
+/// sub-step on, and a restored checkpoint must replay bitwise.
+#[test]
+fn checkpoint_replays_and_the_first_substep_feels_the_new_traction() {
+    let mesh = BoxSpec::new([4e-3, 4e-3, 4e-3], [2, 2, 2]).build().unwrap();
+    let model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: ECOFLEX,
+        }],
+        vec![],
+        vec![Constraint::fixed("z_min")],
+    )
+    .unwrap();
+    let settings = ExplicitSettings {
+        coupling_surface: Some("z_max".into()),
+        ..Default::default()
+    };
+    let mut ex = ExplicitDynamics::new(model, settings).unwrap();
+    let n = ex.coupling_nodes().len();
+    let dt = ex.dt_s;
+    ex.advance(10.0 * dt, &vec![[0.0, 0.0, -500.0]; n]).unwrap();
+    let mut cp = fe::solver::explicit::ExplicitCheckpoint::default();
+    ex.save_checkpoint(&mut cp);
+    let v_of = |ex: &mut ExplicitDynamics, t: f64| -> f64 {
+        let s = ex.advance(dt, &vec![[0.0, 0.0, t]; n]).unwrap();
+        s.velocities.iter().map(|v| v[2]).sum::<f64>()
+    };
+    let a = v_of(&mut ex, -500.0);
+    ex.restore_checkpoint(&cp).unwrap();
+    let b = v_of(&mut ex, -1500.0);
+    ex.restore_checkpoint(&cp).unwrap();
+    let a2 = v_of(&mut ex, -500.0);
+    assert_eq!(a, a2, "replay from the checkpoint differs");
+    // one sub-step: the velocity change is dt * (extra force) / mass, downwards
+    assert!(b < a, "a larger compressive traction must speed the face down: {a} vs {b}");
+}

@@ -90,6 +90,24 @@ pub struct SurfaceState<'a> {
     pub velocities: &'a [[f64; 3]],
 }
 
+/// A saved [`ExplicitDynamics`] state (see [`ExplicitDynamics::save_checkpoint`]).
+#[derive(Debug, Clone, Default)]
+pub struct ExplicitCheckpoint {
+    x: Vec<[f64; 3]>,
+    v: Vec<[f64; 3]>,
+    residual: Vec<f64>,
+    external: Vec<f64>,
+    external_prev: Vec<f64>,
+    coupling_force: Vec<[f64; 3]>,
+    coupling_area: Vec<[f64; 3]>,
+    lambda: f64,
+    time_s: f64,
+    steps: usize,
+    dt_s: f64,
+    energy: EnergySample,
+    strain_energy: f64,
+}
+
 /// Explicit dynamics state and scratch.
 pub struct ExplicitDynamics {
     pub model: Model,
@@ -433,6 +451,17 @@ impl ExplicitDynamics {
                 allowed: "finite values",
             });
         }
+        // the residual of the current state carries the previous interval's
+        // tractions: swap in the new ones (same lumped areas, same state)
+        for (k, &nd) in self.coupling_nodes.iter().enumerate() {
+            let a = self.coupling_area[k];
+            let area = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            for i in 0..3 {
+                let df = (tractions[k][i] - self.coupling_force[k][i]) * area;
+                self.residual[3 * nd + i] -= df;
+                self.external[3 * nd + i] += df;
+            }
+        }
         self.coupling_force.copy_from_slice(tractions);
         let t_end = self.time_s + interval;
         while self.time_s < t_end - 1e-15 * t_end.abs().max(1e-300) {
@@ -452,6 +481,60 @@ impl ExplicitDynamics {
             positions: &self.surface_x,
             velocities: &self.surface_v,
         })
+    }
+
+    /// Faces of the coupling surface (node ids, oriented out of the solid).
+    pub fn coupling_faces(&self) -> &[[usize; 4]] {
+        &self.coupling_faces
+    }
+
+    /// The current load factor.
+    pub fn load_factor(&self) -> f64 {
+        self.lambda
+    }
+
+    /// Copy the dynamic state into `into`, reusing its buffers (the FSI
+    /// sub-iteration returns to it before each pass).
+    pub fn save_checkpoint(&self, into: &mut ExplicitCheckpoint) {
+        into.x.clone_from(&self.x);
+        into.v.clone_from(&self.v);
+        into.residual.clone_from(&self.residual);
+        into.external.clone_from(&self.external);
+        into.external_prev.clone_from(&self.external_prev);
+        into.coupling_force.clone_from(&self.coupling_force);
+        into.coupling_area.clone_from(&self.coupling_area);
+        into.lambda = self.lambda;
+        into.time_s = self.time_s;
+        into.steps = self.steps;
+        into.dt_s = self.dt_s;
+        into.energy = self.energy;
+        into.strain_energy = self.strain_energy;
+    }
+
+    /// Return to a checkpoint of this model.
+    pub fn restore_checkpoint(&mut self, from: &ExplicitCheckpoint) -> Result<(), FeError> {
+        if from.x.len() != self.x.len() || from.coupling_force.len() != self.coupling_force.len()
+        {
+            return Err(FeError::WrongLength {
+                name: "explicit checkpoint nodes",
+                got: from.x.len(),
+                expected: self.x.len(),
+            });
+        }
+        self.x.copy_from_slice(&from.x);
+        self.v.copy_from_slice(&from.v);
+        self.residual.copy_from_slice(&from.residual);
+        self.external.copy_from_slice(&from.external);
+        self.external_prev.copy_from_slice(&from.external_prev);
+        self.coupling_force.copy_from_slice(&from.coupling_force);
+        self.coupling_area.copy_from_slice(&from.coupling_area);
+        self.lambda = from.lambda;
+        self.time_s = from.time_s;
+        self.steps = from.steps;
+        self.dt_s = from.dt_s;
+        self.energy = from.energy;
+        self.strain_energy = from.strain_energy;
+        Ok(())
     }
 
     /// Nodal and element results of the current state.
