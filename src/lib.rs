@@ -7,6 +7,7 @@
 pub mod bench;
 pub mod case;
 pub mod output;
+pub mod plot;
 pub mod progress;
 pub mod report;
 pub mod run;
