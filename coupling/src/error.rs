@@ -41,6 +41,22 @@ pub enum CouplingError {
     /// A malformed waveform table (CSV).
     #[error("aortic waveform line {line}: {what}")]
     Waveform { line: usize, what: String },
+    /// A solver stopped (an LBM fault, an inverted element, bad input).
+    #[error("{which}: {what}")]
+    Solver { which: &'static str, what: String },
+    /// The endocardium moved through the basal cap, where the outlet is.
+    #[error(
+        "step {step} (t = {time_s:.5} s): the wall crossed the outlet plane: surface node {node} at \
+         {position_m:?} m is {distance_m:.3e} m beyond the cap (likely cause: an actuator layout \
+         or support that lifts the wall above the base; fix the support or the cap height)"
+    )]
+    WallCrossedOutlet {
+        step: u64,
+        time_s: f64,
+        node: usize,
+        position_m: [f64; 3],
+        distance_m: f64,
+    },
     /// The interface fixed-point iteration did not converge.
     #[error(
         "coupling iteration did not converge in {iterations} iterations at step {step}: residual {residual:.3e} > tolerance {tolerance:.3e}"

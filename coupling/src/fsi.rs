@@ -89,6 +89,9 @@ pub struct CouplingSettings {
     pub max_iterations: usize,
     /// Velocity scale [m/s] below which the residual is taken as absolute.
     pub velocity_scale_m_s: f64,
+    /// First iterate of a step: the last converged velocities (`false`) or
+    /// their linear extrapolation $2\mathbf v^{n} - \mathbf v^{n-1}$ (`true`).
+    pub extrapolate: bool,
 }
 
 impl Default for CouplingSettings {
@@ -98,6 +101,7 @@ impl Default for CouplingSettings {
             tolerance: 1e-4,
             max_iterations: 50,
             velocity_scale_m_s: 1e-3,
+            extrapolate: false,
         }
     }
 }
@@ -125,6 +129,8 @@ pub struct CouplingStep {
     accel: Accelerator,
     /// Current iterate $\mathbf v_k$, flattened.
     v: Vec<f64>,
+    /// Converged iterate of the step before the last.
+    v_previous: Vec<f64>,
     v_tilde: Vec<f64>,
     wall_velocity: Vec<[f64; 3]>,
     traction: Vec<[f64; 3]>,
@@ -162,6 +168,7 @@ impl CouplingStep {
             settings,
             accel,
             v: vec![0.0; 3 * nodes],
+            v_previous: vec![0.0; 3 * nodes],
             v_tilde: vec![0.0; 3 * nodes],
             wall_velocity: vec![[0.0; 3]; nodes],
             traction: vec![[0.0; 3]; nodes],
@@ -197,6 +204,15 @@ impl CouplingStep {
         )?;
         fluid.save();
         structure.save();
+        if self.settings.extrapolate && self.step >= 2 {
+            for (v, p) in self.v.iter_mut().zip(self.v_previous.iter_mut()) {
+                let last = *v;
+                *v = 2.0 * last - *p;
+                *p = last;
+            }
+        } else {
+            self.v_previous.copy_from_slice(&self.v);
+        }
         match &mut self.accel {
             Accelerator::Aitken(a) => a.start_step(),
             Accelerator::Iqn(q) => q.start_step(),
@@ -229,6 +245,12 @@ impl CouplingStep {
                 Accelerator::Iqn(q) => q.update(&mut self.v, &self.v_tilde)?,
             };
             residual = r / scale;
+            if std::env::var_os("TRACE_ITER").is_some() && self.step % 20 == 0 {
+                eprintln!(
+                    "step {} iter {k} residual {residual:.3e} |v| {norm_tilde:.3e}",
+                    self.step
+                );
+            }
             self.times.coupling_s += t.elapsed().as_secs_f64();
             if residual < self.settings.tolerance {
                 // the structure's state (v_tilde) is the converged one

@@ -24,6 +24,7 @@ pub mod metrics;
 pub mod particles;
 pub mod problems;
 pub mod surface;
+pub mod systole;
 pub mod units;
 pub mod valve;
 pub mod wss;

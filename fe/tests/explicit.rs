@@ -135,5 +135,8 @@ fn checkpoint_replays_and_the_first_substep_feels_the_new_traction() {
     let a2 = v_of(&mut ex, -500.0);
     assert_eq!(a, a2, "replay from the checkpoint differs");
     // one sub-step: the velocity change is dt * (extra force) / mass, downwards
-    assert!(b < a, "a larger compressive traction must speed the face down: {a} vs {b}");
+    assert!(
+        b < a,
+        "a larger compressive traction must speed the face down: {a} vs {b}"
+    );
 }

@@ -40,7 +40,10 @@ fn a_restored_checkpoint_replays_the_same_steps_bitwise() {
         let first = velocity(&f);
         // a different pass in between: other forces, other steps
         f.restore_checkpoint(&cp).unwrap();
-        f.force_field_lattice_mut().unwrap().iter_mut().for_each(|v| *v = 3e-5);
+        f.force_field_lattice_mut()
+            .unwrap()
+            .iter_mut()
+            .for_each(|v| *v = 3e-5);
         f.run(4).unwrap();
         assert_ne!(velocity(&f), first, "{op:?}: the middle pass must differ");
         f.restore_checkpoint(&cp).unwrap();

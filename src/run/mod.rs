@@ -29,6 +29,7 @@ pub struct RunReport {
 }
 
 pub mod fluid;
+pub mod fsi;
 pub mod myocardium;
 pub mod stl;
 pub mod structure;
@@ -54,11 +55,7 @@ pub fn open_writer(case: &Case) -> Result<crate::output::OutputWriter, RunError>
 /// Run a validated case.
 pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
     match case.file.case.physics {
-        Physics::Fsi => Err(RunError::SolverMissing {
-            physics: "fsi",
-            what: "two-way immersed-boundary FSI coupling",
-            issue: "the coupling issue",
-        }),
+        Physics::Fsi => fsi::run(case, opts),
         Physics::Fluid => fluid::run(case, opts),
         Physics::Structure => structure::run(case, opts),
     }

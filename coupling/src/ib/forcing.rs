@@ -126,8 +126,13 @@ impl DirectForcing {
                     slip_after_m_s: rms,
                 });
             }
-            stencils.spread_add(grid, &self.delta_force, force_field_scale, force_field);
-            stencils.spread_add(grid, &self.delta_force, beta_m3_s_kg, velocity_m_s);
+            stencils.spread_add_pair(
+                grid,
+                &self.delta_force,
+                [force_field_scale, beta_m3_s_kg],
+                force_field,
+                velocity_m_s,
+            );
         }
         unreachable!("the loop returns at m == iterations")
     }

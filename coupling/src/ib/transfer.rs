@@ -128,12 +128,30 @@ impl Stencils {
     /// `forces_n` [N] into a 3-block field, scaled by `scale` (e.g. a unit
     /// conversion, or $\Delta t/\rho$ to move a velocity field).
     pub fn spread_add(&self, grid: &Grid, forces_n: &[[f64; 3]], scale: f64, field: &mut [f64]) {
+        self.spread_add_pair(grid, forces_n, [scale, 0.0], field, &mut []);
+    }
+
+    /// [`Stencils::spread_add`] into two fields in one pass over the
+    /// stencils: `first` scaled by `scales[0]`, `second` (if not empty) by
+    /// `scales[1]` (the direct forcing moves the force field and the
+    /// velocity estimate together).
+    pub fn spread_add_pair(
+        &self,
+        grid: &Grid,
+        forces_n: &[[f64; 3]],
+        scales: [f64; 2],
+        first: &mut [f64],
+        second: &mut [f64],
+    ) {
         let n = grid.nodes();
         let sup = self.kernel.support();
-        let inv_h3 = scale / grid.cell_volume_m3();
+        let both = !second.is_empty();
+        let inv_h3 = 1.0 / grid.cell_volume_m3();
         for (k, f) in forces_n.iter().enumerate().take(self.len()) {
             let (nd, w) = (&self.nodes[k], &self.weights[k]);
             let fk = f.map(|v| v * inv_h3);
+            let f1 = fk.map(|v| v * scales[0]);
+            let f2 = fk.map(|v| v * scales[1]);
             for c in 0..sup {
                 for b in 0..sup {
                     let wbc = w[1][b] * w[2][c];
@@ -141,9 +159,14 @@ impl Stencils {
                     for a in 0..sup {
                         let wt = w[0][a] * wbc;
                         let i = row + nd[0][a];
-                        field[i] += wt * fk[0];
-                        field[n + i] += wt * fk[1];
-                        field[2 * n + i] += wt * fk[2];
+                        for d in 0..3 {
+                            first[d * n + i] += wt * f1[d];
+                        }
+                        if both {
+                            for d in 0..3 {
+                                second[d * n + i] += wt * f2[d];
+                            }
+                        }
                     }
                 }
             }

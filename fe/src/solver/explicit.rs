@@ -488,6 +488,14 @@ impl ExplicitDynamics {
         &self.coupling_faces
     }
 
+    /// Lumped area [m²] of each coupling node in the current configuration
+    /// (the area an [`ExplicitDynamics::advance`] traction acts on).
+    pub fn coupling_node_areas_m2(&self, out: &mut [f64]) {
+        for (o, a) in out.iter_mut().zip(&self.coupling_area) {
+            *o = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        }
+    }
+
     /// The current load factor.
     pub fn load_factor(&self) -> f64 {
         self.lambda
@@ -513,8 +521,7 @@ impl ExplicitDynamics {
 
     /// Return to a checkpoint of this model.
     pub fn restore_checkpoint(&mut self, from: &ExplicitCheckpoint) -> Result<(), FeError> {
-        if from.x.len() != self.x.len() || from.coupling_force.len() != self.coupling_force.len()
-        {
+        if from.x.len() != self.x.len() || from.coupling_force.len() != self.coupling_force.len() {
             return Err(FeError::WrongLength {
                 name: "explicit checkpoint nodes",
                 got: from.x.len(),

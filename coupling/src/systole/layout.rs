@@ -1,0 +1,232 @@
+//! The lattice around the ventricle: extent, plate, valve cells, the
+//! outflow measuring plane and the virtual pressure sensor.
+//!
+//! Node planes: $k = 0$ is the bottom pressure boundary ($p = 0$, the
+//! fictitious region's reservoir); $k_{cap}$ lies exactly in the cap plane;
+//! the chamber has [`CHAMBER_CELLS`] planes above it and its top plane is
+//! the aortic pressure boundary. The side faces are walls. In $x, y$ the
+//! lattice spans the widest surface node plus [`MARGIN_CELLS`], with the LV
+//! axis halfway between nodes.
+
+use super::SystoleSetup;
+use crate::error::CouplingError;
+use crate::grid::Grid;
+use lbm::boundary::open::Face;
+use lbm::real::Storage;
+use lbm::{Fluid, FluidConfig, InputError, LatticeUnits, PhysicalFluid, TimeStep};
+
+/// Lattice spacings between the wall's extreme positions and the box faces
+/// (the kernel's support plus room for outward bulging).
+pub const MARGIN_CELLS: usize = 6;
+/// Planes of the outflow chamber above the cap, the top one included.
+pub const CHAMBER_CELLS: usize = 8;
+/// Radius of the virtual pressure sensor, in lattice spacings.
+pub const SENSOR_RADIUS_CELLS: f64 = 2.0;
+
+/// Where things are on the lattice.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    pub grid: Grid,
+    pub units: LatticeUnits,
+    /// Node plane of the cap.
+    pub k_cap: usize,
+    /// Cap-plane nodes over the opening (solid while the valve is closed).
+    pub valve_cells: Vec<usize>,
+    /// Cap-plane nodes outside the opening (always solid).
+    pub plate_cells: usize,
+    /// Chamber plane two nodes above the cap (a diagnostic flux plane).
+    pub flux_cells: Vec<usize>,
+    /// Index of the aortic pressure boundary among the fluid's open boundaries.
+    pub aortic_boundary: usize,
+}
+
+impl Layout {
+    /// The lattice for `setup` around the endocardium at `surface_m`.
+    pub fn new(setup: &SystoleSetup, surface_m: &[[f64; 3]]) -> Result<Self, CouplingError> {
+        let f = &setup.fluid;
+        let units = LatticeUnits::new(&PhysicalFluid {
+            dx_m: f.dx_m,
+            time_step: TimeStep::Seconds(f.dt_s),
+            density_kg_m3: f.density_kg_m3,
+            viscosity_pa_s: f.viscosity_pa_s,
+            velocity_scale_m_s: f.velocity_scale_m_s,
+        })
+        .map_err(|e| CouplingError::Solver {
+            which: "fluid",
+            what: e.to_string(),
+        })?;
+        let h = f.dx_m;
+        let r_max = surface_m
+            .iter()
+            .map(|x| (x[0] * x[0] + x[1] * x[1]).sqrt())
+            .fold(setup.cavity_radius_m, f64::max);
+        let z_min = surface_m
+            .iter()
+            .map(|x| x[2])
+            .fold(setup.z_cap_m - setup.cavity_depth_m, f64::min);
+        // even node count: the axis falls halfway between two nodes
+        let half = (r_max / h).ceil() as usize + MARGIN_CELLS;
+        let nxy = 2 * half;
+        let k_cap = ((setup.z_cap_m - z_min) / h).ceil() as usize + MARGIN_CELLS;
+        let nz = k_cap + 1 + CHAMBER_CELLS;
+        let origin = [
+            -((nxy - 1) as f64) * 0.5 * h,
+            -((nxy - 1) as f64) * 0.5 * h,
+            setup.z_cap_m - k_cap as f64 * h,
+        ];
+        let grid = Grid::new(origin, h, [nxy, nxy, nz], [false; 3])?;
+        let mut valve_cells = Vec::new();
+        let mut plate_cells = 0;
+        let mut flux_cells = Vec::new();
+        let rim = setup.cavity_radius_m;
+        let outlet =
+            crate::valve::Outlet::new([0.0, 0.0, setup.z_cap_m], [0.0, 0.0, 1.0], setup.outlet)?;
+        for j in 1..nxy - 1 {
+            for i in 1..nxy - 1 {
+                let x = grid.position_m([i, j, k_cap]);
+                let r = (x[0] * x[0] + x[1] * x[1]).sqrt();
+                if r < rim && outlet.in_opening(x) {
+                    valve_cells.push(grid.index([i, j, k_cap]));
+                } else {
+                    plate_cells += 1;
+                }
+                flux_cells.push(grid.index([i, j, k_cap + 2]));
+            }
+        }
+        if valve_cells.is_empty() {
+            return Err(CouplingError::OutOfRange {
+                name: "outlet.diameter_mm",
+                value: match setup.outlet {
+                    crate::valve::OutletShape::Orifice { diameter_m, .. } => diameter_m * 1e3,
+                    _ => 0.0,
+                },
+                allowed: "an opening that covers at least one lattice node inside the rim",
+            });
+        }
+        Ok(Layout {
+            grid,
+            units,
+            k_cap,
+            valve_cells,
+            plate_cells,
+            flux_cells,
+            aortic_boundary: 1,
+        })
+    }
+
+    /// The fluid with walls, the two pressure boundaries, the plate and the
+    /// closed valve.
+    pub fn build_fluid<T: Storage>(&self, setup: &SystoleSetup) -> Result<Fluid<T>, CouplingError> {
+        let e = |e: InputError| CouplingError::Solver {
+            which: "fluid",
+            what: e.to_string(),
+        };
+        let cfg = FluidConfig {
+            dims: self.grid.dims,
+            periodic: [false; 3],
+            operator: setup.fluid.operator,
+            wale_cw: setup.fluid.wale_cw,
+            units: self.units,
+            origin_m: self.grid.origin_m,
+            force_field: true,
+            fault_check_interval: 100,
+            runaway_speed_lattice: 0.35,
+        };
+        let mut fluid = Fluid::<T>::new(&cfg).map_err(e)?;
+        fluid.close_non_periodic_faces();
+        fluid.add_pressure_boundary(Face::ZMin, 0.0).map_err(e)?;
+        fluid.add_pressure_boundary(Face::ZMax, 0.0).map_err(e)?;
+        let [nx, ny, _] = self.grid.dims;
+        for j in 1..ny - 1 {
+            for i in 1..nx - 1 {
+                fluid.set_solid([i, j, self.k_cap], 0).map_err(e)?;
+            }
+        }
+        fluid.finalize_geometry().map_err(e)?;
+        Ok(fluid)
+    }
+
+    /// Open (fluid) or close (solid) the valve cells.
+    pub fn set_valve<T: Storage>(
+        &self,
+        fluid: &mut Fluid<T>,
+        open: bool,
+    ) -> Result<(), InputError> {
+        fluid.set_cells_solid(&self.valve_cells, !open, 0)
+    }
+
+    /// Aortic pressure [Pa] on the chamber's top boundary.
+    pub fn set_aortic_pressure<T: Storage>(
+        &self,
+        fluid: &mut Fluid<T>,
+        p_pa: f64,
+    ) -> Result<(), InputError> {
+        fluid.set_open_boundary_pressure(self.aortic_boundary, p_pa)
+    }
+
+    /// Outflow [m^3/s] through the valve, $Q = \sum \rho u_z h^2$ over the
+    /// valve nodes (lattice density, so it is the mass flux over $\rho_0$);
+    /// exactly zero while the valve is closed (its nodes are solid).
+    pub fn outflow_m3_s<T: Storage>(&self, fluid: &Fluid<T>) -> f64 {
+        self.flux_through(fluid, &self.valve_cells)
+    }
+
+    /// $\sum \rho u_z h^2$ [m^3/s] over the fluid nodes among `cells`.
+    pub fn flux_through<T: Storage>(&self, fluid: &Fluid<T>, cells: &[usize]) -> f64 {
+        let h = self.grid.dx_m;
+        let vs = self.units.velocity_m_s();
+        cells
+            .iter()
+            .filter(|&&c| !fluid.is_solid(c))
+            .map(|&c| {
+                let (r, u) = fluid.density_velocity_lattice(c);
+                r * u[2]
+            })
+            .sum::<f64>()
+            * h
+            * h
+            * vs
+    }
+
+    /// LV pressure [Pa]: the mean over the nodes within
+    /// [`SENSOR_RADIUS_CELLS`] of a virtual sensor on the axis, halfway
+    /// between the cap and the current endocardial apex.
+    pub fn lv_pressure_pa<T: Storage>(&self, fluid: &Fluid<T>, surface_m: &[[f64; 3]]) -> f64 {
+        let z_cap = self.grid.origin_m[2] + self.k_cap as f64 * self.grid.dx_m;
+        let z_apex = surface_m.iter().map(|x| x[2]).fold(z_cap, f64::min);
+        let centre = [0.0, 0.0, 0.5 * (z_cap + z_apex)];
+        self.mean_pressure_pa(fluid, centre, SENSOR_RADIUS_CELLS * self.grid.dx_m)
+    }
+
+    /// Mean pressure [Pa] over the fluid nodes within `radius_m` of `centre_m`.
+    pub fn mean_pressure_pa<T: Storage>(
+        &self,
+        fluid: &Fluid<T>,
+        centre_m: [f64; 3],
+        radius_m: f64,
+    ) -> f64 {
+        let g = self.grid.grid_coordinates(centre_m);
+        let r = radius_m / self.grid.dx_m;
+        let lo = g.map(|v| (v - r).floor().max(0.0) as usize);
+        let hi = [0, 1, 2].map(|a| ((g[a] + r).ceil() as usize).min(self.grid.dims[a] - 1));
+        let (mut sum, mut n) = (0.0, 0usize);
+        for k in lo[2]..=hi[2] {
+            for j in lo[1]..=hi[1] {
+                for i in lo[0]..=hi[0] {
+                    let d2 = (i as f64 - g[0]).powi(2)
+                        + (j as f64 - g[1]).powi(2)
+                        + (k as f64 - g[2]).powi(2);
+                    let c = self.grid.index([i, j, k]);
+                    if d2 <= r * r && !fluid.is_solid(c) {
+                        sum += fluid.density_velocity_lattice(c).0;
+                        n += 1;
+                    }
+                }
+            }
+        }
+        if n == 0 {
+            return 0.0;
+        }
+        lbm::lattice::CS2 * (sum / n as f64 - 1.0) * self.units.pressure_pa()
+    }
+}

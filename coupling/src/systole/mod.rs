@@ -1,0 +1,665 @@
+//! The systolic FSI run: the FE myocardium and the LBM blood, two-way
+//! coupled through the endocardium, with the valve and aortic load on the
+//! basal cap, tracer particles and wall shear stress.
+//!
+//! # Layout ([`layout`])
+//!
+//! The LV axis is the grid's $z$ axis, the base (cap) plane is $z = z_{cap}$
+//! and the apex points to $-z$. The lattice covers the undeformed
+//! endocardium with a margin, plus an outflow chamber above the cap:
+//! - the **endocardium** is the immersed wall; the region outside it
+//!   (the wall's own volume and beyond) is fictitious fluid, which refills
+//!   from a pressure boundary $p = 0$ on the bottom face as the wall moves
+//!   in ([`crate::ib::wall`] argues this choice; `moving-wall-mass`
+//!   measures it);
+//! - a one-node **plate** of solid cells in the cap plane separates the
+//!   fictitious region from the chamber, except over the opening;
+//! - the **valve** is the set of cap-plane nodes over the opening: solid
+//!   while closed (zero leakage), fluid while open;
+//! - the **chamber**'s top face is a pressure boundary at the aortic
+//!   pressure $p_{Ao}(t)$.
+//!
+//! # One coupling step ([`Systole::step`])
+//!
+//! 1. Between even fluid steps, the valve may change state
+//!    ([`crate::valve::Valve`]: opens when $p_{LV} > p_{Ao}$, closes on
+//!    reverse flow), held at least [`SystoleSetup::valve_dwell_s`] in a state
+//!    so acoustic noise in $Q$ cannot make it chatter.
+//! 2. The actuation ramps: load factor $\lambda(t) = \min(t/T_{ramp}, 1)$ on
+//!    the actuators' free strains.
+//! 3. The strongly coupled step ([`crate::fsi::CouplingStep`]) over one
+//!    fluid step: the fluid pass moves the immersed wall at the iterate
+//!    velocity $\mathbf v_k$ (markers at the mid-step position
+//!    $\mathbf x^n + \tfrac12\Delta t\,\mathbf v_k$), forces it with
+//!    multi-direct forcing, streams and collides, and returns the
+//!    hydrodynamic traction per surface node; the structure pass advances
+//!    the explicit FE model under that traction (sub-cycled at its own
+//!    stable step) and returns $\tilde{\mathbf v}_k = (\mathbf x^{n+1} - \mathbf x^n)/\Delta t$.
+//!    Aitken or IQN-ILS relaxes until
+//!    $|\tilde{\mathbf v}_k - \mathbf v_k| < \epsilon\,|\tilde{\mathbf v}_k|$.
+//! 4. Measurements: the outflow $Q$ through a chamber plane, the LV
+//!    pressure at the virtual sensor, the cavity volume from the FE
+//!    endocardium, the rotation of the FE markers; the wall-crossing check.
+//! 5. Every `sample_interval_steps`: the time series, the particles (RK2
+//!    over the interval), the low-velocity fraction, and while the valve is
+//!    open the wall shear stress into the TAWSS integrals.
+
+pub mod layout;
+mod sides;
+
+use crate::aortic::AorticLoad;
+use crate::delta::Kernel;
+use crate::error::{CouplingError, positive};
+use crate::fsi::{CouplingSettings, CouplingStep, StageTimes, StepReport};
+use crate::grid::Grid;
+use crate::ib::ImmersedWall;
+use crate::metrics::{Sample, TimeSeries};
+use crate::particles::{GridVelocity, Tracers};
+use crate::surface::{vertex_areas, vertex_normals};
+use crate::valve::{Outlet, OutletShape, Valve, ValveState};
+use crate::wss::{Probes, ShearAccumulator, area_fraction_below, wall_shear_stress};
+use fe::markers::MarkerSet as FeMarkers;
+use fe::solver::explicit::{ExplicitCheckpoint, ExplicitDynamics, ExplicitSettings};
+use layout::Layout;
+use lbm::real::Storage;
+use lbm::{Fluid, FluidCheckpoint, Operator};
+use sides::{FluidSide, FluidStress, StructureSide};
+use std::time::Instant;
+
+/// Physical inputs of the fluid (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FluidParameters {
+    pub dx_m: f64,
+    pub dt_s: f64,
+    pub density_kg_m3: f64,
+    pub viscosity_pa_s: f64,
+    /// Velocity scale for the Mach-number check [m/s].
+    pub velocity_scale_m_s: f64,
+    pub operator: Operator,
+    /// WALE constant, `None` without the subgrid model.
+    pub wale_cw: Option<f64>,
+}
+
+/// Everything a systolic run needs (SI units).
+#[derive(Debug, Clone)]
+pub struct SystoleSetup {
+    /// The built myocardium: mesh, materials, support, active strains at
+    /// full activation (load factor 1).
+    pub structure: fe::Model,
+    /// Rotation markers of the myocardium (the first plane is reported).
+    pub markers: FeMarkers,
+    /// Surface set of the endocardium (facets oriented into the cavity).
+    pub endocardium: String,
+    /// Cap (base) plane height [m].
+    pub z_cap_m: f64,
+    /// Undeformed endocardial radius at the base and depth below the cap [m].
+    pub cavity_radius_m: f64,
+    pub cavity_depth_m: f64,
+    pub fluid: FluidParameters,
+    pub kernel: Kernel,
+    pub forcing_iterations: usize,
+    pub coupling: CouplingSettings,
+    /// Mass-proportional damping of the structure [1/s].
+    pub structural_damping_per_s: f64,
+    pub outlet: OutletShape,
+    pub aortic: AorticLoad,
+    /// Pre-filled tracer count and the low-velocity threshold [m/s].
+    pub particles: usize,
+    pub low_velocity_threshold_m_s: f64,
+    pub end_time_s: f64,
+    /// Actuation ramp duration [s].
+    pub ramp_time_s: f64,
+    /// Target activation (load factor at the end of the ramp), in (0, 1].
+    pub activation: f64,
+    pub tawss_threshold_pa: f64,
+    /// Fluid steps between samples (time series, particles, WSS).
+    pub sample_interval_steps: u64,
+    /// Minimum time the valve stays in a state [s].
+    pub valve_dwell_s: f64,
+}
+
+impl SystoleSetup {
+    fn validate(&self) -> Result<(), CouplingError> {
+        positive("time.end_time_s", self.end_time_s)?;
+        positive("time.ramp_time_s", self.ramp_time_s)?;
+        positive(
+            "particles.low_velocity_threshold_m_s",
+            self.low_velocity_threshold_m_s,
+        )?;
+        positive("metrics.tawss_threshold_pa", self.tawss_threshold_pa)?;
+        positive("geometry cavity radius (m)", self.cavity_radius_m)?;
+        positive("geometry cavity depth (m)", self.cavity_depth_m)?;
+        if !(self.activation > 0.0 && self.activation <= 1.0) {
+            return Err(CouplingError::OutOfRange {
+                name: "activation",
+                value: self.activation,
+                allowed: "(0, 1]",
+            });
+        }
+        if !(1..=100_000).contains(&self.sample_interval_steps) {
+            return Err(CouplingError::OutOfRange {
+                name: "sample_interval_steps",
+                value: self.sample_interval_steps as f64,
+                allowed: "1..=100000",
+            });
+        }
+        if !(self.structural_damping_per_s >= 0.0 && self.structural_damping_per_s.is_finite()) {
+            return Err(CouplingError::OutOfRange {
+                name: "structure.damping_per_s",
+                value: self.structural_damping_per_s,
+                allowed: "finite and >= 0",
+            });
+        }
+        if !(self.valve_dwell_s >= 0.0 && self.valve_dwell_s.is_finite()) {
+            return Err(CouplingError::OutOfRange {
+                name: "valve dwell time (s)",
+                value: self.valve_dwell_s,
+                allowed: "finite and >= 0",
+            });
+        }
+        Ok(())
+    }
+
+    /// Load factor of the actuation at `t_s`: a linear ramp to `activation`.
+    pub fn load_factor(&self, t_s: f64) -> f64 {
+        self.activation * (t_s / self.ramp_time_s).clamp(0.0, 1.0)
+    }
+}
+
+/// What happened in one coupling step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SystoleStep {
+    pub step: u64,
+    pub time_s: f64,
+    pub coupling: StepReport,
+    pub valve: ValveState,
+    pub lv_pressure_pa: f64,
+    pub aortic_pressure_pa: f64,
+    pub outflow_m3_s: f64,
+    pub lv_volume_m3: f64,
+}
+
+/// Wall-clock seconds per stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SystoleTimes {
+    /// Fluid passes: immersed-boundary forcing plus the LBM step.
+    pub fluid_pass_s: f64,
+    /// Of that, the immersed-boundary forcing stage.
+    pub ib_s: f64,
+    pub structure_s: f64,
+    /// Acceleration and residuals.
+    pub coupling_s: f64,
+    /// Measurements, particles, WSS.
+    pub post_s: f64,
+    /// Checkpoint saves and restores.
+    pub checkpoint_s: f64,
+}
+
+/// The state of a systolic run.
+pub struct Systole<T: Storage> {
+    pub setup: SystoleSetup,
+    pub layout: Layout,
+    pub fluid: Fluid<T>,
+    pub wall: ImmersedWall,
+    pub structure: ExplicitDynamics,
+    coupling: CouplingStep,
+    fluid_checkpoint: FluidCheckpoint<T>,
+    structure_checkpoint: ExplicitCheckpoint,
+    /// Coupling-surface node ids (FE numbering), in surface-vertex order.
+    pub surface_nodes: Vec<usize>,
+    /// Triangles of the endocardium over the surface vertices.
+    pub triangles: Vec<[usize; 3]>,
+    /// Surface vertex positions at the start of the step [m].
+    surface_x: Vec<[f64; 3]>,
+    surface_x_mid: Vec<[f64; 3]>,
+    surface_loads: Vec<[f64; 3]>,
+    surface_areas: Vec<f64>,
+    endo_faces: Vec<[usize; 4]>,
+    pub valve: Valve,
+    valve_changed_s: f64,
+    pub outlet: Outlet,
+    pub aortic: AorticLoad,
+    pub tracers: Tracers,
+    velocity_now: Vec<f64>,
+    velocity_then: Vec<f64>,
+    pub shear: ShearAccumulator,
+    pub wss_pa: Vec<[f64; 3]>,
+    normals: Vec<[f64; 3]>,
+    probes: Probes,
+    pub series: TimeSeries,
+    /// (time, low-velocity fraction) at every sample.
+    pub low_velocity_series: Vec<(f64, f64)>,
+    /// Speed histogram of the particles in the cavity at the sample of the
+    /// largest outflow so far (peak ejection), 0.05 m/s bins.
+    pub peak_histogram: Vec<usize>,
+    pub peak_outflow_m3_s: f64,
+    pub peak_outflow_time_s: f64,
+    pub low_velocity_at_peak: f64,
+    pub time_s: f64,
+    pub steps: u64,
+    pub last: Option<SystoleStep>,
+    pub times: SystoleTimes,
+    /// Cavity volume at t = 0 [m^3].
+    pub initial_volume_m3: f64,
+    /// Cavity volume when the valve first opened [m^3].
+    pub volume_at_opening_m3: Option<f64>,
+    pub iterations_total: u64,
+    pub max_iterations_seen: usize,
+    pub max_residual_seen: f64,
+}
+
+/// Bin width of the particle speed histogram [m/s].
+pub const HISTOGRAM_BIN_M_S: f64 = 0.05;
+const HISTOGRAM_BINS: usize = 40;
+
+fn fe_err(e: fe::FeError) -> CouplingError {
+    CouplingError::Solver {
+        which: "structure",
+        what: e.to_string(),
+    }
+}
+
+fn lbm_err(e: impl std::fmt::Display) -> CouplingError {
+    CouplingError::Solver {
+        which: "fluid",
+        what: e.to_string(),
+    }
+}
+
+impl<T: Storage> Systole<T> {
+    /// Build the fluid, the wall, the structure and the tracers.
+    pub fn new(setup: SystoleSetup) -> Result<Self, CouplingError> {
+        setup.validate()?;
+        // Mass scaling to the fluid step: one structural sub-step per fluid
+        // step. The wall's inertia is negligible on the systole's time scale
+        // (the added mass is reported in `structure.added_mass_kg`).
+        let settings = ExplicitSettings {
+            coupling_surface: Some(setup.endocardium.clone()),
+            mass_damping_per_s: setup.structural_damping_per_s,
+            target_time_step: Some(setup.fluid.dt_s),
+            ..Default::default()
+        };
+        let structure = ExplicitDynamics::new(setup.structure.clone(), settings).map_err(fe_err)?;
+        let surface_nodes = structure.coupling_nodes().to_vec();
+        let endo_faces = structure.coupling_faces().to_vec();
+        let local = |id: usize| surface_nodes.binary_search(&id).expect("face node");
+        let mut triangles = Vec::with_capacity(2 * endo_faces.len());
+        for f in &endo_faces {
+            let q = f.map(local);
+            // degenerate quads at the apex repeat a node: keep real triangles
+            for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+                if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                    triangles.push(t);
+                }
+            }
+        }
+        let surface_x: Vec<[f64; 3]> = surface_nodes
+            .iter()
+            .map(|&n| structure.positions()[n])
+            .collect();
+        let layout = Layout::new(&setup, &surface_x)?;
+        let mut fluid: Fluid<T> = layout.build_fluid(&setup)?;
+        // the chamber starts at the aortic pressure, the rest at rest at p = 0
+        let p0_ao = setup.aortic.trial_pressure_pa(0.0, setup.fluid.dt_s, 0.0);
+        let rho_ao = 1.0 + p0_ao / (lbm::lattice::CS2 * layout.units.pressure_pa());
+        let z_cap = setup.z_cap_m;
+        fluid.initialise(|x| (if x[2] > z_cap { rho_ao } else { 1.0 }, [0.0; 3]));
+        let grid = layout.grid;
+        let wall = ImmersedWall::new(
+            grid,
+            &surface_x,
+            &triangles,
+            setup.fluid.dx_m,
+            setup.kernel,
+            setup.forcing_iterations,
+        )?;
+        let coupling = CouplingStep::new(surface_nodes.len(), setup.coupling)?;
+        let outlet = Outlet::new([0.0, 0.0, setup.z_cap_m], [0.0, 0.0, 1.0], setup.outlet)?;
+        let (ri, hi, zc) = (setup.cavity_radius_m, setup.cavity_depth_m, setup.z_cap_m);
+        let tracers = Tracers::prefill([-ri, -ri, zc - hi], [ri, ri, zc], setup.particles, |x| {
+            let z = x[2] - zc;
+            z < 0.0 && (x[0] * x[0] + x[1] * x[1]) / (ri * ri) + z * z / (hi * hi) < 1.0
+        })?;
+        let nv = surface_nodes.len();
+        let n = fluid.cells();
+        let initial_volume = fe::cavity::volume(&endo_faces, structure.positions(), zc);
+        let probes = Probes::outside_kernel(setup.fluid.dx_m, setup.kernel.half_width());
+        let mut s = Systole {
+            layout,
+            fluid,
+            wall,
+            coupling,
+            fluid_checkpoint: FluidCheckpoint::default(),
+            structure_checkpoint: ExplicitCheckpoint::default(),
+            triangles,
+            surface_x_mid: surface_x.clone(),
+            surface_x,
+            surface_loads: vec![[0.0; 3]; nv],
+            surface_areas: vec![0.0; nv],
+            endo_faces,
+            valve: Valve::default(),
+            valve_changed_s: f64::NEG_INFINITY,
+            outlet,
+            aortic: setup.aortic.clone(),
+            tracers,
+            velocity_now: vec![0.0; 3 * n],
+            velocity_then: vec![0.0; 3 * n],
+            shear: ShearAccumulator::new(nv),
+            wss_pa: vec![[0.0; 3]; nv],
+            normals: vec![[0.0; 3]; nv],
+            probes,
+            series: TimeSeries::default(),
+            low_velocity_series: Vec::new(),
+            peak_histogram: vec![0; HISTOGRAM_BINS],
+            peak_outflow_m3_s: 0.0,
+            peak_outflow_time_s: 0.0,
+            low_velocity_at_peak: f64::NAN,
+            time_s: 0.0,
+            steps: 0,
+            last: None,
+            times: SystoleTimes::default(),
+            initial_volume_m3: initial_volume,
+            volume_at_opening_m3: None,
+            iterations_total: 0,
+            max_iterations_seen: 0,
+            max_residual_seen: 0.0,
+            surface_nodes,
+            structure,
+            setup,
+        };
+        s.orient_normals_into_cavity();
+        let p_ao = s.aortic.trial_pressure_pa(0.0, s.setup.fluid.dt_s, 0.0);
+        s.layout
+            .set_aortic_pressure(&mut s.fluid, p_ao)
+            .map_err(lbm_err)?;
+        s.record_sample(p_ao, 0.0, 0.0);
+        Ok(s)
+    }
+
+    /// Fluid time step [s].
+    pub fn dt_s(&self) -> f64 {
+        self.setup.fluid.dt_s
+    }
+
+    /// Total number of steps of the run.
+    pub fn total_steps(&self) -> u64 {
+        (self.setup.end_time_s / self.dt_s()).round() as u64
+    }
+
+    pub fn grid(&self) -> &Grid {
+        &self.layout.grid
+    }
+
+    /// Current surface vertex positions [m].
+    pub fn surface_positions(&self) -> &[[f64; 3]] {
+        &self.surface_x
+    }
+
+    /// Per-vertex area [m^2] in the current configuration.
+    pub fn surface_vertex_areas(&self) -> Vec<f64> {
+        let mut a = vec![0.0; self.surface_x.len()];
+        vertex_areas(&self.surface_x, &self.triangles, &mut a);
+        a
+    }
+
+    /// Stage timers of the coupling iteration.
+    pub fn coupling_times(&self) -> StageTimes {
+        self.coupling.times
+    }
+
+    /// Per-step coupling iterations and residuals.
+    pub fn coupling_history(&self) -> &[StepReport] {
+        &self.coupling.history
+    }
+
+    /// Cavity volume [m^3] of the current FE configuration.
+    pub fn cavity_volume_m3(&self) -> f64 {
+        fe::cavity::volume(
+            &self.endo_faces,
+            self.structure.positions(),
+            self.setup.z_cap_m,
+        )
+    }
+
+    /// Sub-apical rotation [deg] (mean, SD) of the first marker plane.
+    pub fn rotation_deg(&self) -> (f64, f64) {
+        self.setup
+            .markers
+            .plane_rotations(&self.structure.model.mesh, self.structure.positions())
+            .first()
+            .map_or((0.0, 0.0), |r| (r.mean_deg, r.sd_deg))
+    }
+
+    fn orient_normals_into_cavity(&mut self) {
+        vertex_normals(&self.surface_x, &self.triangles, &mut self.normals);
+        // into the cavity = towards the axis on average
+        let inward: f64 = self
+            .surface_x
+            .iter()
+            .zip(&self.normals)
+            .map(|(x, n)| -(x[0] * n[0] + x[1] * n[1]))
+            .sum();
+        if inward < 0.0 {
+            for t in &mut self.triangles {
+                t.swap(1, 2);
+            }
+            vertex_normals(&self.surface_x, &self.triangles, &mut self.normals);
+        }
+    }
+
+    /// One coupling step of one fluid step.
+    pub fn step(&mut self) -> Result<SystoleStep, CouplingError> {
+        let dt = self.dt_s();
+        let t1 = self.time_s + dt;
+        let q_last = self.last.map_or(0.0, |l| l.outflow_m3_s);
+        // 1. valve and aortic pressure
+        if self.fluid.time_step().is_multiple_of(2)
+            && self.time_s - self.valve_changed_s >= self.setup.valve_dwell_s
+        {
+            let (p_lv, p_ao) = self
+                .last
+                .map_or((0.0, 0.0), |l| (l.lv_pressure_pa, l.aortic_pressure_pa));
+            let before = self.valve.state;
+            let after = self.valve.update(p_lv, p_ao, q_last);
+            if after != before {
+                self.layout
+                    .set_valve(&mut self.fluid, after == ValveState::Open)
+                    .map_err(lbm_err)?;
+                self.valve_changed_s = self.time_s;
+                if after == ValveState::Open && self.volume_at_opening_m3.is_none() {
+                    self.volume_at_opening_m3 = Some(self.cavity_volume_m3());
+                }
+            }
+        }
+        let p_ao = self.aortic.trial_pressure_pa(t1, dt, q_last);
+        self.layout
+            .set_aortic_pressure(&mut self.fluid, p_ao)
+            .map_err(lbm_err)?;
+        // 2. actuation
+        self.structure.set_load_factor(self.setup.load_factor(t1));
+        // 3. the coupled step
+        self.structure
+            .coupling_node_areas_m2(&mut self.surface_areas);
+        let ib0 = self.wall.ib_time_s;
+        let rep = {
+            let mut fluid = FluidSide {
+                fluid: &mut self.fluid,
+                wall: &mut self.wall,
+                checkpoint: &mut self.fluid_checkpoint,
+                x_start: &self.surface_x,
+                x_mid: &mut self.surface_x_mid,
+                loads: &mut self.surface_loads,
+                areas: &self.surface_areas,
+                checkpoint_s: &mut self.times.checkpoint_s,
+            };
+            let mut structure = StructureSide {
+                structure: &mut self.structure,
+                checkpoint: &mut self.structure_checkpoint,
+                x_start: &self.surface_x,
+                checkpoint_s: 0.0,
+            };
+            let r = self.coupling.advance(dt, &mut fluid, &mut structure);
+            self.times.checkpoint_s += structure.checkpoint_s;
+            r?
+        };
+        let ct = self.coupling.times;
+        self.times.fluid_pass_s = ct.fluid_s;
+        self.times.structure_s = ct.structure_s;
+        self.times.coupling_s = ct.coupling_s;
+        self.times.ib_s += self.wall.ib_time_s - ib0;
+        self.iterations_total += rep.iterations as u64;
+        self.max_iterations_seen = self.max_iterations_seen.max(rep.iterations);
+        self.max_residual_seen = self.max_residual_seen.max(rep.residual);
+        // 4. measurements
+        let tp = Instant::now();
+        self.time_s = t1;
+        self.steps += 1;
+        for (x, &n) in self.surface_x.iter_mut().zip(&self.surface_nodes) {
+            *x = self.structure.positions()[n];
+        }
+        self.check_outlet_crossing()?;
+        let q = self.layout.outflow_m3_s(&self.fluid);
+        let p_ao = self.aortic.advance(t1, dt, q);
+        let p_lv = self.layout.lv_pressure_pa(&self.fluid, &self.surface_x);
+        let v = self.cavity_volume_m3();
+        let report = SystoleStep {
+            step: self.steps,
+            time_s: t1,
+            coupling: rep,
+            valve: self.valve.state,
+            lv_pressure_pa: p_lv,
+            aortic_pressure_pa: p_ao,
+            outflow_m3_s: q,
+            lv_volume_m3: v,
+        };
+        self.last = Some(report);
+        if self.steps.is_multiple_of(self.setup.sample_interval_steps) {
+            self.sample(report)?;
+        }
+        self.times.post_s += tp.elapsed().as_secs_f64();
+        Ok(report)
+    }
+
+    fn check_outlet_crossing(&self) -> Result<(), CouplingError> {
+        let tol = 0.25 * self.setup.fluid.dx_m;
+        for (k, x) in self.surface_x.iter().enumerate() {
+            let d = x[2] - self.setup.z_cap_m;
+            if d > tol {
+                return Err(CouplingError::WallCrossedOutlet {
+                    step: self.steps,
+                    time_s: self.time_s,
+                    node: self.surface_nodes[k],
+                    position_m: *x,
+                    distance_m: d,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn record_sample(&mut self, p_ao: f64, p_lv: f64, q: f64) {
+        let (rot, _) = self.rotation_deg();
+        self.series.push(Sample {
+            time_s: self.time_s,
+            lv_pressure_pa: p_lv,
+            aortic_pressure_pa: p_ao,
+            lv_volume_m3: self.cavity_volume_m3(),
+            outflow_m3_s: q,
+            valve_open: self.valve.is_open(),
+            rotation_rad: rot.to_radians(),
+        });
+    }
+
+    /// Time series, particles, low-velocity fraction, WSS.
+    fn sample(&mut self, r: SystoleStep) -> Result<(), CouplingError> {
+        self.record_sample(r.aortic_pressure_pa, r.lv_pressure_pa, r.outflow_m3_s);
+        // particles: RK2 between the last sampled field and this one
+        std::mem::swap(&mut self.velocity_now, &mut self.velocity_then);
+        self.fluid.velocity_field_m_s(&mut self.velocity_now);
+        let grid = self.layout.grid;
+        let interval = self.setup.sample_interval_steps as f64 * self.dt_s();
+        let outlet = self.outlet;
+        {
+            let then = GridVelocity {
+                grid: &grid,
+                velocity_m_s: &self.velocity_then,
+            };
+            let now = GridVelocity {
+                grid: &grid,
+                velocity_m_s: &self.velocity_now,
+            };
+            self.tracers
+                .advect(interval, &then, &now, |x| outlet.has_left(x))?;
+        }
+        let now = GridVelocity {
+            grid: &grid,
+            velocity_m_s: &self.velocity_now,
+        };
+        let lvf = self
+            .tracers
+            .low_velocity_fraction(&now, self.setup.low_velocity_threshold_m_s);
+        self.low_velocity_series.push((r.time_s, lvf));
+        if r.outflow_m3_s > self.peak_outflow_m3_s {
+            self.peak_outflow_m3_s = r.outflow_m3_s;
+            self.peak_outflow_time_s = r.time_s;
+            self.low_velocity_at_peak = lvf;
+            self.tracers
+                .speed_histogram(&now, HISTOGRAM_BIN_M_S, &mut self.peak_histogram);
+        }
+        // WSS on the endocardium, integrated while the valve is open
+        vertex_normals(&self.surface_x, &self.triangles, &mut self.normals);
+        let sampler = FluidStress {
+            fluid: &self.fluid,
+            grid: &grid,
+        };
+        wall_shear_stress(
+            &sampler,
+            self.probes,
+            &self.surface_x,
+            &self.normals,
+            &mut self.wss_pa,
+        )?;
+        if self.valve.is_open() {
+            self.shear.sample(r.time_s, &self.wss_pa)?;
+        }
+        Ok(())
+    }
+
+    /// Time-averaged WSS [Pa] per surface vertex over the ejection so far
+    /// (zeros before the valve opened).
+    pub fn tawss_pa(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.surface_x.len()];
+        if self.shear.duration_s() > 0.0 {
+            self.shear.tawss_pa(&mut out);
+        }
+        out
+    }
+
+    /// Oscillatory shear index per surface vertex.
+    pub fn osi(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.surface_x.len()];
+        if self.shear.duration_s() > 0.0 {
+            self.shear.osi(&mut out);
+        }
+        out
+    }
+
+    /// Endocardial area fraction with TAWSS below the case's threshold.
+    pub fn low_tawss_area_fraction(&self) -> f64 {
+        let areas = self.surface_vertex_areas();
+        area_fraction_below(&self.tawss_pa(), &areas, self.setup.tawss_threshold_pa)
+    }
+
+    /// Run to the end time, calling `each` after every step.
+    pub fn run(
+        &mut self,
+        mut each: impl FnMut(&Self, &SystoleStep) -> Result<(), CouplingError>,
+    ) -> Result<(), CouplingError> {
+        let n = self.total_steps();
+        while self.steps < n {
+            let r = self.step()?;
+            each(self, &r)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,177 @@
+//! The two sides of the interface iteration over the real solvers, and
+//! stress sampling of the fluid next to the wall.
+
+use crate::error::CouplingError;
+use crate::fsi::{FluidSolver, StructureSolver};
+use crate::grid::Grid;
+use crate::ib::ImmersedWall;
+use crate::wss::StressSampler;
+use fe::solver::explicit::{ExplicitCheckpoint, ExplicitDynamics};
+use lbm::real::Storage;
+use lbm::{Fluid, FluidCheckpoint};
+use std::time::Instant;
+
+/// The fluid pass: the wall at the mid-step position moving at the
+/// iterate velocity, one LBM step, the traction per surface node.
+pub(super) struct FluidSide<'a, T: Storage> {
+    pub fluid: &'a mut Fluid<T>,
+    pub wall: &'a mut ImmersedWall,
+    pub checkpoint: &'a mut FluidCheckpoint<T>,
+    /// Surface positions at the start of the step [m].
+    pub x_start: &'a [[f64; 3]],
+    pub x_mid: &'a mut [[f64; 3]],
+    /// Hydrodynamic nodal loads [N] (scratch).
+    pub loads: &'a mut [[f64; 3]],
+    /// The FE's lumped area per surface node [m^2].
+    pub areas: &'a [f64],
+    pub checkpoint_s: &'a mut f64,
+}
+
+impl<T: Storage> FluidSolver for FluidSide<'_, T> {
+    fn interface_nodes(&self) -> usize {
+        self.x_start.len()
+    }
+
+    fn save(&mut self) {
+        let t = Instant::now();
+        self.fluid.save_checkpoint(self.checkpoint);
+        *self.checkpoint_s += t.elapsed().as_secs_f64();
+    }
+
+    fn restore(&mut self) {
+        let t = Instant::now();
+        self.fluid
+            .restore_checkpoint(self.checkpoint)
+            .expect("a checkpoint of this fluid");
+        *self.checkpoint_s += t.elapsed().as_secs_f64();
+    }
+
+    fn advance(
+        &mut self,
+        dt_s: f64,
+        wall_velocity_m_s: &[[f64; 3]],
+        traction_pa: &mut [[f64; 3]],
+    ) -> Result<(), CouplingError> {
+        for ((m, x), v) in self
+            .x_mid
+            .iter_mut()
+            .zip(self.x_start)
+            .zip(wall_velocity_m_s)
+        {
+            *m = [0, 1, 2].map(|a| x[a] + 0.5 * dt_s * v[a]);
+        }
+        self.wall
+            .apply(self.fluid, self.x_mid, wall_velocity_m_s, None)?;
+        self.fluid.step().map_err(|e| CouplingError::Solver {
+            which: "fluid",
+            what: e.to_string(),
+        })?;
+        self.wall.vertex_loads_n(self.loads);
+        for ((t, f), &a) in traction_pa
+            .iter_mut()
+            .zip(self.loads.iter())
+            .zip(self.areas)
+        {
+            *t = if a > 0.0 { f.map(|v| v / a) } else { [0.0; 3] };
+        }
+        Ok(())
+    }
+}
+
+/// The structure pass: explicit FE over the step under the traction.
+pub(super) struct StructureSide<'a> {
+    pub structure: &'a mut ExplicitDynamics,
+    pub checkpoint: &'a mut ExplicitCheckpoint,
+    pub x_start: &'a [[f64; 3]],
+    pub checkpoint_s: f64,
+}
+
+impl StructureSolver for StructureSide<'_> {
+    fn interface_nodes(&self) -> usize {
+        self.x_start.len()
+    }
+
+    fn save(&mut self) {
+        let t = Instant::now();
+        self.structure.save_checkpoint(self.checkpoint);
+        self.checkpoint_s += t.elapsed().as_secs_f64();
+    }
+
+    fn restore(&mut self) {
+        let t = Instant::now();
+        self.structure
+            .restore_checkpoint(self.checkpoint)
+            .expect("a checkpoint of this model");
+        self.checkpoint_s += t.elapsed().as_secs_f64();
+    }
+
+    fn advance(
+        &mut self,
+        dt_s: f64,
+        traction_pa: &[[f64; 3]],
+        wall_velocity_m_s: &mut [[f64; 3]],
+    ) -> Result<(), CouplingError> {
+        let s = self
+            .structure
+            .advance(dt_s, traction_pa)
+            .map_err(|e| CouplingError::Solver {
+                which: "structure",
+                what: e.to_string(),
+            })?;
+        for ((w, x1), x0) in wall_velocity_m_s
+            .iter_mut()
+            .zip(s.positions)
+            .zip(self.x_start)
+        {
+            *w = [0, 1, 2].map(|a| (x1[a] - x0[a]) / dt_s);
+        }
+        Ok(())
+    }
+}
+
+/// Deviatoric stress and pressure [Pa] of the fluid at a point, by
+/// trilinear interpolation of the cell values computed on demand (only
+/// the eight cells around each probe are evaluated). Solid cells are
+/// skipped and the weights renormalised; `None` outside the grid or with
+/// no fluid cell around.
+pub(super) struct FluidStress<'a, T: Storage> {
+    pub fluid: &'a Fluid<T>,
+    pub grid: &'a Grid,
+}
+
+impl<T: Storage> StressSampler for FluidStress<'_, T> {
+    fn stress_pa(&self, x_m: [f64; 3]) -> Option<([f64; 6], f64)> {
+        let s = self.grid.grid_coordinates(x_m);
+        let mut base = [0usize; 3];
+        let mut frac = [0.0; 3];
+        for a in 0..3 {
+            let f = s[a].floor();
+            if !(f >= 0.0 && (f as usize) + 1 < self.grid.dims[a]) {
+                return None;
+            }
+            base[a] = f as usize;
+            frac[a] = s[a] - f;
+        }
+        let p_scale = self.fluid.units().pressure_pa();
+        let (mut stress, mut p, mut wsum) = ([0.0; 6], 0.0, 0.0);
+        for corner in 0..8 {
+            let o = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+            let ijk = [0, 1, 2].map(|a| base[a] + o[a]);
+            let c = self.grid.index(ijk);
+            if self.fluid.is_solid(c) {
+                continue;
+            }
+            let w: f64 = (0..3)
+                .map(|a| if o[a] == 1 { frac[a] } else { 1.0 - frac[a] })
+                .product();
+            let sc = self.fluid.viscous_stress_pa(c);
+            let rho = self.fluid.density_velocity_lattice(c).0;
+            for k in 0..6 {
+                stress[k] += w * sc[k];
+            }
+            p += w * lbm::lattice::CS2 * (rho - 1.0) * p_scale;
+            wsum += w;
+        }
+        (wsum > 1e-12).then(|| (stress.map(|v| v / wsum), p / wsum))
+    }
+}

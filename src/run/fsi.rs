@@ -1,0 +1,491 @@
+//! Systolic FSI runs: a `physics = "fsi"` case mapped onto
+//! [`coupling::systole::Systole`] (units converted to SI here, once),
+//! advanced to `time.end_time_s`, with HDF5 snapshots every
+//! `output.interval_s`, the time series, the summary and the plots.
+//!
+//! The myocardium comes from the same mapping as the structural cases
+//! ([`super::myocardium::design`]); its cavity condition is the fluid, so
+//! the design's cavity mode is ignored.
+
+use coupling::aortic::{AorticLoad, SystolicWaveform, TabulatedWaveform, Windkessel};
+use coupling::delta::Kernel;
+use coupling::fsi::{Acceleration as Accel, CouplingSettings};
+use coupling::systole::{FluidParameters, Systole, SystoleSetup};
+use coupling::valve::OutletShape;
+use fe::myocardium::CavityMode as FeCavity;
+use lbm::real::Storage;
+
+use super::{RunError, RunOptions, RunReport, open_writer};
+use crate::case::{Acceleration, AorticKind, Case, CaseFile, DeltaKernel, OutletKind, Precision};
+use crate::output::{Field, Particles, Snapshot, Surface, TimeSeries, UniformGrid};
+use crate::progress::Progress;
+use crate::units::{ML_M3, MMHG_PA};
+
+const MM: f64 = 1e-3;
+/// Pa s/m^3 per mmHg s/mL.
+const PA_S_M3_PER_MMHG_S_ML: f64 = MMHG_PA / ML_M3;
+
+fn missing(key: &str) -> RunError {
+    RunError::Failed(format!("fsi case: [{key}] is required"))
+}
+
+/// The SI set-up of a case.
+pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
+    let c: &CaseFile = &case.file;
+    let (mut design, _) = super::myocardium::design(c)?;
+    design.cavity = FeCavity::NoLoad;
+    let built = design
+        .build()
+        .map_err(|e| RunError::Failed(format!("myocardium: {e}")))?;
+    let f = c.fluid.as_ref().ok_or_else(|| missing("fluid"))?;
+    let cp = c.coupling.as_ref().ok_or_else(|| missing("coupling"))?;
+    let time = c.time.as_ref().ok_or_else(|| missing("time"))?;
+    let shape = design.shape;
+    let z_cap = built.z_cap_m;
+    let outlet = match c.outlet.as_ref().map(|o| o.kind) {
+        None | Some(OutletKind::WholeCap) => OutletShape::WholeCap,
+        Some(OutletKind::Orifice) => {
+            let o = c.outlet.as_ref().expect("some");
+            let off = o.orifice_offset_mm.unwrap_or([0.0, 0.0]);
+            OutletShape::Orifice {
+                centre_m: [off[0] * MM, off[1] * MM, z_cap],
+                diameter_m: o.orifice_diameter_mm.unwrap_or(f64::NAN) * MM,
+            }
+        }
+    };
+    let aortic = match c.aortic.as_ref() {
+        None => AorticLoad::default(),
+        Some(a) => match a.kind {
+            AorticKind::Builtin => AorticLoad::Waveform(SystolicWaveform::default()),
+            AorticKind::Waveform => {
+                let file = a.waveform_csv.as_deref().unwrap_or_default();
+                let path = case.base_dir.join(file);
+                let text = std::fs::read_to_string(&path).map_err(|e| {
+                    RunError::Failed(format!(
+                        "aortic.waveform_csv = {file:?}: cannot read {}: {e}",
+                        path.display()
+                    ))
+                })?;
+                AorticLoad::Table(TabulatedWaveform::from_csv(&text).map_err(|e| {
+                    RunError::Failed(format!("aortic.waveform_csv = {file:?}: {e}"))
+                })?)
+            }
+            AorticKind::Windkessel => {
+                let mut w =
+                    Windkessel::reference(a.initial_pressure_mmhg.unwrap_or(80.0) * MMHG_PA);
+                if let Some(v) = a.proximal_resistance_mmhg_s_per_ml {
+                    w.proximal_resistance_pa_s_m3 = v * PA_S_M3_PER_MMHG_S_ML;
+                }
+                if let Some(v) = a.compliance_ml_per_mmhg {
+                    w.compliance_m3_pa = v * ML_M3 / MMHG_PA;
+                }
+                if let Some(v) = a.distal_resistance_mmhg_s_per_ml {
+                    w.distal_resistance_pa_s_m3 = v * PA_S_M3_PER_MMHG_S_ML;
+                }
+                w.validate()
+                    .map_err(|e| RunError::Failed(format!("aortic: {e}")))?;
+                AorticLoad::Windkessel(w)
+            }
+        },
+    };
+    let acceleration = match cp.acceleration {
+        Acceleration::Aitken => Accel::Aitken { omega0: 0.3 },
+        Acceleration::IqnIls => Accel::IqnIls {
+            columns: 10,
+            omega0: 0.5,
+        },
+    };
+    let particles = c.particles.as_ref();
+    let dx = f.dx_mm * MM;
+    Ok(SystoleSetup {
+        structure: built.model,
+        markers: built.markers,
+        endocardium: "endo".into(),
+        z_cap_m: z_cap,
+        cavity_radius_m: shape.outer_radius_m - shape.wall_thickness_m,
+        cavity_depth_m: shape.base_to_apex_m - shape.wall_thickness_m,
+        fluid: FluidParameters {
+            dx_m: dx,
+            dt_s: f.dt_s,
+            density_kg_m3: f.density_kg_m3,
+            viscosity_pa_s: f.viscosity_pa_s,
+            velocity_scale_m_s: f.velocity_scale_m_s,
+            operator: super::fluid::operator(f.collision),
+            wale_cw: (f.wale_cw > 0.0).then_some(f.wale_cw),
+        },
+        kernel: match cp.kernel {
+            DeltaKernel::Peskin4 => Kernel::Peskin4,
+            DeltaKernel::Roma3 => Kernel::Roma3,
+        },
+        forcing_iterations: cp.multi_direct_iterations.max(1) as usize,
+        coupling: CouplingSettings {
+            acceleration,
+            tolerance: cp.interface_tolerance,
+            max_iterations: cp.max_sub_iterations.max(1) as usize,
+            velocity_scale_m_s: 1e-3,
+            extrapolate: true,
+        },
+        structural_damping_per_s: 0.0,
+        outlet,
+        aortic,
+        particles: particles.map_or(100_000, |p| p.count.max(1) as usize),
+        low_velocity_threshold_m_s: particles.map_or(0.2, |p| p.low_velocity_threshold_m_s),
+        end_time_s: time.end_time_s,
+        ramp_time_s: time.ramp_time_s.unwrap_or(time.end_time_s),
+        activation: 1.0,
+        tawss_threshold_pa: c.metrics.as_ref().map_or(0.2, |m| m.tawss_threshold_pa),
+        sample_interval_steps: 10,
+        valve_dwell_s: 2e-3,
+    })
+}
+
+/// Run an FSI case in the precision it asks for.
+pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
+    let s = setup(case)?;
+    match case.file.fluid.as_ref().map(|f| f.precision) {
+        Some(Precision::F32) => run_typed::<f32>(case, s, opts),
+        _ => run_typed::<f64>(case, s, opts),
+    }
+}
+
+fn fail(e: coupling::CouplingError) -> RunError {
+    RunError::Failed(e.to_string())
+}
+
+fn out_err(e: crate::output::OutputError) -> RunError {
+    RunError::Failed(format!("output: {e}"))
+}
+
+fn series_of(s: &coupling::metrics::TimeSeries, lvf: &[(f64, f64)]) -> TimeSeries {
+    let mut t = TimeSeries::new([
+        ("time_s", "s"),
+        ("lv_pressure_mmhg", "mmHg"),
+        ("aortic_pressure_mmhg", "mmHg"),
+        ("lv_volume_ml", "mL"),
+        ("outflow_ml_s", "mL/s"),
+        ("valve_open", "1"),
+        ("rotation_deg", "deg"),
+        ("low_velocity_fraction", "1"),
+    ]);
+    for (k, x) in s.samples.iter().enumerate() {
+        // the first sample (t = 0) has no particle sample
+        let f = if k == 0 {
+            f64::NAN
+        } else {
+            lvf.get(k - 1).map_or(f64::NAN, |v| v.1)
+        };
+        let _ = t.push_row(&[
+            x.time_s,
+            x.lv_pressure_pa / MMHG_PA,
+            x.aortic_pressure_pa / MMHG_PA,
+            x.lv_volume_m3 / ML_M3,
+            x.outflow_m3_s / ML_M3,
+            x.valve_open as u8 as f64,
+            x.rotation_rad.to_degrees(),
+            if f.is_finite() { f } else { 0.0 },
+        ]);
+    }
+    t
+}
+
+/// A snapshot of the whole state: fluid grid, wall mesh, endocardium, particles.
+fn snapshot<T: Storage>(s: &Systole<T>) -> Snapshot {
+    let g = s.grid();
+    let n = s.fluid.cells();
+    let mut u = vec![0.0; 3 * n];
+    s.fluid.velocity_field_m_s(&mut u);
+    let interleave = |b: &[f64]| -> Vec<f64> {
+        let mut v = vec![0.0; b.len()];
+        for c in 0..n {
+            for a in 0..3 {
+                v[3 * c + a] = b[a * n + c];
+            }
+        }
+        v
+    };
+    let mut p = vec![0.0; n];
+    s.fluid.pressure_field_pa(&mut p);
+    let mut nut = vec![0.0; n];
+    s.fluid.eddy_viscosity_field_m2_s(&mut nut);
+    let fluid = UniformGrid {
+        origin_m: g.origin_m.map(|o| o - 0.5 * g.dx_m),
+        spacing_m: [g.dx_m; 3],
+        cells: g.dims,
+        cell_fields: vec![
+            Field::vector("velocity", "m/s", interleave(&u)),
+            Field::scalar("pressure", "Pa", p),
+            Field::scalar("eddy_viscosity", "m2/s", nut),
+        ],
+    };
+    let positions = s.structure.positions().to_vec();
+    let solid = super::structure::solid_snapshot(&s.structure.model, &positions, None);
+    let wss: Vec<f64> = s.wss_pa.iter().flat_map(|w| w.iter().copied()).collect();
+    let surface = Surface {
+        name: "endocardium".into(),
+        vertices_m: s.surface_positions().to_vec(),
+        triangles: s.triangles.clone(),
+        vertex_fields: vec![
+            Field::vector("wss", "Pa", wss),
+            Field::scalar("tawss", "Pa", s.tawss_pa()),
+            Field::scalar("osi", "1", s.osi()),
+        ],
+        face_fields: vec![],
+    };
+    let particles = Particles {
+        positions_m: s.tracers.position_m.clone(),
+        velocities_m_s: vec![[0.0; 3]; s.tracers.position_m.len()],
+        alive: s
+            .tracers
+            .state
+            .iter()
+            .map(|st| *st == coupling::particles::ParticleState::Active)
+            .collect(),
+    };
+    Snapshot {
+        time_s: s.time_s,
+        fluid: Some(fluid),
+        solid: Some(solid),
+        surfaces: vec![surface],
+        particles: Some(particles),
+    }
+}
+
+fn run_typed<T: Storage>(
+    case: &Case,
+    setup: SystoleSetup,
+    opts: &RunOptions,
+) -> Result<RunReport, RunError> {
+    let start = std::time::Instant::now();
+    let interval = case
+        .file
+        .output
+        .as_ref()
+        .map(|o| o.interval_s)
+        .unwrap_or(setup.end_time_s);
+    let mut sys: Systole<T> = Systole::new(setup).map_err(fail)?;
+    let steps = sys.total_steps();
+    let every = ((interval / sys.dt_s()).round() as u64).clamp(1, steps.max(1));
+    let talk = !opts.quiet && !opts.json;
+    if talk {
+        let d = sys.grid().dims;
+        let u = sys.layout.units;
+        eprintln!(
+            "fsi: fluid {} x {} x {} nodes, tau = {:.6}, Ma = {:.4}; wall {} surface nodes, {} \
+             markers; structure dt {:.2e} s; {} particles; {} steps of {:.2e} s",
+            d[0],
+            d[1],
+            d[2],
+            u.tau(),
+            u.mach(),
+            sys.surface_nodes.len(),
+            sys.wall.markers.len(),
+            sys.structure.dt_s,
+            sys.tracers.position_m.len(),
+            steps,
+            sys.dt_s()
+        );
+    }
+    let mut writer = open_writer(case)?;
+    writer.write_snapshot(&snapshot(&sys)).map_err(out_err)?;
+    let progress = Progress::new(steps, sys.setup.end_time_s, talk);
+    while sys.steps < steps {
+        if let Err(e) = sys.step() {
+            progress.finish();
+            let _ = writer.write_time_series(&series_of(&sys.series, &sys.low_velocity_series));
+            let kept = writer
+                .snapshots()
+                .last()
+                .map_or("none".to_string(), |(t, p)| {
+                    format!("{} (t = {t:.4} s)", p.display())
+                });
+            return Err(RunError::Failed(format!(
+                "fsi run stopped at step {} (t = {:.5} s): {e}. The last good snapshot is {kept}.",
+                sys.steps + 1,
+                sys.time_s,
+            )));
+        }
+        if sys.steps.is_multiple_of(every) || sys.steps == steps {
+            writer.write_snapshot(&snapshot(&sys)).map_err(out_err)?;
+            writer
+                .write_time_series(&series_of(&sys.series, &sys.low_velocity_series))
+                .map_err(out_err)?;
+        }
+        if let Some(l) = sys.last
+            && (sys.steps.is_multiple_of(50) || sys.steps == steps)
+        {
+            progress.update(sys.steps, l.time_s);
+            if talk && std::env::var_os("SYSTOLE_TRACE").is_some() {
+                eprintln!(
+                    "t {:.4} it {} res {:.1e} valve {:?} LVP {:.1} AoP {:.1} mmHg V {:.2} mL Q {:.2} mL/s rot {:.2}",
+                    l.time_s,
+                    l.coupling.iterations,
+                    l.coupling.residual,
+                    l.valve,
+                    l.lv_pressure_pa / MMHG_PA,
+                    l.aortic_pressure_pa / MMHG_PA,
+                    l.lv_volume_m3 / ML_M3,
+                    l.outflow_m3_s / ML_M3,
+                    sys.rotation_deg().0
+                );
+            }
+        }
+    }
+    progress.finish();
+    let wall = start.elapsed().as_secs_f64();
+    let summary = sys.series.summary();
+    let mut figures: Vec<(String, f64)> = Vec::new();
+    if let Some(m) = summary {
+        figures.extend([
+            (
+                "ejection_fraction_volume_pct".into(),
+                100.0 * m.ejection_fraction_volume,
+            ),
+            (
+                "ejection_fraction_outflow_pct".into(),
+                100.0 * m.ejection_fraction_outflow,
+            ),
+            ("leakage_relative_pct".into(), 100.0 * m.leakage_relative),
+            (
+                "end_diastolic_volume_ml".into(),
+                m.end_diastolic_volume_m3 / ML_M3,
+            ),
+            (
+                "end_systolic_volume_ml".into(),
+                m.end_systolic_volume_m3 / ML_M3,
+            ),
+            (
+                "peak_lv_pressure_mmhg".into(),
+                m.peak_lv_pressure_pa / MMHG_PA,
+            ),
+            (
+                "isovolumetric_volume_change_pct".into(),
+                100.0 * m.isovolumetric_volume_change,
+            ),
+        ]);
+    }
+    let (rot, rot_sd) = sys.rotation_deg();
+    let iters = sys.iterations_total as f64 / sys.steps.max(1) as f64;
+    let t = sys.times;
+    figures.extend([
+        ("rotation_deg".into(), rot),
+        ("rotation_sd_deg".into(), rot_sd),
+        (
+            "low_velocity_fraction_pct".into(),
+            100.0 * sys.low_velocity_at_peak,
+        ),
+        ("peak_outflow_time_s".into(), sys.peak_outflow_time_s),
+        (
+            "low_tawss_area_pct".into(),
+            100.0 * sys.low_tawss_area_fraction(),
+        ),
+        ("coupling_iterations_mean".into(), iters),
+        (
+            "coupling_iterations_max".into(),
+            sys.max_iterations_seen as f64,
+        ),
+        ("coupling_residual_max".into(), sys.max_residual_seen),
+        ("valve_openings".into(), sys.valve.openings as f64),
+        ("steps".into(), sys.steps as f64),
+        ("wall_time_s".into(), wall),
+        ("time_fluid_pass_s".into(), t.fluid_pass_s),
+        ("time_ib_s".into(), t.ib_s),
+        ("time_structure_s".into(), t.structure_s),
+        ("time_coupling_s".into(), t.coupling_s),
+        ("time_post_s".into(), t.post_s),
+        ("time_checkpoint_s".into(), t.checkpoint_s),
+    ]);
+    figures.push((
+        "structure_added_mass_pct".into(),
+        100.0 * sys.structure.added_mass_kg / sys.structure.total_mass_kg.max(1e-300),
+    ));
+    let dir = writer.run_dir().to_path_buf();
+    write_plots(&sys, &dir, &case.file.case.name)?;
+    write_summary(&sys, &dir, &figures)?;
+    Ok(RunReport {
+        case: case.file.case.name.clone(),
+        output_dir: dir.display().to_string(),
+        figures,
+    })
+}
+
+/// `summary.json`: the figures, the particle speed histogram at peak
+/// ejection and the per-step coupling iterations.
+fn write_summary<T: Storage>(
+    sys: &Systole<T>,
+    dir: &std::path::Path,
+    figures: &[(String, f64)],
+) -> Result<(), RunError> {
+    let mut m = serde_json::Map::new();
+    for (k, v) in figures {
+        m.insert(k.clone(), serde_json::json!(v));
+    }
+    m.insert(
+        "peak_ejection_speed_histogram".into(),
+        serde_json::json!({
+            "bin_width_m_s": coupling::systole::HISTOGRAM_BIN_M_S,
+            "counts": sys.peak_histogram,
+        }),
+    );
+    let hist = sys.coupling_history();
+    m.insert(
+        "coupling_iterations_per_step".into(),
+        serde_json::json!(hist.iter().map(|r| r.iterations).collect::<Vec<_>>()),
+    );
+    m.insert(
+        "coupling_residual_per_step".into(),
+        serde_json::json!(hist.iter().map(|r| r.residual).collect::<Vec<_>>()),
+    );
+    let path = dir.join("summary.json");
+    std::fs::write(
+        &path,
+        serde_json::to_string_pretty(&serde_json::Value::Object(m)).unwrap_or_default(),
+    )
+    .map_err(|e| RunError::Failed(format!("output: {}: {e}", path.display())))
+}
+
+/// The PNG plots: pressures, volume and outflow, PV loop, TAWSS bullseye.
+fn write_plots<T: Storage>(
+    sys: &Systole<T>,
+    dir: &std::path::Path,
+    name: &str,
+) -> Result<(), RunError> {
+    let s = &sys.series.samples;
+    let col = |f: &dyn Fn(&coupling::metrics::Sample) -> f64| s.iter().map(f).collect::<Vec<f64>>();
+    let t = col(&|x| x.time_s);
+    let lvp = col(&|x| x.lv_pressure_pa / MMHG_PA);
+    let aop = col(&|x| x.aortic_pressure_pa / MMHG_PA);
+    let lvv = col(&|x| x.lv_volume_m3 / ML_M3);
+    let q = col(&|x| x.outflow_m3_s / ML_M3);
+    let open: Vec<bool> = s.iter().map(|x| x.valve_open).collect();
+    let series = crate::plot::SystoleSeries {
+        time_s: &t,
+        lv_pressure_mmhg: &lvp,
+        aortic_pressure_mmhg: &aop,
+        lv_volume_ml: &lvv,
+        outflow_ml_s: &q,
+        valve_open: &open,
+    };
+    // bullseye coordinates from the reference (undeformed) endocardium
+    let reference = &sys.structure.model.mesh.nodes;
+    let (z_cap, depth_max) = (sys.setup.z_cap_m, sys.setup.cavity_depth_m);
+    let angle: Vec<f64> = sys
+        .surface_nodes
+        .iter()
+        .map(|&n| reference[n][1].atan2(reference[n][0]))
+        .collect();
+    let depth: Vec<f64> = sys
+        .surface_nodes
+        .iter()
+        .map(|&n| ((z_cap - reference[n][2]) / depth_max).clamp(0.0, 1.0))
+        .collect();
+    let tawss = sys.tawss_pa();
+    let map = crate::plot::EndocardialMap {
+        angle_rad: &angle,
+        depth: &depth,
+        tawss_pa: &tawss,
+        threshold_pa: sys.setup.tawss_threshold_pa,
+    };
+    crate::plot::write_systole_plots(dir, name, &series, Some(&map))
+        .map(|_| ())
+        .map_err(|e| RunError::Failed(format!("plots: {e}")))
+}
