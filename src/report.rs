@@ -54,6 +54,15 @@ pub fn derived_quantities(case: &Case) -> Vec<Derived> {
         bulk / crate::units::MMHG_PA,
         "",
     ));
+    if case.file.case.physics == crate::case::Physics::Fsi {
+        // the lattice alone, before any leakage through the immersed wall:
+        // the isovolumetric phase must stay under 1 %
+        out.push(d(
+            "isovolumetric_volume_change_to_80mmhg_pct",
+            100.0 * 80.0 * crate::units::MMHG_PA / bulk,
+            "80 mmHg / K: the volume the lattice compresses before the valve opens",
+        ));
+    }
     if let Ok(Some(c)) = crate::run::fluid::check(f) {
         out.push(d("fluid_cells", c.cells as f64, ""));
         out.push(d(

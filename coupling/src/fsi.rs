@@ -245,12 +245,6 @@ impl CouplingStep {
                 Accelerator::Iqn(q) => q.update(&mut self.v, &self.v_tilde)?,
             };
             residual = r / scale;
-            if std::env::var_os("TRACE_ITER").is_some() && self.step % 20 == 0 {
-                eprintln!(
-                    "step {} iter {k} residual {residual:.3e} |v| {norm_tilde:.3e}",
-                    self.step
-                );
-            }
             self.times.coupling_s += t.elapsed().as_secs_f64();
             if residual < self.settings.tolerance {
                 // the structure's state (v_tilde) is the converged one

@@ -41,9 +41,11 @@ pub fn registry() -> Vec<Bench> {
     all.extend(lbm::benches());
     all.extend(fe::benches());
     all.extend(coupling::benches());
+    all.extend(fsi::benches());
     all
 }
 
 pub mod coupling;
 pub mod fe;
+pub mod fsi;
 pub mod lbm;

@@ -1,8 +1,8 @@
 //! The lattice around the ventricle: extent, plate, valve cells, the
 //! outflow measuring plane and the virtual pressure sensor.
 //!
-//! Node planes: $k = 0$ is the bottom pressure boundary ($p = 0$, the
-//! fictitious region's reservoir); $k_{cap}$ lies exactly in the cap plane;
+//! Node planes: $k = 0$ is the bottom pressure boundary (the fictitious
+//! region's reservoir, held at the LV pressure: see [`super`]); $k_{cap}$ lies exactly in the cap plane;
 //! the chamber has [`CHAMBER_CELLS`] planes above it and its top plane is
 //! the aortic pressure boundary. The side faces are walls. In $x, y$ the
 //! lattice spans the widest surface node plus [`MARGIN_CELLS`], with the LV
@@ -17,9 +17,11 @@ use lbm::{Fluid, FluidConfig, InputError, LatticeUnits, PhysicalFluid, TimeStep}
 
 /// Lattice spacings between the wall's extreme positions and the box faces
 /// (the kernel's support plus room for outward bulging).
-pub const MARGIN_CELLS: usize = 6;
+pub const MARGIN_CELLS: usize = 4;
+/// Room below the apex for elongation, as a fraction of the cavity depth.
+pub const APEX_ROOM: f64 = 0.2;
 /// Planes of the outflow chamber above the cap, the top one included.
-pub const CHAMBER_CELLS: usize = 8;
+pub const CHAMBER_CELLS: usize = 6;
 /// Radius of the virtual pressure sensor, in lattice spacings.
 pub const SENSOR_RADIUS_CELLS: f64 = 2.0;
 
@@ -38,6 +40,8 @@ pub struct Layout {
     pub flux_cells: Vec<usize>,
     /// Index of the aortic pressure boundary among the fluid's open boundaries.
     pub aortic_boundary: usize,
+    /// Index of the exterior (fictitious region's) pressure boundary.
+    pub exterior_boundary: usize,
 }
 
 impl Layout {
@@ -67,7 +71,10 @@ impl Layout {
         // even node count: the axis falls halfway between two nodes
         let half = (r_max / h).ceil() as usize + MARGIN_CELLS;
         let nxy = 2 * half;
-        let k_cap = ((setup.z_cap_m - z_min) / h).ceil() as usize + MARGIN_CELLS;
+        // below the apex, room for the elongation a circumferential design
+        // produces (the control's apex moved 10 mm, 17 % of the depth)
+        let below = ((setup.z_cap_m - z_min) * (1.0 + APEX_ROOM) / h).ceil() as usize;
+        let k_cap = below + MARGIN_CELLS;
         let nz = k_cap + 1 + CHAMBER_CELLS;
         let origin = [
             -((nxy - 1) as f64) * 0.5 * h,
@@ -111,6 +118,7 @@ impl Layout {
             plate_cells,
             flux_cells,
             aortic_boundary: 1,
+            exterior_boundary: 0,
         })
     }
 
@@ -162,6 +170,15 @@ impl Layout {
         p_pa: f64,
     ) -> Result<(), InputError> {
         fluid.set_open_boundary_pressure(self.aortic_boundary, p_pa)
+    }
+
+    /// Pressure [Pa] of the fictitious region's reservoir (bottom face).
+    pub fn set_exterior_pressure<T: Storage>(
+        &self,
+        fluid: &mut Fluid<T>,
+        p_pa: f64,
+    ) -> Result<(), InputError> {
+        fluid.set_open_boundary_pressure(self.exterior_boundary, p_pa)
     }
 
     /// Outflow [m^3/s] through the valve, $Q = \sum \rho u_z h^2$ over the

@@ -9,9 +9,18 @@
 //! endocardium with a margin, plus an outflow chamber above the cap:
 //! - the **endocardium** is the immersed wall; the region outside it
 //!   (the wall's own volume and beyond) is fictitious fluid, which refills
-//!   from a pressure boundary $p = 0$ on the bottom face as the wall moves
-//!   in ([`crate::ib::wall`] argues this choice; `moving-wall-mass`
-//!   measures it);
+//!   from a pressure boundary on the bottom face as the wall moves in
+//!   ([`crate::ib::wall`] argues this choice; `moving-wall-mass` measures
+//!   it);
+//! - **the exterior is held at the LV pressure**: the bottom boundary's
+//!   pressure follows the LV sensor (low-passed, [`EXTERIOR_LAG_S`]), so the immersed
+//!   wall carries only the dynamic part of the pressure jump, and the
+//!   static part $p_{ext}$ goes to the FE as a follower pressure on the
+//!   endocardium: traction $= \mathbf F_{IB}/A - p_{ext}\,\mathbf n_c$
+//!   ($\mathbf n_c$ into the cavity). A diffuse interface leaks under a
+//!   pressure jump: with the exterior at $p = 0$ the isovolumetric phase
+//!   lost about two thirds of its volume change to leakage (an effective
+//!   bulk modulus of 0.7 MPa against the lattice's 2.2 MPa at 1.6 mm);
 //! - a one-node **plate** of solid cells in the cap plane separates the
 //!   fictitious region from the chamber, except over the opening;
 //! - the **valve** is the set of cap-plane nodes over the opening: solid
@@ -226,6 +235,8 @@ pub struct Systole<T: Storage> {
     pub wss_pa: Vec<[f64; 3]>,
     normals: Vec<[f64; 3]>,
     probes: Probes,
+    /// Pressure of the fictitious exterior [Pa] (the last LV pressure).
+    pub exterior_pressure_pa: f64,
     pub series: TimeSeries,
     /// (time, low-velocity fraction) at every sample.
     pub low_velocity_series: Vec<(f64, f64)>,
@@ -247,6 +258,9 @@ pub struct Systole<T: Storage> {
     pub max_iterations_seen: usize,
     pub max_residual_seen: f64,
 }
+
+/// Time constant [s] of the exterior pressure's pursuit of the LV pressure.
+pub const EXTERIOR_LAG_S: f64 = 5e-3;
 
 /// Bin width of the particle speed histogram [m/s].
 pub const HISTOGRAM_BIN_M_S: f64 = 0.05;
@@ -348,6 +362,7 @@ impl<T: Storage> Systole<T> {
             wss_pa: vec![[0.0; 3]; nv],
             normals: vec![[0.0; 3]; nv],
             probes,
+            exterior_pressure_pa: 0.0,
             series: TimeSeries::default(),
             low_velocity_series: Vec::new(),
             peak_histogram: vec![0; HISTOGRAM_BINS],
@@ -475,11 +490,21 @@ impl<T: Storage> Systole<T> {
         self.layout
             .set_aortic_pressure(&mut self.fluid, p_ao)
             .map_err(lbm_err)?;
+        // low-pass (time constant EXTERIOR_LAG_S, longer than an acoustic
+        // transit of the box): following the sensor step by step feeds its
+        // acoustic noise back through the leaky wall and diverges
+        let p_lv = self.last.map_or(0.0, |l| l.lv_pressure_pa);
+        self.exterior_pressure_pa +=
+            (dt / EXTERIOR_LAG_S).min(1.0) * (p_lv - self.exterior_pressure_pa);
+        self.layout
+            .set_exterior_pressure(&mut self.fluid, self.exterior_pressure_pa)
+            .map_err(lbm_err)?;
         // 2. actuation
         self.structure.set_load_factor(self.setup.load_factor(t1));
         // 3. the coupled step
         self.structure
             .coupling_node_areas_m2(&mut self.surface_areas);
+        vertex_normals(&self.surface_x, &self.triangles, &mut self.normals);
         let ib0 = self.wall.ib_time_s;
         let rep = {
             let mut fluid = FluidSide {
@@ -490,6 +515,8 @@ impl<T: Storage> Systole<T> {
                 x_mid: &mut self.surface_x_mid,
                 loads: &mut self.surface_loads,
                 areas: &self.surface_areas,
+                normals: &self.normals,
+                exterior_pressure_pa: self.exterior_pressure_pa,
                 checkpoint_s: &mut self.times.checkpoint_s,
             };
             let mut structure = StructureSide {

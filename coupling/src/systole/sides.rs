@@ -24,6 +24,11 @@ pub(super) struct FluidSide<'a, T: Storage> {
     pub loads: &'a mut [[f64; 3]],
     /// The FE's lumped area per surface node [m^2].
     pub areas: &'a [f64],
+    /// Unit normals into the cavity at the start of the step.
+    pub normals: &'a [[f64; 3]],
+    /// Pressure the fictitious exterior is held at [Pa]: the wall's
+    /// traction is the immersed-boundary jump minus $p_{ext}\,\mathbf n_c$.
+    pub exterior_pressure_pa: f64,
     pub checkpoint_s: &'a mut f64,
 }
 
@@ -67,12 +72,18 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
             what: e.to_string(),
         })?;
         self.wall.vertex_loads_n(self.loads);
-        for ((t, f), &a) in traction_pa
+        let pe = self.exterior_pressure_pa;
+        for (((t, f), &a), n) in traction_pa
             .iter_mut()
             .zip(self.loads.iter())
             .zip(self.areas)
+            .zip(self.normals)
         {
-            *t = if a > 0.0 { f.map(|v| v / a) } else { [0.0; 3] };
+            *t = if a > 0.0 {
+                [0, 1, 2].map(|k| f[k] / a - pe * n[k])
+            } else {
+                [0.0; 3]
+            };
         }
         Ok(())
     }

@@ -1,0 +1,112 @@
+//! `systole bench fsi`: wall time, stage shares and peak memory of the
+//! systolic FSI case at the coarse (1.6 mm) and the paper's (0.8 mm)
+//! resolution.
+//!
+//! A whole run is 15,000 (coarse) or 30,000 (paper) steps. The benchmark
+//! runs the first `steps` steps of each (the isovolumetric phase, which
+//! iterates like the rest: 2 to 3 coupling passes per step) and projects
+//! the whole run from the measured time per step; the figures say so. The
+//! measured coarse run is in the closing note of the coupling issue.
+
+use std::time::Instant;
+
+use super::{Bench, Figure};
+use crate::case::Case;
+use coupling::systole::Systole;
+
+pub fn benches() -> Vec<Bench> {
+    vec![Bench {
+        name: "fsi",
+        description: "systolic FSI, seed 1 optimized design: ms per coupling step, stage shares (LBM, IB, FE, coupling), projected wall time of the whole run and peak memory, at 1.6 mm (cases/systolic_optimized.toml) and 0.8 mm (cases/systolic_optimized_fine.toml)",
+        run,
+    }]
+}
+
+/// Peak resident memory of this process [bytes] (Linux VmHWM).
+fn peak_memory_bytes() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
+fn run() -> anyhow::Result<Vec<Figure>> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
+    let mut figs = Vec::new();
+    for (label, file, steps) in [
+        ("coarse", "systolic_optimized.toml", 300u64),
+        ("paper", "systolic_optimized_fine.toml", 60u64),
+    ] {
+        let case = Case::load(&root.join(file)).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
+        let setup = crate::run::fsi::setup(&case).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let t0 = Instant::now();
+        let mut sys: Systole<f32> = Systole::new(setup)?;
+        let build_s = t0.elapsed().as_secs_f64();
+        let total = sys.total_steps();
+        let t1 = Instant::now();
+        for _ in 0..steps {
+            sys.step()?;
+        }
+        let wall = t1.elapsed().as_secs_f64();
+        let per_step = wall / steps as f64;
+        let t = sys.times;
+        let lbm = t.fluid_pass_s - t.ib_s;
+        let share = |x: f64| x / wall;
+        let d = sys.grid().dims;
+        let note = format!(
+            "{} x {} x {} lattice, {} markers, {} surface nodes, {steps} of {total} steps measured",
+            d[0],
+            d[1],
+            d[2],
+            sys.wall.markers.len(),
+            sys.surface_nodes.len()
+        );
+        figs.push(
+            Figure::new(format!("{label}_ms_per_step"), 1e3 * per_step, "ms").with_note(note),
+        );
+        figs.push(Figure::new(
+            format!("{label}_coupling_iterations_per_step"),
+            sys.iterations_total as f64 / steps as f64,
+            "1",
+        ));
+        figs.push(
+            Figure::new(
+                format!("{label}_projected_run_min"),
+                per_step * total as f64 / 60.0 + build_s / 60.0,
+                "min",
+            )
+            .with_note("time per step x steps of the whole run, plus set-up"),
+        );
+        figs.push(Figure::new(format!("{label}_setup_s"), build_s, "s"));
+        figs.push(Figure::new(format!("{label}_share_lbm"), share(lbm), "1"));
+        figs.push(Figure::new(format!("{label}_share_ib"), share(t.ib_s), "1"));
+        figs.push(Figure::new(
+            format!("{label}_share_fe"),
+            share(t.structure_s),
+            "1",
+        ));
+        figs.push(
+            Figure::new(
+                format!("{label}_share_coupling"),
+                share(t.coupling_s + t.checkpoint_s),
+                "1",
+            )
+            .with_note("acceleration, residuals, checkpoint saves and restores"),
+        );
+        figs.push(
+            Figure::new(format!("{label}_share_post"), share(t.post_s), "1")
+                .with_note("sensors, particles, WSS"),
+        );
+        if let Some(m) = peak_memory_bytes() {
+            figs.push(
+                Figure::new(
+                    format!("{label}_peak_memory_gib"),
+                    m / (1u64 << 30) as f64,
+                    "GiB",
+                )
+                .with_note("process peak (VmHWM) after this case"),
+            );
+        }
+    }
+    Ok(figs)
+}
