@@ -46,6 +46,7 @@ fn setup(z_cap_m: f64) -> SystoleSetup {
         tawss_threshold_pa: 0.2,
         sample_interval_steps: 10,
         valve_dwell_s: 2e-3,
+        exterior_follows_lv: true,
     }
 }
 

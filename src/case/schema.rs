@@ -543,6 +543,18 @@ pub struct Coupling {
     pub interface_tolerance: f64,
     #[serde(default = "default_coupling_iters")]
     pub max_sub_iterations: i64,
+    /// Pressure of the fictitious fluid outside the endocardium: `lv`
+    /// (follows the LV pressure, the default: less leakage) or `zero`.
+    #[serde(default)]
+    pub exterior_pressure: ExteriorPressure,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExteriorPressure {
+    #[default]
+    Lv,
+    Zero,
 }
 
 fn default_multi_direct() -> i64 {

@@ -1161,7 +1161,7 @@ fn fluid(f: &Fluid, physics: Physics, ck: &mut Checker) {
             );
         }
         if let (Some(lo), Some(hi)) = (o.min_mm, o.max_mm)
-            && (0..3).any(|j| !(hi[j] > lo[j]))
+            && (0..3).any(|j| hi[j].partial_cmp(&lo[j]) != Some(std::cmp::Ordering::Greater))
         {
             ck.fail(
                 key(&s, "max_mm"),

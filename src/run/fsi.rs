@@ -136,6 +136,7 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
         tawss_threshold_pa: c.metrics.as_ref().map_or(0.2, |m| m.tawss_threshold_pa),
         sample_interval_steps: 10,
         valve_dwell_s: 2e-3,
+        exterior_follows_lv: cp.exterior_pressure == crate::case::ExteriorPressure::Lv,
     })
 }
 

@@ -125,6 +125,9 @@ pub struct SystoleSetup {
     pub sample_interval_steps: u64,
     /// Minimum time the valve stays in a state [s].
     pub valve_dwell_s: f64,
+    /// Hold the fictitious exterior at the (low-passed) LV pressure
+    /// (`true`, see the module doc) or at zero.
+    pub exterior_follows_lv: bool,
 }
 
 impl SystoleSetup {
@@ -493,7 +496,11 @@ impl<T: Storage> Systole<T> {
         // low-pass (time constant EXTERIOR_LAG_S, longer than an acoustic
         // transit of the box): following the sensor step by step feeds its
         // acoustic noise back through the leaky wall and diverges
-        let p_lv = self.last.map_or(0.0, |l| l.lv_pressure_pa);
+        let p_lv = if self.setup.exterior_follows_lv {
+            self.last.map_or(0.0, |l| l.lv_pressure_pa)
+        } else {
+            0.0
+        };
         self.exterior_pressure_pa +=
             (dt / EXTERIOR_LAG_S).min(1.0) * (p_lv - self.exterior_pressure_pa);
         self.layout
