@@ -15,10 +15,10 @@ fn slow_ramp_matches_static_within_one_percent() {
     assert!(r.energy_balance_error < 0.01, "{r:?}");
 }
 
-#[test]
-fn coupling_traction_pushes_surface_and_checks_lengths() {
+/// A 4 mm Ecoflex cube of 2 x 2 x 2 elements clamped at z = 0.
+fn clamped_cube() -> Model {
     let mesh = BoxSpec::new([4e-3, 4e-3, 4e-3], [2, 2, 2]).build().unwrap();
-    let model = Model::new(
+    Model::new(
         mesh,
         vec![Part {
             element_set: "all".into(),
@@ -27,7 +27,12 @@ fn coupling_traction_pushes_surface_and_checks_lengths() {
         vec![],
         vec![Constraint::fixed("z_min")],
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn coupling_traction_pushes_surface_and_checks_lengths() {
+    let model = clamped_cube();
     let settings = ExplicitSettings {
         coupling_surface: Some("z_max".into()),
         mass_damping_per_s: 200.0,
@@ -68,17 +73,7 @@ fn coupling_traction_pushes_surface_and_checks_lengths() {
 
 #[test]
 fn mass_scaling_reaches_target_step_and_reports_added_mass() {
-    let mesh = BoxSpec::new([4e-3, 4e-3, 4e-3], [2, 2, 2]).build().unwrap();
-    let model = Model::new(
-        mesh,
-        vec![Part {
-            element_set: "all".into(),
-            material: ECOFLEX,
-        }],
-        vec![],
-        vec![Constraint::fixed("z_min")],
-    )
-    .unwrap();
+    let model = clamped_cube();
     let plain = ExplicitDynamics::new(model.clone(), ExplicitSettings::default()).unwrap();
     let target = 4.0 * plain.dt_s;
     let scaled = ExplicitDynamics::new(
@@ -103,17 +98,7 @@ fn mass_scaling_reaches_target_step_and_reports_added_mass() {
 /// sub-step on, and a restored checkpoint must replay bitwise.
 #[test]
 fn checkpoint_replays_and_the_first_substep_feels_the_new_traction() {
-    let mesh = BoxSpec::new([4e-3, 4e-3, 4e-3], [2, 2, 2]).build().unwrap();
-    let model = Model::new(
-        mesh,
-        vec![Part {
-            element_set: "all".into(),
-            material: ECOFLEX,
-        }],
-        vec![],
-        vec![Constraint::fixed("z_min")],
-    )
-    .unwrap();
+    let model = clamped_cube();
     let settings = ExplicitSettings {
         coupling_surface: Some("z_max".into()),
         ..Default::default()
