@@ -118,13 +118,33 @@ fn bad_arguments_exit_2() {
 }
 
 #[test]
-fn run_without_a_solver_says_so_and_exits_1() {
+fn run_without_a_case_starts_the_default_systolic_case() {
+    use std::io::BufRead as _;
     let tmp = tempfile::tempdir().unwrap();
-    let (code, _, err) = systole(&["run"], tmp.path());
-    assert_eq!(code, 1, "{err}");
-    assert!(err.contains("not available in this build yet"), "{err}");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_systole"))
+        .arg("run")
+        .current_dir(tmp.path())
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let stderr = child.stderr.take().unwrap();
+    // the whole coarse run takes about an hour: check that it starts, then stop it
+    let mut seen = Vec::new();
+    for line in std::io::BufReader::new(stderr).lines().take(20) {
+        let line = line.unwrap();
+        let done = line.starts_with("fsi: fluid");
+        seen.push(line);
+        if done {
+            break;
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    let text = seen.join("\n");
+    assert!(text.contains("systolic_optimized"), "{text}");
     assert!(
-        std::fs::read_dir(tmp.path()).unwrap().next().is_none(),
-        "no output may be written"
+        text.contains("fsi: fluid") && text.contains("15000 steps"),
+        "{text}"
     );
 }

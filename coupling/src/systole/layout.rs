@@ -19,7 +19,7 @@ use lbm::{Fluid, FluidConfig, InputError, LatticeUnits, PhysicalFluid, TimeStep}
 /// (the kernel's support plus room for outward bulging).
 pub const MARGIN_CELLS: usize = 4;
 /// Room below the apex for elongation, as a fraction of the cavity depth.
-pub const APEX_ROOM: f64 = 0.2;
+pub const APEX_ROOM: f64 = 0.4;
 /// Planes of the outflow chamber above the cap, the top one included.
 pub const CHAMBER_CELLS: usize = 6;
 /// Radius of the virtual pressure sensor, in lattice spacings.
@@ -71,8 +71,9 @@ impl Layout {
         // even node count: the axis falls halfway between two nodes
         let half = (r_max / h).ceil() as usize + MARGIN_CELLS;
         let nxy = 2 * half;
-        // below the apex, room for the elongation a circumferential design
-        // produces (the control's apex moved 10 mm, 17 % of the depth)
+        // below the apex, room for the elongation the designs produce (at
+        // 1.6 mm the optimized design's apex moved 17.6 mm, 31 % of the
+        // depth, by 0.27 s; the control's 10 mm at 3.2 mm)
         let below = ((setup.z_cap_m - z_min) * (1.0 + APEX_ROOM) / h).ceil() as usize;
         let k_cap = below + MARGIN_CELLS;
         let nz = k_cap + 1 + CHAMBER_CELLS;
