@@ -1,15 +1,74 @@
 //! MLUPS of the periodic-box sweep at n^3 (default 192), for comparing build
-//! profiles: `cargo run --release -p lbm --example sweep_rate -- 192 20`.
+//! profiles and kernel changes on the current rayon pool (set
+//! `RAYON_NUM_THREADS`):
+//!
+//! `cargo run --release -p lbm --example sweep_rate -- 192 20 bgk:f64 rr+wale:f32`
+//!
+//! Configurations are `operator[+wale]:precision`; default `trt:f64 rr:f64`.
+//! Besides wall-clock MLUPS it prints MLUPS per CPU-second of the process
+//! (Linux `/proc/self/stat`, 10 ms ticks), which is less sensitive to other
+//! jobs time-sharing the cores (not to their use of memory bandwidth).
+//! The state is the one of `lbm::bench::sweep_mlups`.
 
-use lbm::Operator;
-use lbm::bench::sweep_mlups;
+use lbm::bench::bytes_per_update;
+use lbm::real::Storage;
+use lbm::wale::DEFAULT_CW;
+use lbm::{Fluid, FluidConfig, Operator};
+use std::time::Instant;
+
+/// User + system CPU time of this process [s], if /proc is readable.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the command name in parentheses; utime, stime are 14, 15
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split(' ').collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+fn rate<T: Storage>(n: usize, op: Operator, wale: Option<f64>, steps: u64) -> (f64, Option<f64>) {
+    let mut cfg = FluidConfig::lattice([n, n, n], 1e-3, op);
+    cfg.wale_cw = wale;
+    let mut f = Fluid::<T>::new(&cfg).expect("valid configuration");
+    let k = 2.0 * std::f64::consts::PI / n as f64;
+    f.initialise(|p| (1.0, [0.03 * (k * p[1]).sin(), 0.01 * (k * p[2]).cos(), 0.0]));
+    f.run(2).expect("warm-up steps");
+    let (t, c) = (Instant::now(), cpu_seconds());
+    f.run(steps).expect("timed steps");
+    let (wall, cpu) = (t.elapsed().as_secs_f64(), cpu_seconds());
+    let updates = (n * n * n) as f64 * steps as f64 / 1e6;
+    let per_cpu = c.zip(cpu).map(|(a, b)| updates / (b - a));
+    (updates / wall, per_cpu)
+}
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(192);
     let steps: u64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(20);
-    for op in [Operator::Trt, Operator::RecursiveRegularized] {
-        let r = sweep_mlups::<f64>(n, op, None, steps).expect("sweep runs");
-        println!("{} f64 {n}^3: {:.2} MLUPS", op.name(), r.mlups);
+    let mut configs: Vec<String> = args.collect();
+    if configs.is_empty() {
+        configs = vec!["trt:f64".into(), "rr:f64".into()];
+    }
+    for c in configs {
+        let (op, prec) = c.split_once(':').unwrap_or((c.as_str(), "f64"));
+        let (op, wale) = match op.strip_suffix("+wale") {
+            Some(o) => (o, Some(DEFAULT_CW)),
+            None => (op, None),
+        };
+        let Some(operator) = Operator::from_name(op) else {
+            eprintln!("unknown operator {op:?} (bgk, trt, rr, optionally +wale)");
+            std::process::exit(2);
+        };
+        let ((mlups, per_cpu), bytes) = match prec {
+            "f64" => (rate::<f64>(n, operator, wale, steps), 8),
+            "f32" => (rate::<f32>(n, operator, wale, steps), 4),
+            _ => {
+                eprintln!("unknown precision {prec:?} (f32, f64)");
+                std::process::exit(2);
+            }
+        };
+        let gb_s = mlups * 1e6 * bytes_per_update(bytes, wale.is_some()) as f64 / 1e9;
+        let cpu = per_cpu.map_or("-".into(), |v| format!("{v:.1}"));
+        println!("{c:>12} {n}^3: {mlups:7.2} MLUPS ({gb_s:5.1} GB/s), {cpu} MLUP per CPU-s");
     }
 }

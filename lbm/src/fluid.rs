@@ -5,16 +5,17 @@
 //! fused stream-collide sweep (AA pattern, [`crate::kernel`]), and every
 //! `fault_check_interval` steps the fault check. Nothing is allocated and
 //! nothing is dispatched dynamically inside a step; the operator, the
-//! precision, WALE and the force field are compile-time parameters of the
-//! sweep, selected once per step by a `match`.
+//! precision, WALE, the parity of the step and the instruction set are
+//! compile-time parameters of the sweep, selected once per step by a
+//! `match` (whether a force field exists is checked once per bundle).
 
 use rayon::prelude::*;
 
 use crate::boundary::{Face, OpenBoundary, OpenKind};
-use crate::collision::{self, Bgk, Operator, RecursiveRegularized, Relaxation, Trt};
+use crate::collision::{self, Operator};
 use crate::error::{Fault, InputError, LbmError};
 use crate::geometry::Shape;
-use crate::kernel::{MAX_OBSTACLES, ObstacleMomentum, Simd, Sweep, dispatch_row, kind};
+use crate::kernel::{MAX_OBSTACLES, ObstacleMomentum, Simd, Sweep, kind};
 use crate::lattice::{C, CF, CS2, OPP, Q, W};
 use crate::real::Storage;
 use crate::units::LatticeUnits;
@@ -578,11 +579,7 @@ impl<T: Storage> Fluid<T> {
         }
         self.apply_open_boundaries();
         let odd = self.time_step % 2 == 1;
-        let acc = match self.operator {
-            Operator::Bgk => self.sweep_with(Bgk, odd),
-            Operator::Trt => self.sweep_with(Trt::default(), odd),
-            Operator::RecursiveRegularized => self.sweep_with(RecursiveRegularized, odd),
-        };
+        let acc = self.sweep(odd);
         if odd {
             for (o, a) in self.obstacle_force.iter_mut().zip(acc.iter()) {
                 *o = a.map(|v| 0.5 * v);
@@ -607,26 +604,10 @@ impl<T: Storage> Fluid<T> {
         Ok(())
     }
 
-    fn sweep_with<R: Relaxation>(&mut self, op: R, odd: bool) -> ObstacleMomentum {
+    /// The stream-collide sweep ([`crate::kernel`]) over the whole grid.
+    fn sweep(&mut self, odd: bool) -> ObstacleMomentum {
         let les = self.cw_delta_sq.is_some();
-        let field = !self.force_field.is_empty();
-        match (odd, les, field) {
-            (false, false, false) => self.sweep::<R, false, false, false>(op),
-            (false, false, true) => self.sweep::<R, false, false, true>(op),
-            (false, true, false) => self.sweep::<R, false, true, false>(op),
-            (false, true, true) => self.sweep::<R, false, true, true>(op),
-            (true, false, false) => self.sweep::<R, true, false, false>(op),
-            (true, false, true) => self.sweep::<R, true, false, true>(op),
-            (true, true, false) => self.sweep::<R, true, true, false>(op),
-            (true, true, true) => self.sweep::<R, true, true, true>(op),
-        }
-    }
-
-    fn sweep<R: Relaxation, const ODD: bool, const LES: bool, const FIELD: bool>(
-        &mut self,
-        op: R,
-    ) -> ObstacleMomentum {
-        let (u_prev, u_next) = if LES {
+        let (u_prev, u_next) = if les {
             let [a, b] = &mut self.velocity;
             if self.current_velocity == 0 {
                 (a.as_ptr(), b.as_mut_ptr())
@@ -644,10 +625,10 @@ impl<T: Storage> Fluid<T> {
             kind: self.kind.as_ptr(),
             obstacle: self.obstacle.as_ptr(),
             wall_velocity: self.wall_velocity,
-            force_field: if FIELD {
-                self.force_field.as_ptr()
-            } else {
+            force_field: if self.force_field.is_empty() {
                 std::ptr::null()
+            } else {
+                self.force_field.as_ptr()
             },
             uniform_force: self.uniform_force,
             u_prev,
@@ -655,24 +636,7 @@ impl<T: Storage> Fluid<T> {
             nu: self.units.nu_lattice,
             cw_delta_sq: self.cw_delta_sq.unwrap_or(0.0),
         };
-        let simd = self.simd;
-        let rows = self.dims[1] * self.dims[2];
-        let zero = || [[0.0; 3]; MAX_OBSTACLES];
-        (0..rows)
-            .into_par_iter()
-            .with_min_len(4)
-            .fold(zero, |mut acc, row| {
-                dispatch_row::<T, R, ODD, LES, FIELD>(&sweep, &op, simd, row, &mut acc);
-                acc
-            })
-            .reduce(zero, |mut a, b| {
-                for (x, y) in a.iter_mut().zip(b.iter()) {
-                    for k in 0..3 {
-                        x[k] += y[k];
-                    }
-                }
-                a
-            })
+        T::sweep(&sweep, self.operator, odd, les, self.simd)
     }
 
     // ----- reading the state between steps ----------------------------------

@@ -18,16 +18,25 @@
 //! bounces of two time steps.
 //!
 //! Each slot is read and written by exactly one cell in a step, so cells can
-//! be updated in any order and in parallel. Runs of [`LANES`] bulk cells
-//! (fluid, with 18 fluid neighbours, away from non-periodic faces) go
-//! through the [`Lanes`] path, compiled for AVX2+FMA when the CPU has it;
-//! all other fluid cells go through the scalar path with per-link checks.
-//! Both call the same [`collide`].
+//! be updated in any order and in parallel.
+//!
+//! **Paths.** The sweep goes row by row (x-rows, rows in parallel). The nine
+//! neighbour rows of a row are found once, so a bulk cell's 19 sources and
+//! destinations are fixed offsets from it. Runs of [`Bundle::LANES`] bulk
+//! cells (fluid, 18 fluid neighbours, not on a non-periodic face) go through
+//! [`Sweep::chunk`]: one vector load and one vector store per direction
+//! (in the odd step at x offsets -1, 0, +1 within the neighbour rows), no
+//! per-cell checks; only the two runs at the ends of a row wrap around in x
+//! per lane. All other fluid cells go through [`Sweep::cell`], with per-link
+//! wall checks. Both call the same [`collide`]. The bundle is an AVX-512 or
+//! AVX2 register, or a single `f64` on the portable path ([`crate::lanes`]).
 
-use crate::collision::{Relaxation, collide};
+use crate::collision::{Bgk, Operator, RecursiveRegularized, Relaxation, Trt, collide, unroll};
+use crate::lanes::Bundle;
 use crate::lattice::{C, CF, OPP, Q, W};
-use crate::real::{LANES, Lanes, Num, Storage};
+use crate::real::{Num, Storage};
 use crate::wale::{derivative, eddy_viscosity};
+use rayon::prelude::*;
 
 /// Cell kinds in the flag field.
 pub mod kind {
@@ -46,7 +55,8 @@ pub type ObstacleMomentum = [[f64; 3]; MAX_OBSTACLES];
 
 /// Raw view of the state for one sweep. Shared between threads: the AA
 /// pattern guarantees that no two cells touch the same slot.
-pub(crate) struct Sweep<T> {
+#[doc(hidden)]
+pub struct Sweep<T> {
     pub pops: *mut T,
     pub n: usize,
     pub dims: [usize; 3],
@@ -84,14 +94,25 @@ const fn row_slot(i: usize) -> usize {
     ((C[i][1] + 1) + 3 * (C[i][2] + 1)) as usize
 }
 
+/// Every lattice direction, for [`unroll`].
+macro_rules! each_direction {
+    ($i:ident $body:block) => {
+        unroll!($i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18] $body)
+    };
+}
+
+/// Most lanes of any bundle (scratch size for the wrapped runs).
+const MAX_LANES: usize = 8;
+
 impl<T: Storage> Sweep<T> {
-    /// Update one x-row `(y, z)`; momentum exchanged with walls is added to `acc`.
+    /// Update one x-row `(y, z)` with bundles `V`; momentum exchanged with
+    /// walls is added to `acc`.
     ///
     /// # Safety
     /// The pointers must be valid for the sizes in `self`, and no other
     /// thread may update the same row in this sweep.
     #[inline(always)]
-    pub unsafe fn row<R: Relaxation, const ODD: bool, const LES: bool, const FIELD: bool>(
+    pub unsafe fn row<V: Bundle, R: Relaxation, const ODD: bool, const LES: bool>(
         &self,
         op: &R,
         row: usize,
@@ -110,12 +131,18 @@ impl<T: Storage> Sweep<T> {
         let row0 = bases[4];
         let mut x = 0;
         while x < nx {
-            if x >= 1 && x + LANES < nx && unsafe { self.all_bulk(row0 + x) } {
-                unsafe { self.chunk::<R, ODD, LES, FIELD>(op, &bases, x) };
-                x += LANES;
+            if x + V::LANES <= nx && unsafe { self.all_bulk(row0 + x, V::LANES) } {
+                // the odd step's streaming and the WALE gradient reach one
+                // cell past the run: across the row's ends at x = 0, nx - 1
+                if (ODD || LES) && (x == 0 || x + V::LANES == nx) {
+                    unsafe { self.chunk::<V, R, ODD, LES, true>(op, &bases, x) };
+                } else {
+                    unsafe { self.chunk::<V, R, ODD, LES, false>(op, &bases, x) };
+                }
+                x += V::LANES;
             } else {
                 if unsafe { *self.kind.add(row0 + x) } != kind::SOLID {
-                    unsafe { self.cell::<R, ODD, LES, FIELD>(op, &bases, x, [x, y, z], acc) };
+                    unsafe { self.cell::<R, ODD, LES>(op, &bases, x, [x, y, z], acc) };
                 }
                 x += 1;
             }
@@ -123,9 +150,9 @@ impl<T: Storage> Sweep<T> {
     }
 
     #[inline(always)]
-    unsafe fn all_bulk(&self, c: usize) -> bool {
+    unsafe fn all_bulk(&self, c: usize, lanes: usize) -> bool {
         let mut all = true;
-        for l in 0..LANES {
+        for l in 0..lanes {
             all &= unsafe { *self.kind.add(c + l) } == kind::BULK;
         }
         all
@@ -148,9 +175,70 @@ impl<T: Storage> Sweep<T> {
         N::splat(1.0) / (N::splat(3.0) * (N::splat(self.nu) + nu_t) + N::splat(0.5))
     }
 
-    /// LANES bulk cells starting at x0 of the row.
+    /// Cells `x0 + shift ..` (one bundle) of the row starting at `base` in
+    /// the array `p`, wrapped around the row's ends if `WRAP`.
+    ///
+    /// # Safety
+    /// Without `WRAP` the cells must lie inside the row.
     #[inline(always)]
-    unsafe fn chunk<R: Relaxation, const ODD: bool, const LES: bool, const FIELD: bool>(
+    unsafe fn load_row<V: Bundle, U: Storage, const WRAP: bool>(
+        &self,
+        p: *const U,
+        base: usize,
+        x0: usize,
+        shift: i32,
+    ) -> V {
+        if WRAP && shift != 0 {
+            let mut buf = [0.0f64; MAX_LANES];
+            for (l, b) in buf.iter_mut().enumerate().take(V::LANES) {
+                let x = wrap((x0 + l) as isize + shift as isize, self.dims[0]);
+                *b = unsafe { *p.add(base + x) }.to_f64();
+            }
+            unsafe { V::load(buf.as_ptr()) }
+        } else {
+            let start = (base + x0) as isize + shift as isize;
+            unsafe { V::load(p.offset(start)) }
+        }
+    }
+
+    /// Store counterpart of [`Sweep::load_row`], into the populations.
+    ///
+    /// # Safety
+    /// As [`Sweep::load_row`]; the slots must be this bundle's to write.
+    #[inline(always)]
+    unsafe fn store_row<V: Bundle, const WRAP: bool>(
+        &self,
+        base: usize,
+        x0: usize,
+        shift: i32,
+        v: V,
+    ) {
+        if WRAP && shift != 0 {
+            let mut buf = [0.0f64; MAX_LANES];
+            unsafe { v.store(buf.as_mut_ptr()) };
+            for (l, &b) in buf.iter().enumerate().take(V::LANES) {
+                let x = wrap((x0 + l) as isize + shift as isize, self.dims[0]);
+                unsafe { *self.pops.add(base + x) = T::from_f64(b) };
+            }
+        } else {
+            let start = (base + x0) as isize + shift as isize;
+            unsafe { v.store(self.pops.offset(start)) }
+        }
+    }
+
+    /// One bundle of bulk cells starting at `x0` of the row; `WRAP` if the
+    /// bundle touches either end of the row (x is then periodic).
+    ///
+    /// # Safety
+    /// As [`Sweep::row`]; the cells `x0 .. x0 + V::LANES` must be bulk.
+    #[inline(always)]
+    unsafe fn chunk<
+        V: Bundle,
+        R: Relaxation,
+        const ODD: bool,
+        const LES: bool,
+        const WRAP: bool,
+    >(
         &self,
         op: &R,
         bases: &[usize; 9],
@@ -158,74 +246,58 @@ impl<T: Storage> Sweep<T> {
     ) {
         let n = self.n;
         let here = bases[4] + x0;
-        let mut f = [Lanes::splat(0.0); Q];
-        for i in 0..Q {
-            let src = if ODD {
+        let mut f = [V::splat(0.0); Q];
+        each_direction!(i {
+            f[i] = if ODD {
+                // f_i(x) sits in slot OPP[i] of x - c_i
                 let j = OPP[i];
-                j * n + (bases[row_slot(j)] as isize + x0 as isize + C[j][0] as isize) as usize
+                let base = j * n + bases[row_slot(j)];
+                unsafe { self.load_row::<V, T, WRAP>(self.pops, base, x0, C[j][0]) }
             } else {
-                i * n + here
+                unsafe { V::load(self.pops.add(i * n + here)) }
             };
-            for l in 0..LANES {
-                f[i].0[l] = unsafe { *self.pops.add(src + l) }.to_f64();
+        });
+        let uf = self.uniform_force;
+        let mut force = [V::splat(uf[0]), V::splat(uf[1]), V::splat(uf[2])];
+        if !self.force_field.is_null() {
+            for (a, fa) in force.iter_mut().enumerate() {
+                *fa += unsafe { V::load(self.force_field.add(a * n + here)) };
             }
         }
-        let load = |p: *const f64, off: usize| {
-            let mut v = Lanes::splat(0.0);
-            for l in 0..LANES {
-                v.0[l] = unsafe { *p.add(off + l) };
-            }
-            v
-        };
-        let force = if FIELD {
-            self.force_at(|off| load(self.force_field, off + here))
-        } else {
-            [
-                Lanes::splat(self.uniform_force[0]),
-                Lanes::splat(self.uniform_force[1]),
-                Lanes::splat(self.uniform_force[2]),
-            ]
-        };
         let omega = if LES {
-            let up = |off: usize| {
-                let mut v = Lanes::splat(0.0);
-                for l in 0..LANES {
-                    v.0[l] = unsafe { *self.u_prev.add(off + l) }.to_f64();
-                }
-                v
-            };
-            // neighbours along x, y, z: (minus, plus) starts of the lane run
+            // neighbours along x, y, z: (row base, x shift) of minus and plus
             let nb = [
-                (here - 1, here + 1),
-                (bases[3] + x0, bases[5] + x0),
-                (bases[1] + x0, bases[7] + x0),
+                ((bases[4], -1), (bases[4], 1)),
+                ((bases[3], 0), (bases[5], 0)),
+                ((bases[1], 0), (bases[7], 0)),
             ];
-            let mut g = [[Lanes::splat(0.0); 3]; 3];
+            let mut g = [[V::splat(0.0); 3]; 3];
             for a in 0..3 {
-                for (b, &(m, p)) in nb.iter().enumerate() {
-                    g[a][b] = Lanes::splat(0.5) * (up(a * n + p) - up(a * n + m));
+                for (b, &((bm, sm), (bp, sp))) in nb.iter().enumerate() {
+                    let up: V =
+                        unsafe { self.load_row::<V, T, WRAP>(self.u_prev, a * n + bp, x0, sp) };
+                    let um: V =
+                        unsafe { self.load_row::<V, T, WRAP>(self.u_prev, a * n + bm, x0, sm) };
+                    g[a][b] = V::splat(0.5) * (up - um);
                 }
             }
             self.omega_of(eddy_viscosity(&g, self.cw_delta_sq))
         } else {
-            self.omega_of(Lanes::splat(0.0))
+            self.omega_of(V::splat(0.0))
         };
         let (_, u) = collide(op, &mut f, force, omega);
-        for i in 0..Q {
-            let dst = if ODD {
-                i * n + (bases[row_slot(i)] as isize + x0 as isize + C[i][0] as isize) as usize
+        each_direction!(i {
+            if ODD {
+                // f*_i goes to slot i of x + c_i
+                let base = i * n + bases[row_slot(i)];
+                unsafe { self.store_row::<V, WRAP>(base, x0, C[i][0], f[i]) };
             } else {
-                OPP[i] * n + here
-            };
-            for l in 0..LANES {
-                unsafe { *self.pops.add(dst + l) = T::from_f64(f[i].0[l]) };
+                unsafe { f[i].store(self.pops.add(OPP[i] * n + here)) };
             }
-        }
+        });
         if LES {
-            for (a, ua) in u.iter().enumerate() {
-                for l in 0..LANES {
-                    unsafe { *self.u_next.add(a * n + here + l) = T::from_f64(ua.0[l]) };
-                }
+            for (a, &ua) in u.iter().enumerate() {
+                unsafe { ua.store(self.u_next.add(a * n + here)) };
             }
         }
     }
@@ -252,7 +324,7 @@ impl<T: Storage> Sweep<T> {
 
     /// One fluid cell with per-link wall checks.
     #[inline(always)]
-    unsafe fn cell<R: Relaxation, const ODD: bool, const LES: bool, const FIELD: bool>(
+    unsafe fn cell<R: Relaxation, const ODD: bool, const LES: bool>(
         &self,
         op: &R,
         bases: &[usize; 9],
@@ -285,11 +357,7 @@ impl<T: Storage> Sweep<T> {
                 unsafe { *self.pops.add(i * n + here) }.to_f64()
             };
         }
-        let force = if FIELD {
-            self.force_at(|off| unsafe { *self.force_field.add(off + here) })
-        } else {
-            self.uniform_force
-        };
+        let force = self.force_at(|off| unsafe { *self.force_field.add(off + here) });
         let omega = if LES {
             let up = |c: usize, a: usize| unsafe { *self.u_prev.add(a * n + c) }.to_f64();
             let mut g = [[0.0; 3]; 3];
@@ -333,46 +401,47 @@ impl<T: Storage> Sweep<T> {
     }
 }
 
-/// The row update compiled for AVX2 + FMA.
+/// The row update compiled for AVX2, with 4-cell bundles.
 ///
 /// # Safety
-/// As [`Sweep::row`], and the CPU must support AVX2 and FMA.
+/// As [`Sweep::row`], and the CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn row_avx2<
-    T: Storage,
-    R: Relaxation,
-    const ODD: bool,
-    const LES: bool,
-    const FIELD: bool,
->(
+#[target_feature(enable = "avx2")]
+unsafe fn row_avx2<T: Storage, R: Relaxation, const ODD: bool, const LES: bool>(
     s: &Sweep<T>,
     op: &R,
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<R, ODD, LES, FIELD>(op, row, acc) }
+    unsafe { s.row::<crate::lanes::F64x4, R, ODD, LES>(op, row, acc) }
 }
 
-/// The row update compiled for AVX-512.
+/// The row update compiled for AVX-512, with 8-cell bundles.
 ///
 /// # Safety
-/// As [`Sweep::row`], and the CPU must support AVX-512F/VL and FMA.
+/// As [`Sweep::row`], and the CPU must support AVX-512F.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-pub(crate) unsafe fn row_avx512<
-    T: Storage,
-    R: Relaxation,
-    const ODD: bool,
-    const LES: bool,
-    const FIELD: bool,
->(
+#[target_feature(enable = "avx512f,avx2")]
+unsafe fn row_avx512<T: Storage, R: Relaxation, const ODD: bool, const LES: bool>(
     s: &Sweep<T>,
     op: &R,
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<R, ODD, LES, FIELD>(op, row, acc) }
+    unsafe { s.row::<crate::lanes::F64x8, R, ODD, LES>(op, row, acc) }
+}
+
+/// The row update of the portable path (single-cell bundles).
+///
+/// # Safety
+/// As [`Sweep::row`].
+unsafe fn row_portable<T: Storage, R: Relaxation, const ODD: bool, const LES: bool>(
+    s: &Sweep<T>,
+    op: &R,
+    row: usize,
+    acc: &mut ObstacleMomentum,
+) {
+    unsafe { s.row::<f64, R, ODD, LES>(op, row, acc) }
 }
 
 /// Instruction set the sweep uses.
@@ -387,15 +456,10 @@ impl Simd {
     pub fn detect() -> Simd {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512vl")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
+            if std::arch::is_x86_feature_detected!("avx512f") {
                 return Simd::Avx512;
             }
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
+            if std::arch::is_x86_feature_detected!("avx2") {
                 return Simd::Avx2;
             }
         }
@@ -403,30 +467,167 @@ impl Simd {
     }
 }
 
-/// Update one row with the chosen instruction set.
-#[inline(always)]
-pub(crate) fn dispatch_row<
-    T: Storage,
-    R: Relaxation,
-    const ODD: bool,
-    const LES: bool,
-    const FIELD: bool,
->(
+/// One sweep over all rows in parallel; returns the momentum given to each
+/// obstacle. Called through [`Storage::sweep`], so that it is compiled in
+/// this crate once per precision.
+pub fn sweep<T: Storage>(
     s: &Sweep<T>,
-    op: &R,
+    op: Operator,
+    odd: bool,
+    les: bool,
     simd: Simd,
-    row: usize,
-    acc: &mut ObstacleMomentum,
-) {
-    // SAFETY: rows are disjoint per call (the caller iterates each row once),
-    // and `simd` was detected on this CPU.
-    unsafe {
-        match simd {
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => row_avx512::<T, R, ODD, LES, FIELD>(s, op, row, acc),
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx2 => row_avx2::<T, R, ODD, LES, FIELD>(s, op, row, acc),
-            _ => s.row::<R, ODD, LES, FIELD>(op, row, acc),
+) -> ObstacleMomentum {
+    match op {
+        Operator::Bgk => sweep_with(s, Bgk, odd, les, simd),
+        Operator::Trt => sweep_with(s, Trt::default(), odd, les, simd),
+        Operator::RecursiveRegularized => sweep_with(s, RecursiveRegularized, odd, les, simd),
+    }
+}
+
+fn sweep_with<T: Storage, R: Relaxation>(
+    s: &Sweep<T>,
+    op: R,
+    odd: bool,
+    les: bool,
+    simd: Simd,
+) -> ObstacleMomentum {
+    match (odd, les) {
+        (false, false) => sweep_rows::<T, R, false, false>(s, op, simd),
+        (false, true) => sweep_rows::<T, R, false, true>(s, op, simd),
+        (true, false) => sweep_rows::<T, R, true, false>(s, op, simd),
+        (true, true) => sweep_rows::<T, R, true, true>(s, op, simd),
+    }
+}
+
+fn sweep_rows<T: Storage, R: Relaxation, const ODD: bool, const LES: bool>(
+    s: &Sweep<T>,
+    op: R,
+    simd: Simd,
+) -> ObstacleMomentum {
+    let rows = s.dims[1] * s.dims[2];
+    let zero = || [[0.0; 3]; MAX_OBSTACLES];
+    (0..rows)
+        .into_par_iter()
+        .with_min_len(4)
+        .fold(zero, |mut acc, row| {
+            // SAFETY: each row is visited once, so rows are disjoint per
+            // call, and `simd` was detected on this CPU.
+            unsafe {
+                match simd {
+                    #[cfg(target_arch = "x86_64")]
+                    Simd::Avx512 => row_avx512::<T, R, ODD, LES>(s, &op, row, &mut acc),
+                    #[cfg(target_arch = "x86_64")]
+                    Simd::Avx2 => row_avx2::<T, R, ODD, LES>(s, &op, row, &mut acc),
+                    _ => row_portable::<T, R, ODD, LES>(s, &op, row, &mut acc),
+                }
+            }
+            acc
+        })
+        .reduce(zero, |mut a, b| {
+            for (x, y) in a.iter_mut().zip(b.iter()) {
+                for k in 0..3 {
+                    x[k] += y[k];
+                }
+            }
+            a
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Populations, previous velocity and force field of a pseudo-random
+    /// periodic state.
+    fn random_state(n: usize, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut x = seed.wrapping_add(0x9e3779b97f4a7c15);
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let pops = (0..Q * n).map(|_| 1e-2 * next()).collect();
+        let u = (0..3 * n).map(|_| 0.05 * next()).collect();
+        let force = (0..3 * n).map(|_| 1e-4 * next()).collect();
+        (pops, u, force)
+    }
+
+    /// Two sweeps (even, odd) of one state; `kinds` all BULK or all EDGE.
+    #[allow(clippy::too_many_arguments)]
+    fn two_sweeps(
+        dims: [usize; 3],
+        cell_kind: u8,
+        op: Operator,
+        les: bool,
+        field: bool,
+        simd: Simd,
+        state: &(Vec<f64>, Vec<f64>, Vec<f64>),
+    ) -> (Vec<f64>, Vec<f64>) {
+        let n = dims[0] * dims[1] * dims[2];
+        let (mut pops, u_prev, force) = state.clone();
+        let mut u_next = vec![0.0; 3 * n];
+        let kinds = vec![cell_kind; n];
+        let obstacle = vec![0u8; n];
+        for odd in [false, true] {
+            let s = Sweep {
+                pops: pops.as_mut_ptr(),
+                n,
+                dims,
+                periodic: [true; 3],
+                kind: kinds.as_ptr(),
+                obstacle: obstacle.as_ptr(),
+                wall_velocity: [[0.0; 3]; MAX_OBSTACLES],
+                force_field: if field {
+                    force.as_ptr()
+                } else {
+                    std::ptr::null()
+                },
+                uniform_force: [2e-5, -1e-5, 3e-5],
+                u_prev: u_prev.as_ptr(),
+                u_next: u_next.as_mut_ptr(),
+                nu: 0.01,
+                cw_delta_sq: if les { 0.1 } else { 0.0 },
+            };
+            let acc = sweep(&s, op, odd, les, simd);
+            assert!(
+                acc.iter().flatten().all(|&v| v == 0.0),
+                "no walls, no momentum"
+            );
+        }
+        (pops, u_next)
+    }
+
+    /// The bulk path (bundles, wrapped at the row ends) against the
+    /// per-link path (every cell checked), bitwise, in a periodic box.
+    #[test]
+    fn bulk_bundles_equal_the_per_link_path_in_a_periodic_box() {
+        let mut sets = vec![Simd::Portable];
+        match Simd::detect() {
+            Simd::Avx512 => sets.extend([Simd::Avx2, Simd::Avx512]),
+            Simd::Avx2 => sets.push(Simd::Avx2),
+            Simd::Portable => {}
+        }
+        // row lengths: tails after the bundles (19), one bundle wrapping at
+        // both ends (8), bundles wrapping at either end (16)
+        for dims in [[19, 4, 3], [8, 3, 3], [16, 3, 4]] {
+            let n = dims[0] * dims[1] * dims[2];
+            let state = random_state(n, dims[0] as u64);
+            for op in Operator::ALL {
+                for (les, field) in [(false, false), (true, false), (false, true), (true, true)] {
+                    let want = two_sweeps(dims, kind::EDGE, op, les, field, Simd::Portable, &state);
+                    for &simd in &sets {
+                        let got = two_sweeps(dims, kind::BULK, op, les, field, simd, &state);
+                        let what = format!("{dims:?} {op:?} les {les} field {field} {simd:?}");
+                        for (k, (a, b)) in got.0.iter().zip(&want.0).enumerate() {
+                            assert_eq!(a.to_bits(), b.to_bits(), "{what}: slot {k}");
+                        }
+                        if les {
+                            assert_eq!(got.1, want.1, "{what}: velocity");
+                        }
+                    }
+                }
+            }
         }
     }
 }

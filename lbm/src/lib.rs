@@ -2,7 +2,7 @@
 //! uniform Cartesian grid. Knows nothing of solids: immersed-boundary forcing
 //! arrives as a per-cell body-force field.
 //!
-//! - [`lattice`]: the velocity set; [`real`]: storage precision and SIMD lanes;
+//! - [`lattice`]: the velocity set; [`real`]: storage precision; [`lanes`]: SIMD bundles of cells;
 //! - [`collision`]: BGK, TRT, recursive regularized, behind one kernel;
 //! - [`wale`]: the subgrid model; [`kernel`]: the AA-pattern sweep;
 //! - [`boundary`], [`geometry`]: walls, open boundaries, obstacles;
@@ -22,6 +22,7 @@ pub mod error;
 pub mod fluid;
 pub mod geometry;
 pub mod kernel;
+pub mod lanes;
 pub mod lattice;
 pub mod problems;
 pub mod real;

@@ -6,10 +6,11 @@
 //! from rest that carry the flow (the "DDF shifting" of FluidX3D).
 //!
 //! The collision code is written once, generic over [`Num`]: `f64` for single
-//! cells (boundary-adjacent cells, post-processing) and [`Lanes`], a bundle of
-//! [`LANES`] consecutive cells whose element-wise loops the compiler turns into
-//! SIMD instructions, for the bulk.
+//! cells (boundary-adjacent cells, post-processing, the portable sweep) and
+//! the SIMD bundles of [`crate::lanes`] for the bulk.
 
+use crate::collision::Operator;
+use crate::kernel::{ObstacleMomentum, Simd, Sweep};
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
 /// Storage precision of the populations and stored macroscopic fields.
@@ -20,6 +21,12 @@ pub trait Storage: Copy + Send + Sync + Default + PartialEq + std::fmt::Debug + 
     const BYTES: usize;
     fn to_f64(self) -> f64;
     fn from_f64(v: f64) -> Self;
+    /// One stream-collide sweep over every row ([`crate::kernel::sweep`]).
+    /// A method of the two (non-generic) implementations so that the
+    /// kernels are compiled once, in this crate, and not again in every
+    /// crate that steps a [`crate::Fluid`].
+    #[doc(hidden)]
+    fn sweep(s: &Sweep<Self>, op: Operator, odd: bool, les: bool, simd: Simd) -> ObstacleMomentum;
 }
 
 impl Storage for f64 {
@@ -33,6 +40,9 @@ impl Storage for f64 {
     fn from_f64(v: f64) -> Self {
         v
     }
+    fn sweep(s: &Sweep<f64>, op: Operator, odd: bool, les: bool, simd: Simd) -> ObstacleMomentum {
+        crate::kernel::sweep(s, op, odd, les, simd)
+    }
 }
 
 impl Storage for f32 {
@@ -45,6 +55,9 @@ impl Storage for f32 {
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
         v as f32
+    }
+    fn sweep(s: &Sweep<f32>, op: Operator, odd: bool, les: bool, simd: Simd) -> ObstacleMomentum {
+        crate::kernel::sweep(s, op, odd, les, simd)
     }
 }
 
@@ -72,80 +85,9 @@ impl Num for f64 {
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
+    /// `self > other ? self : other`, the per-lane rule of the SIMD bundles.
     #[inline(always)]
     fn max(self, other: Self) -> Self {
-        f64::max(self, other)
-    }
-}
-
-/// Number of consecutive cells processed together in the bulk kernel.
-pub const LANES: usize = 8;
-
-/// [`LANES`] values, one per cell, combined element by element.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(align(64))]
-pub struct Lanes(pub [f64; LANES]);
-
-macro_rules! lane_op {
-    ($tr:ident, $f:ident, $op:tt) => {
-        impl $tr for Lanes {
-            type Output = Lanes;
-            #[inline(always)]
-            fn $f(self, o: Lanes) -> Lanes {
-                let mut r = [0.0; LANES];
-                for l in 0..LANES {
-                    r[l] = self.0[l] $op o.0[l];
-                }
-                Lanes(r)
-            }
-        }
-    };
-}
-lane_op!(Add, add, +);
-lane_op!(Sub, sub, -);
-lane_op!(Mul, mul, *);
-lane_op!(Div, div, /);
-
-impl Neg for Lanes {
-    type Output = Lanes;
-    #[inline(always)]
-    fn neg(self) -> Lanes {
-        let mut r = self.0;
-        for v in r.iter_mut() {
-            *v = -*v;
-        }
-        Lanes(r)
-    }
-}
-
-impl AddAssign for Lanes {
-    #[inline(always)]
-    fn add_assign(&mut self, o: Lanes) {
-        for l in 0..LANES {
-            self.0[l] += o.0[l];
-        }
-    }
-}
-
-impl Num for Lanes {
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        Lanes([v; LANES])
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        let mut r = self.0;
-        for v in r.iter_mut() {
-            *v = v.sqrt();
-        }
-        Lanes(r)
-    }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        let mut r = self.0;
-        for l in 0..LANES {
-            r[l] = if r[l] > o.0[l] { r[l] } else { o.0[l] };
-        }
-        Lanes(r)
+        if self > other { self } else { other }
     }
 }

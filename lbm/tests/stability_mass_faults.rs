@@ -82,29 +82,35 @@ fn featureful(simd: Simd, op: Operator) -> (Vec<f64>, [f64; 3]) {
 
 #[test]
 fn simd_and_portable_paths_agree() {
-    if Simd::detect() == Simd::Portable {
-        eprintln!("no SIMD on this CPU: nothing to compare");
-        return;
-    }
-    for op in Operator::ALL {
-        let (a, fa) = featureful(Simd::detect(), op);
-        let (b, fb) = featureful(Simd::Portable, op);
-        // per-cell arithmetic is the same code: bitwise equal velocities
-        let worst = a
-            .iter()
-            .zip(&b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
-        assert!(worst == 0.0, "{op:?}: paths differ by {worst}");
-        assert!(a.iter().all(|v| v.is_finite()));
-        // the obstacle force is a parallel sum: equal up to summation order
-        for k in 0..3 {
-            assert!(
-                (fa[k] - fb[k]).abs() <= 1e-12 * fa[k].abs().max(1e-12),
-                "{op:?}: force {fa:?} vs {fb:?}"
-            );
+    let sets: Vec<Simd> = match Simd::detect() {
+        Simd::Avx512 => vec![Simd::Avx512, Simd::Avx2],
+        Simd::Avx2 => vec![Simd::Avx2],
+        Simd::Portable => {
+            eprintln!("no SIMD on this CPU: nothing to compare");
+            return;
         }
-        assert!(fa[1].abs() > 0.0, "the moving sphere must feel a force");
+    };
+    for op in Operator::ALL {
+        let (b, fb) = featureful(Simd::Portable, op);
+        assert!(b.iter().all(|v| v.is_finite()));
+        assert!(fb[1].abs() > 0.0, "the moving sphere must feel a force");
+        for &simd in &sets {
+            let (a, fa) = featureful(simd, op);
+            // per-cell arithmetic is the same code: bitwise equal velocities
+            let worst = a
+                .iter()
+                .zip(&b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(worst == 0.0, "{op:?} {simd:?}: paths differ by {worst}");
+            // the obstacle force is a parallel sum: equal up to summation order
+            for k in 0..3 {
+                assert!(
+                    (fa[k] - fb[k]).abs() <= 1e-12 * fa[k].abs().max(1e-12),
+                    "{op:?} {simd:?}: force {fa:?} vs {fb:?}"
+                );
+            }
+        }
     }
 }
 

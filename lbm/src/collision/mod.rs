@@ -9,8 +9,17 @@
 //!    $f^{eq}_i = w_i\rho\,[1 + 3\,\mathbf c_i\!\cdot\!\mathbf u + \tfrac92(\mathbf c_i\!\cdot\!\mathbf u)^2 - \tfrac32 u^2]$;
 //! 3. Guo's source $G_i = w_i\,[3(\mathbf c_i-\mathbf u) + 9(\mathbf c_i\!\cdot\!\mathbf u)\,\mathbf c_i]\cdot\mathbf F$;
 //! 4. the forcing-corrected non-equilibrium part $f^{neq}_i = f_i - f^{eq}_i + \tfrac12 G_i$,
-//!    relaxed by the operator ([`Relaxation::relax`]);
+//!    relaxed by the operator ([`Relaxation::relax_pair`]);
 //! 5. $f^*_i = f^{eq}_i + \mathcal R(f^{neq})_i + \tfrac12 G_i$.
+//!
+//! [`collide`] evaluates this without arrays of $f^{eq}$ and $G$: it sums the
+//! moments over opposite pairs, then builds each pair's outputs from the even
+//! and odd parts of $f^{eq}$ and $G$ (which share $\mathbf c_i\cdot\mathbf u$ and
+//! $\mathbf c_i\cdot\mathbf F$). Every loop over directions is unrolled at compile time,
+//! so each lattice coefficient is a constant and zero terms vanish. An
+//! operator that needs only moments (the regularized one) ignores the
+//! populations it is handed, and the compiler drops their non-equilibrium
+//! parts.
 //!
 //! For BGK, step 5 is exactly $f - \omega(f-f^{eq}) + (1-\omega/2)G$, Guo's scheme.
 //! The deviatoric viscous stress follows from the same corrected part,
@@ -23,20 +32,62 @@ pub mod bgk;
 pub mod regularized;
 pub mod trt;
 
+#[cfg(test)]
+mod reference;
+
 pub use bgk::Bgk;
 pub use regularized::RecursiveRegularized;
 pub use trt::Trt;
 
-use crate::lattice::{CF, OPP, Q, W};
+use crate::lattice::{CF, CS2, OPP, Q, W};
 use crate::real::Num;
 
-/// How an operator relaxes the non-equilibrium part.
+/// Expand `$body` once per listed direction, with `$i` bound to it, so that
+/// every lookup in the lattice tables is a compile-time constant (LLVM does
+/// not unroll the 19- and 9-trip loops of bundled arithmetic by itself).
+macro_rules! unroll {
+    ($i:ident in [$($n:literal),*] $body:block) => {
+        $( { let $i: usize = $n; $body } )*
+    };
+}
+pub(crate) use unroll;
+
+/// One direction of each opposite pair (the other is `OPP[i] = i + 1`).
+pub const PAIR_HEADS: [usize; 9] = [1, 3, 5, 7, 9, 11, 13, 15, 17];
+
+/// Moments of a cell (or of a bundle of cells) that an operator relaxes
+/// from, all in lattice units.
+#[derive(Debug, Clone, Copy)]
+pub struct CellMoments<N> {
+    pub rho: N,
+    /// Half-force-corrected velocity $\mathbf u = (\sum_i \mathbf c_i f_i + \mathbf F/2)/\rho$.
+    pub u: [N; 3],
+    /// Forcing-corrected non-equilibrium second moment
+    /// $a^{(2)}_{neq} = \sum_i \mathbf c_i\mathbf c_i f^{neq}_i$
+    /// (xx, yy, zz, xy, xz, yz), see [`nonequilibrium_from_moments`].
+    pub a2: [N; 6],
+}
+
+/// How an operator relaxes the non-equilibrium part, one opposite pair at a
+/// time.
+///
+/// The kernel ([`collide`]) forms $f^{neq}_i$ and calls
+/// [`Relaxation::relax_pair`] for the rest direction and for each pair
+/// $(i, \bar i)$ of [`PAIR_HEADS`]; the operator returns
+/// $(\mathcal R(f^{neq})_i, \mathcal R(f^{neq})_{\bar i})$, including any
+/// equilibrium part beyond second order it adds. Per-cell quantities
+/// (relaxation factors, projected moments) are computed once in
+/// [`Relaxation::prepare`].
 pub trait Relaxation: Copy + Send + Sync + 'static {
     const NAME: &'static str;
-    /// Replace `fneq` (forcing-corrected, see the module docs) by its
-    /// post-collision value, plus any equilibrium part beyond second order
-    /// that the operator adds.
-    fn relax<N: Num>(&self, fneq: &mut [N; Q], rho: N, u: [N; 3], omega: N);
+    /// What [`Relaxation::prepare`] derives for one cell.
+    type Cell<N: Num>: Copy;
+    fn prepare<N: Num>(&self, m: &CellMoments<N>, omega: N) -> Self::Cell<N>;
+    /// Relaxed non-equilibrium values of direction `i` and of its opposite.
+    /// The rest direction `i = 0` is its own opposite: both inputs are
+    /// $f^{neq}_0$ and the second output is ignored. `i` is a compile-time
+    /// constant at every call site.
+    fn relax_pair<N: Num>(&self, cell: &Self::Cell<N>, i: usize, fneq_i: N, fneq_opp: N) -> (N, N);
 }
 
 /// The collision operators a case can select.
@@ -133,8 +184,77 @@ pub fn moments<N: Num>(f: &[N; Q], force: [N; 3]) -> (N, [N; 3]) {
     )
 }
 
+/// Add `coef * v` to `acc` for a lattice coefficient known at compile time
+/// (0 and +-1 cost nothing or one add).
+#[inline(always)]
+pub(crate) fn add_scaled<N: Num>(acc: &mut N, coef: f64, v: N) {
+    if coef == 1.0 {
+        *acc += v;
+    } else if coef == -1.0 {
+        *acc = *acc - v;
+    } else if coef != 0.0 {
+        *acc += N::splat(coef) * v;
+    }
+}
+
+/// $\sum_i \tilde f_i$, $\sum_i \mathbf c_i \tilde f_i$ and $\sum_i \mathbf c_i\mathbf c_i \tilde f_i$
+/// (xx, yy, zz, xy, xz, yz) of shifted populations, summed over opposite pairs.
+#[inline(always)]
+pub fn raw_moments<N: Num>(f: &[N; Q]) -> (N, [N; 3], [N; 6]) {
+    let zero = N::splat(0.0);
+    let mut m0 = f[0];
+    let mut m1 = [zero; 3];
+    let mut m2 = [zero; 6];
+    unroll!(i in [1, 3, 5, 7, 9, 11, 13, 15, 17] {
+        let (s, d) = (f[i] + f[OPP[i]], f[i] - f[OPP[i]]);
+        let c = CF[i];
+        m0 += s;
+        add_scaled(&mut m1[0], c[0], d);
+        add_scaled(&mut m1[1], c[1], d);
+        add_scaled(&mut m1[2], c[2], d);
+        add_scaled(&mut m2[0], c[0] * c[0], s);
+        add_scaled(&mut m2[1], c[1] * c[1], s);
+        add_scaled(&mut m2[2], c[2] * c[2], s);
+        add_scaled(&mut m2[3], c[0] * c[1], s);
+        add_scaled(&mut m2[4], c[0] * c[2], s);
+        add_scaled(&mut m2[5], c[1] * c[2], s);
+    });
+    (m0, m1, m2)
+}
+
+/// Forcing-corrected non-equilibrium second moment from the raw second
+/// moment `m2` of shifted populations:
+/// $a^{(2)}_{neq} = \sum_i\mathbf c_i\mathbf c_i\tilde f_i - (\rho-1)c_s^2\mathbf I - \rho\mathbf u\mathbf u
+/// \,+\, \tfrac12(\mathbf u\mathbf F + \mathbf F\mathbf u)$,
+/// since $\sum_i \mathbf c_i\mathbf c_i \tilde f^{eq}_i = (\rho-1)c_s^2\mathbf I + \rho\mathbf u\mathbf u$ and
+/// $\sum_i \mathbf c_i\mathbf c_i G_i = \mathbf u\mathbf F + \mathbf F\mathbf u$ on D3Q19.
+#[inline(always)]
+pub fn nonequilibrium_from_moments<N: Num>(rho: N, u: [N; 3], m2: [N; 6], force: [N; 3]) -> [N; 6] {
+    let iso = N::splat(CS2) * (rho - N::splat(1.0));
+    [
+        nonequilibrium_entry(rho, u, force, 0, 0, m2[0]) - iso,
+        nonequilibrium_entry(rho, u, force, 1, 1, m2[1]) - iso,
+        nonequilibrium_entry(rho, u, force, 2, 2, m2[2]) - iso,
+        nonequilibrium_entry(rho, u, force, 0, 1, m2[3]),
+        nonequilibrium_entry(rho, u, force, 0, 2, m2[4]),
+        nonequilibrium_entry(rho, u, force, 1, 2, m2[5]),
+    ]
+}
+
+/// $m_{ab} - \rho u_a u_b + \tfrac12(u_a F_b + u_b F_a)$.
+#[inline(always)]
+fn nonequilibrium_entry<N: Num>(rho: N, u: [N; 3], force: [N; 3], a: usize, b: usize, m: N) -> N {
+    m - rho * u[a] * u[b] + N::splat(0.5) * (u[a] * force[b] + u[b] * force[a])
+}
+
 /// One collision in place on the shifted populations of a cell (or of
-/// [`crate::real::LANES`] cells). Returns $(\rho, \mathbf u)$.
+/// [`crate::lanes::Bundle`] of cells). Returns $(\rho, \mathbf u)$.
+///
+/// Per opposite pair $(i, \bar i)$, with $q = (\rho - 1) - \tfrac32\rho u^2 + \tfrac92\rho(\mathbf c_i\cdot\mathbf u)^2$
+/// and $g = \tfrac92(\mathbf c_i\cdot\mathbf u)(\mathbf c_i\cdot\mathbf F) - \tfrac32\,\mathbf u\cdot\mathbf F$ (the even parts
+/// of $f^{eq}/w$ and $G/(2w)$) and $r = 3\rho\,\mathbf c_i\cdot\mathbf u$, $h = \tfrac32\,\mathbf c_i\cdot\mathbf F$ (the odd
+/// parts): $f^{eq} \mp G/2 = w\,[(q \mp g) \pm_{i/\bar i} (r \mp h)]$. The operator gets
+/// $f^{neq} = f - (f^{eq} - G/2)$ and its result is added to $f^{eq} + G/2$.
 #[inline(always)]
 pub fn collide<N: Num, R: Relaxation>(
     op: &R,
@@ -142,19 +262,52 @@ pub fn collide<N: Num, R: Relaxation>(
     force: [N; 3],
     omega: N,
 ) -> (N, [N; 3]) {
-    let (rho, u) = moments(f, force);
-    let mut feq = [N::splat(0.0); Q];
-    let mut g = [N::splat(0.0); Q];
-    equilibrium(rho, u, &mut feq);
-    guo_source(u, force, &mut g);
+    let one = N::splat(1.0);
     let half = N::splat(0.5);
-    for i in 0..Q {
-        f[i] = f[i] - feq[i] + half * g[i];
+    let (m0, m1, m2) = raw_moments(f);
+    let rho = one + m0;
+    let inv = one / rho;
+    let u = [
+        (m1[0] + half * force[0]) * inv,
+        (m1[1] + half * force[1]) * inv,
+        (m1[2] + half * force[2]) * inv,
+    ];
+    let a2 = nonequilibrium_from_moments(rho, u, m2, force);
+    let cell = op.prepare(&CellMoments { rho, u, a2 }, omega);
+    let usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    let uf = u[0] * force[0] + u[1] * force[1] + u[2] * force[2];
+    let base = (rho - one) - N::splat(1.5) * rho * usq;
+    let g0 = N::splat(1.5) * uf;
+    let rho45 = N::splat(4.5) * rho;
+    let rho3 = N::splat(3.0) * rho;
+    {
+        let w = N::splat(W[0]);
+        let fneq0 = f[0] - w * (base + g0);
+        let (r0, _) = op.relax_pair(&cell, 0, fneq0, fneq0);
+        f[0] = w * (base - g0) + r0;
     }
-    op.relax(f, rho, u, omega);
-    for i in 0..Q {
-        f[i] = feq[i] + f[i] + half * g[i];
-    }
+    unroll!(i in [1, 3, 5, 7, 9, 11, 13, 15, 17] {
+        let o = OPP[i];
+        let w = N::splat(W[i]);
+        let c = CF[i];
+        let mut cu = N::splat(0.0);
+        let mut cf = N::splat(0.0);
+        add_scaled(&mut cu, c[0], u[0]);
+        add_scaled(&mut cu, c[1], u[1]);
+        add_scaled(&mut cu, c[2], u[2]);
+        add_scaled(&mut cf, c[0], force[0]);
+        add_scaled(&mut cf, c[1], force[1]);
+        add_scaled(&mut cf, c[2], force[2]);
+        let q = base + rho45 * cu * cu;
+        let g = N::splat(4.5) * cu * cf - g0;
+        let r = rho3 * cu;
+        let h = N::splat(1.5) * cf;
+        let (ea, eb) = (w * (q - g), w * (q + g));
+        let (oa, ob) = (w * (r - h), w * (r + h));
+        let (ri, ro) = op.relax_pair(&cell, i, f[i] - (ea + oa), f[o] - (ea - oa));
+        f[i] = (eb + ob) + ri;
+        f[o] = (eb - ob) + ro;
+    });
     (rho, u)
 }
 
@@ -180,8 +333,141 @@ pub fn nonequilibrium_stress(f: &[f64; Q], force: [f64; 3]) -> (f64, [f64; 3], [
     (rho, u, p)
 }
 
-/// Split into symmetric and antisymmetric parts over opposite pairs.
-#[inline(always)]
-pub(crate) fn opposite<N: Num>(f: &[N; Q], i: usize) -> N {
-    f[OPP[i]]
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pair_heads_and_opposites_cover_every_moving_direction_once() {
+        let mut seen = [0; Q];
+        for i in PAIR_HEADS {
+            seen[i] += 1;
+            seen[OPP[i]] += 1;
+        }
+        assert_eq!(seen[0], 0);
+        assert!(seen[1..].iter().all(|&s| s == 1), "{seen:?}");
+    }
+
+    /// A reproducible pseudo-random state: density, velocity and a
+    /// non-equilibrium part of realistic size on top of the equilibrium.
+    fn state(seed: u64) -> ([f64; Q], [f64; 3], f64) {
+        let mut x = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let rho = 1.0 + 0.1 * next();
+        let u = [0.2 * next(), 0.2 * next(), 0.2 * next()];
+        let mut f = [0.0; Q];
+        equilibrium(rho, u, &mut f);
+        for v in f.iter_mut() {
+            *v += 2e-3 * next();
+        }
+        let force = [1e-3 * next(), 1e-3 * next(), 1e-3 * next()];
+        let omega = 1.0 + 0.99 * 2.0 * next();
+        (f, force, omega)
+    }
+
+    fn collide_op(op: Operator, f: &mut [f64; Q], force: [f64; 3], omega: f64) -> (f64, [f64; 3]) {
+        match op {
+            Operator::Bgk => collide(&Bgk, f, force, omega),
+            Operator::Trt => collide(&Trt::default(), f, force, omega),
+            Operator::RecursiveRegularized => collide(&RecursiveRegularized, f, force, omega),
+        }
+    }
+
+    #[test]
+    fn pairwise_kernel_matches_the_array_form() {
+        for op in Operator::ALL {
+            let mut worst = 0.0f64;
+            for seed in 0..200 {
+                let (f0, force, omega) = state(seed);
+                let (mut a, mut b) = (f0, f0);
+                let (ra, ua) = collide_op(op, &mut a, force, omega);
+                let (rb, ub) = reference::collide(op, &mut b, force, omega);
+                assert!((ra - rb).abs() < 1e-15);
+                for k in 0..3 {
+                    assert!((ua[k] - ub[k]).abs() < 1e-15);
+                }
+                for i in 0..Q {
+                    worst = worst.max((a[i] - b[i]).abs());
+                }
+            }
+            // populations are O(0.1); 19-term sums in a different order
+            assert!(worst < 1e-15, "{op:?}: worst difference {worst:.2e}");
+        }
+    }
+
+    #[test]
+    fn moment_formula_matches_the_summed_nonequilibrium_stress() {
+        for seed in 0..50 {
+            let (f, force, _) = state(seed);
+            let (rho, u, want) = nonequilibrium_stress(&f, force);
+            let (_, _, m2) = raw_moments(&f);
+            let got = nonequilibrium_from_moments(rho, u, m2, force);
+            for k in 0..6 {
+                assert!((got[k] - want[k]).abs() < 1e-16, "{k}: {got:?} vs {want:?}");
+            }
+        }
+    }
+
+    /// The SIMD bundles run the very same arithmetic as a single cell.
+    fn bundle_equals_single_cells<V: crate::lanes::Bundle>() {
+        for op in Operator::ALL {
+            let mut f_all = vec![[0.0; Q]; V::LANES];
+            let mut fo_all = vec![[0.0; 3]; V::LANES];
+            let mut om_all = vec![0.0; V::LANES];
+            let mut single = Vec::new();
+            for l in 0..V::LANES {
+                let (f, fo, om) = state(1000 + l as u64);
+                (f_all[l], fo_all[l], om_all[l]) = (f, fo, om);
+                let mut g = f;
+                collide_op(op, &mut g, fo, om);
+                single.push(g);
+            }
+            // transpose into lanes, collide, transpose back
+            let gather = |get: &dyn Fn(usize) -> f64| {
+                let v: Vec<f64> = (0..V::LANES).map(get).collect();
+                unsafe { V::load(v.as_ptr()) }
+            };
+            let mut f: [V; Q] = std::array::from_fn(|i| gather(&|l| f_all[l][i]));
+            let force: [V; 3] = std::array::from_fn(|a| gather(&|l| fo_all[l][a]));
+            let omega = gather(&|l| om_all[l]);
+            match op {
+                Operator::Bgk => collide(&Bgk, &mut f, force, omega),
+                Operator::Trt => collide(&Trt::default(), &mut f, force, omega),
+                Operator::RecursiveRegularized => {
+                    collide(&RecursiveRegularized, &mut f, force, omega)
+                }
+            };
+            for i in 0..Q {
+                let mut out = vec![0.0f64; V::LANES];
+                unsafe { f[i].store(out.as_mut_ptr()) };
+                for l in 0..V::LANES {
+                    assert_eq!(out[l].to_bits(), single[l][i].to_bits(), "{op:?} lane {l}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn simd_bundles_equal_single_cells_bitwise() {
+        use crate::kernel::Simd;
+        let simd = Simd::detect();
+        #[cfg(target_arch = "x86_64")]
+        {
+            if simd == Simd::Avx512 {
+                bundle_equals_single_cells::<crate::lanes::F64x8>();
+            }
+            if simd != Simd::Portable {
+                bundle_equals_single_cells::<crate::lanes::F64x4>();
+                return;
+            }
+        }
+        eprintln!("no SIMD bundle on this CPU ({simd:?}): nothing to compare");
+    }
 }

@@ -17,12 +17,12 @@
 //! Filtering out the non-hydrodynamic (ghost) content is what keeps the
 //! operator stable as $\tau \to 1/2$.
 
-use super::Relaxation;
+use super::{CellMoments, Relaxation, add_scaled, unroll};
 use crate::lattice::{CF, CS2, Q, W};
 use crate::real::Num;
 
 /// Index triples of the supported third-order pairs: (p, q), each as (a, b, c).
-const PAIRS: [([usize; 3], [usize; 3]); 3] = [
+pub(super) const PAIRS: [([usize; 3], [usize; 3]); 3] = [
     ([0, 0, 1], [1, 2, 2]), // xxy, yzz
     ([0, 2, 2], [0, 1, 1]), // xzz, xyy
     ([1, 1, 2], [0, 0, 2]), // yyz, xxz
@@ -49,7 +49,7 @@ const fn hermite3(i: usize, t: [usize; 3]) -> f64 {
 
 /// $\Psi_{k,i}$ for k in 0..6: (pair, sign) = (k / 2, +/-).
 #[inline(always)]
-const fn psi(k: usize, i: usize) -> f64 {
+pub(super) const fn psi(k: usize, i: usize) -> f64 {
     let (p, q) = PAIRS[k / 2];
     if k.is_multiple_of(2) {
         hermite3(i, p) + hermite3(i, q)
@@ -73,91 +73,99 @@ const fn psi_norms() -> [f64; 6] {
 }
 
 /// $\langle\Psi_k,\Psi_k\rangle$ from the table.
-const PSI_NORM: [f64; 6] = psi_norms();
+pub(super) const PSI_NORM: [f64; 6] = psi_norms();
 
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RecursiveRegularized;
 
+/// Entry $ab$ of the symmetric tensor stored as (xx, yy, zz, xy, xz, yz).
+#[inline(always)]
+fn sym<N: Num>(t: &[N; 6], a: usize, b: usize) -> N {
+    match (a.min(b), a.max(b)) {
+        (0, 0) => t[0],
+        (1, 1) => t[1],
+        (2, 2) => t[2],
+        (0, 1) => t[3],
+        (0, 2) => t[4],
+        _ => t[5],
+    }
+}
+
+/// Recursive third-order non-equilibrium coefficient
+/// $u_a a^{(2)}_{bc} + u_b a^{(2)}_{ac} + u_c a^{(2)}_{ab}$.
+#[inline(always)]
+fn a3_neq<N: Num>(a2: &[N; 6], u: [N; 3], t: [usize; 3]) -> N {
+    u[t[0]] * sym(a2, t[1], t[2]) + u[t[1]] * sym(a2, t[0], t[2]) + u[t[2]] * sym(a2, t[0], t[1])
+}
+
+/// Third-order equilibrium coefficient $\rho u_a u_b u_c$.
+#[inline(always)]
+fn a3_eq<N: Num>(rho: N, u: [N; 3], t: [usize; 3]) -> N {
+    rho * u[t[0]] * u[t[1]] * u[t[2]]
+}
+
+/// Per-cell coefficients of the regularized non-equilibrium part: with
+/// $k = 1-\omega$ and $s = k/(2c_s^4)$, the even part of direction $i$ is
+/// $w_i\,[\sum_a c_{ia}^2\,d_a + \sum_{a<b} c_{ia}c_{ib}\,o_{ab} + t]$, the odd part
+/// $w_i \sum_k \Psi_{k,i}\,b_k$.
+#[derive(Debug, Clone, Copy)]
+pub struct RegularizedCell<N> {
+    /// $d_a = s\,a^{(2)}_{aa}$.
+    d: [N; 3],
+    /// $o_{ab} = 2 s\,a^{(2)}_{ab}$ (xy, xz, yz).
+    o: [N; 3],
+    /// $t = -c_s^2 (d_x + d_y + d_z)$.
+    t: N,
+    /// Third-order coefficients divided by the norms $\langle\Psi_k,\Psi_k\rangle$.
+    b3: [N; 6],
+}
+
 impl Relaxation for RecursiveRegularized {
     const NAME: &'static str = "rr";
+    type Cell<N: Num> = RegularizedCell<N>;
 
     #[inline(always)]
-    fn relax<N: Num>(&self, fneq: &mut [N; Q], rho: N, u: [N; 3], omega: N) {
-        let zero = N::splat(0.0);
-        // a2 = sum c c fneq : xx yy zz xy xz yz
-        let mut a2 = [zero; 6];
-        for i in 0..Q {
-            let c = CF[i];
-            let v = fneq[i];
-            if c[0] != 0.0 {
-                a2[0] += v;
-            }
-            if c[1] != 0.0 {
-                a2[1] += v;
-            }
-            if c[2] != 0.0 {
-                a2[2] += v;
-            }
-            if c[0] * c[1] != 0.0 {
-                a2[3] += N::splat(c[0] * c[1]) * v;
-            }
-            if c[0] * c[2] != 0.0 {
-                a2[4] += N::splat(c[0] * c[2]) * v;
-            }
-            if c[1] * c[2] != 0.0 {
-                a2[5] += N::splat(c[1] * c[2]) * v;
-            }
-        }
-        let a2m = |a: usize, b: usize| -> N {
-            match (a.min(b), a.max(b)) {
-                (0, 0) => a2[0],
-                (1, 1) => a2[1],
-                (2, 2) => a2[2],
-                (0, 1) => a2[3],
-                (0, 2) => a2[4],
-                _ => a2[5],
-            }
-        };
-        let a3neq = |t: [usize; 3]| -> N {
-            u[t[0]] * a2m(t[1], t[2]) + u[t[1]] * a2m(t[0], t[2]) + u[t[2]] * a2m(t[0], t[1])
-        };
-        let a3eq = |t: [usize; 3]| -> N { rho * u[t[0]] * u[t[1]] * u[t[2]] };
+    fn prepare<N: Num>(&self, m: &CellMoments<N>, omega: N) -> RegularizedCell<N> {
+        let (a2, u, rho) = (m.a2, m.u, m.rho);
         let keep = N::splat(1.0) - omega;
-        // coefficients of the third-order basis, already divided by the norms
-        let mut b3 = [zero; 6];
-        for (pair, &(p, q)) in PAIRS.iter().enumerate() {
-            let (np, nq) = (a3neq(p), a3neq(q));
-            let (ep, eq) = (a3eq(p), a3eq(q));
+        let mut b3 = [N::splat(0.0); 6];
+        unroll!(pair in [0, 1, 2] {
+            let (p, q) = PAIRS[pair];
+            let (np, nq) = (a3_neq(&a2, u, p), a3_neq(&a2, u, q));
+            let (ep, eq) = (a3_eq(rho, u, p), a3_eq(rho, u, q));
             b3[2 * pair] = (keep * (np + nq) + ep + eq) * N::splat(1.0 / PSI_NORM[2 * pair]);
             b3[2 * pair + 1] =
                 (keep * (np - nq) + ep - eq) * N::splat(1.0 / PSI_NORM[2 * pair + 1]);
+        });
+        let s = N::splat(1.0 / (2.0 * CS2 * CS2)) * keep;
+        let s2 = N::splat(2.0) * s;
+        let d = [a2[0] * s, a2[1] * s, a2[2] * s];
+        RegularizedCell {
+            d,
+            o: [a2[3] * s2, a2[4] * s2, a2[5] * s2],
+            t: -(N::splat(CS2) * (d[0] + d[1] + d[2])),
+            b3,
         }
-        let s2 = N::splat(1.0 / (2.0 * CS2 * CS2)) * keep;
-        let d = [a2[0] * s2, a2[1] * s2, a2[2] * s2];
-        let o = [a2[3] * s2, a2[4] * s2, a2[5] * s2];
-        for i in 0..Q {
-            let c = CF[i];
-            // H2 : a2 = sum_ab H_ab a_ab, off-diagonals twice
-            let mut h = N::splat(c[0] * c[0] - CS2) * d[0]
-                + N::splat(c[1] * c[1] - CS2) * d[1]
-                + N::splat(c[2] * c[2] - CS2) * d[2];
-            if c[0] * c[1] != 0.0 {
-                h += N::splat(2.0 * c[0] * c[1]) * o[0];
-            }
-            if c[0] * c[2] != 0.0 {
-                h += N::splat(2.0 * c[0] * c[2]) * o[1];
-            }
-            if c[1] * c[2] != 0.0 {
-                h += N::splat(2.0 * c[1] * c[2]) * o[2];
-            }
-            for (k, &bk) in b3.iter().enumerate() {
-                let p = psi(k, i);
-                if p != 0.0 {
-                    h += N::splat(p) * bk;
-                }
-            }
-            fneq[i] = N::splat(W[i]) * h;
-        }
+    }
+
+    /// $w_i\,[\mathcal H^{(2)}_i : (\dots) \pm \Psi_i\cdot b]$: the populations are not used,
+    /// only the moments they were summed into.
+    #[inline(always)]
+    fn relax_pair<N: Num>(&self, r: &RegularizedCell<N>, i: usize, _: N, _: N) -> (N, N) {
+        let c = CF[i];
+        let mut even = r.t;
+        add_scaled(&mut even, c[0] * c[0], r.d[0]);
+        add_scaled(&mut even, c[1] * c[1], r.d[1]);
+        add_scaled(&mut even, c[2] * c[2], r.d[2]);
+        add_scaled(&mut even, c[0] * c[1], r.o[0]);
+        add_scaled(&mut even, c[0] * c[2], r.o[1]);
+        add_scaled(&mut even, c[1] * c[2], r.o[2]);
+        let mut odd = N::splat(0.0);
+        unroll!(k in [0, 1, 2, 3, 4, 5] {
+            add_scaled(&mut odd, psi(k, i), r.b3[k]);
+        });
+        let w = N::splat(W[i]);
+        (w * (even + odd), w * (even - odd))
     }
 }
 
@@ -165,8 +173,9 @@ impl Relaxation for RecursiveRegularized {
 mod tests {
     use super::*;
 
-    /// The regularized part must carry exactly the second moments it was
-    /// built from, and the third-order basis must be orthogonal on D3Q19.
+    /// The third-order basis must be orthogonal on D3Q19, and the
+    /// regularized part must carry exactly the second moments it was built
+    /// from, with no mass and no momentum.
     #[test]
     fn projection_keeps_second_moments_and_basis_is_orthogonal() {
         for k in 0..6 {
@@ -179,49 +188,41 @@ mod tests {
                 }
             }
         }
-        let mut f = [0.0; Q];
-        for (i, v) in f.iter_mut().enumerate() {
-            *v = 1e-3 * ((i * 7 % 5) as f64 - 2.0);
-        }
-        let before = super::super::nonequilibrium_stress(&f, [0.0; 3]);
-        // use a neutral relaxation (omega = 0) and zero velocity: R(f) keeps a2
-        let mut g = f;
-        RecursiveRegularized.relax(&mut g, 1.0, [0.0; 3], 0.0);
-        let mut a2 = [0.0; 6];
-        for i in 0..Q {
-            let c = CF[i];
-            a2[0] += g[i] * c[0] * c[0];
-            a2[1] += g[i] * c[1] * c[1];
-            a2[2] += g[i] * c[2] * c[2];
-            a2[3] += g[i] * c[0] * c[1];
-            a2[4] += g[i] * c[0] * c[2];
-            a2[5] += g[i] * c[1] * c[2];
-        }
-        let mut raw = [0.0; 6];
-        for i in 0..Q {
-            let c = CF[i];
-            raw[0] += f[i] * c[0] * c[0];
-            raw[1] += f[i] * c[1] * c[1];
-            raw[2] += f[i] * c[2] * c[2];
-            raw[3] += f[i] * c[0] * c[1];
-            raw[4] += f[i] * c[0] * c[2];
-            raw[5] += f[i] * c[1] * c[2];
-        }
-        for k in 0..6 {
-            assert!(
-                (a2[k] - raw[k]).abs() < 1e-15,
-                "a2[{k}]: {} vs {}",
-                a2[k],
-                raw[k]
-            );
-        }
-        let _ = before;
-        // no mass and no momentum in the regularized part
-        let m: f64 = g.iter().sum();
-        assert!(m.abs() < 1e-15);
-        for a in 0..3 {
-            let j: f64 = (0..Q).map(|i| g[i] * CF[i][a]).sum();
-            assert!(j.abs() < 1e-15);
+        let a2 = [1.3e-3, -0.4e-3, 0.7e-3, 2.1e-4, -3.3e-4, 0.9e-4];
+        for u in [[0.0; 3], [0.03, -0.02, 0.05]] {
+            // omega = 0 keeps the non-equilibrium moments as they are
+            let m = CellMoments { rho: 1.02, u, a2 };
+            let cell = RecursiveRegularized.prepare(&m, 0.0);
+            let mut g = [0.0; Q];
+            g[0] = RecursiveRegularized.relax_pair(&cell, 0, 0.0, 0.0).0;
+            for i in crate::collision::PAIR_HEADS {
+                (g[i], g[crate::lattice::OPP[i]]) =
+                    RecursiveRegularized.relax_pair(&cell, i, 0.0, 0.0);
+            }
+            let mut back = [0.0; 6];
+            for i in 0..Q {
+                let c = CF[i];
+                back[0] += g[i] * c[0] * c[0];
+                back[1] += g[i] * c[1] * c[1];
+                back[2] += g[i] * c[2] * c[2];
+                back[3] += g[i] * c[0] * c[1];
+                back[4] += g[i] * c[0] * c[2];
+                back[5] += g[i] * c[1] * c[2];
+            }
+            for k in 0..6 {
+                assert!(
+                    (back[k] - a2[k]).abs() < 1e-17,
+                    "u {u:?}: a2[{k}] {} vs {}",
+                    back[k],
+                    a2[k]
+                );
+            }
+            let mass: f64 = g.iter().sum();
+            assert!(mass.abs() < 1e-17, "mass {mass}");
+            for a in 0..3 {
+                let j: f64 = (0..Q).map(|i| g[i] * CF[i][a]).sum();
+                assert!(j.abs() < 1e-17, "momentum {a}: {j}");
+            }
         }
     }
 }

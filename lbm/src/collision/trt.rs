@@ -6,9 +6,12 @@
 //! $f^{-}_i = (f_i - f_{\bar i})/2$ with $\omega^-$ from the magic parameter
 //! $\Lambda = (1/\omega^+ - 1/2)(1/\omega^- - 1/2)$. $\Lambda = 3/16$ puts
 //! half-way bounce-back walls exactly half-way for Poiseuille flow.
+//!
+//! Per pair, $\mathcal R_i = k^+ f^{neq,+}_i + k^- f^{neq,-}_i = \alpha f^{neq}_i + \beta f^{neq}_{\bar i}$
+//! with $k^\pm = 1-\omega^\pm$, $\alpha = (k^+ + k^-)/2$, $\beta = (k^+ - k^-)/2$; the rest
+//! direction, its own opposite, gets $(\alpha + \beta) f^{neq}_0 = k^+ f^{neq}_0$.
 
-use super::{Relaxation, opposite};
-use crate::lattice::Q;
+use super::{CellMoments, Relaxation};
 use crate::real::Num;
 
 #[derive(Debug, Clone, Copy)]
@@ -25,20 +28,24 @@ impl Default for Trt {
 
 impl Relaxation for Trt {
     const NAME: &'static str = "trt";
+    /// $(\alpha, \beta)$.
+    type Cell<N: Num> = [N; 2];
+
     #[inline(always)]
-    fn relax<N: Num>(&self, fneq: &mut [N; Q], _rho: N, _u: [N; 3], omega: N) {
+    fn prepare<N: Num>(&self, _m: &CellMoments<N>, omega: N) -> [N; 2] {
         let one = N::splat(1.0);
         let half = N::splat(0.5);
-        // 1/omega- = Lambda / (1/omega+ - 1/2) + 1/2
-        let omega_minus = one / (N::splat(self.magic) / (one / omega - half) + half);
+        // 1/omega- - 1/2 = Lambda / t with t = 1/omega+ - 1/2, so omega- = t / (Lambda + t/2)
+        let t = one / omega - half;
+        let omega_minus = t / (N::splat(self.magic) + half * t);
         let kp = one - omega;
         let km = one - omega_minus;
-        let orig = *fneq;
-        for i in 0..Q {
-            let o = opposite(&orig, i);
-            let plus = half * (orig[i] + o);
-            let minus = half * (orig[i] - o);
-            fneq[i] = kp * plus + km * minus;
-        }
+        [half * (kp + km), half * (kp - km)]
+    }
+
+    #[inline(always)]
+    fn relax_pair<N: Num>(&self, ab: &[N; 2], _i: usize, fneq_i: N, fneq_opp: N) -> (N, N) {
+        let [a, b] = *ab;
+        (a * fneq_i + b * fneq_opp, a * fneq_opp + b * fneq_i)
     }
 }

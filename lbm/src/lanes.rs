@@ -1,0 +1,220 @@
+//! Bundles of consecutive cells for the bulk sweep: one SIMD register of
+//! `f64`, one value per cell.
+//!
+//! The collision ([`crate::collision::collide`]) is written once, generic
+//! over [`Num`]; the sweep runs it on a [`Bundle`] of [`Bundle::LANES`]
+//! cells:
+//!
+//! | bundle | lanes | instruction set |
+//! |---|---|---|
+//! | `f64` | 1 | any (the portable path) |
+//! | [`F64x4`] | 4 | AVX2 (`__m256d`) |
+//! | [`F64x8`] | 8 | AVX-512F (`__m512d`) |
+//!
+//! Every operation is the IEEE operation of the scalar code (add, sub, mul,
+//! div, sqrt, max; no fused multiply-add), so all bundles give bitwise the
+//! same results. The vector types wrap `std::arch` intrinsics: the compiler
+//! gets vector code directly instead of re-vectorizing long scalar blocks.
+//!
+//! **Invariant.** A value of [`F64x4`] or [`F64x8`] may only be made inside
+//! code that runs after [`crate::kernel::Simd::detect`] found the instruction
+//! set (the sweep's `row_avx2` / `row_avx512` and tests that check first).
+
+use crate::real::{Num, Storage};
+
+/// A bundle of [`Bundle::LANES`] cells, loaded from and stored to the
+/// population arrays.
+pub trait Bundle: Num + Send + Sync + 'static {
+    /// Cells per bundle.
+    const LANES: usize;
+    /// `LANES` consecutive values of an array of `T` from `p`, widened to `f64`.
+    ///
+    /// # Safety
+    /// `p .. p + LANES` must be readable.
+    unsafe fn load<T: Storage>(p: *const T) -> Self;
+    /// Store the bundle to `p .. p + LANES`, rounded to `T`.
+    ///
+    /// # Safety
+    /// `p .. p + LANES` must be writable, and no other thread may access it.
+    unsafe fn store<T: Storage>(self, p: *mut T);
+}
+
+impl Bundle for f64 {
+    const LANES: usize = 1;
+    #[inline(always)]
+    unsafe fn load<T: Storage>(p: *const T) -> f64 {
+        unsafe { *p }.to_f64()
+    }
+    #[inline(always)]
+    unsafe fn store<T: Storage>(self, p: *mut T) {
+        unsafe { *p = T::from_f64(self) }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub use x86::{F64x4, F64x8};
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::Bundle;
+    use crate::real::{Num, Storage};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
+
+    /// Four cells in an AVX register.
+    #[derive(Clone, Copy, Debug)]
+    pub struct F64x4(__m256d);
+
+    /// Eight cells in an AVX-512 register.
+    #[derive(Clone, Copy, Debug)]
+    pub struct F64x8(__m512d);
+
+    /// The arithmetic of a bundle type from its intrinsics.
+    macro_rules! bundle_arith {
+        ($t:ident, $add:ident, $sub:ident, $mul:ident, $div:ident, $xor:ident, $set1:ident,
+         $sqrt:ident, $max:ident) => {
+            // SAFETY (all blocks below): values of this type exist only on a
+            // CPU with the instruction set (module invariant).
+            impl Add for $t {
+                type Output = $t;
+                #[inline(always)]
+                fn add(self, o: $t) -> $t {
+                    $t(unsafe { $add(self.0, o.0) })
+                }
+            }
+            impl Sub for $t {
+                type Output = $t;
+                #[inline(always)]
+                fn sub(self, o: $t) -> $t {
+                    $t(unsafe { $sub(self.0, o.0) })
+                }
+            }
+            impl Mul for $t {
+                type Output = $t;
+                #[inline(always)]
+                fn mul(self, o: $t) -> $t {
+                    $t(unsafe { $mul(self.0, o.0) })
+                }
+            }
+            impl Div for $t {
+                type Output = $t;
+                #[inline(always)]
+                fn div(self, o: $t) -> $t {
+                    $t(unsafe { $div(self.0, o.0) })
+                }
+            }
+            impl Neg for $t {
+                type Output = $t;
+                /// Sign flip, as scalar negation.
+                #[inline(always)]
+                fn neg(self) -> $t {
+                    $t(unsafe { $xor(self.0, $set1(-0.0)) })
+                }
+            }
+            impl AddAssign for $t {
+                #[inline(always)]
+                fn add_assign(&mut self, o: $t) {
+                    *self = *self + o;
+                }
+            }
+            impl Num for $t {
+                #[inline(always)]
+                fn splat(v: f64) -> $t {
+                    $t(unsafe { $set1(v) })
+                }
+                #[inline(always)]
+                fn sqrt(self) -> $t {
+                    $t(unsafe { $sqrt(self.0) })
+                }
+                /// `self > o ? self : o` per lane, as [`f64::max`] on
+                /// non-NaN input.
+                #[inline(always)]
+                fn max(self, o: $t) -> $t {
+                    $t(unsafe { $max(self.0, o.0) })
+                }
+            }
+        };
+    }
+
+    bundle_arith!(
+        F64x4,
+        _mm256_add_pd,
+        _mm256_sub_pd,
+        _mm256_mul_pd,
+        _mm256_div_pd,
+        _mm256_xor_pd,
+        _mm256_set1_pd,
+        _mm256_sqrt_pd,
+        _mm256_max_pd
+    );
+    bundle_arith!(
+        F64x8,
+        _mm512_add_pd,
+        _mm512_sub_pd,
+        _mm512_mul_pd,
+        _mm512_div_pd,
+        xor512,
+        _mm512_set1_pd,
+        _mm512_sqrt_pd,
+        _mm512_max_pd
+    );
+
+    /// Bitwise xor of doubles with AVX-512F alone (`_mm512_xor_pd` needs DQ).
+    #[inline(always)]
+    unsafe fn xor512(a: __m512d, b: __m512d) -> __m512d {
+        unsafe {
+            _mm512_castsi512_pd(_mm512_xor_si512(
+                _mm512_castpd_si512(a),
+                _mm512_castpd_si512(b),
+            ))
+        }
+    }
+
+    impl Bundle for F64x4 {
+        const LANES: usize = 4;
+        #[inline(always)]
+        unsafe fn load<T: Storage>(p: *const T) -> F64x4 {
+            unsafe {
+                if T::BYTES == 8 {
+                    F64x4(_mm256_loadu_pd(p.cast()))
+                } else {
+                    F64x4(_mm256_cvtps_pd(_mm_loadu_ps(p.cast())))
+                }
+            }
+        }
+        #[inline(always)]
+        unsafe fn store<T: Storage>(self, p: *mut T) {
+            unsafe {
+                if T::BYTES == 8 {
+                    _mm256_storeu_pd(p.cast(), self.0)
+                } else {
+                    _mm_storeu_ps(p.cast(), _mm256_cvtpd_ps(self.0))
+                }
+            }
+        }
+    }
+
+    impl Bundle for F64x8 {
+        const LANES: usize = 8;
+        #[inline(always)]
+        unsafe fn load<T: Storage>(p: *const T) -> F64x8 {
+            unsafe {
+                if T::BYTES == 8 {
+                    F64x8(_mm512_loadu_pd(p.cast()))
+                } else {
+                    F64x8(_mm512_cvtps_pd(_mm256_loadu_ps(p.cast())))
+                }
+            }
+        }
+        #[inline(always)]
+        unsafe fn store<T: Storage>(self, p: *mut T) {
+            unsafe {
+                if T::BYTES == 8 {
+                    _mm512_storeu_pd(p.cast(), self.0)
+                } else {
+                    _mm256_storeu_ps(p.cast(), _mm512_cvtpd_ps(self.0))
+                }
+            }
+        }
+    }
+}
