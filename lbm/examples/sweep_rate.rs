@@ -5,6 +5,8 @@
 //! `cargo run --release -p lbm --example sweep_rate -- 192 20 bgk:f64 rr+wale:f32`
 //!
 //! Configurations are `operator[+wale]:precision`; default `trt:f64 rr:f64`.
+//! The size is `n` (an n^3 box) or `NXxNYxNZ` (e.g. `256x4x4`, long rows that
+//! fit in L2: the compute cost without the memory system).
 //! Besides wall-clock MLUPS it prints MLUPS per CPU-second of the process
 //! (Linux `/proc/self/stat`, 10 ms ticks), which is less sensitive to other
 //! jobs time-sharing the cores (not to their use of memory bandwidth).
@@ -26,24 +28,38 @@ fn cpu_seconds() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
-fn rate<T: Storage>(n: usize, op: Operator, wale: Option<f64>, steps: u64) -> (f64, Option<f64>) {
-    let mut cfg = FluidConfig::lattice([n, n, n], 1e-3, op);
+fn rate<T: Storage>(
+    dims: [usize; 3],
+    op: Operator,
+    wale: Option<f64>,
+    steps: u64,
+) -> (f64, Option<f64>) {
+    let mut cfg = FluidConfig::lattice(dims, 1e-3, op);
     cfg.wale_cw = wale;
     let mut f = Fluid::<T>::new(&cfg).expect("valid configuration");
-    let k = 2.0 * std::f64::consts::PI / n as f64;
+    let k = 2.0 * std::f64::consts::PI / dims[1] as f64;
     f.initialise(|p| (1.0, [0.03 * (k * p[1]).sin(), 0.01 * (k * p[2]).cos(), 0.0]));
     f.run(2).expect("warm-up steps");
     let (t, c) = (Instant::now(), cpu_seconds());
     f.run(steps).expect("timed steps");
     let (wall, cpu) = (t.elapsed().as_secs_f64(), cpu_seconds());
-    let updates = (n * n * n) as f64 * steps as f64 / 1e6;
+    let updates = (dims[0] * dims[1] * dims[2]) as f64 * steps as f64 / 1e6;
     let per_cpu = c.zip(cpu).map(|(a, b)| updates / (b - a));
     (updates / wall, per_cpu)
 }
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(192);
+    let size = args.next().unwrap_or_else(|| "192".into());
+    let dims: Vec<usize> = size.split('x').filter_map(|v| v.parse().ok()).collect();
+    let dims = match dims[..] {
+        [n] => [n, n, n],
+        [x, y, z] => [x, y, z],
+        _ => {
+            eprintln!("size {size:?}: give n or NXxNYxNZ");
+            std::process::exit(2);
+        }
+    };
     let steps: u64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(20);
     let mut configs: Vec<String> = args.collect();
     if configs.is_empty() {
@@ -60,8 +76,8 @@ fn main() {
             std::process::exit(2);
         };
         let ((mlups, per_cpu), bytes) = match prec {
-            "f64" => (rate::<f64>(n, operator, wale, steps), 8),
-            "f32" => (rate::<f32>(n, operator, wale, steps), 4),
+            "f64" => (rate::<f64>(dims, operator, wale, steps), 8),
+            "f32" => (rate::<f32>(dims, operator, wale, steps), 4),
             _ => {
                 eprintln!("unknown precision {prec:?} (f32, f64)");
                 std::process::exit(2);
@@ -69,6 +85,6 @@ fn main() {
         };
         let gb_s = mlups * 1e6 * bytes_per_update(bytes, wale.is_some()) as f64 / 1e9;
         let cpu = per_cpu.map_or("-".into(), |v| format!("{v:.1}"));
-        println!("{c:>12} {n}^3: {mlups:7.2} MLUPS ({gb_s:5.1} GB/s), {cpu} MLUP per CPU-s");
+        println!("{c:>12} {size}: {mlups:7.2} MLUPS ({gb_s:5.1} GB/s), {cpu} MLUP per CPU-s");
     }
 }

@@ -101,9 +101,6 @@ macro_rules! each_direction {
     };
 }
 
-/// Most lanes of any bundle (scratch size for the wrapped runs).
-const MAX_LANES: usize = 8;
-
 impl<T: Storage> Sweep<T> {
     /// Update one x-row `(y, z)` with bundles `V`; momentum exchanged with
     /// walls is added to `acc`.
@@ -112,7 +109,13 @@ impl<T: Storage> Sweep<T> {
     /// The pointers must be valid for the sizes in `self`, and no other
     /// thread may update the same row in this sweep.
     #[inline(always)]
-    pub unsafe fn row<V: Bundle, R: Relaxation, const ODD: bool, const LES: bool>(
+    pub unsafe fn row<
+        V: Bundle,
+        R: Relaxation,
+        const ODD: bool,
+        const LES: bool,
+        const FORCE: bool,
+    >(
         &self,
         op: &R,
         row: usize,
@@ -135,27 +138,30 @@ impl<T: Storage> Sweep<T> {
                 // the odd step's streaming and the WALE gradient reach one
                 // cell past the run: across the row's ends at x = 0, nx - 1
                 if (ODD || LES) && (x == 0 || x + V::LANES == nx) {
-                    unsafe { self.chunk::<V, R, ODD, LES, true>(op, &bases, x) };
+                    unsafe { self.chunk::<V, R, ODD, LES, FORCE, true>(op, &bases, x) };
                 } else {
-                    unsafe { self.chunk::<V, R, ODD, LES, false>(op, &bases, x) };
+                    unsafe { self.chunk::<V, R, ODD, LES, FORCE, false>(op, &bases, x) };
                 }
                 x += V::LANES;
             } else {
                 if unsafe { *self.kind.add(row0 + x) } != kind::SOLID {
-                    unsafe { self.cell::<R, ODD, LES>(op, &bases, x, [x, y, z], acc) };
+                    unsafe { self.cell::<R, ODD, LES, FORCE>(op, &bases, x, [x, y, z], acc) };
                 }
                 x += 1;
             }
         }
     }
 
+    /// Whether the `lanes` cells from `c` are all bulk (one load and compare
+    /// for the bundle sizes in use).
     #[inline(always)]
     unsafe fn all_bulk(&self, c: usize, lanes: usize) -> bool {
-        let mut all = true;
-        for l in 0..lanes {
-            all &= unsafe { *self.kind.add(c + l) } == kind::BULK;
+        let p = unsafe { self.kind.add(c) };
+        match lanes {
+            8 => unsafe { p.cast::<u64>().read_unaligned() == u64::from_ne_bytes([kind::BULK; 8]) },
+            4 => unsafe { p.cast::<u32>().read_unaligned() == u32::from_ne_bytes([kind::BULK; 4]) },
+            _ => (0..lanes).all(|l| unsafe { *p.add(l) } == kind::BULK),
         }
-        all
     }
 
     #[inline(always)]
@@ -176,7 +182,9 @@ impl<T: Storage> Sweep<T> {
     }
 
     /// Cells `x0 + shift ..` (one bundle) of the row starting at `base` in
-    /// the array `p`, wrapped around the row's ends if `WRAP`.
+    /// the array `p`, `shift` in -1, 0, 1. If `WRAP`, a bundle at either end
+    /// of the row takes its cell from across the other end: one vector load
+    /// inside the row, moved by a lane, plus that one cell.
     ///
     /// # Safety
     /// Without `WRAP` the cells must lie inside the row.
@@ -188,20 +196,25 @@ impl<T: Storage> Sweep<T> {
         x0: usize,
         shift: i32,
     ) -> V {
-        if WRAP && shift != 0 {
-            let mut buf = [0.0f64; MAX_LANES];
-            for (l, b) in buf.iter_mut().enumerate().take(V::LANES) {
-                let x = wrap((x0 + l) as isize + shift as isize, self.dims[0]);
-                *b = unsafe { *p.add(base + x) }.to_f64();
+        let nx = self.dims[0];
+        unsafe {
+            if WRAP && shift < 0 && x0 == 0 {
+                V::load(p.add(base)).shift_up((*p.add(base + nx - 1)).to_f64())
+            } else if WRAP && shift > 0 && x0 + V::LANES == nx {
+                V::load(p.add(base + x0)).shift_down((*p.add(base)).to_f64())
+            } else {
+                V::load(p.offset((base + x0) as isize + shift as isize))
             }
-            unsafe { V::load(buf.as_ptr()) }
-        } else {
-            let start = (base + x0) as isize + shift as isize;
-            unsafe { V::load(p.offset(start)) }
         }
     }
 
-    /// Store counterpart of [`Sweep::load_row`], into the populations.
+    /// Store counterpart of [`Sweep::load_row`], into the populations. At a
+    /// row end the vector store covers the bundle's own cells plus one slot
+    /// that belongs to the neighbouring cell of the same row (the next or the
+    /// previous bundle, updated by this thread before or after, never
+    /// concurrently): it gets back the value it holds; then the lane that
+    /// wraps around is stored alone (after the vector store, which covers it
+    /// when the row is a single bundle).
     ///
     /// # Safety
     /// As [`Sweep::load_row`]; the slots must be this bundle's to write.
@@ -213,16 +226,20 @@ impl<T: Storage> Sweep<T> {
         shift: i32,
         v: V,
     ) {
-        if WRAP && shift != 0 {
-            let mut buf = [0.0f64; MAX_LANES];
-            unsafe { v.store(buf.as_mut_ptr()) };
-            for (l, &b) in buf.iter().enumerate().take(V::LANES) {
-                let x = wrap((x0 + l) as isize + shift as isize, self.dims[0]);
-                unsafe { *self.pops.add(base + x) = T::from_f64(b) };
+        let (nx, last) = (self.dims[0], V::LANES - 1);
+        let p = self.pops;
+        unsafe {
+            if WRAP && shift < 0 && x0 == 0 {
+                let keep = (*p.add(base + last)).to_f64();
+                v.shift_down(keep).store(p.add(base));
+                *p.add(base + nx - 1) = T::from_f64(v.lane(0));
+            } else if WRAP && shift > 0 && x0 + V::LANES == nx {
+                let keep = (*p.add(base + x0)).to_f64();
+                v.shift_up(keep).store(p.add(base + x0));
+                *p.add(base) = T::from_f64(v.lane(last));
+            } else {
+                v.store(p.offset((base + x0) as isize + shift as isize))
             }
-        } else {
-            let start = (base + x0) as isize + shift as isize;
-            unsafe { v.store(self.pops.offset(start)) }
         }
     }
 
@@ -237,6 +254,7 @@ impl<T: Storage> Sweep<T> {
         R: Relaxation,
         const ODD: bool,
         const LES: bool,
+        const FORCE: bool,
         const WRAP: bool,
     >(
         &self,
@@ -257,13 +275,18 @@ impl<T: Storage> Sweep<T> {
                 unsafe { V::load(self.pops.add(i * n + here)) }
             };
         });
-        let uf = self.uniform_force;
-        let mut force = [V::splat(uf[0]), V::splat(uf[1]), V::splat(uf[2])];
-        if !self.force_field.is_null() {
-            for (a, fa) in force.iter_mut().enumerate() {
-                *fa += unsafe { V::load(self.force_field.add(a * n + here)) };
+        let force = if FORCE {
+            let uf = self.uniform_force;
+            let mut force = [V::splat(uf[0]), V::splat(uf[1]), V::splat(uf[2])];
+            if !self.force_field.is_null() {
+                for (a, fa) in force.iter_mut().enumerate() {
+                    *fa += unsafe { V::load(self.force_field.add(a * n + here)) };
+                }
             }
-        }
+            Some(force)
+        } else {
+            None
+        };
         let omega = if LES {
             // neighbours along x, y, z: (row base, x shift) of minus and plus
             let nb = [
@@ -324,7 +347,7 @@ impl<T: Storage> Sweep<T> {
 
     /// One fluid cell with per-link wall checks.
     #[inline(always)]
-    unsafe fn cell<R: Relaxation, const ODD: bool, const LES: bool>(
+    unsafe fn cell<R: Relaxation, const ODD: bool, const LES: bool, const FORCE: bool>(
         &self,
         op: &R,
         bases: &[usize; 9],
@@ -357,7 +380,8 @@ impl<T: Storage> Sweep<T> {
                 unsafe { *self.pops.add(i * n + here) }.to_f64()
             };
         }
-        let force = self.force_at(|off| unsafe { *self.force_field.add(off + here) });
+        let force =
+            FORCE.then(|| self.force_at(|off| unsafe { *self.force_field.add(off + here) }));
         let omega = if LES {
             let up = |c: usize, a: usize| unsafe { *self.u_prev.add(a * n + c) }.to_f64();
             let mut g = [[0.0; 3]; 3];
@@ -407,13 +431,19 @@ impl<T: Storage> Sweep<T> {
 /// As [`Sweep::row`], and the CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn row_avx2<T: Storage, R: Relaxation, const ODD: bool, const LES: bool>(
+unsafe fn row_avx2<
+    T: Storage,
+    R: Relaxation,
+    const ODD: bool,
+    const LES: bool,
+    const FORCE: bool,
+>(
     s: &Sweep<T>,
     op: &R,
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<crate::lanes::F64x4, R, ODD, LES>(op, row, acc) }
+    unsafe { s.row::<crate::lanes::F64x4, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
 /// The row update compiled for AVX-512, with 8-cell bundles.
@@ -422,26 +452,38 @@ unsafe fn row_avx2<T: Storage, R: Relaxation, const ODD: bool, const LES: bool>(
 /// As [`Sweep::row`], and the CPU must support AVX-512F.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2")]
-unsafe fn row_avx512<T: Storage, R: Relaxation, const ODD: bool, const LES: bool>(
+unsafe fn row_avx512<
+    T: Storage,
+    R: Relaxation,
+    const ODD: bool,
+    const LES: bool,
+    const FORCE: bool,
+>(
     s: &Sweep<T>,
     op: &R,
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<crate::lanes::F64x8, R, ODD, LES>(op, row, acc) }
+    unsafe { s.row::<crate::lanes::F64x8, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
 /// The row update of the portable path (single-cell bundles).
 ///
 /// # Safety
 /// As [`Sweep::row`].
-unsafe fn row_portable<T: Storage, R: Relaxation, const ODD: bool, const LES: bool>(
+unsafe fn row_portable<
+    T: Storage,
+    R: Relaxation,
+    const ODD: bool,
+    const LES: bool,
+    const FORCE: bool,
+>(
     s: &Sweep<T>,
     op: &R,
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<f64, R, ODD, LES>(op, row, acc) }
+    unsafe { s.row::<f64, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
 /// Instruction set the sweep uses.
@@ -491,15 +533,21 @@ fn sweep_with<T: Storage, R: Relaxation>(
     les: bool,
     simd: Simd,
 ) -> ObstacleMomentum {
-    match (odd, les) {
-        (false, false) => sweep_rows::<T, R, false, false>(s, op, simd),
-        (false, true) => sweep_rows::<T, R, false, true>(s, op, simd),
-        (true, false) => sweep_rows::<T, R, true, false>(s, op, simd),
-        (true, true) => sweep_rows::<T, R, true, true>(s, op, simd),
+    // whether any body force acts; without one the forcing terms are not computed
+    let force = !s.force_field.is_null() || s.uniform_force != [0.0; 3];
+    match (odd, les, force) {
+        (false, false, false) => sweep_rows::<T, R, false, false, false>(s, op, simd),
+        (false, false, true) => sweep_rows::<T, R, false, false, true>(s, op, simd),
+        (false, true, false) => sweep_rows::<T, R, false, true, false>(s, op, simd),
+        (false, true, true) => sweep_rows::<T, R, false, true, true>(s, op, simd),
+        (true, false, false) => sweep_rows::<T, R, true, false, false>(s, op, simd),
+        (true, false, true) => sweep_rows::<T, R, true, false, true>(s, op, simd),
+        (true, true, false) => sweep_rows::<T, R, true, true, false>(s, op, simd),
+        (true, true, true) => sweep_rows::<T, R, true, true, true>(s, op, simd),
     }
 }
 
-fn sweep_rows<T: Storage, R: Relaxation, const ODD: bool, const LES: bool>(
+fn sweep_rows<T: Storage, R: Relaxation, const ODD: bool, const LES: bool, const FORCE: bool>(
     s: &Sweep<T>,
     op: R,
     simd: Simd,
@@ -515,10 +563,10 @@ fn sweep_rows<T: Storage, R: Relaxation, const ODD: bool, const LES: bool>(
             unsafe {
                 match simd {
                     #[cfg(target_arch = "x86_64")]
-                    Simd::Avx512 => row_avx512::<T, R, ODD, LES>(s, &op, row, &mut acc),
+                    Simd::Avx512 => row_avx512::<T, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
                     #[cfg(target_arch = "x86_64")]
-                    Simd::Avx2 => row_avx2::<T, R, ODD, LES>(s, &op, row, &mut acc),
-                    _ => row_portable::<T, R, ODD, LES>(s, &op, row, &mut acc),
+                    Simd::Avx2 => row_avx2::<T, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
+                    _ => row_portable::<T, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
                 }
             }
             acc
@@ -561,6 +609,7 @@ mod tests {
         op: Operator,
         les: bool,
         field: bool,
+        uniform: bool,
         simd: Simd,
         state: &(Vec<f64>, Vec<f64>, Vec<f64>),
     ) -> (Vec<f64>, Vec<f64>) {
@@ -583,7 +632,11 @@ mod tests {
                 } else {
                     std::ptr::null()
                 },
-                uniform_force: [2e-5, -1e-5, 3e-5],
+                uniform_force: if uniform {
+                    [2e-5, -1e-5, 3e-5]
+                } else {
+                    [0.0; 3]
+                },
                 u_prev: u_prev.as_ptr(),
                 u_next: u_next.as_mut_ptr(),
                 nu: 0.01,
@@ -614,11 +667,28 @@ mod tests {
             let n = dims[0] * dims[1] * dims[2];
             let state = random_state(n, dims[0] as u64);
             for op in Operator::ALL {
-                for (les, field) in [(false, false), (true, false), (false, true), (true, true)] {
-                    let want = two_sweeps(dims, kind::EDGE, op, les, field, Simd::Portable, &state);
+                for (les, field, uniform) in [
+                    (false, false, false),
+                    (true, false, false),
+                    (false, false, true),
+                    (true, true, true),
+                    (false, true, false),
+                ] {
+                    let want = two_sweeps(
+                        dims,
+                        kind::EDGE,
+                        op,
+                        les,
+                        field,
+                        uniform,
+                        Simd::Portable,
+                        &state,
+                    );
                     for &simd in &sets {
-                        let got = two_sweeps(dims, kind::BULK, op, les, field, simd, &state);
-                        let what = format!("{dims:?} {op:?} les {les} field {field} {simd:?}");
+                        let got =
+                            two_sweeps(dims, kind::BULK, op, les, field, uniform, simd, &state);
+                        let what =
+                            format!("{dims:?} {op:?} les {les} force {field} {uniform} {simd:?}");
                         for (k, (a, b)) in got.0.iter().zip(&want.0).enumerate() {
                             assert_eq!(a.to_bits(), b.to_bits(), "{what}: slot {k}");
                         }

@@ -37,6 +37,12 @@ pub trait Bundle: Num + Send + Sync + 'static {
     /// # Safety
     /// `p .. p + LANES` must be writable, and no other thread may access it.
     unsafe fn store<T: Storage>(self, p: *mut T);
+    /// $[e, v_0, \dots, v_{L-2}]$: every lane moved up by one, `e` in lane 0.
+    fn shift_up(self, e: f64) -> Self;
+    /// $[v_1, \dots, v_{L-1}, e]$: every lane moved down by one, `e` in the last lane.
+    fn shift_down(self, e: f64) -> Self;
+    /// Lane `l < LANES`.
+    fn lane(self, l: usize) -> f64;
 }
 
 impl Bundle for f64 {
@@ -49,6 +55,28 @@ impl Bundle for f64 {
     unsafe fn store<T: Storage>(self, p: *mut T) {
         unsafe { *p = T::from_f64(self) }
     }
+    #[inline(always)]
+    fn shift_up(self, e: f64) -> f64 {
+        e
+    }
+    #[inline(always)]
+    fn shift_down(self, e: f64) -> f64 {
+        e
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> f64 {
+        self
+    }
+}
+
+/// Lane `l` of a bundle, through memory (for the rare single-lane stores).
+#[inline(always)]
+fn lane_of<V: Bundle>(v: V, l: usize) -> f64 {
+    let mut buf = [0.0f64; 8];
+    debug_assert!(V::LANES <= buf.len() && l < V::LANES);
+    // SAFETY: the buffer holds 8 >= LANES values
+    unsafe { v.store(buf.as_mut_ptr()) };
+    buf[l]
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -56,7 +84,7 @@ pub use x86::{F64x4, F64x8};
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::Bundle;
+    use super::{Bundle, lane_of};
     use crate::real::{Num, Storage};
     use std::arch::x86_64::*;
     use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
@@ -192,6 +220,26 @@ mod x86 {
                 }
             }
         }
+        #[inline(always)]
+        fn shift_up(self, e: f64) -> F64x4 {
+            // [v3, v0, v1, v2], then e into lane 0
+            unsafe {
+                let r = _mm256_permute4x64_pd::<0b10_01_00_11>(self.0);
+                F64x4(_mm256_blend_pd::<0b0001>(r, _mm256_set1_pd(e)))
+            }
+        }
+        #[inline(always)]
+        fn shift_down(self, e: f64) -> F64x4 {
+            // [v1, v2, v3, v0], then e into lane 3
+            unsafe {
+                let r = _mm256_permute4x64_pd::<0b00_11_10_01>(self.0);
+                F64x4(_mm256_blend_pd::<0b1000>(r, _mm256_set1_pd(e)))
+            }
+        }
+        #[inline(always)]
+        fn lane(self, l: usize) -> f64 {
+            lane_of(self, l)
+        }
     }
 
     impl Bundle for F64x8 {
@@ -215,6 +263,32 @@ mod x86 {
                     _mm256_storeu_ps(p.cast(), _mm512_cvtpd_ps(self.0))
                 }
             }
+        }
+        #[inline(always)]
+        fn shift_up(self, e: f64) -> F64x8 {
+            // lanes 7.. of the 16-lane concatenation [e x 8, v]
+            unsafe {
+                let (v, e) = (
+                    _mm512_castpd_si512(self.0),
+                    _mm512_castpd_si512(_mm512_set1_pd(e)),
+                );
+                F64x8(_mm512_castsi512_pd(_mm512_alignr_epi64::<7>(v, e)))
+            }
+        }
+        #[inline(always)]
+        fn shift_down(self, e: f64) -> F64x8 {
+            // lanes 1.. of the 16-lane concatenation [v, e x 8]
+            unsafe {
+                let (v, e) = (
+                    _mm512_castpd_si512(self.0),
+                    _mm512_castpd_si512(_mm512_set1_pd(e)),
+                );
+                F64x8(_mm512_castsi512_pd(_mm512_alignr_epi64::<1>(e, v)))
+            }
+        }
+        #[inline(always)]
+        fn lane(self, l: usize) -> f64 {
+            lane_of(self, l)
         }
     }
 }

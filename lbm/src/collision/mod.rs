@@ -197,29 +197,59 @@ pub(crate) fn add_scaled<N: Num>(acc: &mut N, coef: f64, v: N) {
     }
 }
 
+/// A sum of terms with lattice coefficients known at compile time that
+/// starts empty: IEEE arithmetic cannot drop a `0.0 + x` (it turns -0 into
+/// +0), so a sum started at zero would cost one add more.
+#[derive(Clone, Copy)]
+pub(crate) struct Sum<N>(Option<N>);
+
+impl<N: Num> Sum<N> {
+    pub(crate) const EMPTY: Sum<N> = Sum(None);
+
+    #[inline(always)]
+    pub(crate) fn add(&mut self, coef: f64, v: N) {
+        if coef == 0.0 {
+            return;
+        }
+        self.0 = Some(match self.0 {
+            None if coef == 1.0 => v,
+            None if coef == -1.0 => -v,
+            None => N::splat(coef) * v,
+            Some(mut a) => {
+                add_scaled(&mut a, coef, v);
+                a
+            }
+        });
+    }
+
+    #[inline(always)]
+    pub(crate) fn get(self) -> N {
+        self.0.unwrap_or(N::splat(0.0))
+    }
+}
+
 /// $\sum_i \tilde f_i$, $\sum_i \mathbf c_i \tilde f_i$ and $\sum_i \mathbf c_i\mathbf c_i \tilde f_i$
 /// (xx, yy, zz, xy, xz, yz) of shifted populations, summed over opposite pairs.
 #[inline(always)]
 pub fn raw_moments<N: Num>(f: &[N; Q]) -> (N, [N; 3], [N; 6]) {
-    let zero = N::splat(0.0);
     let mut m0 = f[0];
-    let mut m1 = [zero; 3];
-    let mut m2 = [zero; 6];
+    let mut m1 = [Sum::EMPTY; 3];
+    let mut m2 = [Sum::EMPTY; 6];
     unroll!(i in [1, 3, 5, 7, 9, 11, 13, 15, 17] {
         let (s, d) = (f[i] + f[OPP[i]], f[i] - f[OPP[i]]);
         let c = CF[i];
         m0 += s;
-        add_scaled(&mut m1[0], c[0], d);
-        add_scaled(&mut m1[1], c[1], d);
-        add_scaled(&mut m1[2], c[2], d);
-        add_scaled(&mut m2[0], c[0] * c[0], s);
-        add_scaled(&mut m2[1], c[1] * c[1], s);
-        add_scaled(&mut m2[2], c[2] * c[2], s);
-        add_scaled(&mut m2[3], c[0] * c[1], s);
-        add_scaled(&mut m2[4], c[0] * c[2], s);
-        add_scaled(&mut m2[5], c[1] * c[2], s);
+        m1[0].add(c[0], d);
+        m1[1].add(c[1], d);
+        m1[2].add(c[2], d);
+        m2[0].add(c[0] * c[0], s);
+        m2[1].add(c[1] * c[1], s);
+        m2[2].add(c[2] * c[2], s);
+        m2[3].add(c[0] * c[1], s);
+        m2[4].add(c[0] * c[2], s);
+        m2[5].add(c[1] * c[2], s);
     });
-    (m0, m1, m2)
+    (m0, m1.map(Sum::get), m2.map(Sum::get))
 }
 
 /// Forcing-corrected non-equilibrium second moment from the raw second
@@ -230,6 +260,17 @@ pub fn raw_moments<N: Num>(f: &[N; Q]) -> (N, [N; 3], [N; 6]) {
 /// $\sum_i \mathbf c_i\mathbf c_i G_i = \mathbf u\mathbf F + \mathbf F\mathbf u$ on D3Q19.
 #[inline(always)]
 pub fn nonequilibrium_from_moments<N: Num>(rho: N, u: [N; 3], m2: [N; 6], force: [N; 3]) -> [N; 6] {
+    nonequilibrium_second_moment(rho, u, m2, Some(force))
+}
+
+/// [`nonequilibrium_from_moments`], without the force terms for `None`.
+#[inline(always)]
+fn nonequilibrium_second_moment<N: Num>(
+    rho: N,
+    u: [N; 3],
+    m2: [N; 6],
+    force: Option<[N; 3]>,
+) -> [N; 6] {
     let iso = N::splat(CS2) * (rho - N::splat(1.0));
     [
         nonequilibrium_entry(rho, u, force, 0, 0, m2[0]) - iso,
@@ -243,12 +284,24 @@ pub fn nonequilibrium_from_moments<N: Num>(rho: N, u: [N; 3], m2: [N; 6], force:
 
 /// $m_{ab} - \rho u_a u_b + \tfrac12(u_a F_b + u_b F_a)$.
 #[inline(always)]
-fn nonequilibrium_entry<N: Num>(rho: N, u: [N; 3], force: [N; 3], a: usize, b: usize, m: N) -> N {
-    m - rho * u[a] * u[b] + N::splat(0.5) * (u[a] * force[b] + u[b] * force[a])
+fn nonequilibrium_entry<N: Num>(
+    rho: N,
+    u: [N; 3],
+    force: Option<[N; 3]>,
+    a: usize,
+    b: usize,
+    m: N,
+) -> N {
+    let e = m - rho * u[a] * u[b];
+    match force {
+        Some(f) => e + N::splat(0.5) * (u[a] * f[b] + u[b] * f[a]),
+        None => e,
+    }
 }
 
-/// One collision in place on the shifted populations of a cell (or of
-/// [`crate::lanes::Bundle`] of cells). Returns $(\rho, \mathbf u)$.
+/// One collision in place on the shifted populations of a cell (or of a
+/// [`crate::lanes::Bundle`] of cells), with body force `force` (`None`: no
+/// force, and no forcing terms computed). Returns $(\rho, \mathbf u)$.
 ///
 /// Per opposite pair $(i, \bar i)$, with $q = (\rho - 1) - \tfrac32\rho u^2 + \tfrac92\rho(\mathbf c_i\cdot\mathbf u)^2$
 /// and $g = \tfrac92(\mathbf c_i\cdot\mathbf u)(\mathbf c_i\cdot\mathbf F) - \tfrac32\,\mathbf u\cdot\mathbf F$ (the even parts
@@ -259,7 +312,7 @@ fn nonequilibrium_entry<N: Num>(rho: N, u: [N; 3], force: [N; 3], a: usize, b: u
 pub fn collide<N: Num, R: Relaxation>(
     op: &R,
     f: &mut [N; Q],
-    force: [N; 3],
+    force: Option<[N; 3]>,
     omega: N,
 ) -> (N, [N; 3]) {
     let one = N::splat(1.0);
@@ -267,43 +320,65 @@ pub fn collide<N: Num, R: Relaxation>(
     let (m0, m1, m2) = raw_moments(f);
     let rho = one + m0;
     let inv = one / rho;
-    let u = [
-        (m1[0] + half * force[0]) * inv,
-        (m1[1] + half * force[1]) * inv,
-        (m1[2] + half * force[2]) * inv,
-    ];
-    let a2 = nonequilibrium_from_moments(rho, u, m2, force);
+    let u = match force {
+        Some(fo) => [
+            (m1[0] + half * fo[0]) * inv,
+            (m1[1] + half * fo[1]) * inv,
+            (m1[2] + half * fo[2]) * inv,
+        ],
+        None => [m1[0] * inv, m1[1] * inv, m1[2] * inv],
+    };
+    let a2 = nonequilibrium_second_moment(rho, u, m2, force);
     let cell = op.prepare(&CellMoments { rho, u, a2 }, omega);
     let usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    let uf = u[0] * force[0] + u[1] * force[1] + u[2] * force[2];
     let base = (rho - one) - N::splat(1.5) * rho * usq;
-    let g0 = N::splat(1.5) * uf;
+    // 3/2 u.F, the even part of G/(2w) at c = 0. (No closures on this path:
+    // they are not reliably inlined into the AVX functions of the sweep.)
+    #[allow(clippy::manual_map)]
+    let g0 = match force {
+        Some(fo) => Some(N::splat(1.5) * (u[0] * fo[0] + u[1] * fo[1] + u[2] * fo[2])),
+        None => None,
+    };
     let rho45 = N::splat(4.5) * rho;
     let rho3 = N::splat(3.0) * rho;
     {
         let w = N::splat(W[0]);
-        let fneq0 = f[0] - w * (base + g0);
+        let (a, b) = match g0 {
+            Some(g0) => (w * (base + g0), w * (base - g0)),
+            None => (w * base, w * base),
+        };
+        let fneq0 = f[0] - a;
         let (r0, _) = op.relax_pair(&cell, 0, fneq0, fneq0);
-        f[0] = w * (base - g0) + r0;
+        f[0] = b + r0;
     }
     unroll!(i in [1, 3, 5, 7, 9, 11, 13, 15, 17] {
         let o = OPP[i];
         let w = N::splat(W[i]);
         let c = CF[i];
-        let mut cu = N::splat(0.0);
-        let mut cf = N::splat(0.0);
-        add_scaled(&mut cu, c[0], u[0]);
-        add_scaled(&mut cu, c[1], u[1]);
-        add_scaled(&mut cu, c[2], u[2]);
-        add_scaled(&mut cf, c[0], force[0]);
-        add_scaled(&mut cf, c[1], force[1]);
-        add_scaled(&mut cf, c[2], force[2]);
+        let mut cu = Sum::EMPTY;
+        cu.add(c[0], u[0]);
+        cu.add(c[1], u[1]);
+        cu.add(c[2], u[2]);
+        let cu = cu.get();
         let q = base + rho45 * cu * cu;
-        let g = N::splat(4.5) * cu * cf - g0;
         let r = rho3 * cu;
-        let h = N::splat(1.5) * cf;
-        let (ea, eb) = (w * (q - g), w * (q + g));
-        let (oa, ob) = (w * (r - h), w * (r + h));
+        // f^eq -+ G/2 = (ea | eb) + (oa | ob) for i, (ea | eb) - (oa | ob) for OPP[i]
+        let (ea, eb, oa, ob) = match (force, g0) {
+            (Some(fo), Some(g0)) => {
+                let mut cf = Sum::EMPTY;
+                cf.add(c[0], fo[0]);
+                cf.add(c[1], fo[1]);
+                cf.add(c[2], fo[2]);
+                let cf = cf.get();
+                let g = N::splat(4.5) * cu * cf - g0;
+                let h = N::splat(1.5) * cf;
+                (w * (q - g), w * (q + g), w * (r - h), w * (r + h))
+            }
+            _ => {
+                let (e, od) = (w * q, w * r);
+                (e, e, od, od)
+            }
+        };
         let (ri, ro) = op.relax_pair(&cell, i, f[i] - (ea + oa), f[o] - (ea - oa));
         f[i] = (eb + ob) + ri;
         f[o] = (eb - ob) + ro;
@@ -374,9 +449,9 @@ mod tests {
 
     fn collide_op(op: Operator, f: &mut [f64; Q], force: [f64; 3], omega: f64) -> (f64, [f64; 3]) {
         match op {
-            Operator::Bgk => collide(&Bgk, f, force, omega),
-            Operator::Trt => collide(&Trt::default(), f, force, omega),
-            Operator::RecursiveRegularized => collide(&RecursiveRegularized, f, force, omega),
+            Operator::Bgk => collide(&Bgk, f, Some(force), omega),
+            Operator::Trt => collide(&Trt::default(), f, Some(force), omega),
+            Operator::RecursiveRegularized => collide(&RecursiveRegularized, f, Some(force), omega),
         }
     }
 
@@ -399,6 +474,22 @@ mod tests {
             }
             // populations are O(0.1); 19-term sums in a different order
             assert!(worst < 1e-15, "{op:?}: worst difference {worst:.2e}");
+            // no force: the forcing terms are left out, not computed as zero
+            for seed in 0..50 {
+                let (f0, _, omega) = state(seed);
+                let (mut a, mut b) = (f0, f0);
+                match op {
+                    Operator::Bgk => collide(&Bgk, &mut a, None, omega),
+                    Operator::Trt => collide(&Trt::default(), &mut a, None, omega),
+                    Operator::RecursiveRegularized => {
+                        collide(&RecursiveRegularized, &mut a, None, omega)
+                    }
+                };
+                reference::collide(op, &mut b, [0.0; 3], omega);
+                for i in 0..Q {
+                    assert!((a[i] - b[i]).abs() < 1e-15, "{op:?} without force, {i}");
+                }
+            }
         }
     }
 
@@ -438,10 +529,10 @@ mod tests {
             let force: [V; 3] = std::array::from_fn(|a| gather(&|l| fo_all[l][a]));
             let omega = gather(&|l| om_all[l]);
             match op {
-                Operator::Bgk => collide(&Bgk, &mut f, force, omega),
-                Operator::Trt => collide(&Trt::default(), &mut f, force, omega),
+                Operator::Bgk => collide(&Bgk, &mut f, Some(force), omega),
+                Operator::Trt => collide(&Trt::default(), &mut f, Some(force), omega),
                 Operator::RecursiveRegularized => {
-                    collide(&RecursiveRegularized, &mut f, force, omega)
+                    collide(&RecursiveRegularized, &mut f, Some(force), omega)
                 }
             };
             for i in 0..Q {

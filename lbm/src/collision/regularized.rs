@@ -17,7 +17,7 @@
 //! Filtering out the non-hydrodynamic (ghost) content is what keeps the
 //! operator stable as $\tau \to 1/2$.
 
-use super::{CellMoments, Relaxation, add_scaled, unroll};
+use super::{CellMoments, Relaxation, Sum, add_scaled, unroll};
 use crate::lattice::{CF, CS2, Q, W};
 use crate::real::Num;
 
@@ -160,10 +160,11 @@ impl Relaxation for RecursiveRegularized {
         add_scaled(&mut even, c[0] * c[1], r.o[0]);
         add_scaled(&mut even, c[0] * c[2], r.o[1]);
         add_scaled(&mut even, c[1] * c[2], r.o[2]);
-        let mut odd = N::splat(0.0);
+        let mut odd = Sum::EMPTY;
         unroll!(k in [0, 1, 2, 3, 4, 5] {
-            add_scaled(&mut odd, psi(k, i), r.b3[k]);
+            odd.add(psi(k, i), r.b3[k]);
         });
+        let odd = odd.get();
         let w = N::splat(W[i]);
         (w * (even + odd), w * (even - odd))
     }
