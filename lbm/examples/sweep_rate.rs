@@ -5,8 +5,10 @@
 //! `cargo run --release -p lbm --example sweep_rate -- 192 20 bgk:f64 rr+wale:f32`
 //!
 //! Configurations are `operator[+wale]:precision`; default `trt:f64 rr:f64`.
-//! The size is `n` (an n^3 box) or `NXxNYxNZ` (e.g. `256x4x4`, long rows that
-//! fit in L2: the compute cost without the memory system).
+//! The size is `n` (an n^3 box), `NXxNYxNZ` (e.g. `256x4x4`, long rows that
+//! fit in L2: the compute cost without the memory system), or `cavityN`: the
+//! ellipsoid of `lbm::bench::cavity_mlups` in an N^3 box, counting fluid-node
+//! updates only.
 //! Besides wall-clock MLUPS it prints MLUPS per CPU-second of the process
 //! (Linux `/proc/self/stat`, 10 ms ticks), which is less sensitive to other
 //! jobs time-sharing the cores (not to their use of memory bandwidth).
@@ -30,6 +32,7 @@ fn cpu_seconds() -> Option<f64> {
 
 fn rate<T: Storage>(
     dims: [usize; 3],
+    cavity: bool,
     op: Operator,
     wale: Option<f64>,
     steps: u64,
@@ -37,13 +40,31 @@ fn rate<T: Storage>(
     let mut cfg = FluidConfig::lattice(dims, 1e-3, op);
     cfg.wale_cw = wale;
     let mut f = Fluid::<T>::new(&cfg).expect("valid configuration");
-    let k = 2.0 * std::f64::consts::PI / dims[1] as f64;
-    f.initialise(|p| (1.0, [0.03 * (k * p[1]).sin(), 0.01 * (k * p[2]).cos(), 0.0]));
+    if cavity {
+        // as lbm::bench::cavity_mlups: semi-axes (0.28, 0.28, 0.45) n
+        let n = dims[0];
+        let c = 0.5 * (n as f64 - 1.0);
+        let (a, b) = (0.28 * n as f64, 0.45 * n as f64);
+        for z in 0..n {
+            for y in 0..n {
+                for x in 0..n {
+                    let (dx, dy, dz) = (x as f64 - c, y as f64 - c, z as f64 - c);
+                    if (dx * dx + dy * dy) / (a * a) + dz * dz / (b * b) > 1.0 {
+                        f.set_solid([x, y, z], 0).expect("inside the grid");
+                    }
+                }
+            }
+        }
+        f.initialise(|p| (1.0, [0.01 * ((p[2] - c) / b).sin(), 0.0, 0.0]));
+    } else {
+        let k = 2.0 * std::f64::consts::PI / dims[1] as f64;
+        f.initialise(|p| (1.0, [0.03 * (k * p[1]).sin(), 0.01 * (k * p[2]).cos(), 0.0]));
+    }
     f.run(2).expect("warm-up steps");
     let (t, c) = (Instant::now(), cpu_seconds());
     f.run(steps).expect("timed steps");
     let (wall, cpu) = (t.elapsed().as_secs_f64(), cpu_seconds());
-    let updates = (dims[0] * dims[1] * dims[2]) as f64 * steps as f64 / 1e6;
+    let updates = f.fluid_cells() as f64 * steps as f64 / 1e6;
     let per_cpu = c.zip(cpu).map(|(a, b)| updates / (b - a));
     (updates / wall, per_cpu)
 }
@@ -51,7 +72,12 @@ fn rate<T: Storage>(
 fn main() {
     let mut args = std::env::args().skip(1);
     let size = args.next().unwrap_or_else(|| "192".into());
-    let dims: Vec<usize> = size.split('x').filter_map(|v| v.parse().ok()).collect();
+    let cavity = size.starts_with("cavity");
+    let dims: Vec<usize> = size
+        .trim_start_matches("cavity")
+        .split('x')
+        .filter_map(|v| v.parse().ok())
+        .collect();
     let dims = match dims[..] {
         [n] => [n, n, n],
         [x, y, z] => [x, y, z],
@@ -76,8 +102,8 @@ fn main() {
             std::process::exit(2);
         };
         let ((mlups, per_cpu), bytes) = match prec {
-            "f64" => (rate::<f64>(dims, operator, wale, steps), 8),
-            "f32" => (rate::<f32>(dims, operator, wale, steps), 4),
+            "f64" => (rate::<f64>(dims, cavity, operator, wale, steps), 8),
+            "f32" => (rate::<f32>(dims, cavity, operator, wale, steps), 4),
             _ => {
                 eprintln!("unknown precision {prec:?} (f32, f64)");
                 std::process::exit(2);

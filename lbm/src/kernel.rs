@@ -22,14 +22,23 @@
 //!
 //! **Paths.** The sweep goes row by row (x-rows, rows in parallel). The nine
 //! neighbour rows of a row are found once, so a bulk cell's 19 sources and
-//! destinations are fixed offsets from it. Runs of [`Bundle::LANES`] bulk
-//! cells (fluid, 18 fluid neighbours, not on a non-periodic face) go through
-//! [`Sweep::chunk`]: one vector load and one vector store per direction
-//! (in the odd step at x offsets -1, 0, +1 within the neighbour rows), no
-//! per-cell checks; only the two runs at the ends of a row wrap around in x
-//! per lane. All other fluid cells go through [`Sweep::cell`], with per-link
-//! wall checks. Both call the same [`collide`]. The bundle is an AVX-512 or
-//! AVX2 register, or a single `f64` on the portable path ([`crate::lanes`]).
+//! destinations are fixed offsets from it. The row is cut into runs by cell
+//! kind (8 flags per compare):
+//!
+//! - [`Bundle::LANES`] bulk cells (fluid, 18 fluid neighbours, not on a
+//!   non-periodic face) go through [`Sweep::chunk`]: one vector load and one
+//!   vector store per direction (in the odd step at x offsets -1, 0, +1
+//!   within the neighbour rows), no per-cell checks;
+//! - the same, as an *edge* bundle, where a run of bulk cells ends before a
+//!   full bundle (masked loads and stores), or where the bundle touches an end
+//!   of a periodic row (the one lane that wraps around is moved in or out
+//!   alone);
+//! - solid cells are skipped;
+//! - every other fluid cell goes through [`Sweep::cell`], with per-link wall
+//!   checks.
+//!
+//! Both paths call the same [`collide`]. The bundle is an AVX-512 or AVX2
+//! register, or a single `f64` on the portable path ([`crate::lanes`]).
 
 use crate::collision::{Bgk, Operator, RecursiveRegularized, Relaxation, Trt, collide, unroll};
 use crate::lanes::Bundle;
@@ -134,34 +143,53 @@ impl<T: Storage> Sweep<T> {
         let row0 = bases[4];
         let mut x = 0;
         while x < nx {
-            if x + V::LANES <= nx && unsafe { self.all_bulk(row0 + x, V::LANES) } {
+            let room = nx - x;
+            let k = unsafe { self.run_of(row0 + x, room.min(V::LANES), kind::BULK) };
+            if k == V::LANES {
                 // the odd step's streaming and the WALE gradient reach one
-                // cell past the run: across the row's ends at x = 0, nx - 1
-                if (ODD || LES) && (x == 0 || x + V::LANES == nx) {
-                    unsafe { self.chunk::<V, R, ODD, LES, FORCE, true>(op, &bases, x) };
+                // cell past the bundle: across the row's ends at x = 0, nx - 1
+                if (ODD || LES) && (x == 0 || x + k == nx) {
+                    unsafe { self.chunk::<V, R, ODD, LES, FORCE, true>(op, &bases, x, k) };
                 } else {
-                    unsafe { self.chunk::<V, R, ODD, LES, FORCE, false>(op, &bases, x) };
+                    unsafe { self.chunk::<V, R, ODD, LES, FORCE, false>(op, &bases, x, k) };
                 }
-                x += V::LANES;
+                x += k;
+            } else if k > 0 {
+                // the end of a run of bulk cells: one masked bundle
+                unsafe { self.chunk::<V, R, ODD, LES, FORCE, true>(op, &bases, x, k) };
+                x += k;
+            } else if unsafe { *self.kind.add(row0 + x) } == kind::SOLID {
+                x += unsafe { self.run_of(row0 + x, room, kind::SOLID) };
             } else {
-                if unsafe { *self.kind.add(row0 + x) } != kind::SOLID {
-                    unsafe { self.cell::<R, ODD, LES, FORCE>(op, &bases, x, [x, y, z], acc) };
-                }
+                unsafe { self.cell::<R, ODD, LES, FORCE>(op, &bases, x, [x, y, z], acc) };
                 x += 1;
             }
         }
     }
 
-    /// Whether the `lanes` cells from `c` are all bulk (one load and compare
-    /// for the bundle sizes in use).
+    /// How many of the `most` cells from `c` on, counted from `c`, are of
+    /// kind `k` before the first that is not (8 flags per compare).
     #[inline(always)]
-    unsafe fn all_bulk(&self, c: usize, lanes: usize) -> bool {
-        let p = unsafe { self.kind.add(c) };
-        match lanes {
-            8 => unsafe { p.cast::<u64>().read_unaligned() == u64::from_ne_bytes([kind::BULK; 8]) },
-            4 => unsafe { p.cast::<u32>().read_unaligned() == u32::from_ne_bytes([kind::BULK; 4]) },
-            _ => (0..lanes).all(|l| unsafe { *p.add(l) } == kind::BULK),
+    unsafe fn run_of(&self, c: usize, most: usize, k: u8) -> usize {
+        let mut run = 0;
+        while run < most {
+            let at = c + run;
+            if at + 8 <= self.n {
+                let w = u64::from_le_bytes(unsafe {
+                    self.kind.add(at).cast::<[u8; 8]>().read_unaligned()
+                });
+                let other = w ^ u64::from_le_bytes([k; 8]);
+                if other != 0 {
+                    return (run + other.trailing_zeros() as usize / 8).min(most);
+                }
+                run += 8;
+            } else if unsafe { *self.kind.add(at) } == k {
+                run += 1;
+            } else {
+                return run;
+            }
         }
+        most
     }
 
     #[inline(always)]
@@ -181,73 +209,74 @@ impl<T: Storage> Sweep<T> {
         N::splat(1.0) / (N::splat(3.0) * (N::splat(self.nu) + nu_t) + N::splat(0.5))
     }
 
-    /// Cells `x0 + shift ..` (one bundle) of the row starting at `base` in
-    /// the array `p`, `shift` in -1, 0, 1. If `WRAP`, a bundle at either end
-    /// of the row takes its cell from across the other end: one vector load
-    /// inside the row, moved by a lane, plus that one cell.
+    /// Cells `x0 + shift .. x0 + shift + k` of the row starting at `base` in
+    /// the array `p`, `shift` in -1, 0, 1, as a bundle (lanes past `k` are 0).
+    /// Without `EDGE`, `k` is the full bundle and the cells lie inside the
+    /// row. With `EDGE` the bundle may be partial (masked load), and at the
+    /// row's ends it takes one cell from across the other end (the axis is
+    /// periodic there, or the cells would not be bulk).
     ///
     /// # Safety
-    /// Without `WRAP` the cells must lie inside the row.
+    /// The cells (after wrapping) must lie in the array.
     #[inline(always)]
-    unsafe fn load_row<V: Bundle, U: Storage, const WRAP: bool>(
+    unsafe fn load_row<V: Bundle, U: Storage, const EDGE: bool>(
         &self,
         p: *const U,
         base: usize,
-        x0: usize,
+        (x0, k): (usize, usize),
         shift: i32,
     ) -> V {
         let nx = self.dims[0];
         unsafe {
-            if WRAP && shift < 0 && x0 == 0 {
-                V::load(p.add(base)).shift_up((*p.add(base + nx - 1)).to_f64())
-            } else if WRAP && shift > 0 && x0 + V::LANES == nx {
-                V::load(p.add(base + x0)).shift_down((*p.add(base)).to_f64())
-            } else {
+            if !EDGE {
                 V::load(p.offset((base + x0) as isize + shift as isize))
+            } else if shift < 0 && x0 == 0 {
+                V::load_n(p.add(base), k - 1).shift_up((*p.add(base + nx - 1)).to_f64())
+            } else if shift > 0 && x0 + k == nx {
+                V::load_n(p.add(base + x0 + 1), k - 1).set_lane(k - 1, (*p.add(base)).to_f64())
+            } else {
+                V::load_n(p.offset((base + x0) as isize + shift as isize), k)
             }
         }
     }
 
-    /// Store counterpart of [`Sweep::load_row`], into the populations. At a
-    /// row end the vector store covers the bundle's own cells plus one slot
-    /// that belongs to the neighbouring cell of the same row (the next or the
-    /// previous bundle, updated by this thread before or after, never
-    /// concurrently): it gets back the value it holds; then the lane that
-    /// wraps around is stored alone (after the vector store, which covers it
-    /// when the row is a single bundle).
+    /// Store counterpart of [`Sweep::load_row`], into the populations: the
+    /// lane that wraps around a row end is stored alone, the others by one
+    /// masked store.
     ///
     /// # Safety
     /// As [`Sweep::load_row`]; the slots must be this bundle's to write.
     #[inline(always)]
-    unsafe fn store_row<V: Bundle, const WRAP: bool>(
+    unsafe fn store_row<V: Bundle, const EDGE: bool>(
         &self,
         base: usize,
-        x0: usize,
+        (x0, k): (usize, usize),
         shift: i32,
         v: V,
     ) {
-        let (nx, last) = (self.dims[0], V::LANES - 1);
+        let nx = self.dims[0];
         let p = self.pops;
         unsafe {
-            if WRAP && shift < 0 && x0 == 0 {
-                let keep = (*p.add(base + last)).to_f64();
-                v.shift_down(keep).store(p.add(base));
-                *p.add(base + nx - 1) = T::from_f64(v.lane(0));
-            } else if WRAP && shift > 0 && x0 + V::LANES == nx {
-                let keep = (*p.add(base + x0)).to_f64();
-                v.shift_up(keep).store(p.add(base + x0));
-                *p.add(base) = T::from_f64(v.lane(last));
-            } else {
+            if !EDGE {
                 v.store(p.offset((base + x0) as isize + shift as isize))
+            } else if shift < 0 && x0 == 0 {
+                v.shift_down(0.0).store_n(p.add(base), k - 1);
+                *p.add(base + nx - 1) = T::from_f64(v.lane(0));
+            } else if shift > 0 && x0 + k == nx {
+                v.store_n(p.add(base + x0 + 1), k - 1);
+                *p.add(base) = T::from_f64(v.lane(k - 1));
+            } else {
+                v.store_n(p.offset((base + x0) as isize + shift as isize), k)
             }
         }
     }
 
-    /// One bundle of bulk cells starting at `x0` of the row; `WRAP` if the
-    /// bundle touches either end of the row (x is then periodic).
+    /// One bundle of `k` bulk cells starting at `x0` of the row; `EDGE` if it
+    /// is partial (`k < LANES`) or touches either end of the row (x is then
+    /// periodic).
     ///
     /// # Safety
-    /// As [`Sweep::row`]; the cells `x0 .. x0 + V::LANES` must be bulk.
+    /// As [`Sweep::row`]; the cells `x0 .. x0 + k` must be bulk.
     #[inline(always)]
     unsafe fn chunk<
         V: Bundle,
@@ -255,12 +284,13 @@ impl<T: Storage> Sweep<T> {
         const ODD: bool,
         const LES: bool,
         const FORCE: bool,
-        const WRAP: bool,
+        const EDGE: bool,
     >(
         &self,
         op: &R,
         bases: &[usize; 9],
         x0: usize,
+        k: usize,
     ) {
         let n = self.n;
         let here = bases[4] + x0;
@@ -270,9 +300,9 @@ impl<T: Storage> Sweep<T> {
                 // f_i(x) sits in slot OPP[i] of x - c_i
                 let j = OPP[i];
                 let base = j * n + bases[row_slot(j)];
-                unsafe { self.load_row::<V, T, WRAP>(self.pops, base, x0, C[j][0]) }
+                unsafe { self.load_row::<V, T, EDGE>(self.pops, base, (x0, k), C[j][0]) }
             } else {
-                unsafe { V::load(self.pops.add(i * n + here)) }
+                unsafe { self.load_row::<V, T, EDGE>(self.pops, i * n + bases[4], (x0, k), 0) }
             };
         });
         let force = if FORCE {
@@ -280,7 +310,9 @@ impl<T: Storage> Sweep<T> {
             let mut force = [V::splat(uf[0]), V::splat(uf[1]), V::splat(uf[2])];
             if !self.force_field.is_null() {
                 for (a, fa) in force.iter_mut().enumerate() {
-                    *fa += unsafe { V::load(self.force_field.add(a * n + here)) };
+                    let at = a * n + bases[4];
+                    *fa +=
+                        unsafe { self.load_row::<V, f64, EDGE>(self.force_field, at, (x0, k), 0) };
                 }
             }
             Some(force)
@@ -297,10 +329,12 @@ impl<T: Storage> Sweep<T> {
             let mut g = [[V::splat(0.0); 3]; 3];
             for a in 0..3 {
                 for (b, &((bm, sm), (bp, sp))) in nb.iter().enumerate() {
-                    let up: V =
-                        unsafe { self.load_row::<V, T, WRAP>(self.u_prev, a * n + bp, x0, sp) };
-                    let um: V =
-                        unsafe { self.load_row::<V, T, WRAP>(self.u_prev, a * n + bm, x0, sm) };
+                    let up: V = unsafe {
+                        self.load_row::<V, T, EDGE>(self.u_prev, a * n + bp, (x0, k), sp)
+                    };
+                    let um: V = unsafe {
+                        self.load_row::<V, T, EDGE>(self.u_prev, a * n + bm, (x0, k), sm)
+                    };
                     g[a][b] = V::splat(0.5) * (up - um);
                 }
             }
@@ -313,14 +347,19 @@ impl<T: Storage> Sweep<T> {
             if ODD {
                 // f*_i goes to slot i of x + c_i
                 let base = i * n + bases[row_slot(i)];
-                unsafe { self.store_row::<V, WRAP>(base, x0, C[i][0], f[i]) };
+                unsafe { self.store_row::<V, EDGE>(base, (x0, k), C[i][0], f[i]) };
             } else {
-                unsafe { f[i].store(self.pops.add(OPP[i] * n + here)) };
+                unsafe { self.store_row::<V, EDGE>(OPP[i] * n + bases[4], (x0, k), 0, f[i]) };
             }
         });
         if LES {
             for (a, &ua) in u.iter().enumerate() {
-                unsafe { ua.store(self.u_next.add(a * n + here)) };
+                let at = unsafe { self.u_next.add(a * n + here) };
+                if EDGE {
+                    unsafe { ua.store_n(at, k) };
+                } else {
+                    unsafe { ua.store(at) };
+                }
             }
         }
     }
@@ -601,7 +640,9 @@ mod tests {
         (pops, u, force)
     }
 
-    /// Two sweeps (even, odd) of one state; `kinds` all BULK or all EDGE.
+    /// Two sweeps (even, odd) of one state. `cell_kind` BULK: every cell
+    /// bulk except a scattered few marked EDGE (partial bundles at runs'
+    /// ends); EDGE: every cell through the per-link path.
     #[allow(clippy::too_many_arguments)]
     fn two_sweeps(
         dims: [usize; 3],
@@ -616,7 +657,15 @@ mod tests {
         let n = dims[0] * dims[1] * dims[2];
         let (mut pops, u_prev, force) = state.clone();
         let mut u_next = vec![0.0; 3 * n];
-        let kinds = vec![cell_kind; n];
+        let kinds: Vec<u8> = (0..n)
+            .map(|c| {
+                if cell_kind == kind::BULK && (c * 7919) % 23 < 3 {
+                    kind::EDGE
+                } else {
+                    cell_kind
+                }
+            })
+            .collect();
         let obstacle = vec![0u8; n];
         for odd in [false, true] {
             let s = Sweep {
@@ -651,8 +700,9 @@ mod tests {
         (pops, u_next)
     }
 
-    /// The bulk path (bundles, wrapped at the row ends) against the
-    /// per-link path (every cell checked), bitwise, in a periodic box.
+    /// The bulk path (bundles, wrapped at the row ends, partial where a run
+    /// of bulk cells ends) against the per-link path (every cell checked),
+    /// bitwise, in a periodic box.
     #[test]
     fn bulk_bundles_equal_the_per_link_path_in_a_periodic_box() {
         let mut sets = vec![Simd::Portable];

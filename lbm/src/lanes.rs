@@ -37,6 +37,19 @@ pub trait Bundle: Num + Send + Sync + 'static {
     /// # Safety
     /// `p .. p + LANES` must be writable, and no other thread may access it.
     unsafe fn store<T: Storage>(self, p: *mut T);
+    /// The first `k <= LANES` values from `p` (the other lanes 0; nothing
+    /// beyond `p + k` is touched).
+    ///
+    /// # Safety
+    /// `p .. p + k` must be readable.
+    unsafe fn load_n<T: Storage>(p: *const T, k: usize) -> Self;
+    /// Store the first `k <= LANES` lanes to `p .. p + k`.
+    ///
+    /// # Safety
+    /// As [`Bundle::store`] for `p .. p + k`.
+    unsafe fn store_n<T: Storage>(self, p: *mut T, k: usize);
+    /// The bundle with lane `l < LANES` replaced by `e`.
+    fn set_lane(self, l: usize, e: f64) -> Self;
     /// $[e, v_0, \dots, v_{L-2}]$: every lane moved up by one, `e` in lane 0.
     fn shift_up(self, e: f64) -> Self;
     /// $[v_1, \dots, v_{L-1}, e]$: every lane moved down by one, `e` in the last lane.
@@ -54,6 +67,20 @@ impl Bundle for f64 {
     #[inline(always)]
     unsafe fn store<T: Storage>(self, p: *mut T) {
         unsafe { *p = T::from_f64(self) }
+    }
+    #[inline(always)]
+    unsafe fn load_n<T: Storage>(p: *const T, k: usize) -> f64 {
+        if k > 0 { unsafe { *p }.to_f64() } else { 0.0 }
+    }
+    #[inline(always)]
+    unsafe fn store_n<T: Storage>(self, p: *mut T, k: usize) {
+        if k > 0 {
+            unsafe { *p = T::from_f64(self) }
+        }
+    }
+    #[inline(always)]
+    fn set_lane(self, _: usize, e: f64) -> f64 {
+        e
     }
     #[inline(always)]
     fn shift_up(self, e: f64) -> f64 {
@@ -221,6 +248,44 @@ mod x86 {
             }
         }
         #[inline(always)]
+        unsafe fn load_n<T: Storage>(p: *const T, k: usize) -> F64x4 {
+            unsafe {
+                let k = _mm_set1_epi32(k as i32);
+                let m = _mm_cmpgt_epi32(k, _mm_setr_epi32(0, 1, 2, 3));
+                if T::BYTES == 8 {
+                    F64x4(_mm256_maskload_pd(p.cast(), _mm256_cvtepi32_epi64(m)))
+                } else {
+                    F64x4(_mm256_cvtps_pd(_mm_maskload_ps(p.cast(), m)))
+                }
+            }
+        }
+        #[inline(always)]
+        unsafe fn store_n<T: Storage>(self, p: *mut T, k: usize) {
+            unsafe {
+                let k = _mm_set1_epi32(k as i32);
+                let m = _mm_cmpgt_epi32(k, _mm_setr_epi32(0, 1, 2, 3));
+                if T::BYTES == 8 {
+                    _mm256_maskstore_pd(p.cast(), _mm256_cvtepi32_epi64(m), self.0)
+                } else {
+                    _mm_maskstore_ps(p.cast(), m, _mm256_cvtpd_ps(self.0))
+                }
+            }
+        }
+        #[inline(always)]
+        fn set_lane(self, l: usize, e: f64) -> F64x4 {
+            unsafe {
+                let at = _mm256_cmpeq_epi64(
+                    _mm256_set1_epi64x(l as i64),
+                    _mm256_setr_epi64x(0, 1, 2, 3),
+                );
+                F64x4(_mm256_blendv_pd(
+                    self.0,
+                    _mm256_set1_pd(e),
+                    _mm256_castsi256_pd(at),
+                ))
+            }
+        }
+        #[inline(always)]
         fn shift_up(self, e: f64) -> F64x4 {
             // [v3, v0, v1, v2], then e into lane 0
             unsafe {
@@ -263,6 +328,34 @@ mod x86 {
                     _mm256_storeu_ps(p.cast(), _mm512_cvtpd_ps(self.0))
                 }
             }
+        }
+        #[inline(always)]
+        unsafe fn load_n<T: Storage>(p: *const T, k: usize) -> F64x8 {
+            let m = ((1u32 << k) - 1) as u16;
+            unsafe {
+                if T::BYTES == 8 {
+                    F64x8(_mm512_maskz_loadu_pd(m as u8, p.cast()))
+                } else {
+                    let v = _mm512_maskz_loadu_ps(m, p.cast());
+                    F64x8(_mm512_cvtps_pd(_mm512_castps512_ps256(v)))
+                }
+            }
+        }
+        #[inline(always)]
+        unsafe fn store_n<T: Storage>(self, p: *mut T, k: usize) {
+            let m = ((1u32 << k) - 1) as u16;
+            unsafe {
+                if T::BYTES == 8 {
+                    _mm512_mask_storeu_pd(p.cast(), m as u8, self.0)
+                } else {
+                    let v = _mm512_castps256_ps512(_mm512_cvtpd_ps(self.0));
+                    _mm512_mask_storeu_ps(p.cast(), m, v)
+                }
+            }
+        }
+        #[inline(always)]
+        fn set_lane(self, l: usize, e: f64) -> F64x8 {
+            unsafe { F64x8(_mm512_mask_broadcastsd_pd(self.0, 1u8 << l, _mm_set_sd(e))) }
         }
         #[inline(always)]
         fn shift_up(self, e: f64) -> F64x8 {
