@@ -44,7 +44,7 @@ use crate::collision::{Bgk, Operator, RecursiveRegularized, Relaxation, Trt, col
 use crate::lanes::Bundle;
 use crate::lattice::{C, CF, OPP, Q, W};
 use crate::real::{Num, Storage};
-use crate::wale::{derivative, eddy_viscosity};
+use crate::wale::{derivative, eddy_viscosity_ratio};
 use rayon::prelude::*;
 
 /// Cell kinds in the flag field.
@@ -204,9 +204,18 @@ impl<T: Storage> Sweep<T> {
         f
     }
 
+    /// $\omega = 1/(3(\nu + \nu_t) + \tfrac12)$ without a subgrid model.
     #[inline(always)]
-    fn omega_of<N: Num>(&self, nu_t: N) -> N {
-        N::splat(1.0) / (N::splat(3.0) * (N::splat(self.nu) + nu_t) + N::splat(0.5))
+    fn omega_molecular<N: Num>(&self) -> N {
+        N::splat(1.0 / (3.0 * self.nu + 0.5))
+    }
+
+    /// $\omega$ with the WALE $\nu_t = n/d$ of the gradient `g`, one division:
+    /// $\omega = d / ((3\nu + \tfrac12)\,d + 3n)$.
+    #[inline(always)]
+    fn omega_wale<N: Num>(&self, g: &[[N; 3]; 3]) -> N {
+        let (num, den) = eddy_viscosity_ratio(g, self.cw_delta_sq);
+        den / den.mul_add(N::splat(3.0 * self.nu + 0.5), N::splat(3.0) * num)
     }
 
     /// Cells `x0 + shift .. x0 + shift + k` of the row starting at `base` in
@@ -338,9 +347,9 @@ impl<T: Storage> Sweep<T> {
                     g[a][b] = V::splat(0.5) * (up - um);
                 }
             }
-            self.omega_of(eddy_viscosity(&g, self.cw_delta_sq))
+            self.omega_wale(&g)
         } else {
-            self.omega_of(V::splat(0.0))
+            self.omega_molecular()
         };
         let (_, u) = collide(op, &mut f, force, omega);
         each_direction!(i {
@@ -431,9 +440,9 @@ impl<T: Storage> Sweep<T> {
                     row[b] = derivative(m.map(|c| up(c, a)), up(here, a), p.map(|c| up(c, a)));
                 }
             }
-            self.omega_of(eddy_viscosity(&g, self.cw_delta_sq))
+            self.omega_wale(&g)
         } else {
-            self.omega_of(0.0)
+            self.omega_molecular()
         };
         let (_, u) = collide(op, &mut f, force, omega);
         for i in 0..Q {
@@ -464,12 +473,12 @@ impl<T: Storage> Sweep<T> {
     }
 }
 
-/// The row update compiled for AVX2, with 4-cell bundles.
+/// The row update compiled for AVX2 + FMA, with 4-cell bundles.
 ///
 /// # Safety
-/// As [`Sweep::row`], and the CPU must support AVX2.
+/// As [`Sweep::row`], and the CPU must support AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn row_avx2<
     T: Storage,
     R: Relaxation,
@@ -488,9 +497,9 @@ unsafe fn row_avx2<
 /// The row update compiled for AVX-512, with 8-cell bundles.
 ///
 /// # Safety
-/// As [`Sweep::row`], and the CPU must support AVX-512F.
+/// As [`Sweep::row`], and the CPU must support AVX-512F and FMA.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2")]
+#[target_feature(enable = "avx512f,avx2,fma")]
 unsafe fn row_avx512<
     T: Storage,
     R: Relaxation,
@@ -537,10 +546,11 @@ impl Simd {
     pub fn detect() -> Simd {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx512f") {
+            let fma = std::arch::is_x86_feature_detected!("fma");
+            if fma && std::arch::is_x86_feature_detected!("avx512f") {
                 return Simd::Avx512;
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if fma && std::arch::is_x86_feature_detected!("avx2") {
                 return Simd::Avx2;
             }
         }

@@ -8,12 +8,12 @@
 //! | bundle | lanes | instruction set |
 //! |---|---|---|
 //! | `f64` | 1 | any (the portable path) |
-//! | [`F64x4`] | 4 | AVX2 (`__m256d`) |
+//! | [`F64x4`] | 4 | AVX2 + FMA (`__m256d`) |
 //! | [`F64x8`] | 8 | AVX-512F (`__m512d`) |
 //!
 //! Every operation is the IEEE operation of the scalar code (add, sub, mul,
-//! div, sqrt, max; no fused multiply-add), so all bundles give bitwise the
-//! same results. The vector types wrap `std::arch` intrinsics: the compiler
+//! div, sqrt, max, and fused multiply-add, exactly rounded everywhere), so
+//! all bundles give bitwise the same results. The vector types wrap `std::arch` intrinsics: the compiler
 //! gets vector code directly instead of re-vectorizing long scalar blocks.
 //!
 //! **Invariant.** A value of [`F64x4`] or [`F64x8`] may only be made inside
@@ -127,7 +127,7 @@ mod x86 {
     /// The arithmetic of a bundle type from its intrinsics.
     macro_rules! bundle_arith {
         ($t:ident, $add:ident, $sub:ident, $mul:ident, $div:ident, $xor:ident, $set1:ident,
-         $sqrt:ident, $max:ident) => {
+         $sqrt:ident, $max:ident, $fma:ident) => {
             // SAFETY (all blocks below): values of this type exist only on a
             // CPU with the instruction set (module invariant).
             impl Add for $t {
@@ -187,6 +187,10 @@ mod x86 {
                 fn max(self, o: $t) -> $t {
                     $t(unsafe { $max(self.0, o.0) })
                 }
+                #[inline(always)]
+                fn mul_add(self, a: $t, b: $t) -> $t {
+                    $t(unsafe { $fma(self.0, a.0, b.0) })
+                }
             }
         };
     }
@@ -200,7 +204,8 @@ mod x86 {
         _mm256_xor_pd,
         _mm256_set1_pd,
         _mm256_sqrt_pd,
-        _mm256_max_pd
+        _mm256_max_pd,
+        _mm256_fmadd_pd
     );
     bundle_arith!(
         F64x8,
@@ -211,7 +216,8 @@ mod x86 {
         xor512,
         _mm512_set1_pd,
         _mm512_sqrt_pd,
-        _mm512_max_pd
+        _mm512_max_pd,
+        _mm512_fmadd_pd
     );
 
     /// Bitwise xor of doubles with AVX-512F alone (`_mm512_xor_pd` needs DQ).

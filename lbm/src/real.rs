@@ -74,6 +74,8 @@ pub trait Num:
     fn splat(v: f64) -> Self;
     fn sqrt(self) -> Self;
     fn max(self, other: Self) -> Self;
+    /// `self * a + b` with one rounding (fused multiply-add).
+    fn mul_add(self, a: Self, b: Self) -> Self;
 }
 
 impl Num for f64 {
@@ -89,5 +91,11 @@ impl Num for f64 {
     #[inline(always)]
     fn max(self, other: Self) -> Self {
         if self > other { self } else { other }
+    }
+    /// One `vfmadd` where the sweep is compiled for AVX2/AVX-512; the
+    /// (exactly rounded, slower) library `fma` on the portable path.
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f64::mul_add(self, a, b)
     }
 }

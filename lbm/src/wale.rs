@@ -30,31 +30,56 @@ pub const DEFAULT_CW: f64 = 0.325;
 /// $\partial u_i/\partial x_j$, with `cw_delta_sq` = $(C_w\Delta)^2$.
 #[inline(always)]
 pub fn eddy_viscosity<N: Num>(g: &[[N; 3]; 3], cw_delta_sq: f64) -> N {
-    let zero = N::splat(0.0);
-    let mut g2 = [[zero; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            g2[i][j] = g[i][0] * g[0][j] + g[i][1] * g[1][j] + g[i][2] * g[2][j];
-        }
-    }
-    let third_trace = (g2[0][0] + g2[1][1] + g2[2][2]) * N::splat(1.0 / 3.0);
-    let mut sdsd = zero;
-    let mut ss = zero;
-    let half = N::splat(0.5);
-    for i in 0..3 {
-        for j in 0..3 {
-            let mut sd = half * (g2[i][j] + g2[j][i]);
-            if i == j {
-                sd = sd - third_trace;
-            }
-            sdsd += sd * sd;
-            let s = half * (g[i][j] + g[j][i]);
-            ss += s * s;
-        }
-    }
-    let num = sdsd * sdsd.sqrt();
-    let den = ss * ss * ss.sqrt() + sdsd * sdsd.sqrt().sqrt();
-    N::splat(cw_delta_sq) * num / den.max(N::splat(1e-300))
+    let (num, den) = eddy_viscosity_ratio(g, cw_delta_sq);
+    num / den
+}
+
+/// [`eddy_viscosity`] as numerator and denominator,
+/// $\big((C_w\Delta)^2 (S^d{:}S^d)^{3/2},\ \max((S{:}S)^{5/2} + (S^d{:}S^d)^{5/4}, 10^{-300})\big)$,
+/// so that the sweep can fold the division into the one of $\omega$.
+///
+/// Both tensors are symmetric, so their squared norms are summed over the
+/// diagonal and the upper triangle: with $p_{ij} = g^2_{ij} + g^2_{ji}$,
+/// $S^d{:}S^d = \sum_i (g^2_{ii} - \tfrac13 g^2_{kk})^2 + \tfrac12\sum_{i<j} p_{ij}^2$ and
+/// $S{:}S = \sum_i g_{ii}^2 + \tfrac12\sum_{i<j}(g_{ij} + g_{ji})^2$.
+#[inline(always)]
+pub fn eddy_viscosity_ratio<N: Num>(g: &[[N; 3]; 3], cw_delta_sq: f64) -> (N, N) {
+    let d = [
+        square_diagonal(g, 0),
+        square_diagonal(g, 1),
+        square_diagonal(g, 2),
+    ];
+    let third_trace = (d[0] + d[1] + d[2]) * N::splat(1.0 / 3.0);
+    let (d0, d1, d2) = (d[0] - third_trace, d[1] - third_trace, d[2] - third_trace);
+    let (p01, p02, p12) = (
+        square_sym(g, 0, 1),
+        square_sym(g, 0, 2),
+        square_sym(g, 1, 2),
+    );
+    let off = p01.mul_add(p01, p02.mul_add(p02, p12 * p12));
+    let sdsd = N::splat(0.5).mul_add(off, d0.mul_add(d0, d1.mul_add(d1, d2 * d2)));
+    let (s01, s02, s12) = (g[0][1] + g[1][0], g[0][2] + g[2][0], g[1][2] + g[2][1]);
+    let off = s01.mul_add(s01, s02.mul_add(s02, s12 * s12));
+    let diag = g[0][0].mul_add(g[0][0], g[1][1].mul_add(g[1][1], g[2][2] * g[2][2]));
+    let ss = N::splat(0.5).mul_add(off, diag);
+    let root = sdsd.sqrt();
+    let num = N::splat(cw_delta_sq) * sdsd * root;
+    let den = (ss * ss).mul_add(ss.sqrt(), sdsd * root.sqrt());
+    (num, den.max(N::splat(1e-300)))
+}
+
+/// $g^2_{ii} = g_{ik}g_{ki}$.
+#[inline(always)]
+fn square_diagonal<N: Num>(g: &[[N; 3]; 3], i: usize) -> N {
+    g[i][2].mul_add(g[2][i], g[i][1].mul_add(g[1][i], g[i][0] * g[0][i]))
+}
+
+/// $g^2_{ij} + g^2_{ji} = g_{ik}g_{kj} + g_{jk}g_{ki}$.
+#[inline(always)]
+fn square_sym<N: Num>(g: &[[N; 3]; 3], i: usize, j: usize) -> N {
+    let s = g[i][0].mul_add(g[0][j], g[j][0] * g[0][i]);
+    let s = g[i][1].mul_add(g[1][j], g[j][1].mul_add(g[1][i], s));
+    g[i][2].mul_add(g[2][j], g[j][2].mul_add(g[2][i], s))
 }
 
 /// Second-order central difference, first-order one-sided where a

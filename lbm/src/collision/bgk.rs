@@ -18,7 +18,7 @@ impl Relaxation for Bgk {
     }
 
     #[inline(always)]
-    fn relax_pair<N: Num>(&self, keep: &N, _i: usize, fneq_i: N, fneq_opp: N) -> (N, N) {
-        (*keep * fneq_i, *keep * fneq_opp)
+    fn relax_pair<N: Num>(&self, keep: &N, _i: usize, fneq: (N, N), b: (N, N)) -> (N, N) {
+        (keep.mul_add(fneq.0, b.0), keep.mul_add(fneq.1, b.1))
     }
 }

@@ -71,10 +71,10 @@ pub struct CellMoments<N> {
 /// How an operator relaxes the non-equilibrium part, one opposite pair at a
 /// time.
 ///
-/// The kernel ([`collide`]) forms $f^{neq}_i$ and calls
+/// The kernel ([`collide`]) forms $f^{neq}_i$ and $b_i = f^{eq}_i + G_i/2$ and calls
 /// [`Relaxation::relax_pair`] for the rest direction and for each pair
-/// $(i, \bar i)$ of [`PAIR_HEADS`]; the operator returns
-/// $(\mathcal R(f^{neq})_i, \mathcal R(f^{neq})_{\bar i})$, including any
+/// $(i, \bar i)$ of [`PAIR_HEADS`]; the operator returns the post-collision
+/// values $f^*_i = b_i + \mathcal R(f^{neq})_i$ of both, $\mathcal R$ including any
 /// equilibrium part beyond second order it adds. Per-cell quantities
 /// (relaxation factors, projected moments) are computed once in
 /// [`Relaxation::prepare`].
@@ -83,11 +83,13 @@ pub trait Relaxation: Copy + Send + Sync + 'static {
     /// What [`Relaxation::prepare`] derives for one cell.
     type Cell<N: Num>: Copy;
     fn prepare<N: Num>(&self, m: &CellMoments<N>, omega: N) -> Self::Cell<N>;
-    /// Relaxed non-equilibrium values of direction `i` and of its opposite.
-    /// The rest direction `i = 0` is its own opposite: both inputs are
-    /// $f^{neq}_0$ and the second output is ignored. `i` is a compile-time
-    /// constant at every call site.
-    fn relax_pair<N: Num>(&self, cell: &Self::Cell<N>, i: usize, fneq_i: N, fneq_opp: N) -> (N, N);
+    /// $(b_i + \mathcal R(f^{neq})_i,\ b_{\bar i} + \mathcal R(f^{neq})_{\bar i})$ for direction `i`
+    /// and its opposite, from `fneq = (f^neq_i, f^neq_opp)` and `b = (b_i, b_opp)`.
+    /// The rest direction `i = 0` is its own opposite: both entries of each
+    /// pair are its own and the second output is ignored. `i` is a
+    /// compile-time constant at every call site.
+    fn relax_pair<N: Num>(&self, cell: &Self::Cell<N>, i: usize, fneq: (N, N), b: (N, N))
+    -> (N, N);
 }
 
 /// The collision operators a case can select.
@@ -307,7 +309,8 @@ fn nonequilibrium_entry<N: Num>(
 /// and $g = \tfrac92(\mathbf c_i\cdot\mathbf u)(\mathbf c_i\cdot\mathbf F) - \tfrac32\,\mathbf u\cdot\mathbf F$ (the even parts
 /// of $f^{eq}/w$ and $G/(2w)$) and $r = 3\rho\,\mathbf c_i\cdot\mathbf u$, $h = \tfrac32\,\mathbf c_i\cdot\mathbf F$ (the odd
 /// parts): $f^{eq} \mp G/2 = w\,[(q \mp g) \pm_{i/\bar i} (r \mp h)]$. The operator gets
-/// $f^{neq} = f - (f^{eq} - G/2)$ and its result is added to $f^{eq} + G/2$.
+/// $f^{neq} = f - (f^{eq} - G/2)$ and adds its result to $f^{eq} + G/2$. The
+/// weight is folded into per-cell factors of each of the two weight classes.
 #[inline(always)]
 pub fn collide<N: Num, R: Relaxation>(
     op: &R,
@@ -339,8 +342,18 @@ pub fn collide<N: Num, R: Relaxation>(
         Some(fo) => Some(N::splat(1.5) * (u[0] * fo[0] + u[1] * fo[1] + u[2] * fo[2])),
         None => None,
     };
-    let rho45 = N::splat(4.5) * rho;
-    let rho3 = N::splat(3.0) * rho;
+    // w q = w base + (w 9/2 rho) (c.u)^2 and w r = (w 3 rho) c.u, per weight
+    let (wa, wd) = (W[1], W[7]);
+    let (wbase_axis, wr45_axis, wr3_axis) = (
+        N::splat(wa) * base,
+        N::splat(4.5 * wa) * rho,
+        N::splat(3.0 * wa) * rho,
+    );
+    let (wbase_diag, wr45_diag, wr3_diag) = (
+        N::splat(wd) * base,
+        N::splat(4.5 * wd) * rho,
+        N::splat(3.0 * wd) * rho,
+    );
     {
         let w = N::splat(W[0]);
         let (a, b) = match g0 {
@@ -348,40 +361,45 @@ pub fn collide<N: Num, R: Relaxation>(
             None => (w * base, w * base),
         };
         let fneq0 = f[0] - a;
-        let (r0, _) = op.relax_pair(&cell, 0, fneq0, fneq0);
-        f[0] = b + r0;
+        f[0] = op.relax_pair(&cell, 0, (fneq0, fneq0), (b, b)).0;
     }
     unroll!(i in [1, 3, 5, 7, 9, 11, 13, 15, 17] {
         let o = OPP[i];
-        let w = N::splat(W[i]);
         let c = CF[i];
+        let axis = W[i] == W[1];
+        let (wbase, wr45, wr3) = if axis {
+            (wbase_axis, wr45_axis, wr3_axis)
+        } else {
+            (wbase_diag, wr45_diag, wr3_diag)
+        };
         let mut cu = Sum::EMPTY;
         cu.add(c[0], u[0]);
         cu.add(c[1], u[1]);
         cu.add(c[2], u[2]);
         let cu = cu.get();
-        let q = base + rho45 * cu * cu;
-        let r = rho3 * cu;
-        // f^eq -+ G/2 = (ea | eb) + (oa | ob) for i, (ea | eb) - (oa | ob) for OPP[i]
-        let (ea, eb, oa, ob) = match (force, g0) {
+        let wq = (wr45 * cu).mul_add(cu, wbase);
+        let wr = wr3 * cu;
+        // f^eq - G/2 (a) and f^eq + G/2 (b) of i and of OPP[i]
+        let (a, b) = match (force, g0) {
             (Some(fo), Some(g0)) => {
                 let mut cf = Sum::EMPTY;
                 cf.add(c[0], fo[0]);
                 cf.add(c[1], fo[1]);
                 cf.add(c[2], fo[2]);
                 let cf = cf.get();
-                let g = N::splat(4.5) * cu * cf - g0;
-                let h = N::splat(1.5) * cf;
-                (w * (q - g), w * (q + g), w * (r - h), w * (r + h))
+                let w = N::splat(W[i]);
+                // w g = w (9/2 (c.u)(c.F) - 3/2 u.F), w h = w 3/2 c.F
+                let wg = (N::splat(4.5 * W[i]) * cu).mul_add(cf, -(w * g0));
+                let wh = N::splat(1.5 * W[i]) * cf;
+                let (ea, eb, oa, ob) = (wq - wg, wq + wg, wr - wh, wr + wh);
+                ((ea + oa, ea - oa), (eb + ob, eb - ob))
             }
             _ => {
-                let (e, od) = (w * q, w * r);
-                (e, e, od, od)
+                let ab = (wq + wr, wq - wr);
+                (ab, ab)
             }
         };
-        let (ri, ro) = op.relax_pair(&cell, i, f[i] - (ea + oa), f[o] - (ea - oa));
-        f[i] = (eb + ob) + ri;
-        f[o] = (eb - ob) + ro;
+        (f[i], f[o]) = op.relax_pair(&cell, i, (f[i] - a.0, f[o] - a.1), b);
     });
     (rho, u)
 }

@@ -95,7 +95,8 @@ fn sym<N: Num>(t: &[N; 6], a: usize, b: usize) -> N {
 /// $u_a a^{(2)}_{bc} + u_b a^{(2)}_{ac} + u_c a^{(2)}_{ab}$.
 #[inline(always)]
 fn a3_neq<N: Num>(a2: &[N; 6], u: [N; 3], t: [usize; 3]) -> N {
-    u[t[0]] * sym(a2, t[1], t[2]) + u[t[1]] * sym(a2, t[0], t[2]) + u[t[2]] * sym(a2, t[0], t[1])
+    let s = u[t[2]] * sym(a2, t[0], t[1]);
+    u[t[0]].mul_add(sym(a2, t[1], t[2]), u[t[1]].mul_add(sym(a2, t[0], t[2]), s))
 }
 
 /// Third-order equilibrium coefficient $\rho u_a u_b u_c$.
@@ -133,9 +134,9 @@ impl Relaxation for RecursiveRegularized {
             let (p, q) = PAIRS[pair];
             let (np, nq) = (a3_neq(&a2, u, p), a3_neq(&a2, u, q));
             let (ep, eq) = (a3_eq(rho, u, p), a3_eq(rho, u, q));
-            b3[2 * pair] = (keep * (np + nq) + ep + eq) * N::splat(1.0 / PSI_NORM[2 * pair]);
+            b3[2 * pair] = keep.mul_add(np + nq, ep + eq) * N::splat(1.0 / PSI_NORM[2 * pair]);
             b3[2 * pair + 1] =
-                (keep * (np - nq) + ep - eq) * N::splat(1.0 / PSI_NORM[2 * pair + 1]);
+                keep.mul_add(np - nq, ep - eq) * N::splat(1.0 / PSI_NORM[2 * pair + 1]);
         });
         let s = N::splat(1.0 / (2.0 * CS2 * CS2)) * keep;
         let s2 = N::splat(2.0) * s;
@@ -151,7 +152,13 @@ impl Relaxation for RecursiveRegularized {
     /// $w_i\,[\mathcal H^{(2)}_i : (\dots) \pm \Psi_i\cdot b]$: the populations are not used,
     /// only the moments they were summed into.
     #[inline(always)]
-    fn relax_pair<N: Num>(&self, r: &RegularizedCell<N>, i: usize, _: N, _: N) -> (N, N) {
+    fn relax_pair<N: Num>(
+        &self,
+        r: &RegularizedCell<N>,
+        i: usize,
+        _fneq: (N, N),
+        b: (N, N),
+    ) -> (N, N) {
         let c = CF[i];
         let mut even = r.t;
         add_scaled(&mut even, c[0] * c[0], r.d[0]);
@@ -166,7 +173,7 @@ impl Relaxation for RecursiveRegularized {
         });
         let odd = odd.get();
         let w = N::splat(W[i]);
-        (w * (even + odd), w * (even - odd))
+        (w.mul_add(even + odd, b.0), w.mul_add(even - odd, b.1))
     }
 }
 
@@ -195,10 +202,11 @@ mod tests {
             let m = CellMoments { rho: 1.02, u, a2 };
             let cell = RecursiveRegularized.prepare(&m, 0.0);
             let mut g = [0.0; Q];
-            g[0] = RecursiveRegularized.relax_pair(&cell, 0, 0.0, 0.0).0;
+            let zero = (0.0, 0.0);
+            g[0] = RecursiveRegularized.relax_pair(&cell, 0, zero, zero).0;
             for i in crate::collision::PAIR_HEADS {
                 (g[i], g[crate::lattice::OPP[i]]) =
-                    RecursiveRegularized.relax_pair(&cell, i, 0.0, 0.0);
+                    RecursiveRegularized.relax_pair(&cell, i, zero, zero);
             }
             let mut back = [0.0; 6];
             for i in 0..Q {

@@ -44,8 +44,11 @@ impl Relaxation for Trt {
     }
 
     #[inline(always)]
-    fn relax_pair<N: Num>(&self, ab: &[N; 2], _i: usize, fneq_i: N, fneq_opp: N) -> (N, N) {
-        let [a, b] = *ab;
-        (a * fneq_i + b * fneq_opp, a * fneq_opp + b * fneq_i)
+    fn relax_pair<N: Num>(&self, ab: &[N; 2], _i: usize, fneq: (N, N), b: (N, N)) -> (N, N) {
+        let [alpha, beta] = *ab;
+        (
+            alpha.mul_add(fneq.0, beta.mul_add(fneq.1, b.0)),
+            alpha.mul_add(fneq.1, beta.mul_add(fneq.0, b.1)),
+        )
     }
 }
