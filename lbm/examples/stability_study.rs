@@ -13,7 +13,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(64);
     let turnovers: f64 = args.get(2).and_then(|v| v.parse().ok()).unwrap_or(10.0);
-    let ladder = [1e2, 1e3, 1e4, 1e5, 1e6];
+    let ladder = [1e2, 3e2, 1e3, 3e3, 1e4, 3e4, 1e5, 3e5, 1e6];
     println!(
         "| operator | WALE | Re survived (of {ladder:?}) | first failure | energy monotone at highest |"
     );

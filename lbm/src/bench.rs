@@ -43,7 +43,8 @@ pub fn stream_bandwidth(len: usize, repeats: usize) -> f64 {
     (3 * 8 * len) as f64 / best
 }
 
-/// Measured rate of one configuration.
+/// Measured rate of one configuration: the fastest of [`REPEATS`] blocks of
+/// `steps` steps.
 #[derive(Debug, Clone)]
 pub struct Rate {
     pub mlups: f64,
@@ -51,15 +52,23 @@ pub struct Rate {
     pub seconds: f64,
 }
 
+/// Timing repeats per configuration: the rate is that of the fastest block,
+/// since other tenants of a shared memory system only ever slow a block down.
+pub const REPEATS: usize = 3;
+
 fn time_steps<T: Storage>(
     f: &mut Fluid<T>,
     steps: u64,
     updates_per_step: f64,
 ) -> Result<Rate, LbmError> {
     f.run(2)?; // warm-up, one even and one odd step
-    let t = Instant::now();
-    f.run(steps)?;
-    let seconds = t.elapsed().as_secs_f64();
+    let steps = steps + steps % 2; // whole even-odd pairs in every block
+    let mut seconds = f64::INFINITY;
+    for _ in 0..REPEATS {
+        let t = Instant::now();
+        f.run(steps)?;
+        seconds = seconds.min(t.elapsed().as_secs_f64());
+    }
     Ok(Rate {
         mlups: updates_per_step * steps as f64 / seconds / 1e6,
         steps,

@@ -68,8 +68,10 @@ fn lbm_bench() -> anyhow::Result<Vec<Figure>> {
                 let fraction = rate.mlups * 1e6 * bytes as f64 / bandwidth[threads];
                 out.push(
                     Figure::new(format!("{label}_mlups"), rate.mlups, "MLUPS").with_note(format!(
-                        "{n}^3, {} steps in {:.2} s, {bytes} B/update",
-                        rate.steps, rate.seconds
+                        "{n}^3, best of {} blocks of {} steps: {:.2} s, {bytes} B/update",
+                        lbm::bench::REPEATS,
+                        rate.steps,
+                        rate.seconds
                     )),
                 );
                 out.push(Figure::new(

@@ -120,11 +120,17 @@ impl Operator {
     }
 
     /// Smallest $\tau - 1/2$ a case may use with this operator
-    /// (`units::check_case`). BGK and TRT: 5e-3, a conservative default
-    /// chosen before the stability study (`examples/stability_study.rs`)
-    /// was run to completion; the regularized operator only needs a
-    /// positive viscosity (it ran the 64^3 Taylor-Green vortex at Re 1e4,
-    /// tau - 1/2 = 1.5e-4, with WALE for 10 turnovers).
+    /// (`units::check_case`), from the stability study
+    /// (`examples/stability_study.rs`: 64^3 Taylor-Green vortex, u0 = 0.05,
+    /// 10 turnovers, f64; $\tau - 1/2 = 1.53/\mathrm{Re}$ there):
+    ///
+    /// - BGK survived $\tau - 1/2 = 1.5\times10^{-3}$ (Re 1e3) and failed at
+    ///   $5.1\times10^{-4}$; TRT ($\Lambda = 3/16$) survived $5.1\times10^{-3}$
+    ///   (Re 300) and failed at $1.5\times10^{-3}$. The limit for both is 5e-3:
+    ///   TRT's last stable value, with a 3x margin for BGK.
+    /// - The recursive regularized operator survived every rung up to Re 1e6
+    ///   ($\tau - 1/2 = 1.5\times10^{-6}$), with and without WALE, with a
+    ///   monotone kinetic energy: it only needs a positive viscosity.
     pub fn min_tau_minus_half(self) -> f64 {
         match self {
             Operator::Bgk | Operator::Trt => 5e-3,
