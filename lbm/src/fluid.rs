@@ -2,8 +2,10 @@
 //!
 //! A step is a sequence of named stages, called in order from
 //! [`Fluid::step`]: open boundaries (non-equilibrium extrapolation), the
-//! fused stream-collide sweep (AA pattern, [`crate::kernel`]), and every
-//! `fault_check_interval` steps the fault check. Nothing is allocated and
+//! fused stream-collide sweep (AA pattern, [`crate::kernel`]), interpolated
+//! bounce-back on the links of curved obstacles
+//! ([`crate::boundary::interpolated`]), and every `fault_check_interval`
+//! steps the fault check. Nothing is allocated and
 //! nothing is dispatched dynamically inside a step; the operator, the
 //! precision, WALE, the parity of the step and the instruction set are
 //! compile-time parameters of the sweep, selected once per step by a
@@ -11,6 +13,7 @@
 
 use rayon::prelude::*;
 
+use crate::boundary::interpolated::{InterpolatedWalls, Link};
 use crate::boundary::{Face, OpenBoundary, OpenKind};
 use crate::collision::{self, Operator};
 use crate::error::{Fault, InputError, LbmError};
@@ -92,6 +95,12 @@ pub struct Fluid<T: Storage> {
     force_field: Vec<f64>,
     uniform_force: [f64; 3],
     open: Vec<OpenBoundary>,
+    /// Obstacles whose walls keep their analytic shape (interpolated bounce-back).
+    curved: Vec<(usize, Shape)>,
+    walls: InterpolatedWalls,
+    /// Momentum of the curved links in the last even step, held for the
+    /// two-step average.
+    link_momentum: ObstacleMomentum,
     ready: bool,
     time_step: u64,
     obstacle_force: ObstacleMomentum,
@@ -179,6 +188,9 @@ impl<T: Storage> Fluid<T> {
             },
             uniform_force: [0.0; 3],
             open: Vec::new(),
+            curved: Vec::new(),
+            walls: InterpolatedWalls::default(),
+            link_momentum: [[0.0; 3]; MAX_OBSTACLES],
             ready: false,
             time_step: 0,
             obstacle_force: [[0.0; 3]; MAX_OBSTACLES],
@@ -305,6 +317,34 @@ impl<T: Storage> Fluid<T> {
         self.set_wall_velocity(id, wall_velocity_m_s)?;
         self.ready = false;
         Ok(id)
+    }
+
+    /// Add an obstacle of analytic shape whose walls keep that shape:
+    /// interpolated bounce-back at the exact wall distance of each link
+    /// ([`crate::boundary::interpolated`]) instead of the staircase of
+    /// half-way bounce-back, and the matching momentum-exchange force. A
+    /// mesh is refused (it has no analytic inside test).
+    pub fn add_curved_obstacle(
+        &mut self,
+        shape: &Shape,
+        wall_velocity_m_s: [f64; 3],
+    ) -> Result<usize, InputError> {
+        if !shape.is_analytic() {
+            return Err(InputError::Geometry {
+                what: "a curved (interpolated bounce-back) obstacle needs an analytic shape \
+                       (sphere, cylinder, cuboid), not a mesh"
+                    .into(),
+            });
+        }
+        let id = self.add_obstacle(shape, wall_velocity_m_s)?;
+        self.curved.push((id, shape.clone()));
+        Ok(id)
+    }
+
+    /// The interpolated bounce-back links of the curved obstacles (valid
+    /// once the geometry is final, after the first step).
+    pub fn curved_links(&self) -> &[Link] {
+        self.walls.links()
     }
 
     /// Velocity [m/s] of the walls of obstacle `id` (0: the domain walls),
@@ -526,12 +566,70 @@ impl<T: Storage> Fluid<T> {
                 }
             }
         }
+        self.walls = InterpolatedWalls::new(self.find_curved_links());
         if self.fault_check_interval > 0 && self.last_good.density.len() != self.n {
             self.last_good.density = vec![T::default(); self.n];
             self.last_good.velocity = vec![T::default(); 3 * self.n];
         }
         self.ready = true;
         Ok(())
+    }
+
+    /// Every link from a fluid node to a solid node of a curved obstacle,
+    /// with its wall distance from the analytic shape (half-way if the
+    /// shape does not cross the link, e.g. where another obstacle overlaps).
+    fn find_curved_links(&self) -> Vec<Link> {
+        let mut links = Vec::new();
+        if self.curved.is_empty() {
+            return links;
+        }
+        let dx = self.units.dx_m;
+        let step_to = |p: [usize; 3], d: [i32; 3]| -> Option<usize> {
+            let mut q = [0; 3];
+            for a in 0..3 {
+                let v = p[a] as isize + d[a] as isize;
+                let n = self.dims[a] as isize;
+                if !self.periodic[a] && (v < 0 || v >= n) {
+                    return None;
+                }
+                q[a] = v.rem_euclid(n) as usize;
+            }
+            Some(self.cell_index(q))
+        };
+        for c in 0..self.n {
+            if self.kind[c] != kind::EDGE {
+                continue;
+            }
+            let p = self.cell_ijk(c);
+            for i in 1..Q {
+                let Some(m) = step_to(p, C[i]) else { continue };
+                if self.kind[m] != kind::SOLID {
+                    continue;
+                }
+                let o = self.obstacle[m] as usize;
+                let Some((_, shape)) = self.curved.iter().find(|(id, _)| *id == o) else {
+                    continue;
+                };
+                let from = self.position_m(p);
+                let to = [0, 1, 2].map(|a| from[a] + dx * CF[i][a]);
+                let q = shape.wall_fraction(from, to).unwrap_or(0.5);
+                let back = step_to(p, C[OPP[i]]);
+                let (behind, behind_obstacle) = match back {
+                    Some(b) if self.kind[b] != kind::SOLID => (b, 0),
+                    Some(b) => (usize::MAX, self.obstacle[b]),
+                    None => (usize::MAX, 0),
+                };
+                links.push(Link {
+                    cell: c,
+                    dir: i,
+                    q,
+                    obstacle: o as u8,
+                    behind,
+                    behind_obstacle,
+                });
+            }
+        }
+        links
     }
 
     // ----- initial state and forcing --------------------------------------
@@ -583,10 +681,20 @@ impl<T: Storage> Fluid<T> {
         self.apply_open_boundaries();
         let odd = self.time_step % 2 == 1;
         let acc = self.sweep(odd);
+        let links = self
+            .walls
+            .apply(&mut self.pops, self.n, odd, &self.wall_velocity);
         if odd {
-            for (o, a) in self.obstacle_force.iter_mut().zip(acc.iter()) {
-                *o = a.map(|v| 0.5 * v);
+            for (id, o) in self.obstacle_force.iter_mut().enumerate() {
+                let (a, b) = if self.walls.is_curved(id) {
+                    (self.link_momentum[id], links[id])
+                } else {
+                    (acc[id], [0.0; 3])
+                };
+                *o = [0, 1, 2].map(|k| 0.5 * (a[k] + b[k]));
             }
+        } else {
+            self.link_momentum = links;
         }
         if self.cw_delta_sq.is_some() {
             self.current_velocity ^= 1;

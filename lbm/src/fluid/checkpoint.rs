@@ -31,6 +31,7 @@ pub struct FluidCheckpoint<T> {
     current_velocity: usize,
     time_step: u64,
     obstacle_force: ObstacleMomentum,
+    link_momentum: ObstacleMomentum,
     open: Vec<OpenKind>,
     kind: Vec<u8>,
     obstacle: Vec<u8>,
@@ -52,6 +53,7 @@ impl<T: Storage> Fluid<T> {
         into.current_velocity = self.current_velocity;
         into.time_step = self.time_step;
         into.obstacle_force = self.obstacle_force;
+        into.link_momentum = self.link_momentum;
         into.open.clear();
         into.open.extend(self.open.iter().map(|b| b.kind.clone()));
         into.kind.clone_from(&self.kind);
@@ -88,6 +90,7 @@ impl<T: Storage> Fluid<T> {
         self.current_velocity = from.current_velocity;
         self.time_step = from.time_step;
         self.obstacle_force = from.obstacle_force;
+        self.link_momentum = from.link_momentum;
         for (b, k) in self.open.iter_mut().zip(&from.open) {
             b.kind.clone_from(k);
         }

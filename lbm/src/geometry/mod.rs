@@ -60,6 +60,41 @@ impl Shape {
         }
     }
 
+    /// Whether the shape has an analytic inside test, which
+    /// [`Shape::wall_fraction`] needs (spheres, cylinders, cuboids; not meshes).
+    pub fn is_analytic(&self) -> bool {
+        !matches!(self, Shape::Mesh(_))
+    }
+
+    /// Where the segment from `outside` to `inside` [m] first crosses the
+    /// surface, as the fraction $q \in [0, 1]$ of its length from `outside`:
+    /// the wall distance of interpolated bounce-back. Found by bisection on
+    /// the inside test (to the last bit of `f64`), so it is exact for every
+    /// analytic shape as long as the segment crosses the surface once (a
+    /// segment one lattice link long on a shape larger than the grid
+    /// spacing). `None` for a mesh, or if the end points are not outside
+    /// and inside.
+    pub fn wall_fraction(&self, outside: [f64; 3], inside: [f64; 3]) -> Option<f64> {
+        if !self.is_analytic() || self.contains_analytic(outside) || !self.contains_analytic(inside)
+        {
+            return None;
+        }
+        let at = |t: f64| [0, 1, 2].map(|k| outside[k] + t * (inside[k] - outside[k]));
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for _ in 0..64 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if self.contains_analytic(at(mid)) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Some(0.5 * (lo + hi))
+    }
+
     fn contains_analytic(&self, p: [f64; 3]) -> bool {
         match *self {
             Shape::Sphere { centre, radius } => {
