@@ -23,17 +23,19 @@ fn cavity_re100_within_two_percent_of_ghia() {
     assert!(r.max_error_u < 0.02 && r.max_error_v < 0.02, "{r:?}");
 }
 
-/// Too slow for CI as it stands: the drag does not settle to 1e-4 per
-/// D / U_mean (acoustic waves between the NEE inlet and outlet), so it runs
-/// to the 200 D / U_mean cap (about 1.2e5 steps on 37k nodes). Run with
-/// `cargo test --release -p lbm -- --ignored schaefer` or `systole validate schaefer-turek-2d1`.
+/// 2D-1 at 20 nodes per diameter (CI size), extrapolated to Ma 0 from
+/// lattice speeds 0.1 and 0.05. The benchmark's bounds need 40 nodes per
+/// diameter (`systole validate schaefer-turek-2d1 --full`); here the drag
+/// must be within 1 % and the lift within 10 % of the reference values.
 #[test]
-#[ignore]
 fn schaefer_turek_2d1() {
-    let r = schaefer_turek::benchmark_2d1(20, 0.05, Operator::RecursiveRegularized).unwrap();
-    eprintln!("{r:?}");
-    let (lo, hi) = schaefer_turek::DRAG_BOUNDS;
-    assert!(r.drag >= lo && r.drag <= hi, "{r:?}");
-    let (lo, hi) = schaefer_turek::LIFT_BOUNDS;
-    assert!(r.lift >= lo && r.lift <= hi, "{r:?}");
+    let (r, fast, slow) =
+        schaefer_turek::benchmark_2d1_extrapolated(20, 0.1, Operator::RecursiveRegularized)
+            .unwrap();
+    eprintln!("{r:?}\n{fast:?}\n{slow:?}");
+    assert!(r.settled, "{r:?}");
+    let drag = (r.drag - schaefer_turek::DRAG_REFERENCE) / schaefer_turek::DRAG_REFERENCE;
+    let lift = (r.lift - schaefer_turek::LIFT_REFERENCE) / schaefer_turek::LIFT_REFERENCE;
+    assert!(drag.abs() < 0.01, "c_D {} ({drag:+.4})", r.drag);
+    assert!(lift.abs() < 0.1, "c_L {} ({lift:+.4})", r.lift);
 }
