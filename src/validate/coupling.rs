@@ -2,7 +2,17 @@
 //! `coupling::problems`; this file picks the resolutions and compares.
 
 use super::{Check, Level, Problem, Tolerance};
+use coupling::problems::turek_hron::{self, TurekHronRun, TurekHronSetup, reference};
 use coupling::problems::{ib_poiseuille, moving_wall_mass};
+
+/// Skipped without `--full`: each takes tens of minutes to hours on
+/// 2 cores (see the problems' notes).
+pub const FULL_ONLY: &[&str] = &["turek-hron-fsi1", "turek-hron-fsi3"];
+
+/// FSI1 resolution: cylinder diameter in lattice spacings.
+const FSI1_DIAMETER_CELLS: usize = 40;
+/// FSI3 resolution.
+const FSI3_DIAMETER_CELLS: usize = 20;
 
 pub fn problems() -> Vec<Problem> {
     vec![
@@ -20,6 +30,16 @@ pub fn problems() -> Vec<Problem> {
             name: "moving-wall-mass",
             description: "prescribed contracting half-ellipsoid (IB, one way): ejected volume = displaced volume within 1 % (a = 12 h; 18 h with --full)",
             run: moving_wall_mass_problem,
+        },
+        Problem {
+            name: "turek-hron-fsi1",
+            description: "[--full only] Turek-Hron FSI1 (flag behind a cylinder, steady, Re 20), quasi-2D IB-LBM + FE: drag, lift, uy(A) within 5 % (D = 40 h), ux(A) reported",
+            run: turek_hron_fsi1_problem,
+        },
+        Problem {
+            name: "turek-hron-fsi3",
+            description: "[--full only] Turek-Hron FSI3 (periodic, Re 200): mean, amplitude and frequency of uy(A), drag and lift within 10 % (D = 20 h)",
+            run: turek_hron_fsi3_problem,
         },
     ]
 }
@@ -153,6 +173,147 @@ fn moving_wall_mass_problem(level: Level) -> anyhow::Result<Vec<Check>> {
                 r.markers,
                 r.initial_volume_m3 * 1e6,
                 r.peak_outflow_lattice_speed
+            )),
+        );
+    }
+    Ok(out)
+}
+
+/// Resolution, cost and coupling effort of a Turek-Hron run, for the notes.
+fn turek_hron_note(r: &TurekHronRun) -> String {
+    format!(
+        "D = {} h (h = {:.2} mm), grid {:?}, dt {:.3e} s, tau {:.3}, {} steps, {} markers, FE {} hex8, {:.1} FE sub-steps per step; \
+         coupling iterations mean {:.2}, max {}; wall {:.0} s (fluid passes {:.0} s, FE {:.0} s, checkpoints {:.0} s)",
+        r.setup.diameter_cells,
+        r.dx_m * 1e3,
+        r.dims,
+        r.dt_s,
+        r.tau,
+        r.steps,
+        r.markers,
+        r.fe_elements,
+        r.fe_substeps_per_step,
+        r.mean_iterations,
+        r.max_iterations,
+        r.wall_s,
+        r.fluid_pass_s,
+        r.structure_s,
+        r.checkpoint_s
+    )
+}
+
+fn turek_hron_fsi1_problem(level: Level) -> anyhow::Result<Vec<Check>> {
+    anyhow::ensure!(level == Level::Full, "turek-hron-fsi1 runs only with --full");
+    let setup = TurekHronSetup::fsi1(FSI1_DIAMETER_CELLS);
+    let window = setup.steady.map_or(1.0, |s| s.window_s);
+    let r = turek_hron::run(setup)?;
+    let m = r.mean_over_last(window);
+    let note = format!(
+        "{}; steady {} (mean over the last {window} s); neo-Hookean flag with SVK's E, nu",
+        turek_hron_note(&r),
+        r.settled_at_s
+            .map_or("not reached by the end time".to_string(), |t| format!("at t = {t:.2} s"))
+    );
+    Ok(vec![
+        Check::new(
+            "drag_n_m",
+            "N/m",
+            m.drag_n_m,
+            reference::FSI1_DRAG_N_M,
+            Tolerance::Relative { rel: 0.05 },
+        )
+        .with_note(note),
+        Check::new(
+            "lift_n_m",
+            "N/m",
+            m.lift_n_m,
+            reference::FSI1_LIFT_N_M,
+            Tolerance::Relative { rel: 0.05 },
+        ),
+        Check::new(
+            "uy_a_m",
+            "m",
+            m.uy_a_m,
+            reference::FSI1_UY_A_M,
+            Tolerance::Relative { rel: 0.05 },
+        ),
+        Check::new(
+            "ux_a_m",
+            "m",
+            m.ux_a_m,
+            reference::FSI1_UX_A_M,
+            Tolerance::Range {
+                lo: 0.0,
+                hi: 2.0 * reference::FSI1_UX_A_M,
+            },
+        )
+        .with_note(format!(
+            "reported: the axial stretch, {:.2} lattice spacings; only its sign and magnitude are checked",
+            m.ux_a_m / r.dx_m
+        )),
+    ])
+}
+
+fn turek_hron_fsi3_problem(level: Level) -> anyhow::Result<Vec<Check>> {
+    anyhow::ensure!(level == Level::Full, "turek-hron-fsi3 runs only with --full");
+    let setup = TurekHronSetup::fsi3(FSI3_DIAMETER_CELLS);
+    let r = turek_hron::run(setup)?;
+    // the periodic state: the last 2 s (10 periods of uy)
+    let from = setup.end_time_s - 2.0;
+    let note = turek_hron_note(&r);
+    let mut out = Vec::new();
+    let quantities: [(&str, &str, fn(&turek_hron::FlagSample) -> f64, turek_hron::Oscillation); 3] = [
+        ("uy_a", "m", |s| s.uy_a_m, reference::FSI3_UY_A),
+        ("drag", "N/m", |s| s.drag_n_m, reference::FSI3_DRAG),
+        ("lift", "N/m", |s| s.lift_n_m, reference::FSI3_LIFT),
+    ];
+    for (name, unit, quantity, reference) in quantities {
+        let o = r.oscillation(from, quantity).ok_or_else(|| {
+            anyhow::anyhow!("FSI3 {name}: fewer than two full periods after t = {from} s")
+        })?;
+        // a mean much smaller than the amplitude (uy, lift) is checked
+        // against 10 % of the amplitude, not of itself
+        let mean_tolerance = if reference.mean.abs() < reference.amplitude {
+            Tolerance::Absolute {
+                abs: 0.1 * reference.amplitude,
+            }
+        } else {
+            Tolerance::Relative { rel: 0.1 }
+        };
+        out.push(
+            Check::new(format!("{name}_mean"), unit, o.mean, reference.mean, mean_tolerance)
+                .with_note(if out.is_empty() { note.clone() } else { String::new() }),
+        );
+        out.push(Check::new(
+            format!("{name}_amplitude"),
+            unit,
+            o.amplitude,
+            reference.amplitude,
+            Tolerance::Relative { rel: 0.1 },
+        ));
+        out.push(Check::new(
+            format!("{name}_frequency"),
+            "Hz",
+            o.frequency_hz,
+            reference.frequency_hz,
+            Tolerance::Relative { rel: 0.1 },
+        ));
+    }
+    if let Some(o) = r.oscillation(from, |s| s.ux_a_m) {
+        out.push(
+            Check::new(
+                "ux_a_amplitude",
+                "m",
+                o.amplitude,
+                reference::FSI3_UX_A.amplitude,
+                Tolerance::Relative { rel: 0.1 },
+            )
+            .with_note(format!(
+                "ux(A) mean {:.3e} m (reference {:.3e}), frequency {:.2} Hz (reference {:.1})",
+                o.mean,
+                reference::FSI3_UX_A.mean,
+                o.frequency_hz,
+                reference::FSI3_UX_A.frequency_hz
             )),
         );
     }
