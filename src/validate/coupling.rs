@@ -5,13 +5,14 @@ use super::{Check, Level, Problem, Tolerance};
 use coupling::problems::turek_hron::{self, TurekHronRun, TurekHronSetup, reference};
 use coupling::problems::{ib_poiseuille, moving_wall_mass};
 
-/// Skipped without `--full`: each takes tens of minutes to hours on
-/// 2 cores (see the problems' notes).
-pub const FULL_ONLY: &[&str] = &["turek-hron-fsi1", "turek-hron-fsi3"];
+/// Skipped without `--full`: FSI3 needs several seconds of physical time
+/// at Re 200 (about an hour per second at D = 20 h on 2 cores).
+pub const FULL_ONLY: &[&str] = &["turek-hron-fsi3"];
 
-/// FSI1 resolution: cylinder diameter in lattice spacings.
-const FSI1_DIAMETER_CELLS: usize = 40;
-/// FSI3 resolution.
+/// FSI1 resolution, cylinder diameter in lattice spacings: the CI size
+/// (the flag 2 spacings thick) and the `--full` size.
+const FSI1_DIAMETER_CELLS: [usize; 2] = [10, 20];
+/// FSI3 resolution (`--full` only).
 const FSI3_DIAMETER_CELLS: usize = 20;
 
 pub fn problems() -> Vec<Problem> {
@@ -33,7 +34,7 @@ pub fn problems() -> Vec<Problem> {
         },
         Problem {
             name: "turek-hron-fsi1",
-            description: "[--full only] Turek-Hron FSI1 (flag behind a cylinder, steady, Re 20), quasi-2D IB-LBM + FE: drag, lift, uy(A) within 5 % (D = 40 h), ux(A) reported",
+            description: "Turek-Hron FSI1 (flag behind a cylinder, steady, Re 20), quasi-2D IB-LBM + FE: drag, lift, uy(A) within 5 % at D = 20 h (--full); 15 / 10 / 5 % at D = 10 h; ux(A) sign and magnitude",
             run: turek_hron_fsi1_problem,
         },
         Problem {
@@ -202,11 +203,38 @@ fn turek_hron_note(r: &TurekHronRun) -> String {
     )
 }
 
+/// FSI1 relative tolerances (drag, lift, uy(A)) per level.
+///
+/// `--full` (D = 20 h): the "within a few per cent", 5 %.
+/// Quick (D = 10 h, the CI size: the flag is 2 lattice spacings thick and
+/// the cylinder a 10-cell staircase): looser bounds for the fluid's
+/// resolution error, which the rigid-flag CFD1 run at the same resolution
+/// shows on its own (see `coupling/tests/turek_hron.rs` for the measured
+/// values); uy(A) keeps 5 %. ux(A) (2.3e-5 m, a quarter of a lattice
+/// spacing at D = 10 h) is only checked for its sign and magnitude: within
+/// (0, 2] times the reference at both levels.
+fn fsi1_tolerances(level: Level) -> [f64; 3] {
+    match level {
+        Level::Quick => [0.15, 0.10, 0.05],
+        Level::Full => [0.05, 0.05, 0.05],
+    }
+}
+
 fn turek_hron_fsi1_problem(level: Level) -> anyhow::Result<Vec<Check>> {
-    anyhow::ensure!(level == Level::Full, "turek-hron-fsi1 runs only with --full");
-    let setup = TurekHronSetup::fsi1(FSI1_DIAMETER_CELLS);
+    let d = match level {
+        Level::Quick => FSI1_DIAMETER_CELLS[0],
+        Level::Full => FSI1_DIAMETER_CELLS[1],
+    };
+    let setup = TurekHronSetup::fsi1(d);
     let window = setup.steady.map_or(1.0, |s| s.window_s);
     let r = turek_hron::run(setup)?;
+    anyhow::ensure!(
+        r.settled_at_s.is_some(),
+        "FSI1 at D = {d} h: not steady by t = {} s ({}); last sample {:?}",
+        setup.end_time_s,
+        turek_hron_note(&r),
+        r.samples.last()
+    );
     let m = r.mean_over_last(window);
     let note = format!(
         "{}; steady {} (mean over the last {window} s); neo-Hookean flag with SVK's E, nu",
@@ -214,31 +242,32 @@ fn turek_hron_fsi1_problem(level: Level) -> anyhow::Result<Vec<Check>> {
         r.settled_at_s
             .map_or("not reached by the end time".to_string(), |t| format!("at t = {t:.2} s"))
     );
+    let [drag, lift, uy] = fsi1_tolerances(level);
     Ok(vec![
         Check::new(
-            "drag_n_m",
+            format!("drag_d{d}h_n_m"),
             "N/m",
             m.drag_n_m,
             reference::FSI1_DRAG_N_M,
-            Tolerance::Relative { rel: 0.05 },
+            Tolerance::Relative { rel: drag },
         )
         .with_note(note),
         Check::new(
-            "lift_n_m",
+            format!("lift_d{d}h_n_m"),
             "N/m",
             m.lift_n_m,
             reference::FSI1_LIFT_N_M,
-            Tolerance::Relative { rel: 0.05 },
+            Tolerance::Relative { rel: lift },
         ),
         Check::new(
-            "uy_a_m",
+            format!("uy_a_d{d}h_m"),
             "m",
             m.uy_a_m,
             reference::FSI1_UY_A_M,
-            Tolerance::Relative { rel: 0.05 },
+            Tolerance::Relative { rel: uy },
         ),
         Check::new(
-            "ux_a_m",
+            format!("ux_a_d{d}h_m"),
             "m",
             m.ux_a_m,
             reference::FSI1_UX_A_M,
@@ -248,7 +277,7 @@ fn turek_hron_fsi1_problem(level: Level) -> anyhow::Result<Vec<Check>> {
             },
         )
         .with_note(format!(
-            "reported: the axial stretch, {:.2} lattice spacings; only its sign and magnitude are checked",
+            "the axial shortening-stretch, {:.2} lattice spacings: only its sign and magnitude are checked",
             m.ux_a_m / r.dx_m
         )),
     ])
@@ -258,6 +287,11 @@ fn turek_hron_fsi3_problem(level: Level) -> anyhow::Result<Vec<Check>> {
     anyhow::ensure!(level == Level::Full, "turek-hron-fsi3 runs only with --full");
     let setup = TurekHronSetup::fsi3(FSI3_DIAMETER_CELLS);
     let r = turek_hron::run(setup)?;
+    anyhow::ensure!(
+        r.fe_added_mass_kg == 0.0,
+        "FSI3 is dynamic: the flag must keep its mass, but mass scaling added {} kg",
+        r.fe_added_mass_kg
+    );
     // the periodic state: the last 2 s (10 periods of uy)
     let from = setup.end_time_s - 2.0;
     let note = turek_hron_note(&r);

@@ -260,9 +260,11 @@ impl TurekHronSetup {
     /// 0.1), depth 1 node, 70 x 4 square flag elements (5 mm; tip
     /// deflection under a uniform load 1.1 % above Timoshenko beam
     /// theory, where 35 x 4 is 4.7 % stiff from shear locking), the flag
-    /// mass-scaled to 8 FE sub-steps per fluid step (the steady state does
-    /// not depend on the flag's mass), run until steady (uy(A), drag and
-    /// lift within 0.5 % over 1 s) or 20 s.
+    /// mass-scaled to 8 FE sub-steps per fluid step and damped with
+    /// $\alpha$ = 2.8/s (the steady state depends on neither the flag's mass
+    /// nor a velocity-proportional damping; the damping about halves the
+    /// swing of the heavier flag's slow bending mode after the ramp), run
+    /// until steady (uy(A), drag and lift within 0.5 % over 1 s) or 20 s.
     pub fn fsi1(diameter_cells: usize) -> Self {
         TurekHronSetup {
             case: FlagCase::FSI1,
@@ -287,7 +289,7 @@ impl TurekHronSetup {
             end_time_s: 20.0,
             internal_mass_correction: false,
             structure_substeps: Some(8),
-            structure_damping_per_s: 0.0,
+            structure_damping_per_s: 2.8,
             steady: Some(SteadyCriterion {
                 window_s: 1.0,
                 relative_range: 5e-3,
@@ -310,7 +312,9 @@ impl TurekHronSetup {
 
     /// FSI3 at $D = $ `diameter_cells` $h$: as [`TurekHronSetup::fsi1`] with
     /// the FSI3 parameters, the recursive regularized operator
-    /// ($\tau$ near 1/2 at Re 200) and a fixed end time of 10 s.
+    /// ($\tau$ near 1/2 at Re 200), the flag's true mass and no damping
+    /// (the FE's own stable step is below the fluid step / 8, so the
+    /// sub-step target adds no mass) and a fixed end time of 10 s.
     pub fn fsi3(diameter_cells: usize) -> Self {
         TurekHronSetup {
             case: FlagCase::FSI3,
@@ -320,6 +324,7 @@ impl TurekHronSetup {
                 ..TurekHronSetup::fsi1(diameter_cells).coupling
             },
             end_time_s: 10.0,
+            structure_damping_per_s: 0.0,
             steady: None,
             ..TurekHronSetup::fsi1(diameter_cells)
         }
