@@ -56,7 +56,10 @@ fn fsi1_is_quasi_two_dimensional() {
     assert!(sa.drag_n_m > 1.0, "the flow reached the cylinder: {sa:?}");
     let close = |x: f64, y: f64, tol: f64| rel(x, y).abs() < tol;
     assert!(close(sa.drag_n_m, sb.drag_n_m, 0.01), "{sa:?} {sb:?}");
-    assert!(close(sa.flag_drag_n_m, sb.flag_drag_n_m, 0.02), "{sa:?} {sb:?}");
+    assert!(
+        close(sa.flag_drag_n_m, sb.flag_drag_n_m, 0.02),
+        "{sa:?} {sb:?}"
+    );
     assert!(close(sa.ux_a_m, sb.ux_a_m, 0.02), "{sa:?} {sb:?}");
     assert!(a.max_iterations < 20 && b.max_iterations < 20);
 }
@@ -73,7 +76,11 @@ fn fsi1_is_quasi_two_dimensional() {
 fn fsi1_at_d10_against_reference() {
     let r = turek_hron::run(TurekHronSetup::fsi1(10)).unwrap();
     let m = fsi1_steady(&r);
-    assert!(r.settled_at_s.is_some(), "not steady: {:?}", r.samples.last());
+    assert!(
+        r.settled_at_s.is_some(),
+        "not steady: {:?}",
+        r.samples.last()
+    );
     assert!(rel(m.drag_n_m, reference::FSI1_DRAG_N_M).abs() < 0.15);
     assert!(rel(m.lift_n_m, reference::FSI1_LIFT_N_M).abs() < 0.10);
     assert!(rel(m.uy_a_m, reference::FSI1_UY_A_M).abs() < 0.05);
@@ -81,13 +88,19 @@ fn fsi1_at_d10_against_reference() {
 }
 
 /// FSI1 at D = 20 h (`systole validate --full turek-hron-fsi1`): drag,
-/// lift and uy(A) within 5 %.
+/// lift and uy(A) within 5 %. Measured (settled at t = 7.8 s, 205 s CPU):
+/// drag 15.036 N/m (+5.2 %: this fails), lift 0.7826 (+2.5 %), uy(A)
+/// 8.097e-4 m (-1.4 %), ux(A) 2.851e-5 m (+26 %).
 #[test]
 #[ignore = "about 10 min on 2 loaded cores"]
 fn fsi1_at_d20_against_reference() {
     let r = turek_hron::run(TurekHronSetup::fsi1(20)).unwrap();
     let m = fsi1_steady(&r);
-    assert!(r.settled_at_s.is_some(), "not steady: {:?}", r.samples.last());
+    assert!(
+        r.settled_at_s.is_some(),
+        "not steady: {:?}",
+        r.samples.last()
+    );
     assert!(rel(m.drag_n_m, reference::FSI1_DRAG_N_M).abs() < 0.05);
     assert!(rel(m.lift_n_m, reference::FSI1_LIFT_N_M).abs() < 0.05);
     assert!(rel(m.uy_a_m, reference::FSI1_UY_A_M).abs() < 0.05);

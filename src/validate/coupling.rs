@@ -34,12 +34,12 @@ pub fn problems() -> Vec<Problem> {
         },
         Problem {
             name: "turek-hron-fsi1",
-            description: "Turek-Hron FSI1 (flag behind a cylinder, steady, Re 20), quasi-2D IB-LBM + FE: drag, lift, uy(A) within 5 % at D = 20 h (--full); 15 / 10 / 5 % at D = 10 h; ux(A) sign and magnitude",
+            description: "Turek-Hron FSI1 (flag behind a cylinder, steady, Re 20), quasi-2D IB-LBM + FE: drag, lift, uy(A) within 15 / 10 / 5 % at D = 10 h; with --full also D = 20 h within 5 % and the first-order extrapolation within 3 %; ux(A) sign and magnitude",
             run: turek_hron_fsi1_problem,
         },
         Problem {
             name: "turek-hron-fsi3",
-            description: "[--full only] Turek-Hron FSI3 (periodic, Re 200): mean, amplitude and frequency of uy(A), drag and lift within 10 % (D = 20 h)",
+            description: "[--full only] Turek-Hron FSI3 (periodic, Re 200, 10 s): mean, amplitude and frequency of uy(A), drag and lift within 10 % over the last 2 s (D = 20 h). Status: not yet run; at D = 10 h the set-up fails at t = 0.08 s (see TurekHronSetup::fsi3)",
             run: turek_hron_fsi3_problem,
         },
     ]
@@ -203,55 +203,59 @@ fn turek_hron_note(r: &TurekHronRun) -> String {
     )
 }
 
-/// FSI1 relative tolerances (drag, lift, uy(A)) per level.
+/// FSI1 relative tolerances (drag, lift, uy(A)) at a resolution.
 ///
-/// `--full` (D = 20 h): the "within a few per cent", 5 %.
-/// Quick (D = 10 h, the CI size: the flag is 2 lattice spacings thick and
-/// the cylinder a 10-cell staircase): looser bounds for the fluid's
-/// resolution error, which the rigid-flag CFD1 run at the same resolution
-/// shows on its own (see `coupling/tests/turek_hron.rs` for the measured
-/// values); uy(A) keeps 5 %. ux(A) (2.3e-5 m, a quarter of a lattice
-/// spacing at D = 10 h) is only checked for its sign and magnitude: within
-/// (0, 2] times the reference at both levels.
-fn fsi1_tolerances(level: Level) -> [f64; 3] {
-    match level {
-        Level::Quick => [0.15, 0.10, 0.05],
-        Level::Full => [0.05, 0.05, 0.05],
+/// D = 20 h (`--full`): the "within a few per cent", 5 %.
+/// D = 10 h (quick, the CI size: the flag is 2 lattice spacings thick and
+/// the cylinder a 10-cell staircase): 15 / 10 / 5 %, wide for the
+/// resolution error (measured +10.4 / +5.8 / -2.5 %; it halves from
+/// D = 10 h to 20 h). ux(A) (2.3e-5 m, a quarter of a lattice spacing at
+/// D = 10 h) is only checked for its sign and magnitude: within (0, 2]
+/// times the reference.
+fn fsi1_tolerances(diameter_cells: usize) -> [f64; 3] {
+    if diameter_cells >= FSI1_DIAMETER_CELLS[1] {
+        [0.05, 0.05, 0.05]
+    } else {
+        [0.15, 0.10, 0.05]
     }
 }
 
-fn turek_hron_fsi1_problem(level: Level) -> anyhow::Result<Vec<Check>> {
-    let d = match level {
-        Level::Quick => FSI1_DIAMETER_CELLS[0],
-        Level::Full => FSI1_DIAMETER_CELLS[1],
-    };
+/// The steady values of FSI1 at `d` cells per diameter: (drag, lift,
+/// uy(A), ux(A)) and the checks of that resolution.
+fn fsi1_at(d: usize) -> anyhow::Result<([f64; 4], Vec<Check>)> {
     let setup = TurekHronSetup::fsi1(d);
     let window = setup.steady.map_or(1.0, |s| s.window_s);
     let r = turek_hron::run(setup)?;
-    anyhow::ensure!(
-        r.settled_at_s.is_some(),
-        "FSI1 at D = {d} h: not steady by t = {} s ({}); last sample {:?}",
-        setup.end_time_s,
-        turek_hron_note(&r),
-        r.samples.last()
-    );
     let m = r.mean_over_last(window);
     let note = format!(
         "{}; steady {} (mean over the last {window} s); neo-Hookean flag with SVK's E, nu",
         turek_hron_note(&r),
         r.settled_at_s
-            .map_or("not reached by the end time".to_string(), |t| format!("at t = {t:.2} s"))
+            .map_or("not reached by the end time".to_string(), |t| format!(
+                "at t = {t:.2} s"
+            ))
     );
-    let [drag, lift, uy] = fsi1_tolerances(level);
-    Ok(vec![
+    let [drag, lift, uy] = fsi1_tolerances(d);
+    let checks = vec![
+        // NaN (never passes) when the run did not settle: the values below
+        // are then the last window's, not a steady state's
+        Check::new(
+            format!("settled_d{d}h_s"),
+            "s",
+            r.settled_at_s.unwrap_or(f64::NAN),
+            setup.end_time_s,
+            Tolerance::AtMost {
+                max: setup.end_time_s,
+            },
+        )
+        .with_note(note),
         Check::new(
             format!("drag_d{d}h_n_m"),
             "N/m",
             m.drag_n_m,
             reference::FSI1_DRAG_N_M,
             Tolerance::Relative { rel: drag },
-        )
-        .with_note(note),
+        ),
         Check::new(
             format!("lift_d{d}h_n_m"),
             "N/m",
@@ -277,14 +281,64 @@ fn turek_hron_fsi1_problem(level: Level) -> anyhow::Result<Vec<Check>> {
             },
         )
         .with_note(format!(
-            "the axial shortening-stretch, {:.2} lattice spacings: only its sign and magnitude are checked",
+            "{:.2} lattice spacings: only its sign and magnitude are checked",
             m.ux_a_m / r.dx_m
         )),
-    ])
+    ];
+    Ok(([m.drag_n_m, m.lift_n_m, m.uy_a_m, m.ux_a_m], checks))
+}
+
+/// Quick: D = 10 h. `--full`: D = 10 h and 20 h, and the first-order
+/// Richardson extrapolation $2 v_{20} - v_{10}$ of each value (staircase
+/// bounce-back and the immersed boundary are first-order in $h$; the
+/// order is assumed, two grids cannot measure it), within 3 % for drag,
+/// lift and uy(A) and 10 % for ux(A).
+fn turek_hron_fsi1_problem(level: Level) -> anyhow::Result<Vec<Check>> {
+    let (coarse, mut out) = fsi1_at(FSI1_DIAMETER_CELLS[0])?;
+    if level == Level::Quick {
+        return Ok(out);
+    }
+    let (fine, checks) = fsi1_at(FSI1_DIAMETER_CELLS[1])?;
+    out.extend(checks);
+    let refs = [
+        (
+            "drag_extrapolated_n_m",
+            "N/m",
+            reference::FSI1_DRAG_N_M,
+            0.03,
+        ),
+        (
+            "lift_extrapolated_n_m",
+            "N/m",
+            reference::FSI1_LIFT_N_M,
+            0.03,
+        ),
+        ("uy_a_extrapolated_m", "m", reference::FSI1_UY_A_M, 0.03),
+        ("ux_a_extrapolated_m", "m", reference::FSI1_UX_A_M, 0.10),
+    ];
+    for (k, (name, unit, reference, rel)) in refs.into_iter().enumerate() {
+        out.push(
+            Check::new(
+                name,
+                unit,
+                2.0 * fine[k] - coarse[k],
+                reference,
+                Tolerance::Relative { rel },
+            )
+            .with_note(format!(
+                "2 v(D = {} h) - v(D = {} h): first order assumed",
+                FSI1_DIAMETER_CELLS[1], FSI1_DIAMETER_CELLS[0]
+            )),
+        );
+    }
+    Ok(out)
 }
 
 fn turek_hron_fsi3_problem(level: Level) -> anyhow::Result<Vec<Check>> {
-    anyhow::ensure!(level == Level::Full, "turek-hron-fsi3 runs only with --full");
+    anyhow::ensure!(
+        level == Level::Full,
+        "turek-hron-fsi3 runs only with --full"
+    );
     let setup = TurekHronSetup::fsi3(FSI3_DIAMETER_CELLS);
     let r = turek_hron::run(setup)?;
     anyhow::ensure!(
@@ -296,7 +350,12 @@ fn turek_hron_fsi3_problem(level: Level) -> anyhow::Result<Vec<Check>> {
     let from = setup.end_time_s - 2.0;
     let note = turek_hron_note(&r);
     let mut out = Vec::new();
-    let quantities: [(&str, &str, fn(&turek_hron::FlagSample) -> f64, turek_hron::Oscillation); 3] = [
+    let quantities: [(
+        &str,
+        &str,
+        fn(&turek_hron::FlagSample) -> f64,
+        turek_hron::Oscillation,
+    ); 3] = [
         ("uy_a", "m", |s| s.uy_a_m, reference::FSI3_UY_A),
         ("drag", "N/m", |s| s.drag_n_m, reference::FSI3_DRAG),
         ("lift", "N/m", |s| s.lift_n_m, reference::FSI3_LIFT),
@@ -315,8 +374,18 @@ fn turek_hron_fsi3_problem(level: Level) -> anyhow::Result<Vec<Check>> {
             Tolerance::Relative { rel: 0.1 }
         };
         out.push(
-            Check::new(format!("{name}_mean"), unit, o.mean, reference.mean, mean_tolerance)
-                .with_note(if out.is_empty() { note.clone() } else { String::new() }),
+            Check::new(
+                format!("{name}_mean"),
+                unit,
+                o.mean,
+                reference.mean,
+                mean_tolerance,
+            )
+            .with_note(if out.is_empty() {
+                note.clone()
+            } else {
+                String::new()
+            }),
         );
         out.push(Check::new(
             format!("{name}_amplitude"),

@@ -52,7 +52,13 @@
 //! column, at the start of the step and at the end of the pass, and adds
 //! $(\mathbf P^{n+1}_{in} - \mathbf P^n_{in})/\Delta t$ back to the column's surface
 //! nodes (Suzuki and Inamuro 2011 use the same volume integral). It
-//! vanishes in a steady state, so FSI1's answer does not depend on it.
+//! vanishes in a true steady state, but it is on in every set-up: at
+//! $D = 20h$ without it the flag's measured lift drifted from 0.79 N/m
+//! (t = 6 s) to 0.94 (8 s) and 1.47 (10 s) while uy(A) stayed at
+//! 8.11e-4 m: a marker load that does not bend the flag, most likely the
+//! inner fluid's momentum change; with the correction the same run
+//! settled at t = 7.8 s with the lift at 0.783 N/m (whether it stays
+//! there after 10 s was not run).
 //! A first version that assumed the inner fluid moves with the FE nodes
 //! ($\rho_f V_a \dot{\mathbf w}_a$ per node) was unstable (FSI1, $D = 20h$,
 //! blow-up by t = 0.34 s): for modes the inner fluid cannot follow
@@ -68,6 +74,21 @@
 //! steady state (mean over the last window once the run has settled);
 //! FSI3: mean, amplitude and frequency of the periodic state
 //! ([`Oscillation::of`]).
+//!
+//! # Results (FSI1, [`TurekHronSetup::fsi1`])
+//!
+//! | D/h | grid | settled at | drag N/m | lift N/m | uy(A) m | ux(A) m | CPU s | wall s (loaded) |
+//! |---|---|---|---|---|---|---|---|---|
+//! | 10 | 251 x 43 x 1 | 8.29 s | 15.778 (+10.4 %) | 0.8079 (+5.8 %) | 8.001e-4 (-2.5 %) | 3.366e-5 (+48 %) | about 60 | 155 |
+//! | 20 | 501 x 84 x 1 | 7.79 s | 15.036 (+5.2 %) | 0.7826 (+2.5 %) | 8.097e-4 (-1.4 %) | 2.851e-5 (+26 %) | 205 | 542 |
+//! | $2v_{20} - v_{10}$ | | | 14.294 (-0.0 %) | 0.7573 (-0.9 %) | 8.193e-4 (-0.2 %) | 2.336e-5 (+2.9 %) | | |
+//! | reference | | | 14.295 | 0.7638 | 8.209e-4 | 2.27e-5 | | |
+//!
+//! Every error about halves from $D = 10h$ to $20h$ (first order, as
+//! staircase bounce-back and the immersed boundary are); the last row
+//! assumes that order. At $D = 20h$ a step costs 1.96 coupling
+//! iterations on average; the FE flag takes 40 % of the wall time, the
+//! fluid passes 37 %, checkpoints 12 %.
 
 use crate::delta::Kernel;
 use crate::error::{CouplingError, positive};
@@ -264,7 +285,8 @@ impl TurekHronSetup {
     /// $\alpha$ = 2.8/s (the steady state depends on neither the flag's mass
     /// nor a velocity-proportional damping; the damping about halves the
     /// swing of the heavier flag's slow bending mode after the ramp), run
-    /// until steady (uy(A), drag and lift within 0.5 % over 1 s) or 20 s.
+    /// until steady (uy(A), drag and lift within 0.5 % over 1 s) or 20 s,
+    /// with the internal-mass correction (see the module doc).
     pub fn fsi1(diameter_cells: usize) -> Self {
         TurekHronSetup {
             case: FlagCase::FSI1,
@@ -287,7 +309,7 @@ impl TurekHronSetup {
             },
             ramp_time_s: 2.0,
             end_time_s: 20.0,
-            internal_mass_correction: false,
+            internal_mass_correction: true,
             structure_substeps: Some(8),
             structure_damping_per_s: 2.8,
             steady: Some(SteadyCriterion {
@@ -315,6 +337,14 @@ impl TurekHronSetup {
     /// ($\tau$ near 1/2 at Re 200), the flag's true mass and no damping
     /// (the FE's own stable step is below the fluid step / 8, so the
     /// sub-step target adds no mass) and a fixed end time of 10 s.
+    ///
+    /// **Status: not yet run to a periodic state.** At $D = 10h$ this
+    /// set-up fails at t = 0.082 s (the tail's corner element inverts);
+    /// without the internal-mass correction the same start runs (past
+    /// t = 0.2 s, 13 coupling iterations per step at 1e-3) but the flag
+    /// then carries the inner fluid's mass (density 2000 instead of 1000).
+    /// Cost on the loaded 2 cores: about 0.13 s per step at $D = 10h$,
+    /// 6000 steps per physical second.
     pub fn fsi3(diameter_cells: usize) -> Self {
         TurekHronSetup {
             case: FlagCase::FSI3,
@@ -521,7 +551,10 @@ impl Oscillation {
         }
         let (first, last) = (crossings[0].0, crossings[crossings.len() - 1].0);
         let period = (last - first) / (crossings.len() - 1) as f64;
-        let (a, b) = (crossings[crossings.len() - 2].1, crossings[crossings.len() - 1].1);
+        let (a, b) = (
+            crossings[crossings.len() - 2].1,
+            crossings[crossings.len() - 1].1,
+        );
         let (lo, hi) = w[a..=b]
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
@@ -591,7 +624,11 @@ impl TurekHronRun {
     }
 
     /// [`Oscillation::of`] one quantity after `from_s`.
-    pub fn oscillation(&self, from_s: f64, quantity: fn(&FlagSample) -> f64) -> Option<Oscillation> {
+    pub fn oscillation(
+        &self,
+        from_s: f64,
+        quantity: fn(&FlagSample) -> f64,
+    ) -> Option<Oscillation> {
         let series: Vec<(f64, f64)> = self
             .samples
             .iter()
@@ -733,10 +770,7 @@ impl StructureSolver for StructureSide<'_> {
         traction_pa: &[[f64; 3]],
         wall_velocity_m_s: &mut [[f64; 3]],
     ) -> Result<(), CouplingError> {
-        let s = self
-            .structure
-            .advance(dt_s, traction_pa)
-            .map_err(fe_err)?;
+        let s = self.structure.advance(dt_s, traction_pa).map_err(fe_err)?;
         for ((w, x1), x0) in wall_velocity_m_s
             .iter_mut()
             .zip(s.positions)
@@ -785,13 +819,29 @@ impl InnerFluid {
             POINT_A_M[1] + 0.5 * FLAG_THICKNESS_M,
         );
         let depth = reference_m.iter().map(|x| x[2]).fold(0.0, f64::max);
-        let (b0, t0, b1, t1) = (side(y0, 0.0), side(y1, 0.0), side(y0, depth), side(y1, depth));
+        let (b0, t0, b1, t1) = (
+            side(y0, 0.0),
+            side(y1, 0.0),
+            side(y0, depth),
+            side(y1, depth),
+        );
         let columns = b0.len().saturating_sub(1);
         let quads: Vec<[usize; 4]> = (0..columns)
             .map(|i| [b0[i], b0[i + 1], t0[i + 1], t0[i]])
             .collect();
         let receivers = (0..columns)
-            .map(|i| [b0[i], b0[i + 1], t0[i + 1], t0[i], b1[i], b1[i + 1], t1[i + 1], t1[i]])
+            .map(|i| {
+                [
+                    b0[i],
+                    b0[i + 1],
+                    t0[i + 1],
+                    t0[i],
+                    b1[i],
+                    b1[i + 1],
+                    t1[i + 1],
+                    t1[i],
+                ]
+            })
             .collect();
         InnerFluid {
             grid,
@@ -894,7 +944,13 @@ pub fn clipped_area(quad: &[[f64; 2]; 4], lo: [f64; 2], hi: [f64; 2]) -> f64 {
         (1, lo[1], true),
         (1, hi[1], false),
     ] {
-        let inside = |p: &[f64; 2]| if lower { p[axis] >= bound } else { p[axis] <= bound };
+        let inside = |p: &[f64; 2]| {
+            if lower {
+                p[axis] >= bound
+            } else {
+                p[axis] <= bound
+            }
+        };
         let mut m = 0;
         for k in 0..n {
             let (a, b) = (poly[k], poly[(k + 1) % n]);
@@ -983,7 +1039,11 @@ pub fn run_with(
     let inlet = fluid
         .add_velocity_boundary(Face::XMin, |p| {
             let y = p[1].clamp(0.0, height);
-            [u_peak * 4.0 * y * (height - y) / (height * height), 0.0, 0.0]
+            [
+                u_peak * 4.0 * y * (height - y) / (height * height),
+                0.0,
+                0.0,
+            ]
         })
         .map_err(lbm_err)?;
     fluid
@@ -1070,7 +1130,11 @@ pub fn run_with(
                         let xi = (x[0] - sp.start_x_m) / (CHANNEL_LENGTH_M - sp.start_x_m);
                         let y = x[1];
                         let u = u_peak * 4.0 * y * (height - y) / (height * height);
-                        cells.push((c, sp.max_rate_per_s * xi * xi * dt, u / units.velocity_m_s()));
+                        cells.push((
+                            c,
+                            sp.max_rate_per_s * xi * xi * dt,
+                            u / units.velocity_m_s(),
+                        ));
                     }
                 }
             }
@@ -1213,7 +1277,10 @@ pub fn run_with(
 /// The steady criterion over the samples' last window.
 fn is_steady(samples: &[FlagSample], c: SteadyCriterion) -> bool {
     let t_end = samples.last().map_or(0.0, |s| s.time_s);
-    let w = samples.iter().rev().take_while(|s| s.time_s >= t_end - c.window_s);
+    let w = samples
+        .iter()
+        .rev()
+        .take_while(|s| s.time_s >= t_end - c.window_s);
     let mut range = [(f64::INFINITY, f64::NEG_INFINITY); 3];
     for s in w {
         for (r, v) in range.iter_mut().zip([s.uy_a_m, s.drag_n_m, s.lift_n_m]) {
@@ -1294,7 +1361,10 @@ mod tests {
         for a in 0..2 {
             let total: f64 = p.iter().map(|v| v[a]).sum();
             let expected = 1000.0 * u[a] * volume;
-            assert!((total / expected - 1.0).abs() < 1e-9, "{a}: {total} vs {expected}");
+            assert!(
+                (total / expected - 1.0).abs() < 1e-9,
+                "{a}: {total} vs {expected}"
+            );
         }
     }
 
@@ -1306,7 +1376,12 @@ mod tests {
         assert!(e.to_string().contains("flag_divisions[1]"), "{e}");
         let mut s = TurekHronSetup::fsi1(20);
         s.peak_lattice_speed = 0.5;
-        assert!(run(s).unwrap_err().to_string().contains("peak_lattice_speed"));
+        assert!(
+            run(s)
+                .unwrap_err()
+                .to_string()
+                .contains("peak_lattice_speed")
+        );
     }
 
     /// The FE flag of the default mesh bends like a Timoshenko cantilever
