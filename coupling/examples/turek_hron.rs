@@ -157,7 +157,7 @@ fn main() -> ExitCode {
     let pct = |x: f64, y: f64| 100.0 * (x - y) / y;
     if r.setup.case == turek_hron::FlagCase::FSI3 {
         let from = r.samples.last().map_or(0.0, |s| s.time_s) - 2.0;
-        let rows: [(&str, fn(&FlagSample) -> f64, turek_hron::Oscillation); 4] = [
+        let rows: [(&str, turek_hron::SampleQuantity, turek_hron::Oscillation); 4] = [
             ("ux(A)", |s| s.ux_a_m, reference::FSI3_UX_A),
             ("uy(A)", |s| s.uy_a_m, reference::FSI3_UY_A),
             ("drag", |s| s.drag_n_m, reference::FSI3_DRAG),

@@ -353,7 +353,7 @@ fn turek_hron_fsi3_problem(level: Level) -> anyhow::Result<Vec<Check>> {
     let quantities: [(
         &str,
         &str,
-        fn(&turek_hron::FlagSample) -> f64,
+        turek_hron::SampleQuantity,
         turek_hron::Oscillation,
     ); 3] = [
         ("uy_a", "m", |s| s.uy_a_m, reference::FSI3_UY_A),

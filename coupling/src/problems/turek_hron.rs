@@ -516,6 +516,9 @@ pub struct FlagSample {
     pub iterations: usize,
 }
 
+/// One quantity of a sample (uy(A), drag, ...), for [`TurekHronRun::oscillation`].
+pub type SampleQuantity = fn(&FlagSample) -> f64;
+
 /// Mean, amplitude and frequency of a periodic signal.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Oscillation {
@@ -624,11 +627,7 @@ impl TurekHronRun {
     }
 
     /// [`Oscillation::of`] one quantity after `from_s`.
-    pub fn oscillation(
-        &self,
-        from_s: f64,
-        quantity: fn(&FlagSample) -> f64,
-    ) -> Option<Oscillation> {
+    pub fn oscillation(&self, from_s: f64, quantity: SampleQuantity) -> Option<Oscillation> {
         let series: Vec<(f64, f64)> = self
             .samples
             .iter()
