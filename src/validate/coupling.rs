@@ -281,7 +281,7 @@ fn fsi1_at(d: usize) -> anyhow::Result<([f64; 4], Vec<Check>)> {
             },
         )
         .with_note(format!(
-            "{:.2} lattice spacings: only its sign and magnitude are checked",
+            "{:.4} lattice spacings: only its sign and magnitude are checked",
             m.ux_a_m / r.dx_m
         )),
     ];
