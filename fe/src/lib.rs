@@ -103,4 +103,5 @@ pub use mesh::{BoxSpec, EllipsoidSpec, Mesh, TubeSpec};
 pub use model::{Constraint, Load, Model, Part};
 pub use results::{Solution, SolveStats};
 pub use solver::linear::LinearSolverKind;
+pub use solver::ordering::FillOrdering;
 pub use solver::statics::{AugmentedLagrangian, StaticSettings, StaticSolver, solve_static};

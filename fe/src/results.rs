@@ -29,6 +29,11 @@ pub struct SolveStats {
     /// Numeric factorizations by kind (a failed Cholesky falls back to LU).
     pub cholesky_factorizations: usize,
     pub lu_factorizations: usize,
+    /// Wall time of the fill-reducing ordering and symbolic factorization,
+    /// done once per solver [s] (included in `factorization_seconds`).
+    pub symbolic_seconds: f64,
+    /// Stored entries of the Cholesky factor L (0 if only LU was used).
+    pub factor_entries: usize,
     /// Unknowns (3 per node, constrained included) and stored matrix entries.
     pub dofs: usize,
     pub matrix_entries: usize,

@@ -154,6 +154,31 @@ impl Pattern {
         }
     }
 
+    /// A bare pattern (no elements) for unit tests of the linear solvers.
+    #[cfg(test)]
+    pub(crate) fn from_csc_for_tests(n: usize, col_ptr: Vec<u32>, row_idx: Vec<u32>) -> Self {
+        let diag = (0..n)
+            .map(|c| {
+                let (s, e) = (col_ptr[c] as usize, col_ptr[c + 1] as usize);
+                (s + row_idx[s..e]
+                    .iter()
+                    .position(|&r| r as usize == c)
+                    .expect("diagonal")) as u32
+            })
+            .collect();
+        Self {
+            n,
+            col_ptr,
+            row_idx,
+            diag,
+            elem_offsets: Vec::new(),
+            face_offsets: Vec::new(),
+            colors: Vec::new(),
+            constrained: vec![false; n],
+            body_load: vec![0.0; n],
+        }
+    }
+
     pub fn nnz(&self) -> usize {
         self.row_idx.len()
     }

@@ -22,6 +22,7 @@ use crate::error::{FeError, StepFailure, check_range};
 use crate::model::Model;
 use crate::results::{self, Solution, SolveStats};
 use crate::solver::linear::{LinearSolver, LinearSolverKind};
+use crate::solver::ordering::FillOrdering;
 
 /// Settings of the static solver (dimensionless).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,6 +39,8 @@ pub struct StaticSettings {
     pub energy_tolerance: f64,
     pub line_search: bool,
     pub linear_solver: LinearSolverKind,
+    /// Fill-reducing ordering for Cholesky (LU uses COLAMD).
+    pub ordering: FillOrdering,
     /// Augmented-Lagrangian (Uzawa) enforcement of near-incompressibility:
     /// after the full load has converged, the element pressure multipliers
     /// are updated, $\hat p_e \leftarrow \hat p_e + K(\bar J_e - 1)$, and Newton re-run,
@@ -65,6 +68,7 @@ impl Default for StaticSettings {
             energy_tolerance: 1e-20,
             line_search: true,
             linear_solver: LinearSolverKind::Auto,
+            ordering: FillOrdering::NestedDissection,
             augmented_lagrangian: None,
         }
     }
@@ -197,14 +201,13 @@ impl StaticSolver {
         let pat = Pattern::new(model);
         let symmetric = (model.pressure_faces.is_empty() && model.blocked_cavity.is_none())
             || pressure_boundary_fixed(model);
-        let lin = LinearSolver::new(&pat, settings.linear_solver, symmetric).map_err(|cause| {
-            FeError::StaticSolveFailed {
+        let lin = LinearSolver::new(&pat, settings.linear_solver, symmetric, settings.ordering)
+            .map_err(|cause| FeError::StaticSolveFailed {
                 load_step: 0,
                 load_factor: 0.0,
                 increment: 0.0,
                 cause,
-            }
-        })?;
+            })?;
         let n = pat.n;
         let cavity = CavityWork::new(model, &pat);
         Ok(Self {
@@ -339,6 +342,8 @@ impl StaticSolver {
         stats.strain_energy = energy;
         stats.cholesky_factorizations = self.lin.factorizations.0;
         stats.lu_factorizations = self.lin.factorizations.1;
+        stats.symbolic_seconds = self.lin.symbolic_seconds;
+        stats.factor_entries = self.lin.factor_entries;
         stats.dofs = self.pat.n;
         stats.matrix_entries = self.pat.nnz();
         stats.total_seconds = t0.elapsed().as_secs_f64();
@@ -407,12 +412,12 @@ impl StaticSolver {
                 let n = self.dx.len();
                 self.rhs2[..n].copy_from_slice(&self.dx);
                 self.rhs2[n..].copy_from_slice(&w.n_vec);
-                self.lin.solve(&self.values, &mut self.rhs2)?;
+                self.lin.solve(&self.pat, &self.values, &mut self.rhs2)?;
                 self.dx.copy_from_slice(&self.rhs2[..n]);
                 w.z.copy_from_slice(&self.rhs2[n..]);
                 w.rank_one_correct(&mut self.dx);
             } else {
-                self.lin.solve(&self.values, &mut self.dx)?;
+                self.lin.solve(&self.pat, &self.values, &mut self.dx)?;
             }
             stats.factorization_seconds += tf.elapsed().as_secs_f64();
             stats.newton_iterations += 1;
