@@ -29,8 +29,7 @@ fn main() {
         .unwrap();
         let setup = t0.elapsed().as_secs_f64();
         let sol = solver.solve(&model).unwrap();
-        let mut st = sol.stats.clone();
-        st.last_increment_residuals.clear();
+        let st = sol.stats.clone();
         println!(
             "elements {} setup {setup:.2} s {:?}",
             model.mesh.elements.len(),

@@ -35,7 +35,8 @@ fn main() {
             .unwrap();
         println!("tangent assembly {:.3} s", t.elapsed().as_secs_f64());
         for ord in [FillOrdering::NestedDissection, FillOrdering::Amd] {
-            let mut lin = LinearSolver::new(&pat, LinearSolverKind::Cholesky, true, ord).unwrap();
+            let mut lin =
+                LinearSolver::new(&pat, LinearSolverKind::Cholesky, true, ord, None).unwrap();
             let solves = a.get(4).copied().unwrap_or(2);
             lin.analyze(&pat).unwrap();
             println!(

@@ -34,6 +34,16 @@ pub struct SolveStats {
     pub symbolic_seconds: f64,
     /// Stored entries of the Cholesky factor L (0 if only LU was used).
     pub factor_entries: usize,
+    /// Floating-point operations of one numeric Cholesky factorization.
+    pub factor_flops: f64,
+    /// Newton solves done by conjugate gradients with an earlier factor, and
+    /// their iterations (see [`crate::solver::linear::FactorReuse`]).
+    pub reused_factor_solves: usize,
+    pub cg_iterations: usize,
+    /// Wall time of numeric factorizations (with their direct solves) and
+    /// of CG solves [s]; with `symbolic_seconds` they make `factorization_seconds`.
+    pub numeric_factor_seconds: f64,
+    pub cg_seconds: f64,
     /// Unknowns (3 per node, constrained included) and stored matrix entries.
     pub dofs: usize,
     pub matrix_entries: usize,

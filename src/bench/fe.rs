@@ -1,16 +1,23 @@
 //! Benchmarks of the `fe` crate: the seeds' LV at about 100,000 elements,
 //! quasi-static Newton solve and explicit step cost, on 1 and 2 threads.
+//!
+//! The static solve is the one of every implicit run ([`fe::StaticSolver`]
+//! with default settings but a single load increment): nested-dissection
+//! ordering, symbolic Cholesky once, numeric Cholesky of the first tangent,
+//! then Newton steps by conjugate gradients preconditioned with that factor
+//! (see [`fe::solver::linear::FactorReuse`]). Wall and CPU times are both
+//! reported: on a shared machine the CPU time is the steadier figure.
 
 use std::time::Instant;
 
-use super::{Bench, Figure};
+use super::{Bench, Figure, cpu_seconds};
 use fe::solver::explicit::{ExplicitDynamics, ExplicitSettings};
 use fe::{StaticSettings, StaticSolver};
 
 pub fn benches() -> Vec<Bench> {
     vec![Bench {
         name: "fe",
-        description: "LV (Ecoflex, 99,840 Q1/P0 hexahedra, 2 kPa endocardial pressure, base fixed): assembly, Cholesky factorization, Newton iterations, total static solve; explicit step cost per element; 1 vs 2 threads",
+        description: "LV (Ecoflex, 99,840 Q1/P0 hexahedra, 2 kPa endocardial pressure, base fixed): assembly, Cholesky factorization, Newton iterations, total static solve (wall and CPU); explicit step cost per element; 1 vs 2 threads",
         run,
     }]
 }
@@ -24,11 +31,12 @@ fn run() -> anyhow::Result<Vec<Figure>> {
     let ne = model.mesh.elements.len();
     figs.push(Figure::new("elements", ne as f64, "1"));
     figs.push(Figure::new("dofs", model.dofs() as f64, "1"));
-    for threads in [1usize, 2] {
+    for threads in [2usize, 1] {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()?;
         let t = format!("{threads}threads");
+        let cpu0 = cpu_seconds();
         let (stats, setup_s) = pool.install(|| -> anyhow::Result<_> {
             let t0 = Instant::now();
             let settings = StaticSettings {
@@ -40,7 +48,18 @@ fn run() -> anyhow::Result<Vec<Figure>> {
             let sol = solver.solve(&model)?;
             Ok((sol.stats, setup))
         })?;
-        let nf = (stats.cholesky_factorizations + stats.lu_factorizations).max(1);
+        let cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| b - a);
+        if threads == 2 {
+            figs.push(
+                Figure::new("cholesky_factor_entries", stats.factor_entries as f64, "1")
+                    .with_note("nested dissection (METIS) of the node graph"),
+            );
+            figs.push(Figure::new(
+                "cholesky_factor_gflop",
+                stats.factor_flops * 1e-9,
+                "GFlop",
+            ));
+        }
         figs.push(
             Figure::new(format!("static_setup_{t}_s"), setup_s, "s")
                 .with_note("pattern, coloring, scatter tables"),
@@ -51,17 +70,35 @@ fn run() -> anyhow::Result<Vec<Figure>> {
                 stats.assembly_seconds / stats.assemblies.max(1) as f64,
                 "s",
             )
-            .with_note("per tangent assembly (line-search residuals included in the average)"),
+            .with_note(format!(
+                "per tangent assembly; {} tangents, line-search residuals included in the average",
+                stats.assemblies
+            )),
         );
         figs.push(
             Figure::new(
+                format!("ordering_symbolic_{t}_s"),
+                stats.symbolic_seconds,
+                "s",
+            )
+            .with_note("METIS NodeND + symbolic Cholesky, once per pattern"),
+        );
+        let nf = (stats.cholesky_factorizations + stats.lu_factorizations).max(1);
+        figs.push(
+            Figure::new(
                 format!("factorization_{t}_s"),
-                stats.factorization_seconds / nf as f64,
+                stats.numeric_factor_seconds / nf as f64,
                 "s",
             )
             .with_note(format!(
-                "per numeric factorization + solve; {} Cholesky, {} LU, AMD ordering",
+                "per numeric factorization + solve; {} Cholesky, {} LU",
                 stats.cholesky_factorizations, stats.lu_factorizations
+            )),
+        );
+        figs.push(
+            Figure::new(format!("cg_solves_{t}_s"), stats.cg_seconds, "s").with_note(format!(
+                "{} Newton steps by CG with the first factor, {} CG iterations",
+                stats.reused_factor_solves, stats.cg_iterations
             )),
         );
         figs.push(
@@ -81,8 +118,14 @@ fn run() -> anyhow::Result<Vec<Figure>> {
                 stats.total_seconds + setup_s,
                 "s",
             )
-            .with_note("goal < 60 s on 2 cores"),
+            .with_note("wall; goal < 60 s on 2 cores"),
         );
+        if let Some(c) = cpu {
+            figs.push(
+                Figure::new(format!("static_solve_{t}_cpu_s"), c, "s")
+                    .with_note("user + system CPU of the static solve, all threads"),
+            );
+        }
         let per_el = pool.install(|| -> anyhow::Result<f64> {
             let mut ex = ExplicitDynamics::new(model.clone(), ExplicitSettings::default())?;
             ex.set_load_factor(1.0);

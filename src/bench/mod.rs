@@ -30,6 +30,18 @@ impl Figure {
     }
 }
 
+/// User + system CPU time of this process [s] (Linux `/proc/self/stat`,
+/// 10 ms ticks), if readable: less sensitive than wall time to other jobs
+/// time-sharing the cores.
+pub fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the command name in parentheses; utime, stime are 14, 15
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split(' ').collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 pub struct Bench {
     pub name: &'static str,
     pub description: &'static str,

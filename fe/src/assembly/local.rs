@@ -302,6 +302,7 @@ pub fn evaluate<const TANGENT: bool>(
                 }
             }
             let d = &resp.tangent;
+            // the element tangent is symmetric: blocks a <= b only, mirrored below
             for bb in 0..8 {
                 // DB_b = D B_b (6x3)
                 let mut db = [[0.0f64; 3]; 6];
@@ -317,7 +318,7 @@ pub fn evaluate<const TANGENT: bool>(
                 let sg: [f64; 3] = std::array::from_fn(|k| {
                     sm[k][0] * gl[bb][0] + sm[k][1] * gl[bb][1] + sm[k][2] * gl[bb][2]
                 });
-                for a in 0..8 {
+                for a in 0..=bb {
                     let geo = (gl[a][0] * sg[0] + gl[a][1] * sg[1] + gl[a][2] * sg[2]) * wdv;
                     for i in 0..3 {
                         let row = &mut stiffness[3 * a + i];
@@ -377,18 +378,30 @@ pub fn evaluate<const TANGENT: bool>(
     }
     if TANGENT {
         let kv = vol_k1 / (vol_ref * vol_ref);
-        for a in 0..8 {
-            for i in 0..3 {
-                let row = &mut stiffness[3 * a + i];
-                for bb in 0..8 {
-                    for j2 in 0..3 {
-                        let mut geo = 0.0;
-                        for q in 0..NQP {
-                            geo += jw[q]
-                                * (gsp[q][a][i] * gsp[q][bb][j2] - gsp[q][a][j2] * gsp[q][bb][i]);
-                        }
-                        row[3 * bb + j2] += kv * dv[a][i] * dv[bb][j2] + p * geo;
+        for bb in 0..8 {
+            for a in 0..=bb {
+                // sum_qp J w (g_a (x) g_b - g_b (x) g_a): antisymmetric in (i, j)
+                let mut m = [0.0f64; 3];
+                for (k, &(i, j2)) in [(0usize, 1usize), (0, 2), (1, 2)].iter().enumerate() {
+                    for q in 0..NQP {
+                        m[k] +=
+                            jw[q] * (gsp[q][a][i] * gsp[q][bb][j2] - gsp[q][a][j2] * gsp[q][bb][i]);
                     }
+                }
+                let geo = [[0.0, m[0], m[1]], [-m[0], 0.0, m[2]], [-m[1], -m[2], 0.0]];
+                for i in 0..3 {
+                    let row = &mut stiffness[3 * a + i];
+                    for j2 in 0..3 {
+                        row[3 * bb + j2] += kv * dv[a][i] * dv[bb][j2] + p * geo[i][j2];
+                    }
+                }
+            }
+        }
+        // mirror the blocks a < b into b > a
+        for r in 0..24 {
+            for c in 0..r {
+                if r / 3 != c / 3 {
+                    stiffness[r][c] = stiffness[c][r];
                 }
             }
         }

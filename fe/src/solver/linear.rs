@@ -23,6 +23,8 @@ use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
 
+use rayon::prelude::*;
+
 use crate::assembly::global::Pattern;
 use crate::error::StepFailure;
 use crate::solver::ordering::{self, FillOrdering, NodeGraph};
@@ -40,6 +42,36 @@ pub enum LinearSolverKind {
     Cholesky,
     /// Sparse LU with partial pivoting (any tangent).
     Lu,
+}
+
+/// Reuse of the Cholesky factor $\mathbf L_0\mathbf L_0^T = \mathbf K_0$ of an earlier tangent: the
+/// system $\mathbf K\mathbf x = \mathbf b$ of the current tangent is solved by conjugate gradients
+/// preconditioned with $\mathbf K_0^{-1}$ (two triangular solves per iteration), a Newton
+/// step to the given tolerance at the cost of a few solves instead of a factorization.
+/// The error contracts per iteration at least like $\|\mathbf I - \mathbf K_0^{-1}\mathbf K\|$, so
+/// while the tangent changes little between Newton iterations CG converges in a
+/// few iterations; when it does not converge in `max_iterations` (or $\mathbf K$ is
+/// found indefinite) the current tangent is factored and solved directly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FactorReuse {
+    /// Tightest relative residual $\|\mathbf K\mathbf x - \mathbf b\| / \|\mathbf b\|$ CG iterates to, in (0, 1e-3].
+    pub tolerance: f64,
+    /// Loosest relative residual accepted when the caller allows it
+    /// (inexact Newton), in [tolerance, 0.5].
+    pub max_forcing: f64,
+    /// Conjugate-gradient iterations before refactoring, in [1, 1000]; also
+    /// capped so that CG costs no more than a factorization (operation count).
+    pub max_iterations: usize,
+}
+
+impl Default for FactorReuse {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-10,
+            max_forcing: 1e-2,
+            max_iterations: 30,
+        }
+    }
 }
 
 /// A sub-pattern of the assembled matrix and where its values come from.
@@ -77,6 +109,47 @@ impl Gathered {
         }
     }
 
+    /// The full pattern without constrained couplings, each value taken from
+    /// the lower triangle: the symmetric matrix that Cholesky of the lower
+    /// triangle factors.
+    fn symmetric(pat: &Pattern) -> Self {
+        let mut g = Self::new(pat, |_, _| true);
+        let cp = g.symbolic.col_ptr().to_vec();
+        let ri = g.symbolic.row_idx().to_vec();
+        for col in 0..pat.n {
+            for k in cp[col] as usize..cp[col + 1] as usize {
+                let row = ri[k] as usize;
+                if row < col {
+                    // mirrored entry (col, row) lives in column `row`
+                    let (s, e) = (pat.col_ptr[row] as usize, pat.col_ptr[row + 1] as usize);
+                    let off = pat.row_idx[s..e]
+                        .binary_search(&(col as u32))
+                        .expect("pattern is structurally symmetric");
+                    g.source[k] = (s + off) as u32;
+                }
+            }
+        }
+        g
+    }
+
+    /// y = A x (A symmetric: column j dotted with x gives row j).
+    fn symmetric_product(&self, x: &[f64], y: &mut [f64]) {
+        let cp = self.symbolic.col_ptr();
+        let ri = self.symbolic.row_idx();
+        let v = &self.values;
+        y.par_iter_mut()
+            .with_min_len(1024)
+            .enumerate()
+            .for_each(|(j, yj)| {
+                let (s, e) = (cp[j] as usize, cp[j + 1] as usize);
+                *yj = ri[s..e]
+                    .iter()
+                    .zip(&v[s..e])
+                    .map(|(&r, &a)| a * x[r as usize])
+                    .sum();
+            });
+    }
+
     fn gather(&mut self, assembled: &[f64]) -> SparseColMatRef<'_, u32, f64> {
         for (v, &s) in self.values.iter_mut().zip(&self.source) {
             *v = assembled[s as usize];
@@ -88,11 +161,103 @@ impl Gathered {
 /// Symbolic Cholesky with its reusable numeric storage.
 struct CholeskyWork {
     lower: Gathered,
+    /// The current tangent for conjugate gradients (built on first reuse).
+    operator: Option<Gathered>,
+    /// True when `factor` holds a valid factorization (of some earlier tangent).
+    factor_valid: bool,
+    /// CG vectors: residual, preconditioned residual, direction, K direction,
+    /// the right-hand side kept for a fallback to refactoring.
+    cg: [Vec<f64>; 5],
     symbolic: SymbolicCholesky<u32>,
     factor: Vec<f64>,
     stack: MemBuffer,
     /// (right-hand sides, threads) the workspace was sized for.
     stack_key: (usize, usize),
+}
+
+impl CholeskyWork {
+    /// Preconditioned conjugate gradients on the current tangent `values`
+    /// with the stored factor, column by column of `rhs`. Returns the total
+    /// iterations, or `None` (with `rhs` unchanged) if a column did not
+    /// converge or the tangent showed a non-positive curvature.
+    fn conjugate_gradients(
+        &mut self,
+        pat: &Pattern,
+        values: &[f64],
+        rhs: &mut [f64],
+        tolerance: f64,
+        max_iterations: usize,
+        par: Par,
+    ) -> Option<usize> {
+        let n = pat.n;
+        let op = self
+            .operator
+            .get_or_insert_with(|| Gathered::symmetric(pat));
+        op.gather(values);
+        let [r, z, p, q, saved] = &mut self.cg;
+        for v in [&mut *r, &mut *z, &mut *p, &mut *q] {
+            v.resize(n, 0.0);
+        }
+        saved.clear();
+        saved.extend_from_slice(rhs);
+        let llt = LltRef::new(&self.symbolic, &self.factor);
+        let stack = &mut self.stack;
+        let mut precondition = |r: &[f64], z: &mut [f64]| {
+            z.copy_from_slice(r);
+            llt.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(z, n, 1),
+                par,
+                MemStack::new(stack),
+            );
+        };
+        let mut total = 0;
+        for (x, b) in rhs.chunks_exact_mut(n).zip(saved.chunks_exact(n)) {
+            let bnorm = dot(b, b).sqrt();
+            x.iter_mut().for_each(|v| *v = 0.0);
+            if bnorm == 0.0 {
+                continue;
+            }
+            r.copy_from_slice(b);
+            precondition(r, z);
+            p.copy_from_slice(z);
+            let mut rz = dot(r, z);
+            let mut converged = false;
+            for _ in 0..max_iterations {
+                total += 1;
+                op.symmetric_product(p, q);
+                let curvature = dot(p, q);
+                if curvature.is_nan() || curvature <= 0.0 {
+                    break;
+                }
+                let alpha = rz / curvature;
+                for i in 0..n {
+                    x[i] += alpha * p[i];
+                    r[i] -= alpha * q[i];
+                }
+                if dot(r, r).sqrt() <= tolerance * bnorm {
+                    converged = true;
+                    break;
+                }
+                precondition(r, z);
+                let rz_next = dot(r, z);
+                let beta = rz_next / rz;
+                rz = rz_next;
+                for i in 0..n {
+                    p[i] = z[i] + beta * p[i];
+                }
+            }
+            if !converged {
+                rhs.copy_from_slice(saved);
+                return None;
+            }
+        }
+        Some(total)
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// A reusable factorization context for one pattern.
@@ -104,6 +269,15 @@ pub struct LinearSolver {
     cholesky: Option<CholeskyWork>,
     lu: Option<(Gathered, SymbolicLu<u32>)>,
     pub kind: LinearSolverKind,
+    /// Preconditioned CG with an earlier factor before refactoring (`None`: factor every solve).
+    pub reuse: Option<FactorReuse>,
+    /// Solves done by CG with an earlier factor, and their CG iterations.
+    pub reused_solves: usize,
+    pub cg_iterations: usize,
+    /// Wall time of numeric factorizations with their direct solves, and of
+    /// CG solves (failed attempts included) [s].
+    pub factor_seconds: f64,
+    pub cg_seconds: f64,
     /// True when `Auto` chose Cholesky for this model.
     pub symmetric: bool,
     /// Numeric factorizations done so far: (Cholesky, LU).
@@ -125,8 +299,14 @@ impl LinearSolver {
         kind: LinearSolverKind,
         symmetric: bool,
         ordering: FillOrdering,
+        reuse: Option<FactorReuse>,
     ) -> Result<Self, StepFailure> {
         Ok(Self {
+            reuse,
+            reused_solves: 0,
+            cg_iterations: 0,
+            factor_seconds: 0.0,
+            cg_seconds: 0.0,
             n: pat.n,
             graph: free_node_graph(pat),
             ordering,
@@ -147,6 +327,14 @@ impl LinearSolver {
             LinearSolverKind::Auto => self.symmetric,
             LinearSolverKind::Cholesky => true,
             LinearSolverKind::Lu => false,
+        }
+    }
+
+    /// Drops the numeric factor (the next Cholesky solve refactors), so that
+    /// a solve does not depend on the solver's history.
+    pub fn forget_factor(&mut self) {
+        if let Some(w) = self.cholesky.as_mut() {
+            w.factor_valid = false;
         }
     }
 
@@ -186,6 +374,9 @@ impl LinearSolver {
             self.symbolic_seconds += t0.elapsed().as_secs_f64();
             self.cholesky = Some(CholeskyWork {
                 lower,
+                operator: None,
+                factor_valid: false,
+                cg: Default::default(),
                 symbolic,
                 factor,
                 stack: MemBuffer::new(StackReq::EMPTY),
@@ -197,12 +388,27 @@ impl LinearSolver {
 
     /// Solves $\mathbf K \mathbf x = \mathbf b$ in place (`rhs` holds b, then x); `values` are the
     /// entries of `pat` as assembled; `rhs` may hold several right-hand sides,
-    /// column-major (length a multiple of n).
+    /// column-major (length a multiple of n). A direct solve is exact; an
+    /// iterative one (factor reuse) stops at [`FactorReuse::tolerance`].
     pub fn solve(
         &mut self,
         pat: &Pattern,
         values: &[f64],
         rhs: &mut [f64],
+    ) -> Result<(), StepFailure> {
+        self.solve_to(pat, values, rhs, 0.0)
+    }
+
+    /// [`Self::solve`], where an iterative solve may stop at the relative
+    /// residual `forcing` (the forcing term of an inexact Newton method),
+    /// though not above [`FactorReuse::max_forcing`] nor below
+    /// [`FactorReuse::tolerance`].
+    pub fn solve_to(
+        &mut self,
+        pat: &Pattern,
+        values: &[f64],
+        rhs: &mut [f64],
+        forcing: f64,
     ) -> Result<(), StepFailure> {
         let n = self.n;
         let ncols = rhs.len() / n.max(1);
@@ -210,7 +416,8 @@ impl LinearSolver {
         let par = Par::rayon(0);
         if self.use_cholesky() {
             let kind = self.kind;
-            let w = self.cholesky_work(pat)?;
+            self.cholesky_work(pat)?;
+            let w = self.cholesky.as_mut().expect("analyzed above");
             // workspace for this many right-hand sides and threads, kept
             let key = (ncols.max(w.stack_key.0), par.degree());
             if key != w.stack_key {
@@ -223,7 +430,34 @@ impl LinearSolver {
                 })?;
                 w.stack_key = key;
             }
+            if let (Some(reuse), true) = (self.reuse, w.factor_valid) {
+                let tol = forcing.min(reuse.max_forcing).max(reuse.tolerance);
+                // never spend more on CG than a refactorization would cost: a
+                // CG iteration streams the factor twice and the matrix once, at
+                // about a tenth of the dense-kernel rate of the factorization
+                // (an operation-count budget, so results do not depend on timing)
+                let per_iteration =
+                    10.0 * (4.0 * w.factor.len() as f64 + 2.0 * w.lower.values.len() as f64);
+                let affordable = (self.factor_flops / per_iteration) as usize;
+                let budget = reuse.max_iterations.min(affordable.max(2));
+                let t0 = Instant::now();
+                let result = w.conjugate_gradients(pat, values, rhs, tol, budget, par);
+                self.cg_seconds += t0.elapsed().as_secs_f64();
+                match result {
+                    Some(iterations) => {
+                        self.reused_solves += 1;
+                        self.cg_iterations += iterations;
+                        return Ok(());
+                    }
+                    None => {
+                        // not converged: rhs was restored, refactor below
+                        self.cg_iterations += budget;
+                    }
+                }
+            }
+            let t0 = Instant::now();
             let a = w.lower.gather(values);
+            w.factor_valid = false;
             let res = w.symbolic.factorize_numeric_llt::<f64>(
                 &mut w.factor,
                 a,
@@ -235,6 +469,7 @@ impl LinearSolver {
             );
             match res.map(|_| ()) {
                 Ok(()) => {
+                    w.factor_valid = true;
                     LltRef::new(&w.symbolic, &w.factor).solve_in_place_with_conj(
                         Conj::No,
                         MatMut::from_column_major_slice_mut(rhs, n, ncols),
@@ -242,6 +477,7 @@ impl LinearSolver {
                         MemStack::new(&mut w.stack),
                     );
                     self.factorizations.0 += 1;
+                    self.factor_seconds += t0.elapsed().as_secs_f64();
                     return Ok(());
                 }
                 Err(e) => {
@@ -268,6 +504,7 @@ impl LinearSolver {
             self.symbolic_seconds += t0.elapsed().as_secs_f64();
             self.lu = Some((full, symbolic));
         }
+        let t0 = Instant::now();
         let (full, symbolic) = self.lu.as_mut().expect("set above");
         let f = Lu::try_new_with_symbolic(symbolic.clone(), full.gather(values)).map_err(|e| {
             StepFailure::Factorization {
@@ -276,6 +513,7 @@ impl LinearSolver {
         })?;
         self.factorizations.1 += 1;
         f.solve_in_place(MatMut::from_column_major_slice_mut(rhs, n, ncols));
+        self.factor_seconds += t0.elapsed().as_secs_f64();
         Ok(())
     }
 }
@@ -345,7 +583,7 @@ mod tests {
         let vals = vec![4.0, 2.0, 1.0, 5.0, 3.0, 1.0, 6.0];
         let pat = Pattern::from_csc_for_tests(3, col_ptr, row_idx);
         let mut s =
-            LinearSolver::new(&pat, LinearSolverKind::Lu, false, FillOrdering::Amd).unwrap();
+            LinearSolver::new(&pat, LinearSolverKind::Lu, false, FillOrdering::Amd, None).unwrap();
         let x = [1.0, -2.0, 3.0];
         let mut b = vec![
             4.0 * x[0] + x[1],

@@ -21,7 +21,7 @@ use crate::cavity::CavityWork;
 use crate::error::{FeError, StepFailure, check_range};
 use crate::model::Model;
 use crate::results::{self, Solution, SolveStats};
-use crate::solver::linear::{LinearSolver, LinearSolverKind};
+use crate::solver::linear::{FactorReuse, LinearSolver, LinearSolverKind};
 use crate::solver::ordering::FillOrdering;
 
 /// Settings of the static solver (dimensionless).
@@ -41,6 +41,9 @@ pub struct StaticSettings {
     pub linear_solver: LinearSolverKind,
     /// Fill-reducing ordering for Cholesky (LU uses COLAMD).
     pub ordering: FillOrdering,
+    /// Conjugate gradients preconditioned by the last Cholesky factor before
+    /// refactoring (see [`FactorReuse`]); `None` refactors every Newton iteration.
+    pub factor_reuse: Option<FactorReuse>,
     /// Augmented-Lagrangian (Uzawa) enforcement of near-incompressibility:
     /// after the full load has converged, the element pressure multipliers
     /// are updated, $\hat p_e \leftarrow \hat p_e + K(\bar J_e - 1)$, and Newton re-run,
@@ -69,6 +72,7 @@ impl Default for StaticSettings {
             line_search: true,
             linear_solver: LinearSolverKind::Auto,
             ordering: FillOrdering::NestedDissection,
+            factor_reuse: Some(FactorReuse::default()),
             augmented_lagrangian: None,
         }
     }
@@ -76,6 +80,35 @@ impl Default for StaticSettings {
 
 impl StaticSettings {
     pub fn validate(&self) -> Result<(), FeError> {
+        if let Some(r) = self.factor_reuse {
+            check_range(
+                "factor_reuse.tolerance",
+                r.tolerance,
+                0.0,
+                1e-3,
+                false,
+                true,
+                "in (0, 1e-3]",
+            )?;
+            check_range(
+                "factor_reuse.max_forcing",
+                r.max_forcing,
+                r.tolerance,
+                0.5,
+                true,
+                true,
+                "in [factor_reuse.tolerance, 0.5]",
+            )?;
+            check_range(
+                "factor_reuse.max_iterations",
+                r.max_iterations as f64,
+                1.0,
+                1000.0,
+                true,
+                true,
+                "in [1, 1000]",
+            )?;
+        }
         check_range(
             "initial_increment",
             self.initial_increment,
@@ -201,13 +234,19 @@ impl StaticSolver {
         let pat = Pattern::new(model);
         let symmetric = (model.pressure_faces.is_empty() && model.blocked_cavity.is_none())
             || pressure_boundary_fixed(model);
-        let lin = LinearSolver::new(&pat, settings.linear_solver, symmetric, settings.ordering)
-            .map_err(|cause| FeError::StaticSolveFailed {
-                load_step: 0,
-                load_factor: 0.0,
-                increment: 0.0,
-                cause,
-            })?;
+        let lin = LinearSolver::new(
+            &pat,
+            settings.linear_solver,
+            symmetric,
+            settings.ordering,
+            settings.factor_reuse,
+        )
+        .map_err(|cause| FeError::StaticSolveFailed {
+            load_step: 0,
+            load_factor: 0.0,
+            increment: 0.0,
+            cause,
+        })?;
         let n = pat.n;
         let cavity = CavityWork::new(model, &pat);
         Ok(Self {
@@ -265,6 +304,8 @@ impl StaticSolver {
         let s = self.settings;
         let mut stats = SolveStats::default();
         self.multipliers.iter_mut().for_each(|m| *m = 0.0);
+        // a solve is independent of earlier ones: no factor is carried over
+        self.lin.forget_factor();
         let mut x: Vec<[f64; 3]> = model.mesh.nodes.clone();
         let mut x_saved = x.clone();
         let mut x_trial = x.clone();
@@ -344,6 +385,11 @@ impl StaticSolver {
         stats.lu_factorizations = self.lin.factorizations.1;
         stats.symbolic_seconds = self.lin.symbolic_seconds;
         stats.factor_entries = self.lin.factor_entries;
+        stats.factor_flops = self.lin.factor_flops;
+        stats.reused_factor_solves = self.lin.reused_solves;
+        stats.cg_iterations = self.lin.cg_iterations;
+        stats.numeric_factor_seconds = self.lin.factor_seconds;
+        stats.cg_seconds = self.lin.cg_seconds;
         stats.dofs = self.pat.n;
         stats.matrix_entries = self.pat.nnz();
         stats.total_seconds = t0.elapsed().as_secs_f64();
@@ -365,6 +411,7 @@ impl StaticSolver {
         let mut scale = 0.0f64;
         let mut e0 = 0.0f64;
         let mut rnorm_last = f64::INFINITY;
+        let mut rnorm_before;
         for iter in 0..s.max_newton_iterations {
             let ta = Instant::now();
             let tot = global::assemble_with::<true>(
@@ -402,22 +449,34 @@ impl StaticSolver {
             if rnorm <= s.residual_tolerance * scale {
                 return Ok((iter, tot.strain_energy));
             }
+            rnorm_before = rnorm_last;
             rnorm_last = rnorm;
             for (d, r) in self.dx.iter_mut().zip(&self.residual) {
                 *d = -r;
             }
+            // inexact Newton forcing term for an iterative solve: the quadratic
+            // rate (|R_k| / |R_k-1|)^2 (Eisenstat and Walker 1996, choice 2 with
+            // gamma = 1), but no tighter than half the distance to the tolerance
+            let forcing = if iter == 0 {
+                1.0
+            } else {
+                (rnorm / rnorm_before).powi(2)
+            }
+            .max(0.5 * s.residual_tolerance * scale / rnorm);
             let tf = Instant::now();
             if let Some(w) = self.cavity.as_mut() {
                 // two right-hand sides with one factorization, then Sherman-Morrison
                 let n = self.dx.len();
                 self.rhs2[..n].copy_from_slice(&self.dx);
                 self.rhs2[n..].copy_from_slice(&w.n_vec);
-                self.lin.solve(&self.pat, &self.values, &mut self.rhs2)?;
+                self.lin
+                    .solve_to(&self.pat, &self.values, &mut self.rhs2, forcing)?;
                 self.dx.copy_from_slice(&self.rhs2[..n]);
                 w.z.copy_from_slice(&self.rhs2[n..]);
                 w.rank_one_correct(&mut self.dx);
             } else {
-                self.lin.solve(&self.pat, &self.values, &mut self.dx)?;
+                self.lin
+                    .solve_to(&self.pat, &self.values, &mut self.dx, forcing)?;
             }
             stats.factorization_seconds += tf.elapsed().as_secs_f64();
             stats.newton_iterations += 1;
