@@ -65,3 +65,63 @@ fn structural_case_with_a_missing_capability_exits_1() {
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("flexible-band support"), "{stderr}");
 }
+
+/// Runs a shipped case with `--json` in a temporary folder; the figures.
+fn run_case(file: &str) -> serde_json::Value {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("cases")
+        .join(file);
+    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
+        .args(["--json", "run", case.to_str().unwrap()])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn dogbone_case_gauge_force_matches_uniaxial_neo_hookean() {
+    let v = run_case("dogbone_pull.toml");
+    let l = v["gauge_stretch"].as_f64().unwrap();
+    let s = v["gauge_nominal_stress_kpa"].as_f64().unwrap();
+    // the case's material: C10 = 11.3333 kPa, D1 = 1.96 / MPa (mm, MPa and
+    // kPa keys mapped to SI by the run)
+    let p1 = fe::verification::neo_hookean_uniaxial_nominal(11_333.3, 1.96e-6, l) / 1e3;
+    println!("gauge stretch {l}, nominal stress {s} kPa, analytic {p1} kPa");
+    assert!(l > 1.15 && l < 1.4, "gauge stretch {l}");
+    // uniaxial stress in the gauge section far from the fillets: the end
+    // effects decay over about a width, the middle half is 1.4 widths away
+    assert!(((s - p1) / p1).abs() < 1e-3, "{s} kPa vs {p1} kPa");
+}
+
+#[test]
+fn capped_tube_case_matches_lame_at_mid_length() {
+    let v = run_case("capped_tube_pressure.toml");
+    let (mu, k) = (2.0 * 11_333.3, 2.0 / 1.96e-6);
+    let e = 9.0 * k * mu / (3.0 * k + mu);
+    let nu = (3.0 * k - 2.0 * mu) / (2.0 * (3.0 * k + mu));
+    let mut hoop = 0.0;
+    for (name, r) in [("inner", 10e-3), ("outer", 13e-3)] {
+        let (u, ez) = fe::verification::lame_closed_cylinder(100.0, 10e-3, 13e-3, e, nu, r);
+        let fe_u = v[format!("{name}_radial_displacement_mid_um")]
+            .as_f64()
+            .unwrap()
+            * 1e-6;
+        println!("{name}: {fe_u} m vs Lame {u} m");
+        // polygonal circumference and 2 cells through the wall
+        assert!(((fe_u - u) / u).abs() < 0.02, "{name}: {fe_u} vs {u}");
+        hoop = f64::max(hoop, u / r);
+        // nearly incompressible: the closed-end axial strain A (1 - 2 nu) / E
+        // is a small difference (4.7e-5, against 5.5e-3 hoop), of the order
+        // of the neglected second-order strains, so it is compared on the
+        // hoop-strain scale; an open end would give -2 nu A / E = -2.1e-3
+        let fe_ez = v["axial_strain_mid"].as_f64().unwrap();
+        assert!(
+            (fe_ez - ez).abs() < 0.05 * hoop,
+            "axial strain {fe_ez} vs {ez}"
+        );
+    }
+}

@@ -99,7 +99,7 @@ pub mod verification;
 
 pub use error::{FeError, StepFailure};
 pub use material::{Material, MaterialSpec};
-pub use mesh::{BoxSpec, EllipsoidSpec, Mesh, TubeSpec};
+pub use mesh::{BoxSpec, DogboneSpec, EllipsoidSpec, Mesh, TubeCaps, TubeSpec};
 pub use model::{Constraint, Load, Model, Part};
 pub use results::{Solution, SolveStats};
 pub use solver::linear::LinearSolverKind;

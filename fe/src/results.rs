@@ -4,8 +4,10 @@ use std::collections::BTreeMap;
 
 use nalgebra::{Matrix3, SymmetricEigen};
 
+use crate::assembly::global::{self, Pattern};
 use crate::assembly::local::{self, ElementInput, PointState};
 use crate::element::hex8::NQP;
+use crate::error::FeError;
 use crate::model::Model;
 
 /// Counters and timings of a static solve.
@@ -169,4 +171,32 @@ pub fn postprocess(model: &Model, x: &[[f64; 3]], lambda: f64) -> Solution {
         sol.mean_dilatation[e] = out.mean_dilatation;
     }
     sol
+}
+
+/// Reaction force [N]: the resultant the constraints apply to the solid at
+/// the nodes of `node_set`, at positions `x` and the full load,
+/// $\mathbf F = \sum_{a\in set} (\mathbf f^{int}_a - \mathbf f^{ext}_a)$ (zero at free nodes in
+/// equilibrium). For a specimen pulled by a prescribed end displacement it
+/// is the machine force, positive along the pull.
+pub fn reaction_force(model: &Model, x: &[[f64; 3]], node_set: &str) -> Result<[f64; 3], FeError> {
+    let nodes = model.mesh.node_set(node_set)?;
+    let mut free = model.clone();
+    free.prescribed.clear();
+    let pat = Pattern::new(&free);
+    let mut residual = vec![0.0; pat.n];
+    global::assemble::<false>(&free, &pat, x, 1.0, &mut [], &mut residual).map_err(|cause| {
+        FeError::StaticSolveFailed {
+            load_step: 0,
+            load_factor: 1.0,
+            increment: 0.0,
+            cause,
+        }
+    })?;
+    let mut f = [0.0; 3];
+    for &n in nodes {
+        for i in 0..3 {
+            f[i] += residual[3 * n + i];
+        }
+    }
+    Ok(f)
 }

@@ -5,7 +5,7 @@
 
 use crate::error::FeError;
 use crate::material::MaterialSpec;
-use crate::mesh::{BoxSpec, EllipsoidSpec};
+use crate::mesh::{BoxSpec, DogboneSpec, EllipsoidSpec, TubeCaps, TubeSpec};
 use crate::model::{Constraint, Load, Model, Part};
 use crate::solver::statics::{AugmentedLagrangian, StaticSettings, solve_static};
 
@@ -599,4 +599,248 @@ pub fn seed_lv_model(divisions: [usize; 3], pressure_pa: f64) -> Result<Model, F
         }],
         vec![Constraint::fixed("base")],
     )
+}
+
+/// Result of the dog-bone pull.
+#[derive(Debug, Clone, Copy)]
+pub struct DogboneResult {
+    pub elements: usize,
+    /// Stretch of the middle half of the gauge section (FE).
+    pub gauge_stretch: f64,
+    /// Grip force from the FE reaction [N].
+    pub force_fe_n: f64,
+    /// $P_1(\lambda)\,W_g\,t$ with the analytic uniaxial nominal stress at the
+    /// FE gauge stretch [N].
+    pub force_analytic_n: f64,
+    /// FE nominal stress $F/(W_g t)$ and the analytic one [Pa].
+    pub nominal_stress_fe_pa: f64,
+    pub nominal_stress_analytic_pa: f64,
+}
+
+/// Analytic uniaxial nominal stress [Pa] of the compressible Abaqus
+/// neo-Hookean law at stretch `l`: the lateral stretch $l_t$ solves
+/// $\sigma_2(l, l_t, l_t) = 0$, and $P_1 = l_t^2\,\sigma_1$.
+pub fn neo_hookean_uniaxial_nominal(c10: f64, d1: f64, l: f64) -> f64 {
+    let lt = bisect(
+        |m| neo_hookean_principal_cauchy(c10, d1, [l, m, m])[1],
+        0.2,
+        3.0,
+    );
+    lt * lt * neo_hookean_principal_cauchy(c10, d1, [l, lt, lt])[0]
+}
+
+/// Uniaxial pull of an Ecoflex ASTM D412 C-like dog-bone
+/// ([`DogboneSpec::d412_c`]): end x = 0 clamped, end x = L clamped and moved
+/// by `end_displacement_m` along x. In the gauge section far from the
+/// fillets the state is uniaxial stress, so the grip force equals the
+/// analytic nominal stress at the measured gauge stretch times the gauge
+/// cross-section $W_g t$.
+pub fn dogbone_uniaxial(
+    divisions: [usize; 3],
+    end_displacement_m: f64,
+) -> Result<DogboneResult, FeError> {
+    let spec = DogboneSpec::d412_c(divisions);
+    let mesh = spec.build()?;
+    let model = Model::new(
+        mesh,
+        vec![Part {
+            element_set: "all".into(),
+            material: ECOFLEX,
+        }],
+        vec![],
+        vec![
+            Constraint::fixed("x_min"),
+            Constraint {
+                node_set: "x_max".into(),
+                components: [true; 3],
+                displacement_m: [end_displacement_m, 0.0, 0.0],
+            },
+        ],
+    )?;
+    let sol = solve_static(
+        &model,
+        &StaticSettings {
+            initial_increment: 0.25,
+            ..tight()
+        },
+    )?;
+    // stretch between the grid lines nearest x_c -+ L_g/4
+    let xc = 0.5 * spec.length_m;
+    let gauge = model.mesh.node_set("gauge")?;
+    let line_near = |x: f64| {
+        gauge
+            .iter()
+            .map(|&n| model.mesh.nodes[n][0])
+            .min_by(|a, b| (a - x).abs().total_cmp(&(b - x).abs()))
+            .expect("gauge nodes")
+    };
+    let (xa, xb) = (
+        line_near(xc - 0.25 * spec.gauge_length_m),
+        line_near(xc + 0.25 * spec.gauge_length_m),
+    );
+    let mean_x = |x0: f64| {
+        let on: Vec<usize> = gauge
+            .iter()
+            .copied()
+            .filter(|&n| (model.mesh.nodes[n][0] - x0).abs() < 1e-12)
+            .collect();
+        on.iter().map(|&n| sol.position[n][0]).sum::<f64>() / on.len() as f64
+    };
+    let stretch = (mean_x(xb) - mean_x(xa)) / (xb - xa);
+    let force = crate::results::reaction_force(&model, &sol.position, "x_max")?[0];
+    let area = spec.gauge_width_m * spec.thickness_m;
+    let p1 = neo_hookean_uniaxial_nominal(11_333.3, 1.96e-6, stretch);
+    Ok(DogboneResult {
+        elements: model.mesh.elements.len(),
+        gauge_stretch: stretch,
+        force_fe_n: force,
+        force_analytic_n: p1 * area,
+        nominal_stress_fe_pa: force / area,
+        nominal_stress_analytic_pa: p1,
+    })
+}
+
+/// Result of the capped-tube inflation.
+#[derive(Debug, Clone, Copy)]
+pub struct CappedTubeResult {
+    pub elements: usize,
+    /// Radial displacement at mid-length on the inner and outer surface,
+    /// FE (mean over the ring) and Lame [m].
+    pub inner_fe_m: f64,
+    pub inner_lame_m: f64,
+    pub outer_fe_m: f64,
+    pub outer_lame_m: f64,
+    /// Axial strain of the middle half of the cylinder, FE and Lame.
+    pub axial_strain_fe: f64,
+    pub axial_strain_lame: f64,
+}
+
+/// Thick-walled cylinder with closed ends (Lame): radial displacement at
+/// radius r and axial strain, for internal pressure p, radii a < b and
+/// Young's modulus E, Poisson ratio nu. With
+/// $A = p a^2/(b^2-a^2)$ and $B = p a^2 b^2/(b^2-a^2)$: $\sigma_z = A$,
+/// $\sigma_{r,\theta} = A \mp B/r^2$, $u = r[\sigma_\theta - \nu(\sigma_r+\sigma_z)]/E$,
+/// $\varepsilon_z = [\sigma_z - \nu(\sigma_r+\sigma_\theta)]/E = A(1-2\nu)/E$.
+pub fn lame_closed_cylinder(p: f64, a: f64, b: f64, e: f64, nu: f64, r: f64) -> (f64, f64) {
+    let d = b * b - a * a;
+    let (aa, bb) = (p * a * a / d, p * a * a * b * b / d);
+    let (sr, st, sz) = (aa - bb / (r * r), aa + bb / (r * r), aa);
+    (r * (st - nu * (sr + sz)) / e, (sz - nu * (sr + st)) / e)
+}
+
+/// A closed Ecoflex vessel (tube with end caps, [`TubeSpec`] with
+/// [`TubeCaps`]): inner radius 10 mm, wall 3 mm, cavity length 60 mm, caps
+/// 3 mm thick, internal follower pressure `pressure_pa` (small: the linear
+/// Lame solution is the reference). The pressure on the closed cavity is
+/// self-equilibrated; the supports only remove rigid motions: the axis
+/// nodes of the bottom cap fixed, those of the top cap held in x and y, the
+/// seam (angle 0) held in y, all zero in the exact axisymmetric solution.
+/// Mesh: `divisions` = (circumferential, axial, radial); 4 cells from the
+/// axis to the wall per cap.
+pub fn capped_tube_inflation(
+    divisions: [usize; 3],
+    pressure_pa: f64,
+) -> Result<CappedTubeResult, FeError> {
+    let (ri, ro, l) = (10e-3, 13e-3, 60e-3);
+    let spec = TubeSpec {
+        inner_radius_m: ri,
+        outer_radius_m: ro,
+        length_m: l,
+        circumferential_divisions: divisions[0],
+        axial_divisions: divisions[1],
+        radial_divisions: divisions[2],
+        caps: Some(TubeCaps {
+            thickness_m: ro - ri,
+            radial_divisions: 4,
+        }),
+    };
+    let model = Model::new(
+        spec.build()?,
+        vec![Part {
+            element_set: "all".into(),
+            material: ECOFLEX,
+        }],
+        vec![Load::Pressure {
+            surface: "inner".into(),
+            pressure_pa,
+        }],
+        capped_tube_supports(),
+    )?;
+    let sol = solve_static(&model, &tight())?;
+    let nodes = &model.mesh.nodes;
+    // mean radial displacement of the ring nearest z = l/2 on a surface
+    let ring = |set: &str, z0: f64| -> Result<f64, FeError> {
+        let on: Vec<usize> = model
+            .mesh
+            .node_set(set)?
+            .iter()
+            .copied()
+            .filter(|&n| (nodes[n][2] - z0).abs() < 1e-9)
+            .collect();
+        Ok(on
+            .iter()
+            .map(|&n| {
+                let (x, u) = (nodes[n], sol.displacement[n]);
+                (x[0] * u[0] + x[1] * u[1]) / (x[0] * x[0] + x[1] * x[1]).sqrt()
+            })
+            .sum::<f64>()
+            / on.len().max(1) as f64)
+    };
+    let mid = nearest_ring_z(&model.mesh.nodes, model.mesh.node_set("inner")?, 0.5 * l);
+    let (za, zb) = (
+        nearest_ring_z(nodes, model.mesh.node_set("inner")?, 0.25 * l),
+        nearest_ring_z(nodes, model.mesh.node_set("inner")?, 0.75 * l),
+    );
+    let mean_uz = |z0: f64| -> Result<f64, FeError> {
+        let on: Vec<usize> = model
+            .mesh
+            .node_set("outer")?
+            .iter()
+            .copied()
+            .filter(|&n| (nodes[n][2] - z0).abs() < 1e-9)
+            .collect();
+        Ok(on.iter().map(|&n| sol.displacement[n][2]).sum::<f64>() / on.len().max(1) as f64)
+    };
+    let axial = (mean_uz(zb)? - mean_uz(za)?) / (zb - za);
+    let mat = ECOFLEX.validate()?;
+    let (mu, k) = (mat.shear_modulus(), mat.bulk_modulus);
+    let e = 9.0 * k * mu / (3.0 * k + mu);
+    let nu = (3.0 * k - 2.0 * mu) / (2.0 * (3.0 * k + mu));
+    let (ui, ez) = lame_closed_cylinder(pressure_pa, ri, ro, e, nu, ri);
+    let (uo, _) = lame_closed_cylinder(pressure_pa, ri, ro, e, nu, ro);
+    Ok(CappedTubeResult {
+        elements: model.mesh.elements.len(),
+        inner_fe_m: ring("inner", mid)?,
+        inner_lame_m: ui,
+        outer_fe_m: ring("outer", mid)?,
+        outer_lame_m: uo,
+        axial_strain_fe: axial,
+        axial_strain_lame: ez,
+    })
+}
+
+/// Supports of a closed vessel that remove the rigid motions only (see
+/// [`capped_tube_inflation`]).
+pub fn capped_tube_supports() -> Vec<Constraint> {
+    vec![
+        Constraint {
+            node_set: "seam".into(),
+            components: [false, true, false],
+            displacement_m: [0.0; 3],
+        },
+        Constraint {
+            node_set: "axis_top".into(),
+            components: [true, true, false],
+            displacement_m: [0.0; 3],
+        },
+        Constraint::fixed("axis_bottom"),
+    ]
+}
+
+/// z of the node of `set` nearest to height `z` (a grid ring).
+fn nearest_ring_z(nodes: &[[f64; 3]], set: &[usize], z: f64) -> f64 {
+    set.iter()
+        .map(|&n| nodes[n][2])
+        .min_by(|a, b| (a - z).abs().total_cmp(&(b - z).abs()))
+        .unwrap_or(z)
 }

@@ -122,3 +122,36 @@ fn free_active_strain_is_stress_free_and_exact() {
         })
     ));
 }
+
+#[test]
+fn dogbone_pull_matches_uniaxial_neo_hookean_in_the_gauge() {
+    // 12 mm end displacement: about 19 % strain in the gauge section
+    let r = dogbone_uniaxial([46, 4, 1], 12e-3).unwrap();
+    println!("{r:?}");
+    assert!(r.gauge_stretch > 1.15, "{r:?}");
+    let rel = (r.force_fe_n - r.force_analytic_n) / r.force_analytic_n;
+    // end effects of the fillets decay over about a width (St Venant): the
+    // middle half of the gauge is 1.4 widths from them
+    assert!(rel.abs() < 1e-3, "relative force error {rel}: {r:?}");
+}
+
+#[test]
+fn capped_tube_matches_lame_away_from_the_caps() {
+    let r = capped_tube_inflation([24, 12, 2], 100.0).unwrap();
+    println!("{r:?}");
+    let e_in = (r.inner_fe_m - r.inner_lame_m) / r.inner_lame_m;
+    let e_out = (r.outer_fe_m - r.outer_lame_m) / r.outer_lame_m;
+    // polygonal circumference (24 sides) and 2 cells through the wall
+    assert!(
+        e_in.abs() < 0.02 && e_out.abs() < 0.02,
+        "{e_in} {e_out}: {r:?}"
+    );
+    // the closed-end axial strain A (1 - 2 nu) / E is a small difference for
+    // this nearly incompressible law (4.7e-5 against 5.5e-3 hoop strain), of
+    // the order of the neglected second-order strains: compared on the hoop
+    // scale (an open end would be off by 2.1e-3)
+    let hoop = r.inner_lame_m / 10e-3;
+    let d_ax = r.axial_strain_fe - r.axial_strain_lame;
+    assert!(d_ax.abs() < 0.05 * hoop, "{d_ax} vs hoop {hoop}: {r:?}");
+}: {r:?}");
+}

@@ -96,6 +96,9 @@ pub struct Geometry {
     pub height_mm: Option<f64>,
     pub gauge_length_mm: Option<f64>,
     pub gauge_width_mm: Option<f64>,
+    /// Dog-bone fillet radius, at least (width - gauge_width) / 2.
+    pub fillet_radius_mm: Option<f64>,
+    /// Tube: close both ends with flat caps as thick as the wall.
     pub capped: Option<bool>,
     /// LV fibre helix angle at the endocardium and the epicardium, linear
     /// through the wall (Land P3: +90 and -90). Default 0 (circumferential).
@@ -114,9 +117,13 @@ pub enum GeometryKind {
     TruncatedEllipsoid,
     /// Rectangular box or beam (length x width x height).
     Box,
-    /// Dog-bone tensile specimen (seed 000's 2D specimens).
+    /// Dog-bone tensile specimen (seed 000's 2D specimens): overall
+    /// `length_mm`, grip `width_mm`, thickness `height_mm`, narrow section
+    /// `gauge_length_mm` x `gauge_width_mm`, `fillet_radius_mm`.
     Dogbone,
-    /// Cylindrical tube, optionally with end caps (seed 002's laminae).
+    /// Cylindrical tube, optionally with end caps (seed 002's laminae): the
+    /// caps are flat discs as thick as the wall, meshed with about
+    /// circumferential / (2 pi) cells (at least 2) from the axis to the wall.
     Tube,
 }
 
@@ -285,8 +292,11 @@ pub struct Support {
 pub enum SupportKind {
     FixedBase,
     FlexibleBand,
-    /// x = 0 face clamped (beams, Land P1).
+    /// x = 0 face clamped (beams, Land P1; dog-bones).
     ClampedEnd,
+    /// A closed vessel (capped tube): only the rigid motions are removed,
+    /// at the cap centres (axis) and along the seam at angle 0.
+    PinnedAxis,
 }
 
 /// Structural loads.
@@ -303,6 +313,10 @@ pub struct Loads {
     pub active_tension_kpa: Option<f64>,
     /// Body force density (gravity: density x g).
     pub body_force_n_m3: Option<[f64; 3]>,
+    /// Box or dog-bone: displacement of the x = L end along x, reached at
+    /// the end of the ramp (that end is clamped: y and z held), with
+    /// support `clamped_end` at x = 0 (a tensile test).
+    pub end_displacement_mm: Option<f64>,
 }
 
 /// Fluid cavity in structural runs.

@@ -109,6 +109,30 @@ pub fn validate_case(c: &CaseFile, ck: &mut Checker) {
     if let Some(l) = &c.loads {
         loads(l, ck);
     }
+    let kind = c.geometry.as_ref().map(|g| g.kind);
+    let capped_tube = c
+        .geometry
+        .as_ref()
+        .is_some_and(|g| g.kind == GeometryKind::Tube && g.capped == Some(true));
+    if let Some(d) = c.loads.as_ref().and_then(|l| l.end_displacement_mm)
+        && !matches!(kind, Some(GeometryKind::Box | GeometryKind::Dogbone))
+    {
+        ck.fail(
+            "loads.end_displacement_mm",
+            format!("{d}"),
+            "only a box or dogbone geometry has the x = L end it moves",
+        );
+    }
+    if let Some(s) = &c.support
+        && s.kind == SupportKind::PinnedAxis
+        && !capped_tube
+    {
+        ck.fail(
+            "support.kind",
+            "pinned_axis",
+            "only a closed vessel (geometry.kind = \"tube\" with capped = true) can be held by its axis alone",
+        );
+    }
     if let Some(cv) = &c.cavity {
         cavity(cv, ck);
         if !lv {
@@ -242,7 +266,7 @@ fn meta(m: &CaseMeta, ck: &mut Checker) {
     }
 }
 
-const GEOM_KEYS: [&str; 14] = [
+const GEOM_KEYS: [&str; 15] = [
     "outer_radius_mm",
     "base_to_apex_mm",
     "wall_thickness_mm",
@@ -256,10 +280,11 @@ const GEOM_KEYS: [&str; 14] = [
     "height_mm",
     "gauge_length_mm",
     "gauge_width_mm",
+    "fillet_radius_mm",
     "capped",
 ];
 
-fn geometry_values(g: &Geometry) -> [Option<f64>; 14] {
+fn geometry_values(g: &Geometry) -> [Option<f64>; 15] {
     [
         g.outer_radius_mm,
         g.base_to_apex_mm,
@@ -274,6 +299,7 @@ fn geometry_values(g: &Geometry) -> [Option<f64>; 14] {
         g.height_mm,
         g.gauge_length_mm,
         g.gauge_width_mm,
+        g.fillet_radius_mm,
         g.capped.map(|b| if b { 1.0 } else { 0.0 }),
     ]
 }
@@ -296,6 +322,7 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
             "height_mm",
             "gauge_length_mm",
             "gauge_width_mm",
+            "fillet_radius_mm",
         ],
         Tube => &[
             "outer_radius_mm",
@@ -419,6 +446,19 @@ fn geometry(g: &Geometry, ck: &mut Checker) {
                     "geometry.gauge_length_mm",
                     format!("{gl}"),
                     format!("must be below geometry.length_mm = {l}"),
+                );
+            }
+            if let (Some(r), Some(gw), Some(w)) = (g.fillet_radius_mm, g.gauge_width_mm, g.width_mm)
+                && gw < w
+                && r < 0.5 * (w - gw)
+            {
+                ck.fail(
+                    "geometry.fillet_radius_mm",
+                    format!("{r}"),
+                    format!(
+                        "must be at least (geometry.width_mm - geometry.gauge_width_mm) / 2 = {}: the arc must reach the grip width",
+                        0.5 * (w - gw)
+                    ),
                 );
             }
         }
@@ -808,6 +848,16 @@ fn loads(l: &Loads, ck: &mut Checker) {
             1000.0,
             "kPa",
             "active fibre tension",
+        );
+    }
+    if let Some(d) = l.end_displacement_mm {
+        ck.range(
+            "loads.end_displacement_mm",
+            d,
+            -1000.0,
+            1000.0,
+            "mm",
+            "end displacement of a box or dog-bone",
         );
     }
     if let Some(b) = l.body_force_n_m3 {

@@ -123,10 +123,10 @@ pub fn design(c: &CaseFile) -> Result<(Myocardium, CavityMode), RunError> {
                 to_base_m: s.band_end_mm.unwrap_or(f64::NAN) * MM,
             }
         }
-        Some(SupportKind::ClampedEnd) => {
-            return Err(RunError::Failed(
-                "support.kind = clamped_end does not apply to an LV".into(),
-            ));
+        Some(k @ (SupportKind::ClampedEnd | SupportKind::PinnedAxis)) => {
+            return Err(RunError::Failed(format!(
+                "support.kind = {k:?} does not apply to an LV (allowed: fixed_base, flexible_band)"
+            )));
         }
     };
     let mode = c

@@ -4,7 +4,10 @@
 
 use std::time::Instant;
 
-use fe::{BoxSpec, Constraint, EllipsoidSpec, Load, MaterialSpec, Mesh, Model, Part, TubeSpec};
+use fe::{
+    BoxSpec, Constraint, DogboneSpec, EllipsoidSpec, Load, MaterialSpec, Mesh, Model, Part,
+    TubeCaps, TubeSpec,
+};
 
 use super::{RunError, RunOptions, RunReport, open_writer};
 use crate::case::{Case, CaseFile, GeometryKind, Material, MaterialModel, SolverKind, SupportKind};
@@ -86,21 +89,36 @@ pub fn build_mesh(c: &CaseFile) -> Result<(Mesh, Option<f64>), RunError> {
             Ok((spec.build().map_err(fe_err)?, None))
         }
         GeometryKind::Tube => {
-            if g.capped == Some(true) {
-                return Err(missing("capped tube mesh"));
-            }
             let (r, t) = (v(g.outer_radius_mm), v(g.wall_thickness_mm));
+            let nc = n(m.circumferential);
             let spec = TubeSpec {
                 inner_radius_m: r - t,
                 outer_radius_m: r,
                 length_m: v(g.length_mm),
-                circumferential_divisions: n(m.circumferential),
+                circumferential_divisions: nc,
                 axial_divisions: n(m.longitudinal),
                 radial_divisions: n(m.transmural),
+                // discs as thick as the wall, cells about as wide as the
+                // wall's circumferential cells at the inner radius
+                caps: (g.capped == Some(true)).then(|| TubeCaps {
+                    thickness_m: t,
+                    radial_divisions: ((nc as f64 / std::f64::consts::TAU).ceil() as usize).max(2),
+                }),
             };
             Ok((spec.build().map_err(fe_err)?, None))
         }
-        GeometryKind::Dogbone => Err(missing("dog-bone specimen mesh")),
+        GeometryKind::Dogbone => {
+            let spec = DogboneSpec {
+                length_m: v(g.length_mm),
+                grip_width_m: v(g.width_mm),
+                gauge_length_m: v(g.gauge_length_mm),
+                gauge_width_m: v(g.gauge_width_mm),
+                fillet_radius_m: v(g.fillet_radius_mm),
+                thickness_m: v(g.height_mm),
+                divisions: [n(m.along_length), n(m.along_width), n(m.along_height)],
+            };
+            Ok((spec.build().map_err(fe_err)?, None))
+        }
     }
 }
 
@@ -161,10 +179,16 @@ pub fn build_model(c: &CaseFile) -> Result<(Model, Option<f64>), RunError> {
     let mut loads = Vec::new();
     if let Some(l) = &c.loads {
         if let Some(p) = l.pressure_kpa {
-            let surface = l
-                .pressure_surface
-                .clone()
-                .unwrap_or_else(|| if lv { "endo".into() } else { "z_min".into() });
+            let tube = g.kind == GeometryKind::Tube;
+            let surface = l.pressure_surface.clone().unwrap_or_else(|| {
+                if lv {
+                    "endo".into()
+                } else if tube {
+                    "inner".into()
+                } else {
+                    "z_min".into()
+                }
+            });
             loads.push(Load::Pressure {
                 surface,
                 pressure_pa: p * 1e3,
@@ -183,16 +207,28 @@ pub fn build_model(c: &CaseFile) -> Result<(Model, Option<f64>), RunError> {
             });
         }
     }
+    let capped_tube = g.kind == GeometryKind::Tube && g.capped == Some(true);
     let support = c.support.as_ref().map(|s| s.kind).unwrap_or(if lv {
         SupportKind::FixedBase
+    } else if capped_tube {
+        SupportKind::PinnedAxis
     } else {
         SupportKind::ClampedEnd
     });
-    let constraints = match support {
+    let mut constraints = match support {
         SupportKind::FixedBase => vec![Constraint::fixed("base")],
         SupportKind::ClampedEnd => vec![Constraint::fixed("x_min")],
+        SupportKind::PinnedAxis => fe::verification::capped_tube_supports(),
         SupportKind::FlexibleBand => return Err(missing("flexible-band support")),
     };
+    if let Some(d) = c.loads.as_ref().and_then(|l| l.end_displacement_mm) {
+        // the pulled end is clamped too: a grip
+        constraints.push(Constraint {
+            node_set: "x_max".into(),
+            components: [true; 3],
+            displacement_m: [d * MM, 0.0, 0.0],
+        });
+    }
     let model = Model::new(mesh, parts, loads, constraints)
         .map_err(|e| RunError::Failed(format!("model set-up: {e}")))?;
     Ok((model, base_z))
@@ -359,6 +395,9 @@ pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
             figures.push(("probe_z_mm".into(), sol.position[n][2] / MM));
         }
     }
+    if let Some(g) = &c.geometry {
+        specimen_figures(g, &model, &sol, &mut figures)?;
+    }
     figures.push((
         "newton_iterations".into(),
         sol.stats.newton_iterations as f64,
@@ -375,4 +414,87 @@ pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
         output_dir: writer.run_dir().display().to_string(),
         figures,
     })
+}
+
+/// Mean of `f` over the nodes of `set` whose reference coordinate `axis`
+/// is the grid line nearest to `at`.
+fn mean_on_line(
+    model: &Model,
+    set: &str,
+    axis: usize,
+    at: f64,
+    f: impl Fn(usize) -> f64,
+) -> Option<f64> {
+    let nodes = &model.mesh.nodes;
+    let set = model.mesh.node_sets.get(set)?;
+    let line = set
+        .iter()
+        .map(|&n| nodes[n][axis])
+        .min_by(|a, b| (a - at).abs().total_cmp(&(b - at).abs()))?;
+    let on: Vec<usize> = set
+        .iter()
+        .copied()
+        .filter(|&n| (nodes[n][axis] - line).abs() < 1e-12)
+        .collect();
+    Some(on.iter().map(|&n| f(n)).sum::<f64>() / on.len() as f64)
+}
+
+/// Dog-bone: grip force, gauge stretch and nominal stress; tube: radial
+/// displacement at mid-length and axial strain of the middle half.
+fn specimen_figures(
+    g: &crate::case::Geometry,
+    model: &Model,
+    sol: &fe::Solution,
+    figures: &mut Vec<(String, f64)>,
+) -> Result<(), RunError> {
+    let x = |n: usize, i: usize| sol.position[n][i];
+    match g.kind {
+        GeometryKind::Dogbone => {
+            let (l, lg) = (
+                g.length_mm.unwrap_or(0.0) * MM,
+                g.gauge_length_mm.unwrap_or(0.0) * MM,
+            );
+            let mid = |at: f64| mean_on_line(model, "gauge", 0, at, |n| x(n, 0));
+            let xa = mean_on_line(model, "gauge", 0, 0.5 * l - 0.25 * lg, |n| {
+                model.mesh.nodes[n][0]
+            });
+            let xb = mean_on_line(model, "gauge", 0, 0.5 * l + 0.25 * lg, |n| {
+                model.mesh.nodes[n][0]
+            });
+            if let (Some(a), Some(b), Some(xa), Some(xb)) =
+                (mid(0.5 * l - 0.25 * lg), mid(0.5 * l + 0.25 * lg), xa, xb)
+            {
+                figures.push(("gauge_stretch".into(), (b - a) / (xb - xa)));
+            }
+            let f = fe::results::reaction_force(model, &sol.position, "x_max")
+                .map_err(|e| RunError::Failed(format!("grip force: {e}")))?[0];
+            let area = g.gauge_width_mm.unwrap_or(0.0) * g.height_mm.unwrap_or(0.0) * MM * MM;
+            figures.push(("grip_force_n".into(), f));
+            figures.push(("gauge_nominal_stress_kpa".into(), f / area / 1e3));
+        }
+        GeometryKind::Tube => {
+            let l = g.length_mm.unwrap_or(0.0) * MM;
+            let radial = |n: usize| {
+                let (p, u) = (model.mesh.nodes[n], sol.displacement[n]);
+                (p[0] * u[0] + p[1] * u[1]) / (p[0] * p[0] + p[1] * p[1]).sqrt()
+            };
+            for (set, name) in [("inner", "inner"), ("outer", "outer")] {
+                // the inner set includes the caps: the wall ring at mid-length
+                if let Some(u) = mean_on_line(model, set, 2, 0.5 * l, radial) {
+                    figures.push((format!("{name}_radial_displacement_mid_um"), u * 1e6));
+                }
+            }
+            let zs = |at: f64| {
+                Some((
+                    mean_on_line(model, "outer", 2, at, |n| model.mesh.nodes[n][2])?,
+                    mean_on_line(model, "outer", 2, at, |n| sol.displacement[n][2])?,
+                ))
+            };
+            if let (Some((za, ua)), Some((zb, ub))) = (zs(0.25 * l), zs(0.75 * l)) {
+                figures.push(("axial_strain_mid".into(), (ub - ua) / (zb - za)));
+            }
+        }
+        _ => {}
+    }
+    Ok(())
 }

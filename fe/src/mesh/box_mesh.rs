@@ -6,9 +6,13 @@
 
 use std::collections::BTreeMap;
 
+use super::block::Block;
 use super::{IDENTITY_FRAME, Mesh, check_divisions};
-use crate::element::hex8::{FACES, NQP};
+use crate::element::hex8::NQP;
 use crate::error::{FeError, check_finite, check_positive};
+
+/// Names of the six faces of a box, in [`crate::element::hex8::FACES`] order.
+pub const FACE_NAMES: [&str; 6] = ["x_min", "x_max", "y_min", "y_max", "z_min", "z_max"];
 
 /// Box mesh parameters (metres).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,42 +100,12 @@ impl BoxSpec {
                 }
             }
         }
-        let mut elements = Vec::with_capacity(nx * ny * nz);
-        let mut surfaces: BTreeMap<String, Vec<[usize; 4]>> = BTreeMap::new();
-        for k in 0..nz {
-            for j in 0..ny {
-                for i in 0..nx {
-                    let el = [
-                        id(i, j, k),
-                        id(i + 1, j, k),
-                        id(i + 1, j + 1, k),
-                        id(i, j + 1, k),
-                        id(i, j, k + 1),
-                        id(i + 1, j, k + 1),
-                        id(i + 1, j + 1, k + 1),
-                        id(i, j + 1, k + 1),
-                    ];
-                    let on = [
-                        (i == 0, 0, "x_min"),
-                        (i + 1 == nx, 1, "x_max"),
-                        (j == 0, 2, "y_min"),
-                        (j + 1 == ny, 3, "y_max"),
-                        (k == 0, 4, "z_min"),
-                        (k + 1 == nz, 5, "z_max"),
-                    ];
-                    for (cond, face, name) in on {
-                        if cond {
-                            let f = FACES[face];
-                            surfaces
-                                .entry(name.into())
-                                .or_default()
-                                .push([el[f[0]], el[f[1]], el[f[2]], el[f[3]]]);
-                        }
-                    }
-                    elements.push(el);
-                }
-            }
+        let mut surfaces = BTreeMap::new();
+        let elements = Block {
+            cells: [nx, ny, nz],
         }
+        .build(|[i, j, k]| id(i, j, k), FACE_NAMES.map(Some), &mut surfaces)
+        .elements;
         let ne = elements.len();
         let mut element_sets = BTreeMap::new();
         element_sets.insert("all".to_string(), (0..ne).collect());

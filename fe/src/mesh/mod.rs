@@ -3,10 +3,14 @@
 //!
 //! Generators: [`box_mesh`] (box/beam, optional interior distortion),
 //! [`ellipsoid`] (idealized LV: truncated ellipsoidal shell with helix
-//! fibres), [`tube`] (thick cylinder). Surfaces are lists of quadrilateral
+//! fibres), [`tube`] (thick cylinder, open or closed by end caps),
+//! [`dogbone`] (tensile specimen), all built from the structured blocks of
+//! [`block`]. Surfaces are lists of quadrilateral
 //! facets whose node order gives the normal pointing out of the solid.
 
+pub mod block;
 pub mod box_mesh;
+pub mod dogbone;
 pub mod ellipsoid;
 pub mod tube;
 
@@ -16,8 +20,9 @@ use crate::element::hex8::{self, NQP, QP_XI};
 use crate::error::FeError;
 
 pub use box_mesh::BoxSpec;
+pub use dogbone::DogboneSpec;
 pub use ellipsoid::EllipsoidSpec;
-pub use tube::TubeSpec;
+pub use tube::{TubeCaps, TubeSpec};
 
 /// Local material frame at one Gauss point: columns are unit vectors
 /// (fibre, sheet, normal) in reference coordinates.
