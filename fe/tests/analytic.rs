@@ -153,5 +153,4 @@ fn capped_tube_matches_lame_away_from_the_caps() {
     let hoop = r.inner_lame_m / 10e-3;
     let d_ax = r.axial_strain_fe - r.axial_strain_lame;
     assert!(d_ax.abs() < 0.05 * hoop, "{d_ax} vs hoop {hoop}: {r:?}");
-}: {r:?}");
 }
