@@ -94,10 +94,13 @@ pub fn add_to_sets(sets: &mut BTreeMap<String, Vec<usize>>, n: usize, named: &[(
     }
 }
 
-/// Element sets from a condition on each element's logical index.
+/// A condition on a cell's logical index.
+pub type CellPredicate<'a> = &'a dyn Fn([usize; 3]) -> bool;
+
+/// Element sets `all` and one per (name, condition on the logical index).
 pub fn element_sets_by_index(
     index: &[[usize; 3]],
-    named: &[(&str, &dyn Fn([usize; 3]) -> bool)],
+    named: &[(&str, CellPredicate<'_>)],
 ) -> BTreeMap<String, Vec<usize>> {
     let mut es = BTreeMap::new();
     es.insert("all".to_string(), (0..index.len()).collect());
