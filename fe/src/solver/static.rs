@@ -456,13 +456,14 @@ impl StaticSolver {
             }
             // inexact Newton forcing term for an iterative solve: the quadratic
             // rate (|R_k| / |R_k-1|)^2 (Eisenstat and Walker 1996, choice 2 with
-            // gamma = 1), but no tighter than half the distance to the tolerance
+            // gamma = 1), but no tighter than needed to land two digits below
+            // the Newton tolerance (the linear solve must not limit the accuracy)
             let forcing = if iter == 0 {
                 1.0
             } else {
                 (rnorm / rnorm_before).powi(2)
             }
-            .max(0.5 * s.residual_tolerance * scale / rnorm);
+            .max(0.01 * s.residual_tolerance * scale / rnorm);
             let tf = Instant::now();
             if let Some(w) = self.cavity.as_mut() {
                 // two right-hand sides with one factorization, then Sherman-Morrison
