@@ -99,8 +99,9 @@ pub mod verification;
 
 pub use error::{FeError, StepFailure};
 pub use material::{Material, MaterialSpec};
-pub use mesh::{BoxSpec, EllipsoidSpec, Mesh, TubeSpec};
+pub use mesh::{BoxSpec, DogboneSpec, EllipsoidSpec, Mesh, TubeCaps, TubeSpec};
 pub use model::{Constraint, Load, Model, Part};
 pub use results::{Solution, SolveStats};
 pub use solver::linear::LinearSolverKind;
+pub use solver::ordering::FillOrdering;
 pub use solver::statics::{AugmentedLagrangian, StaticSettings, StaticSolver, solve_static};
