@@ -44,7 +44,7 @@ use crate::collision::{Bgk, Operator, RecursiveRegularized, Relaxation, Trt, col
 use crate::lanes::Bundle;
 use crate::lattice::{C, CF, OPP, Q, W};
 use crate::real::{Num, Storage};
-use crate::wale::{derivative, eddy_viscosity_ratio};
+use crate::wale::{relaxation_rate, relaxation_rate_wale};
 use rayon::prelude::*;
 
 /// Cell kinds in the flag field.
@@ -109,6 +109,7 @@ macro_rules! each_direction {
         unroll!($i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18] $body)
     };
 }
+pub(crate) use each_direction;
 
 impl<T: Storage> Sweep<T> {
     /// Update one x-row `(y, z)` with bundles `V`; momentum exchanged with
@@ -204,18 +205,16 @@ impl<T: Storage> Sweep<T> {
         f
     }
 
-    /// $\omega = 1/(3(\nu + \nu_t) + \tfrac12)$ without a subgrid model.
+    /// $\omega$ without a subgrid model ([`relaxation_rate`]).
     #[inline(always)]
     fn omega_molecular<N: Num>(&self) -> N {
-        N::splat(1.0 / (3.0 * self.nu + 0.5))
+        relaxation_rate(self.nu)
     }
 
-    /// $\omega$ with the WALE $\nu_t = n/d$ of the gradient `g`, one division:
-    /// $\omega = d / ((3\nu + \tfrac12)\,d + 3n)$.
+    /// $\omega$ with the WALE eddy viscosity of the gradient `g` ([`relaxation_rate_wale`]).
     #[inline(always)]
     fn omega_wale<N: Num>(&self, g: &[[N; 3]; 3]) -> N {
-        let (num, den) = eddy_viscosity_ratio(g, self.cw_delta_sq);
-        den / den.mul_add(N::splat(3.0 * self.nu + 0.5), N::splat(3.0) * num)
+        relaxation_rate_wale(g, self.nu, self.cw_delta_sq)
     }
 
     /// Cells `x0 + shift .. x0 + shift + k` of the row starting at `base` in
@@ -378,22 +377,72 @@ impl<T: Storage> Sweep<T> {
         bases[row_slot(i)] + wrap(x as isize + C[i][0] as isize, self.dims[0])
     }
 
-    /// Whether the neighbour of `ijk` one step along `axis` in `sign` is a
-    /// usable fluid node for a finite difference.
+    /// The neighbour of `ijk` one step along `axis` in `sign` for a finite
+    /// difference, and whether it is a usable fluid node; `here` (the cell
+    /// itself) if it is not (solid, or across a non-periodic face).
     #[inline(always)]
-    fn gradient_neighbour(&self, ijk: [usize; 3], axis: usize, sign: isize) -> Option<usize> {
+    fn gradient_neighbour(
+        &self,
+        ijk: [usize; 3],
+        here: usize,
+        axis: usize,
+        sign: isize,
+    ) -> (usize, bool) {
         let mut p = ijk;
         let v = ijk[axis] as isize + sign;
         let d = self.dims[axis];
         if (v < 0 || v >= d as isize) && !self.periodic[axis] {
-            return None;
+            return (here, false);
         }
         p[axis] = wrap(v, d);
         let c = p[0] + self.dims[0] * (p[1] + self.dims[1] * p[2]);
-        (unsafe { *self.kind.add(c) } != kind::SOLID).then_some(c)
+        let fluid = unsafe { *self.kind.add(c) } != kind::SOLID;
+        (if fluid { c } else { here }, fluid)
     }
 
-    /// One fluid cell with per-link wall checks.
+    /// Moving-wall term and momentum of the bounced links of the odd step,
+    /// in direction order. `READ`: bit `i` of `walls` is set where
+    /// $\mathbf x - \mathbf c_i$ is solid, and $f_i$ (read from slot `i` of the cell)
+    /// becomes $f_i + 6 w_i\,\mathbf c_i\cdot\mathbf u_w$; otherwise bit `i` is set where
+    /// $\mathbf x + \mathbf c_i$ is solid, and $f^*_i$ (bound for slot $\bar i$ of the
+    /// cell) becomes $f^*_i - 6 w_i\,\mathbf c_i\cdot\mathbf u_w$. Each link gives the
+    /// wall $(f + f')\,\mathbf c_{out}$ (shifted populations, hence the $2 w_i$).
+    #[inline(always)]
+    fn bounce_links<const READ: bool>(
+        &self,
+        bases: &[usize; 9],
+        x: usize,
+        walls: u32,
+        f: &mut [f64; Q],
+        acc: &mut ObstacleMomentum,
+    ) {
+        let mut bits = walls;
+        while bits != 0 {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            // the solid node lies along c_out from the cell
+            let out = if READ { OPP[i] } else { i };
+            let m = self.neighbour(bases, x, out);
+            let o = unsafe { *self.obstacle.add(m) } as usize;
+            let uw = self.wall_velocity[o];
+            let term = 6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]);
+            let (a, b) = if READ {
+                (f[i], f[i] + term)
+            } else {
+                (f[i], f[i] - term)
+            };
+            let p = a + b + 2.0 * W[i];
+            for k in 0..3 {
+                acc[o][k] += p * CF[out][k];
+            }
+            f[i] = b;
+        }
+    }
+
+    /// One fluid cell with per-link wall checks. The odd step finds the
+    /// solid links first (a bit mask from the flags), then reads and writes
+    /// every link at an address chosen without a branch; only the bounced
+    /// links are visited again for the wall term and the momentum.
     #[inline(always)]
     unsafe fn cell<R: Relaxation, const ODD: bool, const LES: bool, const FORCE: bool>(
         &self,
@@ -406,38 +455,39 @@ impl<T: Storage> Sweep<T> {
         let n = self.n;
         let here = bases[4] + x;
         let mut f = [0.0f64; Q];
+        // bit i: x - c_i is solid (the read of f_i bounces); x + c_i is solid
+        let (mut walls_in, mut walls_out) = (0u32, 0u32);
         for i in 0..Q {
             f[i] = if ODD {
+                // f_i(x) sits in slot OPP[i] of x - c_i, or in slot i of x
+                // when x - c_i is solid
                 let j = OPP[i];
                 let m = self.neighbour(bases, x, j);
-                if unsafe { *self.kind.add(m) } == kind::SOLID {
-                    let o = unsafe { *self.obstacle.add(m) } as usize;
-                    let uw = self.wall_velocity[o];
-                    let out = unsafe { *self.pops.add(i * n + here) }.to_f64();
-                    let inn =
-                        out + 6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]);
-                    let p = out + inn + 2.0 * W[i];
-                    for a in 0..3 {
-                        acc[o][a] += p * CF[j][a];
-                    }
-                    inn
-                } else {
-                    unsafe { *self.pops.add(j * n + m) }.to_f64()
-                }
+                let solid = unsafe { *self.kind.add(m) } == kind::SOLID;
+                walls_in |= (solid as u32) << i;
+                walls_out |= (solid as u32) << j;
+                let slot = if solid { i * n + here } else { j * n + m };
+                unsafe { *self.pops.add(slot) }.to_f64()
             } else {
                 unsafe { *self.pops.add(i * n + here) }.to_f64()
             };
         }
+        if ODD {
+            self.bounce_links::<true>(bases, x, walls_in, &mut f, acc);
+        }
         let force =
             FORCE.then(|| self.force_at(|off| unsafe { *self.force_field.add(off + here) }));
         let omega = if LES {
+            // wale::derivative without branches: a missing side is the cell
+            // itself, so one-sided and empty differences are (p - m) unscaled
             let up = |c: usize, a: usize| unsafe { *self.u_prev.add(a * n + c) }.to_f64();
             let mut g = [[0.0; 3]; 3];
             for b in 0..3 {
-                let m = self.gradient_neighbour(ijk, b, -1);
-                let p = self.gradient_neighbour(ijk, b, 1);
+                let (m, has_m) = self.gradient_neighbour(ijk, here, b, -1);
+                let (p, has_p) = self.gradient_neighbour(ijk, here, b, 1);
+                let scale = if has_m && has_p { 0.5 } else { 1.0 };
                 for (a, row) in g.iter_mut().enumerate() {
-                    row[b] = derivative(m.map(|c| up(c, a)), up(here, a), p.map(|c| up(c, a)));
+                    row[b] = scale * (up(p, a) - up(m, a));
                 }
             }
             self.omega_wale(&g)
@@ -445,25 +495,23 @@ impl<T: Storage> Sweep<T> {
             self.omega_molecular()
         };
         let (_, u) = collide(op, &mut f, force, omega);
+        if ODD {
+            self.bounce_links::<false>(bases, x, walls_out, &mut f, acc);
+        }
         for i in 0..Q {
-            if ODD {
+            let slot = if ODD {
+                // f*_i goes to slot i of x + c_i, or to slot OPP[i] of x
+                // when x + c_i is solid
                 let m = self.neighbour(bases, x, i);
-                if unsafe { *self.kind.add(m) } == kind::SOLID {
-                    let o = unsafe { *self.obstacle.add(m) } as usize;
-                    let uw = self.wall_velocity[o];
-                    let inn = f[i]
-                        - 6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]);
-                    let p = f[i] + inn + 2.0 * W[i];
-                    for a in 0..3 {
-                        acc[o][a] += p * CF[i][a];
-                    }
-                    unsafe { *self.pops.add(OPP[i] * n + here) = T::from_f64(inn) };
+                if walls_out & (1 << i) != 0 {
+                    OPP[i] * n + here
                 } else {
-                    unsafe { *self.pops.add(i * n + m) = T::from_f64(f[i]) };
+                    i * n + m
                 }
             } else {
-                unsafe { *self.pops.add(OPP[i] * n + here) = T::from_f64(f[i]) };
-            }
+                OPP[i] * n + here
+            };
+            unsafe { *self.pops.add(slot) = T::from_f64(f[i]) };
         }
         if LES {
             for (a, ua) in u.iter().enumerate() {

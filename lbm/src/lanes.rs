@@ -56,6 +56,18 @@ pub trait Bundle: Num + Send + Sync + 'static {
     fn shift_down(self, e: f64) -> Self;
     /// Lane `l < LANES`.
     fn lane(self, l: usize) -> f64;
+    /// Lane `l` from `base[idx[l]]`, widened to `f64` (the sparse layout's
+    /// neighbour reads).
+    ///
+    /// # Safety
+    /// `idx .. idx + LANES` must be readable and every `base + idx[l]` too.
+    unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> Self;
+    /// Lane `l` to `base[idx[l]]`, rounded to `T`; the indices must differ.
+    ///
+    /// # Safety
+    /// As [`Bundle::gather`], writable, and no other thread may access the
+    /// targets.
+    unsafe fn scatter<T: Storage>(self, base: *mut T, idx: *const i32);
 }
 
 impl Bundle for f64 {
@@ -93,6 +105,14 @@ impl Bundle for f64 {
     #[inline(always)]
     fn lane(self, _: usize) -> f64 {
         self
+    }
+    #[inline(always)]
+    unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> f64 {
+        unsafe { *base.offset(*idx as isize) }.to_f64()
+    }
+    #[inline(always)]
+    unsafe fn scatter<T: Storage>(self, base: *mut T, idx: *const i32) {
+        unsafe { *base.offset(*idx as isize) = T::from_f64(self) }
     }
 }
 
@@ -311,6 +331,28 @@ mod x86 {
         fn lane(self, l: usize) -> f64 {
             lane_of(self, l)
         }
+        #[inline(always)]
+        unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> F64x4 {
+            unsafe {
+                let i = _mm_loadu_si128(idx.cast());
+                if T::BYTES == 8 {
+                    F64x4(_mm256_i32gather_pd::<8>(base.cast(), i))
+                } else {
+                    F64x4(_mm256_cvtps_pd(_mm_i32gather_ps::<4>(base.cast(), i)))
+                }
+            }
+        }
+        /// AVX2 has no scatter: four scalar stores.
+        #[inline(always)]
+        unsafe fn scatter<T: Storage>(self, base: *mut T, idx: *const i32) {
+            let mut v = [0.0f64; 4];
+            unsafe {
+                self.store(v.as_mut_ptr());
+                for (l, &vl) in v.iter().enumerate() {
+                    *base.offset(*idx.add(l) as isize) = T::from_f64(vl);
+                }
+            }
+        }
     }
 
     impl Bundle for F64x8 {
@@ -388,6 +430,35 @@ mod x86 {
         #[inline(always)]
         fn lane(self, l: usize) -> f64 {
             lane_of(self, l)
+        }
+        #[inline(always)]
+        unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> F64x8 {
+            unsafe {
+                let i = _mm256_loadu_si256(idx.cast());
+                if T::BYTES == 8 {
+                    F64x8(_mm512_i32gather_pd::<8>(i, base.cast()))
+                } else {
+                    F64x8(_mm512_cvtps_pd(_mm256_i32gather_ps::<4>(base.cast(), i)))
+                }
+            }
+        }
+        #[inline(always)]
+        unsafe fn scatter<T: Storage>(self, base: *mut T, idx: *const i32) {
+            unsafe {
+                let i = _mm256_loadu_si256(idx.cast());
+                if T::BYTES == 8 {
+                    _mm512_i32scatter_pd::<8>(base.cast(), i, self.0)
+                } else {
+                    // the low 8 of 16 f32 lanes
+                    let v = _mm512_castps256_ps512(_mm512_cvtpd_ps(self.0));
+                    _mm512_mask_i32scatter_ps::<4>(
+                        base.cast(),
+                        0x00ff,
+                        _mm512_castsi256_si512(i),
+                        v,
+                    )
+                }
+            }
         }
     }
 }

@@ -5,6 +5,7 @@
 //! - [`lattice`]: the velocity set; [`real`]: storage precision; [`lanes`]: SIMD bundles of cells;
 //! - [`collision`]: BGK, TRT, recursive regularized, behind one kernel;
 //! - [`wale`]: the subgrid model; [`kernel`]: the AA-pattern sweep;
+//! - [`sparse`]: the same sweep on a list of fluid cells (for comparison);
 //! - [`boundary`], [`geometry`]: walls, open boundaries, obstacles;
 //! - [`units`]: SI to lattice, and the checks that refuse a bad case;
 //! - [`fluid`]: the state and its step; [`problems`]: verification problems.
@@ -26,10 +27,12 @@ pub mod lanes;
 pub mod lattice;
 pub mod problems;
 pub mod real;
+pub mod sparse;
 pub mod units;
 pub mod wale;
 
 pub use collision::Operator;
 pub use error::{Fault, InputError, LbmError};
 pub use fluid::{Fluid, FluidCheckpoint, FluidConfig};
+pub use sparse::SparseFluid;
 pub use units::{LatticeUnits, PhysicalFluid, TimeStep};

@@ -11,6 +11,7 @@
 
 use crate::collision::Operator;
 use crate::kernel::{ObstacleMomentum, Simd, Sweep};
+use crate::sparse::SparseSweep;
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
 /// Storage precision of the populations and stored macroscopic fields.
@@ -27,6 +28,10 @@ pub trait Storage: Copy + Send + Sync + Default + PartialEq + std::fmt::Debug + 
     /// crate that steps a [`crate::Fluid`].
     #[doc(hidden)]
     fn sweep(s: &Sweep<Self>, op: Operator, odd: bool, les: bool, simd: Simd) -> ObstacleMomentum;
+    /// One stream-collide sweep of the sparse layout ([`crate::sparse::sweep`]),
+    /// compiled in this crate for the same reason.
+    #[doc(hidden)]
+    fn sparse_sweep(s: &SparseSweep<Self>, op: Operator, odd: bool, les: bool, simd: Simd);
 }
 
 impl Storage for f64 {
@@ -43,6 +48,9 @@ impl Storage for f64 {
     fn sweep(s: &Sweep<f64>, op: Operator, odd: bool, les: bool, simd: Simd) -> ObstacleMomentum {
         crate::kernel::sweep(s, op, odd, les, simd)
     }
+    fn sparse_sweep(s: &SparseSweep<f64>, op: Operator, odd: bool, les: bool, simd: Simd) {
+        crate::sparse::sweep(s, op, odd, les, simd)
+    }
 }
 
 impl Storage for f32 {
@@ -58,6 +66,9 @@ impl Storage for f32 {
     }
     fn sweep(s: &Sweep<f32>, op: Operator, odd: bool, les: bool, simd: Simd) -> ObstacleMomentum {
         crate::kernel::sweep(s, op, odd, les, simd)
+    }
+    fn sparse_sweep(s: &SparseSweep<f32>, op: Operator, odd: bool, les: bool, simd: Simd) {
+        crate::sparse::sweep(s, op, odd, les, simd)
     }
 }
 

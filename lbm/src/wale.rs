@@ -68,6 +68,22 @@ pub fn eddy_viscosity_ratio<N: Num>(g: &[[N; 3]; 3], cw_delta_sq: f64) -> (N, N)
     (num, den.max(N::splat(1e-300)))
 }
 
+/// Relaxation rate without a subgrid model, $\omega = 1/(3\nu + \tfrac12)$
+/// (lattice units).
+#[inline(always)]
+pub fn relaxation_rate<N: Num>(nu: f64) -> N {
+    N::splat(1.0 / (3.0 * nu + 0.5))
+}
+
+/// Relaxation rate with the WALE $\nu_t = n/d$ of the gradient `g`
+/// ([`eddy_viscosity_ratio`]) in one division:
+/// $\omega = 1/(3(\nu + \nu_t) + \tfrac12) = d / ((3\nu + \tfrac12)\,d + 3n)$.
+#[inline(always)]
+pub fn relaxation_rate_wale<N: Num>(g: &[[N; 3]; 3], nu: f64, cw_delta_sq: f64) -> N {
+    let (num, den) = eddy_viscosity_ratio(g, cw_delta_sq);
+    den / den.mul_add(N::splat(3.0 * nu + 0.5), N::splat(3.0) * num)
+}
+
 /// $g^2_{ii} = g_{ik}g_{ki}$.
 #[inline(always)]
 fn square_diagonal<N: Num>(g: &[[N; 3]; 3], i: usize) -> N {
