@@ -112,3 +112,93 @@ pub fn cavity_mlups<T: Storage>(
     let rate = time_steps(&mut f, steps, fluid)?;
     Ok((rate, fluid / (n * n * n) as f64))
 }
+
+/// Semi-axes $(a, b)$ of [`cavity_mlups`]'s ellipsoid, as fractions of the box
+/// (14.8 % fluid).
+pub const CAVITY_SEMI_AXES: (f64, f64) = (0.28, 0.45);
+
+/// Semi-axes of an ellipsoid with about the systolic cavity's fluid
+/// fraction, $\tfrac43\pi a^2 b = 0.246$ of the box.
+pub const SYSTOLIC_FRACTION_SEMI_AXES: (f64, f64) = (0.35, 0.48);
+
+/// Storage layout of the fluid state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// Every node of the box ([`Fluid`], solid nodes skipped by the sweep).
+    Dense,
+    /// The fluid nodes only ([`crate::SparseFluid`]).
+    Sparse,
+}
+
+/// A periodic `n`^3 box, solid outside the fluid ellipsoid
+/// $((x - c)^2 + (y - c)^2)/(a n)^2 + (z - c)^2/(b n)^2 \le 1$ centred in it, with
+/// a flow along x varying along z; `semi_axes` = (a, b).
+pub fn ellipsoid_fluid<T: Storage>(
+    n: usize,
+    semi_axes: (f64, f64),
+    operator: Operator,
+    wale: Option<f64>,
+) -> Result<Fluid<T>, LbmError> {
+    let mut cfg = FluidConfig::lattice([n, n, n], 1e-3, operator);
+    cfg.wale_cw = wale;
+    let mut f = Fluid::<T>::new(&cfg)?;
+    let c = 0.5 * (n as f64 - 1.0);
+    let (a, b) = (semi_axes.0 * n as f64, semi_axes.1 * n as f64);
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                let (dx, dy, dz) = (x as f64 - c, y as f64 - c, z as f64 - c);
+                if (dx * dx + dy * dy) / (a * a) + dz * dz / (b * b) > 1.0 {
+                    f.set_solid([x, y, z], 0)?;
+                }
+            }
+        }
+    }
+    f.initialise(|p| (1.0, [0.01 * ((p[2] - c) / b).sin(), 0.0, 0.0]));
+    f.finalize_geometry()?;
+    Ok(f)
+}
+
+/// Fluid-node MLUPS of `layout` on the ellipsoid of [`ellipsoid_fluid`], on
+/// the current rayon pool, and the fluid fraction of the box.
+pub fn ellipsoid_mlups<T: Storage>(
+    n: usize,
+    semi_axes: (f64, f64),
+    layout: Layout,
+    operator: Operator,
+    wale: Option<f64>,
+    steps: u64,
+) -> Result<(Rate, f64), LbmError> {
+    let mut f = ellipsoid_fluid::<T>(n, semi_axes, operator, wale)?;
+    let fluid = f.fluid_cells() as f64;
+    let fraction = fluid / (n * n * n) as f64;
+    let rate = match layout {
+        Layout::Dense => time_steps(&mut f, steps, fluid)?,
+        Layout::Sparse => {
+            let mut s = crate::SparseFluid::from_fluid(&mut f)?;
+            drop(f);
+            s.run(2); // warm-up, one even and one odd step
+            let t = Instant::now();
+            s.run(steps);
+            let seconds = t.elapsed().as_secs_f64();
+            Rate {
+                mlups: fluid * steps as f64 / seconds / 1e6,
+                steps,
+                seconds,
+            }
+        }
+    };
+    Ok((rate, fraction))
+}
+
+/// User + system CPU time of this process [s] (Linux `/proc/self/stat`,
+/// 10 ms ticks), less sensitive than wall time to other jobs sharing the
+/// cores; `None` where it cannot be read.
+pub fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // the fields after the command name in parentheses; utime, stime are 14, 15
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split(' ').collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}

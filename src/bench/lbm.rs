@@ -116,5 +116,62 @@ fn lbm_bench() -> anyhow::Result<Vec<Figure>> {
         Figure::new("cavity_vs_full_box_time_per_fluid_node", full.mlups / rate.mlups, "x")
             .with_note("time per fluid update in the cavity over that in a full box (1 = skipping solids is free)"),
     );
+    out.extend(layout_figures(m, steps)?);
+    Ok(out)
+}
+
+/// Dense against sparse layout (rr + WALE, f64, 2 threads) on the 15 %
+/// ellipsoid of the figures above and on one of the systolic cavity's
+/// fluid fraction: fluid MLUPS of each, and which wins by how much.
+pub fn layout_figures(m: usize, steps: u64) -> anyhow::Result<Vec<Figure>> {
+    use lbm::bench::{CAVITY_SEMI_AXES, Layout, SYSTOLIC_FRACTION_SEMI_AXES, ellipsoid_mlups};
+    let mut out = Vec::new();
+    for (tag, axes) in [
+        ("cavity", CAVITY_SEMI_AXES),
+        ("cavity25", SYSTOLIC_FRACTION_SEMI_AXES),
+    ] {
+        let mut mlups = [0.0; 2];
+        let mut fraction = 0.0;
+        for (l, layout) in [Layout::Dense, Layout::Sparse].into_iter().enumerate() {
+            let (rate, frac) = pool(2)?.install(|| {
+                ellipsoid_mlups::<f64>(
+                    m,
+                    axes,
+                    layout,
+                    Operator::RecursiveRegularized,
+                    Some(DEFAULT_CW),
+                    steps,
+                )
+            })?;
+            mlups[l] = rate.mlups;
+            fraction = frac;
+            let name = if l == 0 { "dense" } else { "sparse" };
+            out.push(
+                Figure::new(
+                    format!("{tag}_{name}_rr_wale_f64_2threads_fluid_mlups"),
+                    rate.mlups,
+                    "MLUPS",
+                )
+                .with_note(format!(
+                    "{name} layout, ellipsoid in a {m}^3 box, {:.1} % fluid, {} steps in {:.2} s",
+                    100.0 * frac,
+                    rate.steps,
+                    rate.seconds
+                )),
+            );
+        }
+        let ratio = mlups[1] / mlups[0];
+        let verdict = if ratio >= 1.0 {
+            format!("sparse wins by {ratio:.2}x")
+        } else {
+            format!("dense wins by {:.2}x", 1.0 / ratio)
+        };
+        out.push(
+            Figure::new(format!("{tag}_sparse_over_dense_speed"), ratio, "x").with_note(format!(
+                "{:.1} % fluid: {verdict} (fluid MLUPS sparse / dense)",
+                100.0 * fraction
+            )),
+        );
+    }
     Ok(out)
 }
