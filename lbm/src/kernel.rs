@@ -44,7 +44,7 @@ use crate::collision::{Bgk, Operator, RecursiveRegularized, Relaxation, Trt, col
 use crate::lanes::Bundle;
 use crate::lattice::{C, CF, OPP, Q, W};
 use crate::real::{Num, Storage};
-use crate::wale::{relaxation_rate, relaxation_rate_wale};
+use crate::wale::{derivative, relaxation_rate, relaxation_rate_wale};
 use rayon::prelude::*;
 
 /// Cell kinds in the flag field.
@@ -377,72 +377,22 @@ impl<T: Storage> Sweep<T> {
         bases[row_slot(i)] + wrap(x as isize + C[i][0] as isize, self.dims[0])
     }
 
-    /// The neighbour of `ijk` one step along `axis` in `sign` for a finite
-    /// difference, and whether it is a usable fluid node; `here` (the cell
-    /// itself) if it is not (solid, or across a non-periodic face).
+    /// Whether the neighbour of `ijk` one step along `axis` in `sign` is a
+    /// usable fluid node for a finite difference.
     #[inline(always)]
-    fn gradient_neighbour(
-        &self,
-        ijk: [usize; 3],
-        here: usize,
-        axis: usize,
-        sign: isize,
-    ) -> (usize, bool) {
+    fn gradient_neighbour(&self, ijk: [usize; 3], axis: usize, sign: isize) -> Option<usize> {
         let mut p = ijk;
         let v = ijk[axis] as isize + sign;
         let d = self.dims[axis];
         if (v < 0 || v >= d as isize) && !self.periodic[axis] {
-            return (here, false);
+            return None;
         }
         p[axis] = wrap(v, d);
         let c = p[0] + self.dims[0] * (p[1] + self.dims[1] * p[2]);
-        let fluid = unsafe { *self.kind.add(c) } != kind::SOLID;
-        (if fluid { c } else { here }, fluid)
+        (unsafe { *self.kind.add(c) } != kind::SOLID).then_some(c)
     }
 
-    /// Moving-wall term and momentum of the bounced links of the odd step,
-    /// in direction order. `READ`: bit `i` of `walls` is set where
-    /// $\mathbf x - \mathbf c_i$ is solid, and $f_i$ (read from slot `i` of the cell)
-    /// becomes $f_i + 6 w_i\,\mathbf c_i\cdot\mathbf u_w$; otherwise bit `i` is set where
-    /// $\mathbf x + \mathbf c_i$ is solid, and $f^*_i$ (bound for slot $\bar i$ of the
-    /// cell) becomes $f^*_i - 6 w_i\,\mathbf c_i\cdot\mathbf u_w$. Each link gives the
-    /// wall $(f + f')\,\mathbf c_{out}$ (shifted populations, hence the $2 w_i$).
-    #[inline(always)]
-    fn bounce_links<const READ: bool>(
-        &self,
-        bases: &[usize; 9],
-        x: usize,
-        walls: u32,
-        f: &mut [f64; Q],
-        acc: &mut ObstacleMomentum,
-    ) {
-        let mut bits = walls;
-        while bits != 0 {
-            let i = bits.trailing_zeros() as usize;
-            bits &= bits - 1;
-            // the solid node lies along c_out from the cell
-            let out = if READ { OPP[i] } else { i };
-            let m = self.neighbour(bases, x, out);
-            let o = unsafe { *self.obstacle.add(m) } as usize;
-            let uw = self.wall_velocity[o];
-            let term = 6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]);
-            let (a, b) = if READ {
-                (f[i], f[i] + term)
-            } else {
-                (f[i], f[i] - term)
-            };
-            let p = a + b + 2.0 * W[i];
-            for k in 0..3 {
-                acc[o][k] += p * CF[out][k];
-            }
-            f[i] = b;
-        }
-    }
-
-    /// One fluid cell with per-link wall checks. The odd step finds the
-    /// solid links first (a bit mask from the flags), then reads and writes
-    /// every link at an address chosen without a branch; only the bounced
-    /// links are visited again for the wall term and the momentum.
+    /// One fluid cell with per-link wall checks.
     #[inline(always)]
     unsafe fn cell<R: Relaxation, const ODD: bool, const LES: bool, const FORCE: bool>(
         &self,
@@ -455,39 +405,38 @@ impl<T: Storage> Sweep<T> {
         let n = self.n;
         let here = bases[4] + x;
         let mut f = [0.0f64; Q];
-        // bit i: x - c_i is solid (the read of f_i bounces); x + c_i is solid
-        let (mut walls_in, mut walls_out) = (0u32, 0u32);
         for i in 0..Q {
             f[i] = if ODD {
-                // f_i(x) sits in slot OPP[i] of x - c_i, or in slot i of x
-                // when x - c_i is solid
                 let j = OPP[i];
                 let m = self.neighbour(bases, x, j);
-                let solid = unsafe { *self.kind.add(m) } == kind::SOLID;
-                walls_in |= (solid as u32) << i;
-                walls_out |= (solid as u32) << j;
-                let slot = if solid { i * n + here } else { j * n + m };
-                unsafe { *self.pops.add(slot) }.to_f64()
+                if unsafe { *self.kind.add(m) } == kind::SOLID {
+                    let o = unsafe { *self.obstacle.add(m) } as usize;
+                    let uw = self.wall_velocity[o];
+                    let out = unsafe { *self.pops.add(i * n + here) }.to_f64();
+                    let inn =
+                        out + 6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]);
+                    let p = out + inn + 2.0 * W[i];
+                    for a in 0..3 {
+                        acc[o][a] += p * CF[j][a];
+                    }
+                    inn
+                } else {
+                    unsafe { *self.pops.add(j * n + m) }.to_f64()
+                }
             } else {
                 unsafe { *self.pops.add(i * n + here) }.to_f64()
             };
         }
-        if ODD {
-            self.bounce_links::<true>(bases, x, walls_in, &mut f, acc);
-        }
         let force =
             FORCE.then(|| self.force_at(|off| unsafe { *self.force_field.add(off + here) }));
         let omega = if LES {
-            // wale::derivative without branches: a missing side is the cell
-            // itself, so one-sided and empty differences are (p - m) unscaled
             let up = |c: usize, a: usize| unsafe { *self.u_prev.add(a * n + c) }.to_f64();
             let mut g = [[0.0; 3]; 3];
             for b in 0..3 {
-                let (m, has_m) = self.gradient_neighbour(ijk, here, b, -1);
-                let (p, has_p) = self.gradient_neighbour(ijk, here, b, 1);
-                let scale = if has_m && has_p { 0.5 } else { 1.0 };
+                let m = self.gradient_neighbour(ijk, b, -1);
+                let p = self.gradient_neighbour(ijk, b, 1);
                 for (a, row) in g.iter_mut().enumerate() {
-                    row[b] = scale * (up(p, a) - up(m, a));
+                    row[b] = derivative(m.map(|c| up(c, a)), up(here, a), p.map(|c| up(c, a)));
                 }
             }
             self.omega_wale(&g)
@@ -495,23 +444,25 @@ impl<T: Storage> Sweep<T> {
             self.omega_molecular()
         };
         let (_, u) = collide(op, &mut f, force, omega);
-        if ODD {
-            self.bounce_links::<false>(bases, x, walls_out, &mut f, acc);
-        }
         for i in 0..Q {
-            let slot = if ODD {
-                // f*_i goes to slot i of x + c_i, or to slot OPP[i] of x
-                // when x + c_i is solid
+            if ODD {
                 let m = self.neighbour(bases, x, i);
-                if walls_out & (1 << i) != 0 {
-                    OPP[i] * n + here
+                if unsafe { *self.kind.add(m) } == kind::SOLID {
+                    let o = unsafe { *self.obstacle.add(m) } as usize;
+                    let uw = self.wall_velocity[o];
+                    let inn = f[i]
+                        - 6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]);
+                    let p = f[i] + inn + 2.0 * W[i];
+                    for a in 0..3 {
+                        acc[o][a] += p * CF[i][a];
+                    }
+                    unsafe { *self.pops.add(OPP[i] * n + here) = T::from_f64(inn) };
                 } else {
-                    i * n + m
+                    unsafe { *self.pops.add(i * n + m) = T::from_f64(f[i]) };
                 }
             } else {
-                OPP[i] * n + here
-            };
-            unsafe { *self.pops.add(slot) = T::from_f64(f[i]) };
+                unsafe { *self.pops.add(OPP[i] * n + here) = T::from_f64(f[i]) };
+            }
         }
         if LES {
             for (a, ua) in u.iter().enumerate() {
