@@ -44,7 +44,7 @@ use crate::collision::{Bgk, Operator, RecursiveRegularized, Relaxation, Trt, col
 use crate::lanes::Bundle;
 use crate::lattice::{C, CF, OPP, Q, W};
 use crate::real::{Num, Storage};
-use crate::wale::{derivative, eddy_viscosity_ratio};
+use crate::wale::{derivative, relaxation_rate, relaxation_rate_wale};
 use rayon::prelude::*;
 
 /// Cell kinds in the flag field.
@@ -109,6 +109,7 @@ macro_rules! each_direction {
         unroll!($i in [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18] $body)
     };
 }
+pub(crate) use each_direction;
 
 impl<T: Storage> Sweep<T> {
     /// Update one x-row `(y, z)` with bundles `V`; momentum exchanged with
@@ -204,18 +205,16 @@ impl<T: Storage> Sweep<T> {
         f
     }
 
-    /// $\omega = 1/(3(\nu + \nu_t) + \tfrac12)$ without a subgrid model.
+    /// $\omega$ without a subgrid model ([`relaxation_rate`]).
     #[inline(always)]
     fn omega_molecular<N: Num>(&self) -> N {
-        N::splat(1.0 / (3.0 * self.nu + 0.5))
+        relaxation_rate(self.nu)
     }
 
-    /// $\omega$ with the WALE $\nu_t = n/d$ of the gradient `g`, one division:
-    /// $\omega = d / ((3\nu + \tfrac12)\,d + 3n)$.
+    /// $\omega$ with the WALE eddy viscosity of the gradient `g` ([`relaxation_rate_wale`]).
     #[inline(always)]
     fn omega_wale<N: Num>(&self, g: &[[N; 3]; 3]) -> N {
-        let (num, den) = eddy_viscosity_ratio(g, self.cw_delta_sq);
-        den / den.mul_add(N::splat(3.0 * self.nu + 0.5), N::splat(3.0) * num)
+        relaxation_rate_wale(g, self.nu, self.cw_delta_sq)
     }
 
     /// Cells `x0 + shift .. x0 + shift + k` of the row starting at `base` in
