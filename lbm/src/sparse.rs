@@ -40,8 +40,9 @@
 //! with moving-wall bounce-back and momentum exchange, BGK / TRT / recursive
 //! regularized, WALE, `f32`/`f64` storage. **Not supported** (refused by
 //! [`SparseFluid::from_fluid`]): open (velocity / pressure) boundaries, curved
-//! (interpolated bounce-back) obstacles and body forces (uniform or per cell); there is no fault check. A case is set up on
-//! a dense [`Fluid`] and converted.
+//! (interpolated bounce-back) obstacles and body forces (uniform or per
+//! cell); there is no fault check. A case is set up on a dense [`Fluid`] and
+//! converted.
 
 use crate::collision::{Bgk, Operator, RecursiveRegularized, Relaxation, Trt, collide, unroll};
 use crate::error::InputError;
