@@ -12,7 +12,6 @@ use lbm::bench::{
     CAVITY_SEMI_AXES, SYSTOLIC_FRACTION_SEMI_AXES, ellipsoid_fluid, process_cpu_seconds,
 };
 use lbm::real::Storage;
-use lbm::wale::DEFAULT_CW;
 use lbm::{Operator, SparseFluid};
 use std::time::Instant;
 
@@ -63,22 +62,14 @@ fn main() {
         configs = vec!["rr+wale:f64".into()];
     }
     for c in configs {
-        let (op, prec) = c.split_once(':').unwrap_or((c.as_str(), "f64"));
-        let (op, wale) = match op.strip_suffix("+wale") {
-            Some(o) => (o, Some(DEFAULT_CW)),
-            None => (op, None),
-        };
-        let Some(operator) = Operator::from_name(op) else {
-            eprintln!("unknown operator {op:?} (bgk, trt, rr, optionally +wale)");
-            std::process::exit(2);
-        };
-        match prec {
-            "f64" => compare::<f64>(n, operator, wale, steps, &c),
-            "f32" => compare::<f32>(n, operator, wale, steps, &c),
-            _ => {
-                eprintln!("unknown precision {prec:?} (f32, f64)");
-                std::process::exit(2);
-            }
+        let (operator, wale, bytes) = lbm::bench::parse_config(&c).unwrap_or_else(|e| {
+            eprintln!("{e}");
+            std::process::exit(2)
+        });
+        if bytes == 8 {
+            compare::<f64>(n, operator, wale, steps, &c)
+        } else {
+            compare::<f32>(n, operator, wale, steps, &c)
         }
     }
 }

@@ -7,7 +7,7 @@
 //! Configurations are `operator[+wale]:precision`; default `trt:f64 rr:f64`.
 //! The size is `n` (an n^3 box), `NXxNYxNZ` (e.g. `256x4x4`, long rows that
 //! fit in L2: the compute cost without the memory system), or `cavityN`: the
-//! ellipsoid of `lbm::bench::cavity_mlups` in an N^3 box, counting fluid-node
+//! ellipsoid of `lbm::bench::cavity_mlups` (`ellipsoid_fluid`) in an N^3 box, counting fluid-node
 //! updates only.
 //! Besides wall-clock MLUPS it prints MLUPS per CPU-second of the process
 //! (Linux `/proc/self/stat`, 10 ms ticks), which is less sensitive to other
@@ -16,7 +16,6 @@
 
 use lbm::bench::bytes_per_update;
 use lbm::real::Storage;
-use lbm::wale::DEFAULT_CW;
 use lbm::{Fluid, FluidConfig, Operator};
 use std::time::Instant;
 
@@ -37,29 +36,17 @@ fn rate<T: Storage>(
     wale: Option<f64>,
     steps: u64,
 ) -> (f64, Option<f64>) {
-    let mut cfg = FluidConfig::lattice(dims, 1e-3, op);
-    cfg.wale_cw = wale;
-    let mut f = Fluid::<T>::new(&cfg).expect("valid configuration");
-    if cavity {
-        // as lbm::bench::cavity_mlups: semi-axes (0.28, 0.28, 0.45) n
-        let n = dims[0];
-        let c = 0.5 * (n as f64 - 1.0);
-        let (a, b) = (0.28 * n as f64, 0.45 * n as f64);
-        for z in 0..n {
-            for y in 0..n {
-                for x in 0..n {
-                    let (dx, dy, dz) = (x as f64 - c, y as f64 - c, z as f64 - c);
-                    if (dx * dx + dy * dy) / (a * a) + dz * dz / (b * b) > 1.0 {
-                        f.set_solid([x, y, z], 0).expect("inside the grid");
-                    }
-                }
-            }
-        }
-        f.initialise(|p| (1.0, [0.01 * ((p[2] - c) / b).sin(), 0.0, 0.0]));
+    let mut f = if cavity {
+        lbm::bench::ellipsoid_fluid::<T>(dims[0], lbm::bench::CAVITY_SEMI_AXES, op, wale)
+            .expect("valid configuration")
     } else {
+        let mut cfg = FluidConfig::lattice(dims, 1e-3, op);
+        cfg.wale_cw = wale;
+        let mut f = Fluid::<T>::new(&cfg).expect("valid configuration");
         let k = 2.0 * std::f64::consts::PI / dims[1] as f64;
         f.initialise(|p| (1.0, [0.03 * (k * p[1]).sin(), 0.01 * (k * p[2]).cos(), 0.0]));
-    }
+        f
+    };
     f.run(2).expect("warm-up steps");
     let (t, c) = (Instant::now(), cpu_seconds());
     f.run(steps).expect("timed steps");
@@ -92,22 +79,14 @@ fn main() {
         configs = vec!["trt:f64".into(), "rr:f64".into()];
     }
     for c in configs {
-        let (op, prec) = c.split_once(':').unwrap_or((c.as_str(), "f64"));
-        let (op, wale) = match op.strip_suffix("+wale") {
-            Some(o) => (o, Some(DEFAULT_CW)),
-            None => (op, None),
-        };
-        let Some(operator) = Operator::from_name(op) else {
-            eprintln!("unknown operator {op:?} (bgk, trt, rr, optionally +wale)");
-            std::process::exit(2);
-        };
-        let ((mlups, per_cpu), bytes) = match prec {
-            "f64" => (rate::<f64>(dims, cavity, operator, wale, steps), 8),
-            "f32" => (rate::<f32>(dims, cavity, operator, wale, steps), 4),
-            _ => {
-                eprintln!("unknown precision {prec:?} (f32, f64)");
-                std::process::exit(2);
-            }
+        let (operator, wale, bytes) = lbm::bench::parse_config(&c).unwrap_or_else(|e| {
+            eprintln!("{e}");
+            std::process::exit(2)
+        });
+        let (mlups, per_cpu) = if bytes == 8 {
+            rate::<f64>(dims, cavity, operator, wale, steps)
+        } else {
+            rate::<f32>(dims, cavity, operator, wale, steps)
         };
         let gb_s = mlups * 1e6 * bytes_per_update(bytes, wale.is_some()) as f64 / 1e9;
         let cpu = per_cpu.map_or("-".into(), |v| format!("{v:.1}"));

@@ -14,6 +14,26 @@ use crate::real::Storage;
 use rayon::prelude::*;
 use std::time::Instant;
 
+/// A configuration of the measurement examples, written
+/// `operator[+wale][:precision]` (`rr+wale:f32`; precision `f64` when
+/// omitted): the operator, the WALE constant (the default $C_w$ with `+wale`)
+/// and the bytes per stored population (8 or 4).
+pub fn parse_config(spec: &str) -> Result<(Operator, Option<f64>, usize), String> {
+    let (op, prec) = spec.split_once(':').unwrap_or((spec, "f64"));
+    let (op, wale) = match op.strip_suffix("+wale") {
+        Some(o) => (o, Some(crate::wale::DEFAULT_CW)),
+        None => (op, None),
+    };
+    let operator = Operator::from_name(op)
+        .ok_or_else(|| format!("unknown operator {op:?} (bgk, trt, rr, optionally +wale)"))?;
+    let bytes = match prec {
+        "f64" => 8,
+        "f32" => 4,
+        _ => return Err(format!("unknown precision {prec:?} (f32, f64)")),
+    };
+    Ok((operator, wale, bytes))
+}
+
 /// Bytes one node update moves: 19 populations read and written, plus the
 /// WALE velocity (3 read, 3 written; neighbours come from cache).
 pub fn bytes_per_update(storage_bytes: usize, les: bool) -> usize {
@@ -56,17 +76,20 @@ pub struct Rate {
 /// since other tenants of a shared memory system only ever slow a block down.
 pub const REPEATS: usize = 3;
 
-fn time_steps<T: Storage>(
-    f: &mut Fluid<T>,
+/// Rate of `advance(k)` (k steps of either layout): a warm-up even-odd pair,
+/// then the fastest of [`REPEATS`] blocks of `steps` (rounded up to whole
+/// pairs).
+fn time_blocks(
     steps: u64,
     updates_per_step: f64,
+    mut advance: impl FnMut(u64) -> Result<(), LbmError>,
 ) -> Result<Rate, LbmError> {
-    f.run(2)?; // warm-up, one even and one odd step
-    let steps = steps + steps % 2; // whole even-odd pairs in every block
+    advance(2)?;
+    let steps = steps + steps % 2;
     let mut seconds = f64::INFINITY;
     for _ in 0..REPEATS {
         let t = Instant::now();
-        f.run(steps)?;
+        advance(steps)?;
         seconds = seconds.min(t.elapsed().as_secs_f64());
     }
     Ok(Rate {
@@ -89,7 +112,7 @@ pub fn sweep_mlups<T: Storage>(
     let mut f = Fluid::<T>::new(&cfg)?;
     let k = 2.0 * std::f64::consts::PI / n as f64;
     f.initialise(|p| (1.0, [0.03 * (k * p[1]).sin(), 0.01 * (k * p[2]).cos(), 0.0]));
-    time_steps(&mut f, steps, (n * n * n) as f64)
+    time_blocks(steps, (n * n * n) as f64, |k| f.run(k))
 }
 
 /// Fluid-node MLUPS in an `n`^3 box holding a fluid ellipsoid with
@@ -101,25 +124,7 @@ pub fn cavity_mlups<T: Storage>(
     wale: Option<f64>,
     steps: u64,
 ) -> Result<(Rate, f64), LbmError> {
-    let mut cfg = FluidConfig::lattice([n, n, n], 1e-3, operator);
-    cfg.wale_cw = wale;
-    let mut f = Fluid::<T>::new(&cfg)?;
-    let c = 0.5 * (n as f64 - 1.0);
-    let (a, b) = (0.28 * n as f64, 0.45 * n as f64);
-    for z in 0..n {
-        for y in 0..n {
-            for x in 0..n {
-                let (dx, dy, dz) = (x as f64 - c, y as f64 - c, z as f64 - c);
-                if (dx * dx + dy * dy) / (a * a) + dz * dz / (b * b) > 1.0 {
-                    f.set_solid([x, y, z], 0)?;
-                }
-            }
-        }
-    }
-    f.initialise(|p| (1.0, [0.01 * ((p[2] - c) / b).sin(), 0.0, 0.0]));
-    let fluid = f.fluid_cells() as f64;
-    let rate = time_steps(&mut f, steps, fluid)?;
-    Ok((rate, fluid / (n * n * n) as f64))
+    ellipsoid_mlups::<T>(n, CAVITY_SEMI_AXES, Layout::Dense, operator, wale, steps)
 }
 
 /// Semi-axes $(a, b)$ of [`cavity_mlups`]'s ellipsoid, as fractions of the box
@@ -182,19 +187,14 @@ pub fn ellipsoid_mlups<T: Storage>(
     let fluid = f.fluid_cells() as f64;
     let fraction = fluid / (n * n * n) as f64;
     let rate = match layout {
-        Layout::Dense => time_steps(&mut f, steps, fluid)?,
+        Layout::Dense => time_blocks(steps, fluid, |k| f.run(k))?,
         Layout::Sparse => {
             let mut s = crate::SparseFluid::from_fluid(&mut f)?;
             drop(f);
-            s.run(2); // warm-up, one even and one odd step
-            let t = Instant::now();
-            s.run(steps);
-            let seconds = t.elapsed().as_secs_f64();
-            Rate {
-                mlups: fluid * steps as f64 / seconds / 1e6,
-                steps,
-                seconds,
-            }
+            time_blocks(steps, fluid, |k| {
+                s.run(k);
+                Ok(())
+            })?
         }
     };
     Ok((rate, fraction))

@@ -155,7 +155,7 @@ pub fn layout_figures(m: usize, steps: u64) -> anyhow::Result<Vec<Figure>> {
                     "MLUPS",
                 )
                 .with_note(format!(
-                    "{name} layout, ellipsoid in a {m}^3 box, {:.1} % fluid, {} steps in {:.2} s",
+                    "{name} layout, ellipsoid in a {m}^3 box, {:.1} % fluid, best of 3 blocks of {} steps: {:.2} s",
                     100.0 * frac,
                     rate.steps,
                     rate.seconds
