@@ -145,9 +145,11 @@ fn taylor_green_problem(level: Level) -> anyhow::Result<Vec<Check>> {
 
 fn cavity_problem(level: Level) -> anyhow::Result<Vec<Check>> {
     // Re 1000 runs with TRT: at 128^2 (tau 0.519) the recursive regularized
-    // operator does not reach the steady state (2e6 steps) and its flow is
-    // far too viscous (u_min -0.229 against Ghia's -0.383); BGK and TRT
-    // settle in about 2e5 steps within 1.5 % of Ghia
+    // operator does not reach the steady state (2e6 steps) and its u_min is
+    // -0.229 against Ghia's -0.383. The row under the lid turns into a
+    // grid-scale oscillation that starts at the downstream lid corner
+    // (lbm/README.md, "rr in the cavity"); TRT settles in about 2e5 steps
+    // within 1.5 % of Ghia
     let mut runs = vec![(100.0, 64usize, Operator::RecursiveRegularized)];
     if level == Level::Full {
         runs.push((1000.0, 128, Operator::Trt));
