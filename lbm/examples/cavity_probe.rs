@@ -6,7 +6,8 @@
 //! `cargo run --release -p lbm --example cavity_probe -- RE NODES LID OPERATOR STEPS EVERY`.
 //! With `TOP=1` also (u, v, rho) in the 13 rows under the lid at mid-x, with
 //! `CORNER=1` (u, v) in the 6x6 cells at both lid corners, with `DUMP=1` a
-//! few rows across the cavity.
+//! few rows across the cavity; `RAMP=T` raises the lid speed as
+//! U sin^2(pi t / 2T) over the first T steps instead of starting it at once.
 use lbm::collision::Operator;
 use lbm::fluid::{Fluid, FluidConfig};
 use lbm::geometry::Shape;
@@ -44,19 +45,35 @@ fn main() {
     let mut f = Fluid::<f64>::new(&cfg).unwrap();
     f.close_non_periodic_faces();
     let top = (n - 1) as f64;
-    f.add_obstacle(
-        &Shape::Cuboid {
-            min: [0.5, top - 0.5, -1.0],
-            max: [top - 0.5, top + 0.5, 1.0],
-        },
-        [lid, 0.0, 0.0],
-    )
-    .unwrap();
+    let ramp: u64 = std::env::var("RAMP")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let lid_id = f
+        .add_obstacle(
+            &Shape::Cuboid {
+                min: [0.5, top - 0.5, -1.0],
+                max: [top - 0.5, top + 0.5, 1.0],
+            },
+            [if ramp > 0 { 0.0 } else { lid }, 0.0, 0.0],
+        )
+        .unwrap();
     f.initialise(|_| (1.0, [0.0; 3]));
     let mid = n / 2;
     let dump = std::env::var("DUMP").is_ok();
     while f.time_step() < steps {
-        f.run(every).unwrap();
+        if f.time_step() < ramp {
+            // lid speed U sin^2(pi t / 2 T) over the first T = RAMP steps
+            for _ in 0..every {
+                let t = (f.time_step() as f64 / ramp as f64).min(1.0);
+                let s = (0.5 * std::f64::consts::PI * t).sin();
+                f.set_wall_velocity(lid_id, [lid * s * s, 0.0, 0.0])
+                    .unwrap();
+                f.step().unwrap();
+            }
+        } else {
+            f.run(every).unwrap();
+        }
         let (mut rmin, mut rmax) = (f64::MAX, f64::MIN);
         for j in 1..n - 1 {
             for i in 1..n - 1 {
