@@ -125,3 +125,66 @@ fn capped_tube_case_matches_lame_at_mid_length() {
         );
     }
 }
+
+/// The capped-tube case with the caps removed (`capped = false`), written to a
+/// temporary folder; `support` replaces the case's `[support]` section.
+fn open_tube_case(dir: &std::path::Path, support: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/capped_tube_pressure.toml"),
+    )
+    .unwrap()
+    .replace("capped = true", "capped = false")
+    .replace("[support]\nkind = \"pinned_axis\"\n", support);
+    let p = dir.join("open_tube.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn open_tube_case_runs_with_its_default_support_and_matches_lame() {
+    // no [support]: an open tube defaults to clamped_end, its z = 0 end
+    let tmp = tempfile::tempdir().unwrap();
+    let p = open_tube_case(tmp.path(), "");
+    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
+        .args(["--json", "run", p.to_str().unwrap()])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let u_in = v["inner_radial_displacement_mid_um"].as_f64().unwrap() * 1e-6;
+    // Lame, open ends (axial stress 0), small strain: E and nu of the
+    // neo-Hookean law at the reference state (mu = 2 C10, K = 2 / D1)
+    let (mu, k) = (2.0 * 11_333.3, 2.0 / 1.96e-6);
+    let e = 9.0 * k * mu / (3.0 * k + mu);
+    let nu = (3.0 * k - 2.0 * mu) / (2.0 * (3.0 * k + mu));
+    let (a, b, p_in) = (10e-3f64, 13e-3f64, 100.0);
+    let lame = p_in * a / (e * (b * b - a * a)) * ((1.0 - nu) * a * a + (1.0 + nu) * b * b);
+    // the clamp at z = 0 decays over about sqrt(R t) = 6 mm, mid-length is 30 mm
+    // away; 24 sides and 2 cells through the wall as in the capped case (2 %)
+    let rel = (u_in - lame) / lame;
+    assert!(
+        rel.abs() < 0.03,
+        "inner {u_in:e} m vs Lame {lame:e} m ({rel:+.4})"
+    );
+}
+
+#[test]
+fn open_tube_with_a_support_it_cannot_have_names_the_key_and_the_allowed_value() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = open_tube_case(tmp.path(), "[support]\nkind = \"fixed_base\"\n");
+    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
+        .args(["run", p.to_str().unwrap()])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("support.kind")
+            && stderr.contains("fixed_base")
+            && stderr.contains("clamped_end"),
+        "{stderr}"
+    );
+}

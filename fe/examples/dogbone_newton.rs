@@ -1,29 +1,14 @@
-//! Newton work of the dog-bone pull with and without factor reuse:
+//! Newton work of the dog-bone pull (46 x 4 x 1 cells, 12 mm in 4 increments)
+//! with and without factor reuse:
 //! cargo run --release -p fe --example dogbone_newton
-use fe::verification::ECOFLEX;
-use fe::{Constraint, DogboneSpec, Model, Part, StaticSettings, solve_static};
+use fe::verification::dogbone_pull_model;
+use fe::{StaticSettings, solve_static};
 fn main() {
-    let mesh = DogboneSpec::d412_c([46, 4, 1]).build().unwrap();
-    let model = Model::new(
-        mesh,
-        vec![Part {
-            element_set: "all".into(),
-            material: ECOFLEX,
-        }],
-        vec![],
-        vec![
-            Constraint::fixed("x_min"),
-            Constraint {
-                node_set: "x_max".into(),
-                components: [true; 3],
-                displacement_m: [12e-3, 0.0, 0.0],
-            },
-        ],
-    )
-    .unwrap();
+    let (_, model) = dogbone_pull_model([46, 4, 1], 12e-3).unwrap();
     for reuse in [None, Some(Default::default())] {
         let s = StaticSettings {
             initial_increment: 0.25,
+            max_increment: 0.25,
             factor_reuse: reuse,
             ..Default::default()
         };
@@ -38,6 +23,10 @@ fn main() {
             st.lu_factorizations,
             st.reused_factor_solves,
             st.history
+        );
+        println!(
+            "residuals of the last increment [N]: {:?}",
+            st.last_increment_residuals
         );
     }
 }

@@ -93,6 +93,7 @@ pub mod material;
 pub mod mesh;
 pub mod model;
 pub mod myocardium;
+pub mod restraint;
 pub mod results;
 pub mod solver;
 pub mod verification;

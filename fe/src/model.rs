@@ -97,6 +97,8 @@ pub struct Model {
     pub(crate) active_points: Vec<[ActivePoint; NQP]>,
     /// Blocked fluid cavity (hydrostatic, bulk modulus), set by [`crate::cavity`].
     pub(crate) blocked_cavity: Option<crate::cavity::BlockedCavity>,
+    /// Outward-only contact with an epicardial shell, set by [`crate::restraint`].
+    pub(crate) shell_contact: Option<crate::restraint::ShellContact>,
 }
 
 impl Model {
@@ -222,6 +224,7 @@ impl Model {
             active_index: vec![u32::MAX; ne],
             active_points: Vec::new(),
             blocked_cavity: None,
+            shell_contact: None,
         })
     }
 

@@ -6,8 +6,10 @@
 //! at z = 0 (the equator) and the apex on $-z$; the epicardium has short
 //! radius $R$ and long radius $H$ (= base-to-apex height), the endocardium
 //! $R - h$ and $H - h$ for the wall thickness $h$ (uniform at base and apex).
-//! A restraint of thickness $h_r$ is one extra, resolved layer of hexahedra
-//! outside the epicardium (a solid layer, not a membrane).
+//! A restraint is either a frictionless, outward-only contact with an
+//! elastic shell around the epicardium ([`RestraintModel::Contact`], see
+//! [`crate::restraint`]) or one extra, resolved layer of hexahedra of
+//! thickness $h_r$ bonded outside it ([`RestraintModel::BondedSolid`]).
 //!
 //! The static solve ramps the actuators' free strains linearly from 0 to
 //! the target activation (the seeds' linear actuation ramp, quasi-static).
@@ -20,6 +22,7 @@ use crate::markers::{MarkerSet, PlaneRotation};
 use crate::material::MaterialSpec;
 use crate::mesh::{EllipsoidSpec, Mesh};
 use crate::model::{Constraint, Load, Model, Part};
+use crate::restraint::ShellSpec;
 use crate::results::Solution;
 use crate::solver::statics::{StaticSettings, StaticSolver};
 
@@ -49,11 +52,37 @@ pub struct ActuatorFamily {
     pub scales: Vec<f64>,
 }
 
-/// Epicardial restraint layer.
+/// Epicardial restraint layer (seed 1: TPU sheet 0.3 mm / 18.8 MPa, rigid
+/// shell 2 mm / 2.5 GPa).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RestraintLayer {
     pub thickness_m: f64,
-    pub material: MaterialSpec,
+    pub youngs_modulus_pa: f64,
+    pub poisson_ratio: f64,
+    pub model: RestraintModel,
+}
+
+/// How a restraint acts on the wall.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RestraintModel {
+    /// A frictionless shell around the undeformed epicardium that pushes back
+    /// on outward motion only, with its membrane's normal stiffness (see
+    /// [`crate::restraint`]): it limits bulging and elongation, not the
+    /// epicardium's circumferential shortening.
+    Contact,
+    /// A resolved layer of hexahedra bonded to the epicardium (compressible
+    /// neo-Hookean from E and nu): also resists shortening and compression.
+    BondedSolid,
+}
+
+impl RestraintLayer {
+    fn bonded_material(&self) -> MaterialSpec {
+        MaterialSpec::NeoHookeanFromYoungs {
+            youngs_modulus_pa: self.youngs_modulus_pa,
+            poisson_ratio: self.poisson_ratio,
+            density_kg_m3: 1200.0,
+        }
+    }
 }
 
 /// How the LV is held.
@@ -162,7 +191,10 @@ impl Myocardium {
     /// Mesh (with the restraint layer, if any) and the wall spec.
     fn build_mesh(&self) -> Result<(Mesh, EllipsoidSpec, EllipsoidSpec), FeError> {
         let wall = self.wall_spec()?;
-        let Some(r) = self.restraint else {
+        let Some(r) = self
+            .restraint
+            .filter(|r| r.model == RestraintModel::BondedSolid)
+        else {
             let mesh = wall.build()?;
             return Ok((mesh, wall, wall));
         };
@@ -207,10 +239,13 @@ impl Myocardium {
             element_set: "all".into(),
             material: self.matrix,
         }];
-        if let Some(r) = self.restraint {
+        if let Some(r) = self
+            .restraint
+            .filter(|r| r.model == RestraintModel::BondedSolid)
+        {
             parts.push(Part {
                 element_set: format!("layer_{nt}"),
-                material: r.material,
+                material: r.bonded_material(),
             });
         }
         // endocardial node ring at the base (the cavity rim)
@@ -281,6 +316,21 @@ impl Myocardium {
             });
         }
         let mut model = Model::new(mesh, parts, loads, constraints)?;
+        if let Some(r) = self
+            .restraint
+            .filter(|r| r.model == RestraintModel::Contact)
+        {
+            model.set_shell_contact(
+                "epi",
+                &ShellSpec {
+                    short_radius_m: self.shape.outer_radius_m,
+                    long_radius_m: self.shape.base_to_apex_m,
+                    thickness_m: r.thickness_m,
+                    youngs_modulus_pa: r.youngs_modulus_pa,
+                    poisson_ratio: r.poisson_ratio,
+                },
+            )?;
+        }
         let z_cap = 0.0;
         if let CavityMode::Blocked { bulk_modulus_pa } = self.cavity {
             model.set_blocked_cavity("endo", z_cap, bulk_modulus_pa)?;

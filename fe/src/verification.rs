@@ -629,20 +629,16 @@ pub fn neo_hookean_uniaxial_nominal(c10: f64, d1: f64, l: f64) -> f64 {
     lt * lt * neo_hookean_principal_cauchy(c10, d1, [l, lt, lt])[0]
 }
 
-/// Uniaxial pull of an Ecoflex ASTM D412 C-like dog-bone
-/// ([`DogboneSpec::d412_c`]): end x = 0 clamped, end x = L clamped and moved
-/// by `end_displacement_m` along x. In the gauge section far from the
-/// fillets the state is uniaxial stress, so the grip force equals the
-/// analytic nominal stress at the measured gauge stretch times the gauge
-/// cross-section $W_g t$.
-pub fn dogbone_uniaxial(
+/// The Ecoflex D412 C-like dog-bone ([`DogboneSpec::d412_c`]) with end
+/// x = 0 clamped and end x = L clamped and moved by `end_displacement_m`
+/// along x (node sets `x_min`, `x_max`).
+pub fn dogbone_pull_model(
     divisions: [usize; 3],
     end_displacement_m: f64,
-) -> Result<DogboneResult, FeError> {
+) -> Result<(DogboneSpec, Model), FeError> {
     let spec = DogboneSpec::d412_c(divisions);
-    let mesh = spec.build()?;
     let model = Model::new(
-        mesh,
+        spec.build()?,
         vec![Part {
             element_set: "all".into(),
             material: ECOFLEX,
@@ -657,6 +653,20 @@ pub fn dogbone_uniaxial(
             },
         ],
     )?;
+    Ok((spec, model))
+}
+
+/// Uniaxial pull of an Ecoflex ASTM D412 C-like dog-bone
+/// ([`DogboneSpec::d412_c`]): end x = 0 clamped, end x = L clamped and moved
+/// by `end_displacement_m` along x. In the gauge section far from the
+/// fillets the state is uniaxial stress, so the grip force equals the
+/// analytic nominal stress at the measured gauge stretch times the gauge
+/// cross-section $W_g t$.
+pub fn dogbone_uniaxial(
+    divisions: [usize; 3],
+    end_displacement_m: f64,
+) -> Result<DogboneResult, FeError> {
+    let (spec, model) = dogbone_pull_model(divisions, end_displacement_m)?;
     let sol = solve_static(
         &model,
         &StaticSettings {

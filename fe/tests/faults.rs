@@ -7,10 +7,10 @@ fn cube() -> Mesh {
     BoxSpec::new([1e-2, 1e-2, 1e-2], [2, 2, 2]).build().unwrap()
 }
 
-#[test]
-fn crushing_a_block_through_itself_reports_the_inverted_element() {
-    // top face pushed 1.5 block heights down: the block would have to invert
-    let model = Model::new(
+/// The 1 cm cube, bottom fixed, top face moved down by 1.5 heights: at load
+/// factor 2/3 the top face reaches the bottom, beyond it every state inverts.
+fn crushed_cube() -> Model {
+    Model::new(
         cube(),
         vec![Part {
             element_set: "all".into(),
@@ -26,27 +26,70 @@ fn crushing_a_block_through_itself_reports_the_inverted_element() {
             },
         ],
     )
-    .unwrap();
-    let err = solve_static(&model, &StaticSettings::default()).unwrap_err();
+    .unwrap()
+}
+
+#[test]
+fn crushing_a_block_through_itself_stops_before_the_faces_meet() {
+    let err = solve_static(&crushed_cube(), &StaticSettings::default()).unwrap_err();
     println!("{err}");
     match err {
         FeError::StaticSolveFailed {
             load_step,
             load_factor,
-            cause:
-                StepFailure::InvertedElement {
-                    element, jacobian, ..
-                },
+            cause,
             ..
         } => {
             assert!(
-                load_step > 1 && load_factor < 1.0 && load_factor > 0.3,
+                load_step > 1 && load_factor > 0.3 && load_factor < 2.0 / 3.0,
                 "step {load_step} lambda {load_factor}"
             );
+            // squeezed towards zero thickness the solve either inverts an
+            // element or stalls; both are reported with their numbers
+            match cause {
+                StepFailure::InvertedElement {
+                    element, jacobian, ..
+                } => assert!(element < 8 && jacobian <= 0.0),
+                StepFailure::NotConverged {
+                    residual,
+                    tolerance,
+                    ..
+                } => assert!(residual > tolerance),
+                other => panic!("unexpected cause {other:?}"),
+            }
+        }
+        other => panic!("expected a failed static solve, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_step_that_carries_the_top_face_through_the_bottom_names_the_inverted_element() {
+    // one increment, no cut-back: the prescribed step itself inverts the cube
+    let settings = StaticSettings {
+        initial_increment: 1.0,
+        min_increment: 1.0,
+        ..Default::default()
+    };
+    let err = solve_static(&crushed_cube(), &settings).unwrap_err();
+    println!("{err}");
+    match err {
+        FeError::StaticSolveFailed {
+            load_step: 1,
+            cause:
+                StepFailure::InvertedElement {
+                    element,
+                    jacobian,
+                    z,
+                    ..
+                },
+            ..
+        } => {
             assert!(element < 8);
             assert!(jacobian <= 0.0);
+            // the position is the trial state's: the bottom layer folded below z = 0
+            assert!(z < 0.0, "centroid z {z}");
         }
-        other => panic!("expected an inverted element, got {other:?}"),
+        other => panic!("expected an inverted element in step 1, got {other:?}"),
     }
 }
 

@@ -119,13 +119,13 @@ fn stiffer_matrix_raises_pressure_much_more_than_volume() {
     );
 }
 
-/// Seed 1: a TPU sheet or a rigid shell raises both dLVV and dLVP. Here the
-/// restraint is a resolved solid layer, which also resists the epicardium's
-/// circumferential shortening (a 0.3 mm sheet would wrinkle instead): on
-/// the CI mesh dLVP rises (106 -> 130 mmHg) but dLVV falls (34.7 -> 19.5 %).
-/// A tension-only (wrinkling) membrane is not implemented.
+/// Seed 1: a TPU sheet or a rigid shell raises both dLVV and dLVP, by
+/// limiting outward expansion and elongation. The sheet is a frictionless,
+/// outward-only contact with a shell of the sheet's membrane stiffness
+/// ([`RestraintModel::Contact`]; measured on the CI mesh: dLVV 34.7 -> 43.6 %,
+/// dLVP 106 -> 152 mmHg). A bonded solid layer instead lowers dLVV (34.7 ->
+/// 19.5 %): it also resists the epicardium's circumferential shortening.
 #[test]
-#[ignore = "half reproduced: dLVP rises, dLVV falls with a solid restraint layer (see the doc comment)"]
 fn restraint_layer_raises_volume_and_pressure() {
     let base = seed1(
         CI_MESH,
@@ -135,11 +135,9 @@ fn restraint_layer_raises_volume_and_pressure() {
     let tpu = Myocardium {
         restraint: Some(RestraintLayer {
             thickness_m: 0.3e-3,
-            material: fe::MaterialSpec::NeoHookeanFromYoungs {
-                youngs_modulus_pa: 18.8e6,
-                poisson_ratio: 0.45,
-                density_kg_m3: 1200.0,
-            },
+            youngs_modulus_pa: 18.8e6,
+            poisson_ratio: 0.45,
+            model: RestraintModel::Contact,
         }),
         ..base.clone()
     };
@@ -158,11 +156,9 @@ fn restraint_layer_raises_pressure() {
     let tpu = Myocardium {
         restraint: Some(RestraintLayer {
             thickness_m: 0.3e-3,
-            material: fe::MaterialSpec::NeoHookeanFromYoungs {
-                youngs_modulus_pa: 18.8e6,
-                poisson_ratio: 0.45,
-                density_kg_m3: 1200.0,
-            },
+            youngs_modulus_pa: 18.8e6,
+            poisson_ratio: 0.45,
+            model: RestraintModel::Contact,
         }),
         ..base.clone()
     };

@@ -260,6 +260,21 @@ pub struct Restraint {
     pub youngs_modulus_mpa: f64,
     #[serde(default = "restraint_nu")]
     pub poisson_ratio: f64,
+    /// How the layer acts (default `contact`).
+    #[serde(default)]
+    pub model: RestraintModelKind,
+}
+
+/// `restraint.model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RestraintModelKind {
+    /// Frictionless, outward-only contact with an elastic shell fitting the
+    /// undeformed epicardium (its membrane's normal stiffness).
+    #[default]
+    Contact,
+    /// A resolved hexahedral layer bonded to the epicardium.
+    BondedSolid,
 }
 
 fn restraint_nu() -> f64 {
@@ -292,7 +307,8 @@ pub struct Support {
 pub enum SupportKind {
     FixedBase,
     FlexibleBand,
-    /// x = 0 face clamped (beams, Land P1; dog-bones).
+    /// The end at the origin clamped: the x = 0 face of a box (beams, Land
+    /// P1) or dog-bone, the z = 0 end of an open tube (their default).
     ClampedEnd,
     /// A closed vessel (capped tube): only the rigid motions are removed,
     /// at the cap centres (axis) and along the seam at angle 0.

@@ -123,6 +123,32 @@ pub fn validate_case(c: &CaseFile, ck: &mut Checker) {
             "only a box or dogbone geometry has the x = L end it moves",
         );
     }
+    if let (Some(s), Some(k)) = (&c.support, kind) {
+        // which supports each geometry has the node sets for
+        let allowed: &[SupportKind] = match k {
+            GeometryKind::IdealizedLv | GeometryKind::TruncatedEllipsoid => {
+                &[SupportKind::FixedBase, SupportKind::FlexibleBand]
+            }
+            GeometryKind::Tube if capped_tube => &[SupportKind::PinnedAxis],
+            GeometryKind::Box | GeometryKind::Dogbone | GeometryKind::Tube => {
+                &[SupportKind::ClampedEnd]
+            }
+        };
+        if !allowed.contains(&s.kind) && s.kind != SupportKind::PinnedAxis {
+            let names: Vec<String> = allowed
+                .iter()
+                .map(|a| format!("\"{}\"", support_name(*a)))
+                .collect();
+            ck.fail(
+                "support.kind",
+                support_name(s.kind),
+                format!(
+                    "this geometry allows {} (box, dog-bone: x = 0 end clamped; open tube: z = 0 end clamped; LV: base)",
+                    names.join(" or ")
+                ),
+            );
+        }
+    }
     if let Some(s) = &c.support
         && s.kind == SupportKind::PinnedAxis
         && !capped_tube
@@ -787,6 +813,16 @@ fn restraint(r: &Restraint, ck: &mut Checker) {
             format!("{}", r.poisson_ratio),
             "must be in (-1, 0.5)",
         );
+    }
+}
+
+/// The case-file spelling of a support kind.
+fn support_name(k: SupportKind) -> &'static str {
+    match k {
+        SupportKind::FixedBase => "fixed_base",
+        SupportKind::FlexibleBand => "flexible_band",
+        SupportKind::ClampedEnd => "clamped_end",
+        SupportKind::PinnedAxis => "pinned_axis",
     }
 }
 

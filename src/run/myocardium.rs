@@ -9,12 +9,14 @@ use fe::actuator::lv::LvPlacement;
 use fe::actuator::{ActuatorType, CrossSection, FreeStrain};
 use fe::myocardium::{
     ActuatorFamily, BuiltMyocardium, CavityMode as FeCavity, LvMesh, LvShape, Myocardium,
-    MyocardiumResult, RestraintLayer, Support,
+    MyocardiumResult, RestraintLayer, RestraintModel, Support,
 };
 
 use super::structure::{material_spec, solid_snapshot};
 use super::{RunError, RunOptions, RunReport, open_writer};
-use crate::case::{ActuatorKind, Case, CaseFile, CavityMode, GeometryKind, Layer, SupportKind};
+use crate::case::{
+    ActuatorKind, Case, CaseFile, CavityMode, GeometryKind, Layer, RestraintModelKind, SupportKind,
+};
 use crate::output::{Snapshot, TimeSeries};
 
 const MM: f64 = 1e-3;
@@ -105,10 +107,11 @@ pub fn design(c: &CaseFile) -> Result<(Myocardium, CavityMode), RunError> {
     }
     let restraint = c.restraint.as_ref().map(|r| RestraintLayer {
         thickness_m: r.thickness_mm * MM,
-        material: fe::MaterialSpec::NeoHookeanFromYoungs {
-            youngs_modulus_pa: r.youngs_modulus_mpa * 1e6,
-            poisson_ratio: r.poisson_ratio,
-            density_kg_m3: 1200.0,
+        youngs_modulus_pa: r.youngs_modulus_mpa * 1e6,
+        poisson_ratio: r.poisson_ratio,
+        model: match r.model {
+            RestraintModelKind::Contact => RestraintModel::Contact,
+            RestraintModelKind::BondedSolid => RestraintModel::BondedSolid,
         },
     });
 

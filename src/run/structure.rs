@@ -217,6 +217,10 @@ pub fn build_model(c: &CaseFile) -> Result<(Model, Option<f64>), RunError> {
     });
     let mut constraints = match support {
         SupportKind::FixedBase => vec![Constraint::fixed("base")],
+        // the end at the origin: x = 0 (box, dog-bone), z = 0 (open tube)
+        SupportKind::ClampedEnd if g.kind == GeometryKind::Tube => {
+            vec![Constraint::fixed("bottom")]
+        }
         SupportKind::ClampedEnd => vec![Constraint::fixed("x_min")],
         SupportKind::PinnedAxis => fe::verification::capped_tube_supports(),
         SupportKind::FlexibleBand => return Err(missing("flexible-band support")),

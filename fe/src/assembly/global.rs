@@ -233,6 +233,7 @@ pub fn assemble<const TANGENT: bool>(
             lambda,
             multipliers: None,
             velocity: None,
+            lift: None,
         },
         values,
         residual,
@@ -251,6 +252,14 @@ pub struct Extras<'a> {
     pub multipliers: Option<&'a [f64]>,
     /// Nodal velocities [m/s] and bulk viscosity (b1, b2), explicit only.
     pub velocity: Option<(&'a [[f64; 3]], [f64; 2])>,
+    /// Pending motion $\Delta\mathbf u_c$ of the constrained dofs [m] (one entry per
+    /// dof, read on constrained dofs only), tangent assemblies only: the free
+    /// rows of the residual gain $\mathbf K_{fc}\,\Delta\mathbf u_c$ (element, pressure and
+    /// spring terms; not the blocked cavity's) before the constrained columns
+    /// are eliminated. Solving $\mathbf K_{ff}\Delta\mathbf x_f = -(\mathbf R_f + \mathbf K_{fc}\Delta\mathbf u_c)$ is then
+    /// the Newton step that moves the prescribed nodes by $\Delta\mathbf u_c$ and
+    /// the free ones consistently with the tangent at the current state.
+    pub lift: Option<&'a [f64]>,
 }
 
 /// [`assemble`] with multipliers, velocities, and the external force
@@ -264,6 +273,7 @@ pub fn assemble_with<const TANGENT: bool>(
     mut external: Option<&mut [f64]>,
 ) -> Result<AssemblyTotals, StepFailure> {
     let (x, lambda) = (ex.x, ex.lambda);
+    debug_assert!(ex.lift.is_none_or(|l| l.len() == pat.n));
     let mesh = &model.mesh;
     residual.iter_mut().for_each(|r| *r = 0.0);
     if let Some(ext) = external.as_deref_mut() {
@@ -445,6 +455,13 @@ pub fn assemble_with<const TANGENT: bool>(
             }
         }
     }
+    if let Some(c) = &model.shell_contact {
+        energy += c.add(
+            x,
+            residual,
+            if TANGENT { Some((pat, values)) } else { None },
+        );
+    }
     let mut ext2 = 0.0;
     for d in 0..pat.n {
         if pat.constrained[d] {
@@ -473,6 +490,15 @@ pub fn assemble_with<const TANGENT: bool>(
         for col in 0..pat.n {
             let (s, e) = (pat.col_ptr[col] as usize, pat.col_ptr[col + 1] as usize);
             if pat.constrained[col] {
+                let du = ex.lift.map_or(0.0, |l| l[col]);
+                if du != 0.0 {
+                    for p in s..e {
+                        let row = pat.row_idx[p] as usize;
+                        if !pat.constrained[row] {
+                            residual[row] += values[p] * du;
+                        }
+                    }
+                }
                 values[s..e].iter_mut().for_each(|v| *v = 0.0);
                 values[pat.diag[col] as usize] = 1.0;
             } else {

@@ -320,6 +320,7 @@ impl ExplicitDynamics {
             lambda: self.lambda,
             multipliers: None,
             velocity: Some((&self.v, self.settings.bulk_viscosity)),
+            lift: None,
         };
         let tot = global::assemble_with::<false>(
             &self.model,

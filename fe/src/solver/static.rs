@@ -4,7 +4,14 @@
 //!
 //! The load factor $\lambda$ ramps every load and prescribed displacement from
 //! 0 to 1. Each increment $\Delta\lambda$ is solved by Newton iterations
-//! $\mathbf K\,\Delta\mathbf x = -\mathbf R$, $\mathbf x \leftarrow \mathbf x + \alpha\,\Delta\mathbf x$. An increment has
+//! $\mathbf K\,\Delta\mathbf x = -\mathbf R$, $\mathbf x \leftarrow \mathbf x + \alpha\,\Delta\mathbf x$. The prescribed
+//! displacements are not moved ahead of the free nodes: the first iteration
+//! of an increment solves $\mathbf K_{ff}\Delta\mathbf x_f = -(\mathbf R_f + \mathbf K_{fc}\Delta\mathbf u_c)$ at the last
+//! equilibrium and moves both together (taken whole, $\alpha = 1$; an inversion
+//! cuts the increment back), which leaves a residual second order in
+//! $\Delta\lambda$. (Moving the constrained nodes alone first concentrates the
+//! increment in the elements next to them: far from equilibrium, indefinite
+//! tangents, 3-8 times the iterations on a dog-bone pull.) An increment has
 //! converged when the residual norm satisfies
 //! $\|\mathbf R\| \le \epsilon_R\, \max(\|\mathbf R_0\|, \|\mathbf f_{ext}\|)$ or the energy norm
 //! $|\Delta\mathbf x\cdot\mathbf R| \le \epsilon_E\,|\Delta\mathbf x_0\cdot\mathbf R_0|$. If it does not converge
@@ -178,6 +185,8 @@ pub struct StaticSolver {
     residual: Vec<f64>,
     trial_residual: Vec<f64>,
     dx: Vec<f64>,
+    /// Pending motion of the prescribed dofs to their targets [m] (zero on free dofs).
+    lift: Vec<f64>,
     n_nodes: usize,
     n_elements: usize,
     prescribed_dofs: Vec<usize>,
@@ -261,6 +270,7 @@ impl StaticSolver {
             residual: vec![0.0; n],
             trial_residual: vec![0.0; n],
             dx: vec![0.0; n],
+            lift: vec![0.0; n],
             pat,
             lin,
             n_nodes: model.mesh.nodes.len(),
@@ -318,9 +328,6 @@ impl StaticSolver {
             let dl_now = dl.min(1.0 - lambda);
             let target = lambda + dl_now;
             x_saved.copy_from_slice(&x);
-            for &(d, u) in &model.prescribed {
-                x[d / 3][d % 3] = model.mesh.nodes[d / 3][d % 3] + target * u;
-            }
             match self.newton(model, &mut x, &mut x_trial, target, &mut stats) {
                 Ok((iters, e)) => {
                     energy = e;
@@ -413,6 +420,13 @@ impl StaticSolver {
         let mut rnorm_last = f64::INFINITY;
         let mut rnorm_before;
         for iter in 0..s.max_newton_iterations {
+            // prescribed dofs still short of their targets at this load factor
+            let mut lifting = false;
+            for &(d, u) in &model.prescribed {
+                let du = model.mesh.nodes[d / 3][d % 3] + lambda * u - x[d / 3][d % 3];
+                self.lift[d] = du;
+                lifting |= du != 0.0;
+            }
             let ta = Instant::now();
             let tot = global::assemble_with::<true>(
                 model,
@@ -422,6 +436,7 @@ impl StaticSolver {
                     lambda,
                     multipliers: Some(&self.multipliers),
                     velocity: None,
+                    lift: lifting.then_some(&self.lift[..]),
                 },
                 &mut self.values,
                 &mut self.residual,
@@ -446,7 +461,7 @@ impl StaticSolver {
             if iter == 0 {
                 scale = rnorm.max(tot.external_norm).max(self.force_floor);
             }
-            if rnorm <= s.residual_tolerance * scale {
+            if !lifting && rnorm <= s.residual_tolerance * scale {
                 return Ok((iter, tot.strain_energy));
             }
             rnorm_before = rnorm_last;
@@ -481,6 +496,11 @@ impl StaticSolver {
             }
             stats.factorization_seconds += tf.elapsed().as_secs_f64();
             stats.newton_iterations += 1;
+            if lifting {
+                for &(d, _) in &model.prescribed {
+                    self.dx[d] = self.lift[d];
+                }
+            }
             let en = dot(&self.dx, &self.residual).abs();
             if iter == 0 {
                 e0 = en.max(1e-300);
@@ -510,6 +530,7 @@ impl StaticSolver {
                         lambda,
                         multipliers: Some(&self.multipliers),
                         velocity: None,
+                        lift: None,
                     },
                     &mut [],
                     &mut self.trial_residual,
@@ -520,18 +541,22 @@ impl StaticSolver {
                 }
                 stats.assembly_seconds += ta.elapsed().as_secs_f64();
                 match r {
+                    // the step that carries the prescribed motion is taken whole
+                    // (a fraction of it is not a state of this load factor):
+                    // if it inverts an element, the increment is cut back
+                    Err(e) if lifting => return Err(e),
                     Err(e) => {
                         last_inversion = Some(e);
                         alpha *= 0.5;
                     }
                     Ok(_) => {
                         let g = dot(&self.dx, &self.trial_residual);
-                        if !g.is_finite() {
+                        if !g.is_finite() && !lifting {
                             alpha *= 0.5;
                             continue;
                         }
                         let rho = if g0 != 0.0 { g / g0 } else { 0.0 };
-                        if !s.line_search || rho >= -1.0 || refinements >= 2 {
+                        if !s.line_search || lifting || rho >= -1.0 || refinements >= 2 {
                             accepted = Some(alpha);
                             break;
                         }
@@ -553,7 +578,13 @@ impl StaticSolver {
                     xn[i] += alpha * self.dx[3 * n + i];
                 }
             }
-            if iter > 0 && alpha == 1.0 && en <= s.energy_tolerance * e0 {
+            if lifting {
+                // land exactly on the targets (alpha = 1; no round-off left to lift)
+                for &(d, u) in &model.prescribed {
+                    x[d / 3][d % 3] = model.mesh.nodes[d / 3][d % 3] + lambda * u;
+                }
+            }
+            if iter > 0 && !lifting && alpha == 1.0 && en <= s.energy_tolerance * e0 {
                 let tot = global::assemble_with::<false>(
                     model,
                     &self.pat,
@@ -562,6 +593,7 @@ impl StaticSolver {
                         lambda,
                         multipliers: Some(&self.multipliers),
                         velocity: None,
+                        lift: None,
                     },
                     &mut [],
                     &mut self.trial_residual,
