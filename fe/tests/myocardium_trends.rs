@@ -119,6 +119,20 @@ fn stiffer_matrix_raises_pressure_much_more_than_volume() {
     );
 }
 
+/// `base` with seed 1's TPU sheet (0.3 mm, 18.8 MPa; nu 0.45 chosen) as an
+/// outward-only contact.
+fn with_tpu_sheet(base: &Myocardium) -> Myocardium {
+    Myocardium {
+        restraint: Some(RestraintLayer {
+            thickness_m: 0.3e-3,
+            youngs_modulus_pa: 18.8e6,
+            poisson_ratio: 0.45,
+            model: RestraintModel::Contact,
+        }),
+        ..base.clone()
+    }
+}
+
 /// Seed 1: a TPU sheet or a rigid shell raises both dLVV and dLVP, by
 /// limiting outward expansion and elongation. The sheet is a frictionless,
 /// outward-only contact with a shell of the sheet's membrane stiffness
@@ -132,42 +146,37 @@ fn restraint_layer_raises_volume_and_pressure() {
         vec![family("mid", mckibben_3d(S), 0.0, 3)],
         BLOCKED,
     );
-    let tpu = Myocardium {
-        restraint: Some(RestraintLayer {
-            thickness_m: 0.3e-3,
-            youngs_modulus_pa: 18.8e6,
-            poisson_ratio: 0.45,
-            model: RestraintModel::Contact,
-        }),
-        ..base.clone()
-    };
+    let tpu = with_tpu_sheet(&base);
     let (a, b) = (vpr(&base), vpr(&tpu));
     println!("no restraint {a:?}, TPU sheet {b:?}");
     assert!(b.0 > a.0 && b.1 > a.1, "{a:?} {b:?}");
 }
 
+/// Seed 1: the 2 mm, 2.5 GPa shell ("a more extreme case of inextensible
+/// restraint") raises dLVP more than the TPU sheet (case mesh: 341 against
+/// 247 mmHg, control 154).
 #[test]
-fn restraint_layer_raises_pressure() {
+fn rigid_shell_raises_pressure_more_than_the_tpu_sheet() {
     let base = seed1(
         CI_MESH,
         vec![family("mid", mckibben_3d(S), 0.0, 3)],
         BLOCKED,
     );
-    let tpu = Myocardium {
+    let tpu = with_tpu_sheet(&base);
+    let shell = Myocardium {
         restraint: Some(RestraintLayer {
-            thickness_m: 0.3e-3,
-            youngs_modulus_pa: 18.8e6,
-            poisson_ratio: 0.45,
-            model: RestraintModel::Contact,
+            thickness_m: 2e-3,
+            youngs_modulus_pa: 2.5e9,
+            ..tpu.restraint.expect("set")
         }),
         ..base.clone()
     };
     let set = StaticSettings::default();
     let (a, b) = (
-        base.run(&set).unwrap().1.dlvp_mmhg,
         tpu.run(&set).unwrap().1.dlvp_mmhg,
+        shell.run(&set).unwrap().1.dlvp_mmhg,
     );
-    println!("blocked dLVP: no restraint {a:.2}, TPU sheet {b:.2} mmHg");
+    println!("blocked dLVP: TPU sheet {a:.2}, rigid shell {b:.2} mmHg");
     assert!(b > a, "{a} {b}");
 }
 

@@ -7,8 +7,7 @@
 use std::collections::BTreeMap;
 
 use super::block::Block;
-use super::{IDENTITY_FRAME, Mesh, check_divisions};
-use crate::element::hex8::NQP;
+use super::{Mesh, check_divisions};
 use crate::error::{FeError, check_finite, check_positive};
 
 /// Names of the six faces of a box, in [`crate::element::hex8::FACES`] order.
@@ -109,16 +108,7 @@ impl BoxSpec {
         let ne = elements.len();
         let mut element_sets = BTreeMap::new();
         element_sets.insert("all".to_string(), (0..ne).collect());
-        let mesh = Mesh {
-            nodes,
-            elements,
-            frames: vec![[IDENTITY_FRAME; NQP]; ne],
-            node_sets: sets,
-            surface_sets: surfaces,
-            element_sets,
-        };
-        mesh.check()?;
-        Ok(mesh)
+        Mesh::from_parts(nodes, elements, None, sets, surfaces, element_sets)
     }
 }
 

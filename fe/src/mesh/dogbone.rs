@@ -26,8 +26,7 @@ use std::collections::BTreeMap;
 
 use super::block::{Block, add_to_sets, element_sets_by_index};
 use super::box_mesh::FACE_NAMES;
-use super::{IDENTITY_FRAME, Mesh, check_divisions};
-use crate::element::hex8::NQP;
+use super::{Mesh, check_divisions};
 use crate::error::{FeError, check_positive, check_range};
 
 /// Dog-bone parameters (metres).
@@ -239,17 +238,7 @@ impl DogboneSpec {
                 ("grip_max", &|c: [usize; 3]| seg_of(c) == 4),
             ],
         );
-        let ne = cells.elements.len();
-        let mesh = Mesh {
-            nodes,
-            elements: cells.elements,
-            frames: vec![[IDENTITY_FRAME; NQP]; ne],
-            node_sets: ns,
-            surface_sets: ss,
-            element_sets: es,
-        };
-        mesh.check()?;
-        Ok(mesh)
+        Mesh::from_parts(nodes, cells.elements, None, ns, ss, es)
     }
 }
 

@@ -232,16 +232,7 @@ impl EllipsoidSpec {
             }
         }
         es.insert("all".into(), (0..elements.len()).collect());
-        let mesh = Mesh {
-            nodes,
-            elements,
-            frames,
-            node_sets: ns,
-            surface_sets: ss,
-            element_sets: es,
-        };
-        mesh.check()?;
-        Ok(mesh)
+        Mesh::from_parts(nodes, elements, Some(frames), ns, ss, es)
     }
 }
 

@@ -47,6 +47,29 @@ pub struct Mesh {
 }
 
 impl Mesh {
+    /// A generator's mesh from its parts, checked ([`Mesh::check`]); `frames`
+    /// `None` = the global axes at every Gauss point.
+    pub(crate) fn from_parts(
+        nodes: Vec<[f64; 3]>,
+        elements: Vec<[usize; 8]>,
+        frames: Option<Vec<[Frame; NQP]>>,
+        node_sets: BTreeMap<String, Vec<usize>>,
+        surface_sets: BTreeMap<String, Vec<[usize; 4]>>,
+        element_sets: BTreeMap<String, Vec<usize>>,
+    ) -> Result<Self, FeError> {
+        let ne = elements.len();
+        let mesh = Self {
+            nodes,
+            elements,
+            frames: frames.unwrap_or_else(|| vec![[IDENTITY_FRAME; NQP]; ne]),
+            node_sets,
+            surface_sets,
+            element_sets,
+        };
+        mesh.check()?;
+        Ok(mesh)
+    }
+
     pub fn node_set(&self, name: &str) -> Result<&[usize], FeError> {
         self.node_sets
             .get(name)

@@ -217,16 +217,7 @@ impl TubeSpec {
         } else {
             element_sets_by_index(&cells.index, &[])
         };
-        let mesh = Mesh {
-            nodes,
-            elements: cells.elements,
-            frames,
-            node_sets: ns,
-            surface_sets: ss,
-            element_sets: es,
-        };
-        mesh.check()?;
-        Ok(mesh)
+        Mesh::from_parts(nodes, cells.elements, Some(frames), ns, ss, es)
     }
 }
 
