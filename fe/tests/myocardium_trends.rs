@@ -154,7 +154,7 @@ fn restraint_layer_raises_volume_and_pressure() {
 
 /// Seed 1: the 2 mm, 2.5 GPa shell ("a more extreme case of inextensible
 /// restraint") raises dLVP more than the TPU sheet (case mesh: 341 against
-/// 247 mmHg, control 154).
+/// 247 mmHg, control 154; CI mesh: 172 against 152, control 106).
 #[test]
 fn rigid_shell_raises_pressure_more_than_the_tpu_sheet() {
     let base = seed1(
