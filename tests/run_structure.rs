@@ -1,18 +1,23 @@
 //! `systole run` on a structural case: the case is mapped onto the fe crate
 //! in SI units, solved, and written as HDF5 + XDMF.
 
-use std::process::Command;
+use std::process::{Command, Output};
+
+/// `systole ARGS` run in `dir`.
+fn systole(dir: &std::path::Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_systole"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
 
 #[test]
 fn land_p3_case_runs_and_writes_output() {
     let tmp = tempfile::tempdir().unwrap();
     let case =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/land2015_p3_active.toml");
-    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
-        .args(["--json", "run", case.to_str().unwrap()])
-        .current_dir(tmp.path())
-        .output()
-        .unwrap();
+    let out = systole(tmp.path(), &["--json", "run", case.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -56,11 +61,7 @@ fn structural_case_with_a_missing_capability_exits_1() {
     .replace("kind = \"fixed_base\"", "kind = \"flexible_band\"\nstiffness_kpa_per_mm = 1.0\nband_start_mm = 5.0\nband_end_mm = 10.0");
     let p = tmp.path().join("band.toml");
     std::fs::write(&p, text).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
-        .args(["run", p.to_str().unwrap()])
-        .current_dir(tmp.path())
-        .output()
-        .unwrap();
+    let out = systole(tmp.path(), &["run", p.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("flexible-band support"), "{stderr}");
@@ -72,11 +73,7 @@ fn run_case(file: &str) -> serde_json::Value {
     let case = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("cases")
         .join(file);
-    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
-        .args(["--json", "run", case.to_str().unwrap()])
-        .current_dir(tmp.path())
-        .output()
-        .unwrap();
+    let out = systole(tmp.path(), &["--json", "run", case.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     serde_json::from_slice(&out.stdout).unwrap()
@@ -145,11 +142,7 @@ fn open_tube_case_runs_with_its_default_support_and_matches_lame() {
     // no [support]: an open tube defaults to clamped_end, its z = 0 end
     let tmp = tempfile::tempdir().unwrap();
     let p = open_tube_case(tmp.path(), "");
-    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
-        .args(["--json", "run", p.to_str().unwrap()])
-        .current_dir(tmp.path())
-        .output()
-        .unwrap();
+    let out = systole(tmp.path(), &["--json", "run", p.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -174,11 +167,7 @@ fn open_tube_case_runs_with_its_default_support_and_matches_lame() {
 fn open_tube_with_a_support_it_cannot_have_names_the_key_and_the_allowed_value() {
     let tmp = tempfile::tempdir().unwrap();
     let p = open_tube_case(tmp.path(), "[support]\nkind = \"fixed_base\"\n");
-    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
-        .args(["run", p.to_str().unwrap()])
-        .current_dir(tmp.path())
-        .output()
-        .unwrap();
+    let out = systole(tmp.path(), &["run", p.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(
