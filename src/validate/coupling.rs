@@ -2,7 +2,18 @@
 //! `coupling::problems`; this file picks the resolutions and compares.
 
 use super::{Check, Level, Problem, Tolerance};
+use coupling::problems::turek_hron::{self, TurekHronRun, TurekHronSetup, reference};
 use coupling::problems::{ib_poiseuille, moving_wall_mass};
+
+/// Skipped without `--full`: FSI3 needs several seconds of physical time
+/// at Re 200 (about an hour per second at D = 20 h on 2 cores).
+pub const FULL_ONLY: &[&str] = &["turek-hron-fsi3"];
+
+/// FSI1 resolution, cylinder diameter in lattice spacings: the CI size
+/// (the flag 2 spacings thick) and the `--full` size.
+const FSI1_DIAMETER_CELLS: [usize; 2] = [10, 20];
+/// FSI3 resolution (`--full` only).
+const FSI3_DIAMETER_CELLS: usize = 20;
 
 pub fn problems() -> Vec<Problem> {
     vec![
@@ -20,6 +31,16 @@ pub fn problems() -> Vec<Problem> {
             name: "moving-wall-mass",
             description: "prescribed contracting half-ellipsoid (IB, one way): ejected volume = displaced volume within 1 % (a = 12 h; 18 h with --full)",
             run: moving_wall_mass_problem,
+        },
+        Problem {
+            name: "turek-hron-fsi1",
+            description: "Turek-Hron FSI1 (flag behind a cylinder, steady, Re 20), quasi-2D IB-LBM + FE: drag, lift, uy(A) within 15 / 10 / 5 % at D = 10 h; with --full also D = 20 h within 5 % and the first-order extrapolation within 3 %; ux(A) sign and magnitude",
+            run: turek_hron_fsi1_problem,
+        },
+        Problem {
+            name: "turek-hron-fsi3",
+            description: "[--full only] Turek-Hron FSI3 (periodic, Re 200, 10 s): mean, amplitude and frequency of uy(A), drag and lift within 10 % over the last 2 s (D = 20 h). Status: not yet run; at D = 10 h the set-up fails at t = 0.08 s (see TurekHronSetup::fsi3)",
+            run: turek_hron_fsi3_problem,
         },
     ]
 }
@@ -153,6 +174,249 @@ fn moving_wall_mass_problem(level: Level) -> anyhow::Result<Vec<Check>> {
                 r.markers,
                 r.initial_volume_m3 * 1e6,
                 r.peak_outflow_lattice_speed
+            )),
+        );
+    }
+    Ok(out)
+}
+
+/// Resolution, cost and coupling effort of a Turek-Hron run, for the notes.
+fn turek_hron_note(r: &TurekHronRun) -> String {
+    format!(
+        "D = {} h (h = {:.2} mm), grid {:?}, dt {:.3e} s, tau {:.3}, {} steps, {} markers, FE {} hex8, {:.1} FE sub-steps per step; \
+         coupling iterations mean {:.2}, max {}; wall {:.0} s (fluid passes {:.0} s, FE {:.0} s, checkpoints {:.0} s)",
+        r.setup.diameter_cells,
+        r.dx_m * 1e3,
+        r.dims,
+        r.dt_s,
+        r.tau,
+        r.steps,
+        r.markers,
+        r.fe_elements,
+        r.fe_substeps_per_step,
+        r.mean_iterations,
+        r.max_iterations,
+        r.wall_s,
+        r.fluid_pass_s,
+        r.structure_s,
+        r.checkpoint_s
+    )
+}
+
+/// FSI1 relative tolerances (drag, lift, uy(A)) at a resolution.
+///
+/// D = 20 h (`--full`): the issue's "within a few per cent", 5 %.
+/// D = 10 h (quick, the CI size: the flag is 2 lattice spacings thick and
+/// the cylinder a 10-cell staircase): 15 / 10 / 5 %, wide for the
+/// resolution error (measured +10.4 / +5.8 / -2.5 %; it halves from
+/// D = 10 h to 20 h). ux(A) (2.3e-5 m, a quarter of a lattice spacing at
+/// D = 10 h) is only checked for its sign and magnitude: within (0, 2]
+/// times the reference.
+fn fsi1_tolerances(diameter_cells: usize) -> [f64; 3] {
+    if diameter_cells >= FSI1_DIAMETER_CELLS[1] {
+        [0.05, 0.05, 0.05]
+    } else {
+        [0.15, 0.10, 0.05]
+    }
+}
+
+/// The steady values of FSI1 at `d` cells per diameter: (drag, lift,
+/// uy(A), ux(A)) and the checks of that resolution.
+fn fsi1_at(d: usize) -> anyhow::Result<([f64; 4], Vec<Check>)> {
+    let setup = TurekHronSetup::fsi1(d);
+    let window = setup.steady.map_or(1.0, |s| s.window_s);
+    let r = turek_hron::run(setup)?;
+    let m = r.mean_over_last(window);
+    let note = format!(
+        "{}; steady {} (mean over the last {window} s); neo-Hookean flag with SVK's E, nu",
+        turek_hron_note(&r),
+        r.settled_at_s
+            .map_or("not reached by the end time".to_string(), |t| format!(
+                "at t = {t:.2} s"
+            ))
+    );
+    let [drag, lift, uy] = fsi1_tolerances(d);
+    let checks = vec![
+        // NaN (never passes) when the run did not settle: the values below
+        // are then the last window's, not a steady state's
+        Check::new(
+            format!("settled_d{d}h_s"),
+            "s",
+            r.settled_at_s.unwrap_or(f64::NAN),
+            setup.end_time_s,
+            Tolerance::AtMost {
+                max: setup.end_time_s,
+            },
+        )
+        .with_note(note),
+        Check::new(
+            format!("drag_d{d}h_n_m"),
+            "N/m",
+            m.drag_n_m,
+            reference::FSI1_DRAG_N_M,
+            Tolerance::Relative { rel: drag },
+        ),
+        Check::new(
+            format!("lift_d{d}h_n_m"),
+            "N/m",
+            m.lift_n_m,
+            reference::FSI1_LIFT_N_M,
+            Tolerance::Relative { rel: lift },
+        ),
+        Check::new(
+            format!("uy_a_d{d}h_m"),
+            "m",
+            m.uy_a_m,
+            reference::FSI1_UY_A_M,
+            Tolerance::Relative { rel: uy },
+        ),
+        Check::new(
+            format!("ux_a_d{d}h_m"),
+            "m",
+            m.ux_a_m,
+            reference::FSI1_UX_A_M,
+            Tolerance::Range {
+                lo: 0.0,
+                hi: 2.0 * reference::FSI1_UX_A_M,
+            },
+        )
+        .with_note(format!(
+            "{:.4} lattice spacings: only its sign and magnitude are checked",
+            m.ux_a_m / r.dx_m
+        )),
+    ];
+    Ok(([m.drag_n_m, m.lift_n_m, m.uy_a_m, m.ux_a_m], checks))
+}
+
+/// Quick: D = 10 h. `--full`: D = 10 h and 20 h, and the first-order
+/// Richardson extrapolation $2 v_{20} - v_{10}$ of each value (staircase
+/// bounce-back and the immersed boundary are first-order in $h$; the
+/// order is assumed, two grids cannot measure it), within 3 % for drag,
+/// lift and uy(A) and 10 % for ux(A).
+fn turek_hron_fsi1_problem(level: Level) -> anyhow::Result<Vec<Check>> {
+    let (coarse, mut out) = fsi1_at(FSI1_DIAMETER_CELLS[0])?;
+    if level == Level::Quick {
+        return Ok(out);
+    }
+    let (fine, checks) = fsi1_at(FSI1_DIAMETER_CELLS[1])?;
+    out.extend(checks);
+    let refs = [
+        (
+            "drag_extrapolated_n_m",
+            "N/m",
+            reference::FSI1_DRAG_N_M,
+            0.03,
+        ),
+        (
+            "lift_extrapolated_n_m",
+            "N/m",
+            reference::FSI1_LIFT_N_M,
+            0.03,
+        ),
+        ("uy_a_extrapolated_m", "m", reference::FSI1_UY_A_M, 0.03),
+        ("ux_a_extrapolated_m", "m", reference::FSI1_UX_A_M, 0.10),
+    ];
+    for (k, (name, unit, reference, rel)) in refs.into_iter().enumerate() {
+        out.push(
+            Check::new(
+                name,
+                unit,
+                2.0 * fine[k] - coarse[k],
+                reference,
+                Tolerance::Relative { rel },
+            )
+            .with_note(format!(
+                "2 v(D = {} h) - v(D = {} h): first order assumed",
+                FSI1_DIAMETER_CELLS[1], FSI1_DIAMETER_CELLS[0]
+            )),
+        );
+    }
+    Ok(out)
+}
+
+fn turek_hron_fsi3_problem(level: Level) -> anyhow::Result<Vec<Check>> {
+    anyhow::ensure!(
+        level == Level::Full,
+        "turek-hron-fsi3 runs only with --full"
+    );
+    let setup = TurekHronSetup::fsi3(FSI3_DIAMETER_CELLS);
+    let r = turek_hron::run(setup)?;
+    anyhow::ensure!(
+        r.fe_added_mass_kg == 0.0,
+        "FSI3 is dynamic: the flag must keep its mass, but mass scaling added {} kg",
+        r.fe_added_mass_kg
+    );
+    // the periodic state: the last 2 s (10 periods of uy)
+    let from = setup.end_time_s - 2.0;
+    let note = turek_hron_note(&r);
+    let mut out = Vec::new();
+    let quantities: [(
+        &str,
+        &str,
+        turek_hron::SampleQuantity,
+        turek_hron::Oscillation,
+    ); 3] = [
+        ("uy_a", "m", |s| s.uy_a_m, reference::FSI3_UY_A),
+        ("drag", "N/m", |s| s.drag_n_m, reference::FSI3_DRAG),
+        ("lift", "N/m", |s| s.lift_n_m, reference::FSI3_LIFT),
+    ];
+    for (name, unit, quantity, reference) in quantities {
+        let o = r.oscillation(from, quantity).ok_or_else(|| {
+            anyhow::anyhow!("FSI3 {name}: fewer than two full periods after t = {from} s")
+        })?;
+        // a mean much smaller than the amplitude (uy, lift) is checked
+        // against 10 % of the amplitude, not of itself
+        let mean_tolerance = if reference.mean.abs() < reference.amplitude {
+            Tolerance::Absolute {
+                abs: 0.1 * reference.amplitude,
+            }
+        } else {
+            Tolerance::Relative { rel: 0.1 }
+        };
+        out.push(
+            Check::new(
+                format!("{name}_mean"),
+                unit,
+                o.mean,
+                reference.mean,
+                mean_tolerance,
+            )
+            .with_note(if out.is_empty() {
+                note.clone()
+            } else {
+                String::new()
+            }),
+        );
+        out.push(Check::new(
+            format!("{name}_amplitude"),
+            unit,
+            o.amplitude,
+            reference.amplitude,
+            Tolerance::Relative { rel: 0.1 },
+        ));
+        out.push(Check::new(
+            format!("{name}_frequency"),
+            "Hz",
+            o.frequency_hz,
+            reference.frequency_hz,
+            Tolerance::Relative { rel: 0.1 },
+        ));
+    }
+    if let Some(o) = r.oscillation(from, |s| s.ux_a_m) {
+        out.push(
+            Check::new(
+                "ux_a_amplitude",
+                "m",
+                o.amplitude,
+                reference::FSI3_UX_A.amplitude,
+                Tolerance::Relative { rel: 0.1 },
+            )
+            .with_note(format!(
+                "ux(A) mean {:.3e} m (reference {:.3e}), frequency {:.2} Hz (reference {:.1})",
+                o.mean,
+                reference::FSI3_UX_A.mean,
+                o.frequency_hz,
+                reference::FSI3_UX_A.frequency_hz
             )),
         );
     }

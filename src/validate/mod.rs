@@ -124,9 +124,17 @@ pub mod coupling;
 pub mod fe;
 pub mod lbm;
 
+/// Problems too expensive for the quick level: `systole validate` without
+/// `--full` skips them and says so (each crate's file lists its own).
+pub fn full_only(name: &str) -> bool {
+    coupling::FULL_ONLY.contains(&name)
+}
+
 /// Results of a `systole validate` run.
 pub struct Outcome {
     pub results: Vec<(&'static str, Result<Vec<Check>, String>)>,
+    /// Full-only problems skipped at the quick level.
+    pub skipped: Vec<&'static str>,
 }
 
 impl Outcome {
@@ -159,6 +167,9 @@ impl Outcome {
                 }),
                 Err(e) => serde_json::json!({"problem": name, "passed": false, "error": e}),
             })
+            .chain(self.skipped.iter().map(|name| {
+                serde_json::json!({"problem": name, "skipped": "full only: run with --full"})
+            }))
             .collect();
         serde_json::json!({"all_passed": self.all_passed(), "problems": problems})
     }
@@ -177,7 +188,15 @@ fn describe(t: &Tolerance) -> String {
 /// Run the selected problems in order, printing a table when `print`.
 pub fn run_problems(selected: &[&Problem], level: Level, print: bool) -> Outcome {
     let mut results = Vec::new();
+    let mut skipped = Vec::new();
     for p in selected {
+        if level == Level::Quick && full_only(p.name) {
+            if print {
+                eprintln!("== {}: skipped (full only: run with --full)", p.name);
+            }
+            skipped.push(p.name);
+            continue;
+        }
         if print {
             eprintln!("== {} ({:?}): {}", p.name, level, p.description);
         }
@@ -214,5 +233,5 @@ pub fn run_problems(selected: &[&Problem], level: Level, print: bool) -> Outcome
         }
         results.push((p.name, r));
     }
-    Outcome { results }
+    Outcome { results, skipped }
 }

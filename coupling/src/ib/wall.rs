@@ -32,6 +32,21 @@ use lbm::Fluid;
 use lbm::real::Storage;
 use std::time::Instant;
 
+/// Velocity (lattice units) of a stencil node as the forcing reads it: the
+/// fluid's half-force-corrected velocity, and zero at a solid node. A
+/// solid node's populations are not a fluid state (after an odd number of
+/// steps the AA pattern reads there the populations streaming into the
+/// wall), so it counts as wall at rest: the obstacles next to immersed
+/// walls (the systolic plate and valve, the Turek-Hron cylinder) are at
+/// rest.
+fn stencil_velocity_lattice<T: Storage>(fluid: &Fluid<T>, c: usize) -> [f64; 3] {
+    if fluid.is_solid(c) {
+        [0.0; 3]
+    } else {
+        fluid.density_velocity_lattice(c).1
+    }
+}
+
 /// A triangulated immersed wall with its markers and scratch.
 pub struct ImmersedWall {
     pub grid: Grid,
@@ -137,7 +152,7 @@ impl ImmersedWall {
         self.stencils.for_each_node(&self.grid, |c| {
             if stamp[c] != now {
                 stamp[c] = now;
-                let u = fluid.density_velocity_lattice(c).1;
+                let u = stencil_velocity_lattice(fluid, c);
                 for a in 0..3 {
                     velocity[a * n + c] = u[a] * vs;
                 }
@@ -181,5 +196,36 @@ impl ImmersedWall {
             }
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lbm::{FluidConfig, Operator};
+
+    /// After an odd number of steps a solid node's slots hold the
+    /// populations streaming into it: as a "fluid" it would move. The
+    /// forcing reads it as a wall at rest at both parities.
+    #[test]
+    fn solid_stencil_nodes_read_as_wall_at_rest() {
+        let cfg = FluidConfig::lattice([8, 8, 4], 0.1, Operator::Trt);
+        let mut fluid: Fluid<f64> = Fluid::new(&cfg).unwrap();
+        fluid.set_solid([4, 4, 2], 0).unwrap();
+        let c = fluid.cell_index([4, 4, 2]);
+        fluid.initialise(|_| (1.0, [0.05, 0.0, 0.0]));
+        for step in 1..=2 {
+            fluid.step().unwrap();
+            let raw = fluid.density_velocity_lattice(c).1;
+            if step == 1 {
+                assert!(raw[0].abs() > 1e-3, "odd parity: {raw:?}");
+            }
+            assert_eq!(stencil_velocity_lattice(&fluid, c), [0.0; 3]);
+            let fluid_cell = fluid.cell_index([1, 1, 1]);
+            assert_eq!(
+                stencil_velocity_lattice(&fluid, fluid_cell),
+                fluid.density_velocity_lattice(fluid_cell).1
+            );
+        }
     }
 }

@@ -2,7 +2,10 @@
 //! at CI size, by the tests.
 //!
 //! - [`ib_poiseuille`]: wall shear stress of an immersed pipe wall;
-//! - [`moving_wall_mass`]: volume ejected by a prescribed contracting wall.
+//! - [`moving_wall_mass`]: volume ejected by a prescribed contracting wall;
+//! - [`turek_hron`]: the Turek-Hron FSI benchmark (elastic flag behind a
+//!   cylinder, two-way coupled).
 
 pub mod ib_poiseuille;
 pub mod moving_wall_mass;
+pub mod turek_hron;
