@@ -16,7 +16,9 @@
 //! The spread force is then the force the wall exerts on the fluid; the
 //! hydrodynamic load on the wall is $-\sum_m \Delta\mathbf F_k$ per marker.
 //! One iteration is classical direct forcing; each further one removes part
-//! of the slip left by the overlap of neighbouring kernels.
+//! of the slip left by the overlap of neighbouring kernels. Markers whose
+//! kernel lies almost all in a solid are inactive (see
+//! [`super::transfer`]): no force, and no part in the slip.
 
 use super::transfer::Stencils;
 use crate::error::{CouplingError, length, positive};
@@ -99,8 +101,14 @@ impl DirectForcing {
         for m in 0..=self.iterations {
             stencils.interpolate(grid, velocity_m_s, &mut self.marker_velocity);
             let mut slip2 = 0.0;
+            let mut active = 0usize;
             for k in 0..nm {
                 let mut d = [0.0; 3];
+                if !stencils.is_active(k) {
+                    self.delta_force[k] = d;
+                    continue;
+                }
+                active += 1;
                 for a in 0..3 {
                     let s = wall_velocity_m_s[k][a] - self.marker_velocity[k][a];
                     slip2 += s * s;
@@ -109,7 +117,7 @@ impl DirectForcing {
                 }
                 self.delta_force[k] = d;
             }
-            let rms = (slip2 / nm.max(1) as f64).sqrt();
+            let rms = (slip2 / active.max(1) as f64).sqrt();
             if !rms.is_finite() {
                 return Err(CouplingError::NotFinite {
                     name: "immersed-boundary slip",

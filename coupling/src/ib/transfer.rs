@@ -12,10 +12,28 @@
 //! (the two are transposes: the power the markers put in is the power the
 //! fluid receives). Both use the same [`Stencils`], so the identity holds to
 //! round-off whatever the kernel.
+//!
+//! **Next to solid cells.** A solid node is not fluid: it takes no force and
+//! its populations are not a fluid state. [`Stencils::restrict_to_fluid`]
+//! gives each node a weight $m(\mathbf x) \in \{0, 1\}$ and renormalizes
+//! each marker's kernel over its fluid nodes,
+//! $W_k = \sum_{\mathbf x} m\,\delta_h(\mathbf x - \mathbf X_k)\,h^3$:
+//! $$\mathbf U_k = \frac{1}{W_k}\sum_{\mathbf x} m\,\mathbf u\,\delta_h h^3,\qquad
+//!   \mathbf f(\mathbf x) = m(\mathbf x)\sum_k \frac{\mathbf F_k}{W_k}\,\delta_h.$$
+//! Both identities above still hold, so the whole marker force reaches the
+//! fluid. A marker with $W_k$ below [`MIN_FLUID_WEIGHT`] (its kernel almost
+//! all inside a solid, where the wall is held by the solid anyway) is
+//! inactive: it neither reads the fluid nor forces it.
 
 use crate::delta::{Kernel, MAX_SUPPORT};
 use crate::error::CouplingError;
 use crate::grid::Grid;
+
+/// The smallest fluid share $W_k$ of a kernel for its marker to take part in
+/// the forcing. A marker on a flat solid face has $W_k \approx 1/2$; below
+/// 1/4 the renormalized kernel would put more than 4 times the free-space
+/// force density on the few fluid nodes left.
+pub const MIN_FLUID_WEIGHT: f64 = 0.25;
 
 /// Per-marker kernel support: node indices and 1D weights per axis.
 #[derive(Debug, Clone, Default)]
@@ -25,6 +43,11 @@ pub struct Stencils {
     nodes: Vec<[[usize; MAX_SUPPORT]; 3]>,
     /// $\phi(s_a - j)$ per axis and slot (zero past the kernel's support).
     weights: Vec<[[f64; MAX_SUPPORT]; 3]>,
+    /// $1/W_k$ per marker (0: inactive); 1 until [`Stencils::restrict_to_fluid`].
+    inverse_fluid_weight: Vec<f64>,
+    /// $m(\mathbf x)$ per grid node (empty: every node is fluid); valid at
+    /// the current stencils' nodes.
+    node_weight: Vec<f64>,
 }
 
 impl Stencils {
@@ -34,6 +57,8 @@ impl Stencils {
             kernel,
             nodes: vec![[[0; MAX_SUPPORT]; 3]; markers],
             weights: vec![[[0.0; MAX_SUPPORT]; 3]; markers],
+            inverse_fluid_weight: vec![1.0; markers],
+            node_weight: Vec::new(),
         }
     }
 
@@ -56,6 +81,9 @@ impl Stencils {
         self.nodes.resize(positions_m.len(), [[0; MAX_SUPPORT]; 3]);
         self.weights
             .resize(positions_m.len(), [[0.0; MAX_SUPPORT]; 3]);
+        self.inverse_fluid_weight.clear();
+        self.inverse_fluid_weight.resize(positions_m.len(), 1.0);
+        self.node_weight.clear();
         let support = self.kernel.support();
         for (k, &x) in positions_m.iter().enumerate() {
             let s = grid.grid_coordinates(x);
@@ -81,6 +109,59 @@ impl Stencils {
             }
         }
         Ok(())
+    }
+
+    /// Restrict the kernels of the current stencils to the nodes where
+    /// `is_solid` is false (see the module doc). Returns the number of
+    /// inactive markers. Call after [`Stencils::update`]; reuses its
+    /// buffers (allocates the node weights once per grid size).
+    pub fn restrict_to_fluid(&mut self, grid: &Grid, is_solid: impl Fn(usize) -> bool) -> usize {
+        let n = grid.nodes();
+        if self.node_weight.len() != n {
+            self.node_weight.clear();
+            self.node_weight.resize(n, 1.0);
+        }
+        let sup = self.kernel.support();
+        let mut inactive = 0;
+        for k in 0..self.len() {
+            let (nd, w) = (&self.nodes[k], &self.weights[k]);
+            let mut fluid_weight = 0.0;
+            for c in 0..sup {
+                for b in 0..sup {
+                    let wbc = w[1][b] * w[2][c];
+                    let row = grid.dims[0] * (nd[1][b] + grid.dims[1] * nd[2][c]);
+                    for a in 0..sup {
+                        let i = row + nd[0][a];
+                        let m = if is_solid(i) { 0.0 } else { 1.0 };
+                        self.node_weight[i] = m;
+                        fluid_weight += m * w[0][a] * wbc;
+                    }
+                }
+            }
+            self.inverse_fluid_weight[k] = if fluid_weight >= MIN_FLUID_WEIGHT {
+                1.0 / fluid_weight
+            } else {
+                inactive += 1;
+                0.0
+            };
+        }
+        inactive
+    }
+
+    /// Whether marker `k` takes part in the forcing (see
+    /// [`Stencils::restrict_to_fluid`]).
+    pub fn is_active(&self, k: usize) -> bool {
+        self.inverse_fluid_weight[k] > 0.0
+    }
+
+    /// $m(\mathbf x)$ of node `i` (1 unless restricted).
+    #[inline]
+    fn node_weight(&self, i: usize) -> f64 {
+        if self.node_weight.is_empty() {
+            1.0
+        } else {
+            self.node_weight[i]
+        }
     }
 
     /// Call `visit` with the linear index of every node of every marker's
@@ -109,11 +190,11 @@ impl Stencils {
             let mut acc = [0.0; 3];
             for c in 0..sup {
                 for b in 0..sup {
-                    let wbc = w[1][b] * w[2][c];
+                    let wbc = w[1][b] * w[2][c] * self.inverse_fluid_weight[k];
                     let row = grid.dims[0] * (nd[1][b] + grid.dims[1] * nd[2][c]);
                     for a in 0..sup {
-                        let wt = w[0][a] * wbc;
                         let i = row + nd[0][a];
+                        let wt = w[0][a] * wbc * self.node_weight(i);
                         acc[0] += wt * field[i];
                         acc[1] += wt * field[n + i];
                         acc[2] += wt * field[2 * n + i];
@@ -149,7 +230,7 @@ impl Stencils {
         let inv_h3 = 1.0 / grid.cell_volume_m3();
         for (k, f) in forces_n.iter().enumerate().take(self.len()) {
             let (nd, w) = (&self.nodes[k], &self.weights[k]);
-            let fk = f.map(|v| v * inv_h3);
+            let fk = f.map(|v| v * inv_h3 * self.inverse_fluid_weight[k]);
             let f1 = fk.map(|v| v * scales[0]);
             let f2 = fk.map(|v| v * scales[1]);
             for c in 0..sup {
@@ -157,8 +238,8 @@ impl Stencils {
                     let wbc = w[1][b] * w[2][c];
                     let row = grid.dims[0] * (nd[1][b] + grid.dims[1] * nd[2][c]);
                     for a in 0..sup {
-                        let wt = w[0][a] * wbc;
                         let i = row + nd[0][a];
+                        let wt = w[0][a] * wbc * self.node_weight(i);
                         for d in 0..3 {
                             first[d * n + i] += wt * f1[d];
                         }
@@ -254,6 +335,66 @@ mod tests {
                 assert!((v[0] - (1.0 + 2.0 * p[0])).abs() < 1e-12);
                 assert!((v[1] - (p[1] - 3.0 * p[2])).abs() < 1e-12);
                 assert!((v[2] - 0.5).abs() < 1e-12);
+            }
+        }
+    }
+
+    /// Next to a solid half-space the restricted kernels still conserve the
+    /// force and stay transposes, put nothing on solid nodes, and read a
+    /// uniform fluid velocity exactly; deep inside the solid a marker is
+    /// inactive.
+    #[test]
+    fn restricted_kernels_conserve_force_and_skip_solid_nodes() {
+        for kernel in [Kernel::Peskin4, Kernel::Roma3] {
+            let (g, pts, mut st) = setup(kernel, [false; 3]);
+            let n = g.nodes();
+            let solid_below = g.origin_m[2] + 4.3e-3;
+            let z_of = |i: usize| g.origin_m[2] + g.dx_m * (i / (g.dims[0] * g.dims[1])) as f64;
+            let is_solid = |i: usize| z_of(i) < solid_below;
+            let inactive = st.restrict_to_fluid(&g, is_solid);
+            let deep = pts.iter().filter(|p| p[2] < solid_below - 2.0e-3).count();
+            assert!(
+                inactive >= deep && inactive < pts.len(),
+                "{kernel:?}: {inactive}"
+            );
+            let mut seed = 5;
+            let forces: Vec<[f64; 3]> = pts
+                .iter()
+                .map(|_| [0, 1, 2].map(|_| lcg(&mut seed) - 0.5))
+                .collect();
+            let mut f = vec![0.0; 3 * n];
+            st.spread_add(&g, &forces, 1.0, &mut f);
+            let h3 = g.cell_volume_m3();
+            for a in 0..3 {
+                let grid_sum: f64 = f[a * n..(a + 1) * n].iter().sum::<f64>() * h3;
+                let active_sum: f64 = (0..pts.len())
+                    .filter(|&k| st.is_active(k))
+                    .map(|k| forces[k][a])
+                    .sum();
+                assert!((grid_sum - active_sum).abs() < 1e-12, "{kernel:?} axis {a}");
+                for i in (0..n).filter(|&i| is_solid(i)) {
+                    assert_eq!(f[a * n + i], 0.0);
+                }
+            }
+            let u: Vec<f64> = (0..3 * n).map(|_| lcg(&mut seed) - 0.5).collect();
+            let mut uk = vec![[0.0; 3]; pts.len()];
+            st.interpolate(&g, &u, &mut uk);
+            let grid_power: f64 = f.iter().zip(&u).map(|(a, b)| a * b).sum::<f64>() * h3;
+            let marker_power: f64 = forces
+                .iter()
+                .zip(&uk)
+                .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+                .sum();
+            assert!((grid_power - marker_power).abs() < 1e-12, "{kernel:?}");
+            // uniform velocity in the fluid, garbage in the solid
+            let u: Vec<f64> = (0..3 * n)
+                .map(|j| if is_solid(j % n) { 1e3 } else { 0.7 })
+                .collect();
+            st.interpolate(&g, &u, &mut uk);
+            for (k, v) in uk.iter().enumerate().filter(|(k, _)| st.is_active(*k)) {
+                for x in v {
+                    assert!((x - 0.7).abs() < 1e-12, "{kernel:?} marker {k}: {v:?}");
+                }
             }
         }
     }

@@ -36,9 +36,9 @@ use std::time::Instant;
 /// fluid's half-force-corrected velocity, and zero at a solid node. A
 /// solid node's populations are not a fluid state (after an odd number of
 /// steps the AA pattern reads there the populations streaming into the
-/// wall), so it counts as wall at rest: the obstacles next to immersed
-/// walls (the systolic plate and valve, the Turek-Hron cylinder) are at
-/// rest.
+/// wall). The kernels are restricted to fluid nodes anyway
+/// ([`Stencils::restrict_to_fluid`]), so a solid node's value has weight
+/// zero; it is set to zero so that nothing non-finite can enter.
 fn stencil_velocity_lattice<T: Storage>(fluid: &Fluid<T>, c: usize) -> [f64; 3] {
     if fluid.is_solid(c) {
         [0.0; 3]
@@ -63,6 +63,9 @@ pub struct ImmersedWall {
     step: u32,
     /// Seconds spent in the forcing stage since construction.
     pub ib_time_s: f64,
+    /// Markers whose kernel lay almost all in solid cells at the last
+    /// forcing stage (they do not force the fluid).
+    pub inactive_markers: usize,
 }
 
 impl ImmersedWall {
@@ -91,6 +94,7 @@ impl ImmersedWall {
             stencils,
             forcing,
             ib_time_s: 0.0,
+            inactive_markers: 0,
         })
     }
 
@@ -123,6 +127,9 @@ impl ImmersedWall {
             &mut self.marker_velocity,
         );
         self.stencils.update(&self.grid, &self.markers.position_m)?;
+        self.inactive_markers = self
+            .stencils
+            .restrict_to_fluid(&self.grid, |c| fluid.is_solid(c));
         {
             let field = fluid
                 .force_field_lattice_mut()

@@ -10,8 +10,11 @@
 //!   $u(y) = 1.5\,\bar U\,\frac{4 y (H - y)}{H^2}$ on $x = 0$ (velocity NEE)
 //!   with the benchmark's start ramp $\bar U(t) = \bar U\,\tfrac12(1 - \cos\frac{\pi t}{2})$
 //!   for $t < 2$ s, zero pressure on $x = 2.5$ (pressure NEE).
-//! - Rigid cylinder, centre (0.2, 0.2), radius 0.05: a solid obstacle
-//!   (staircase, bounce-back); its force by momentum exchange.
+//! - Rigid cylinder, centre (0.2, 0.2), radius 0.05: a curved solid
+//!   obstacle (Bouzidi interpolated bounce-back at the exact wall distance,
+//!   [`lbm::Fluid::add_curved_obstacle`]); its force by momentum exchange.
+//!   The flag's kernels are restricted to fluid nodes where they reach into
+//!   the cylinder ([`crate::ib::Stencils::restrict_to_fluid`]).
 //! - Elastic flag $0.35 \times 0.02$ m: $x \in [x_r, 0.6]$, $y \in [0.19, 0.21]$,
 //!   $x_r = 0.2 + \sqrt{r^2 - 0.01^2}$ (its corners on the cylinder), left
 //!   end clamped. Point A is the tail midpoint (0.6, 0.2).
@@ -1025,7 +1028,7 @@ pub fn run_with(
     let mut fluid: Fluid<f64> = Fluid::new(&cfg).map_err(lbm_err)?;
     fluid.close_non_periodic_faces();
     let cylinder = fluid
-        .add_obstacle(
+        .add_curved_obstacle(
             &Shape::Cylinder {
                 point: [CYLINDER_CENTRE_M[0], CYLINDER_CENTRE_M[1], 0.0],
                 axis: [0.0, 0.0, 1.0],
