@@ -69,9 +69,11 @@ fn fsi1_is_quasi_two_dimensional() {
 /// lift 10 %, uy(A) 5 %, ux(A) in (0, 2] times the reference (it is a
 /// quarter of a lattice spacing). The bounds are those of `systole
 /// validate turek-hron-fsi1` at the quick level. The drag and lift bounds
-/// are wide for the fluid's resolution: a 10-cell staircase cylinder and
-/// a flag 2 spacings thick (measured: drag +10 %, lift +6 %, uy(A) -3 %,
-/// ux(A) +48 %; at D = 20 h see `fsi1_at_d20_against_reference`).
+/// are wide for the fluid's resolution: a cylinder 10 spacings across and
+/// a flag 2 spacings thick (measured with the curved cylinder: drag
+/// +8.9 %, lift +3.6 %, uy(A) -3.8 %, ux(A) +52 %; with the staircase
+/// cylinder it was +10.4 / +5.8 / -2.5 / +48 %; at D = 20 h see
+/// `fsi1_at_d20_against_reference`).
 #[test]
 fn fsi1_at_d10_against_reference() {
     let r = turek_hron::run(TurekHronSetup::fsi1(10)).unwrap();
@@ -88,11 +90,12 @@ fn fsi1_at_d10_against_reference() {
 }
 
 /// FSI1 at D = 20 h (`systole validate --full turek-hron-fsi1`): drag,
-/// lift and uy(A) within 5 %. Measured (settled at t = 7.8 s, 205 s CPU):
-/// drag 15.036 N/m (+5.2 %: this fails), lift 0.7826 (+2.5 %), uy(A)
-/// 8.097e-4 m (-1.4 %), ux(A) 2.851e-5 m (+26 %).
+/// lift and uy(A) within 5 %. Measured with the curved cylinder (settled
+/// at t = 7.8 s, 242 s wall on a loaded machine): drag 14.868 N/m
+/// (+4.0 %), lift 0.7722 (+1.1 %), uy(A) 7.980e-4 m (-2.8 %), ux(A)
+/// 2.902e-5 m (+28 %). With the staircase cylinder the drag was +5.2 %.
 #[test]
-#[ignore = "about 10 min on 2 loaded cores"]
+#[ignore = "about 4 min on 2 loaded cores"]
 fn fsi1_at_d20_against_reference() {
     let r = turek_hron::run(TurekHronSetup::fsi1(20)).unwrap();
     let m = fsi1_steady(&r);

@@ -207,9 +207,8 @@ fn turek_hron_note(r: &TurekHronRun) -> String {
 ///
 /// D = 20 h (`--full`): the "within a few per cent", 5 %.
 /// D = 10 h (quick, the CI size: the flag is 2 lattice spacings thick and
-/// the cylinder a 10-cell staircase): 15 / 10 / 5 %, wide for the
-/// resolution error (measured +10.4 / +5.8 / -2.5 %; it halves from
-/// D = 10 h to 20 h). ux(A) (2.3e-5 m, a quarter of a lattice spacing at
+/// the cylinder 10 across): 15 / 10 / 5 %, wide for the resolution error
+/// (measured +8.9 / +3.6 / -3.8 %; D = 20 h: +4.0 / +1.1 / -2.8 %). ux(A) (2.3e-5 m, a quarter of a lattice spacing at
 /// D = 10 h) is only checked for its sign and magnitude: within (0, 2]
 /// times the reference.
 fn fsi1_tolerances(diameter_cells: usize) -> [f64; 3] {
@@ -289,8 +288,8 @@ fn fsi1_at(d: usize) -> anyhow::Result<([f64; 4], Vec<Check>)> {
 }
 
 /// Quick: D = 10 h. `--full`: D = 10 h and 20 h, and the first-order
-/// Richardson extrapolation $2 v_{20} - v_{10}$ of each value (staircase
-/// bounce-back and the immersed boundary are first-order in $h$; the
+/// Richardson extrapolation $2 v_{20} - v_{10}$ of each value (the
+/// immersed boundary is first-order in $h$; the
 /// order is assumed, two grids cannot measure it), within 3 % for drag,
 /// lift and uy(A) and 10 % for ux(A).
 fn turek_hron_fsi1_problem(level: Level) -> anyhow::Result<Vec<Check>> {

@@ -80,16 +80,20 @@
 //!
 //! # Results (FSI1, [`TurekHronSetup::fsi1`])
 //!
-//! | D/h | grid | settled at | drag N/m | lift N/m | uy(A) m | ux(A) m | CPU s | wall s (loaded) |
-//! |---|---|---|---|---|---|---|---|---|
-//! | 10 | 251 x 43 x 1 | 8.29 s | 15.778 (+10.4 %) | 0.8079 (+5.8 %) | 8.001e-4 (-2.5 %) | 3.366e-5 (+48 %) | about 60 | 155 |
-//! | 20 | 501 x 84 x 1 | 7.79 s | 15.036 (+5.2 %) | 0.7826 (+2.5 %) | 8.097e-4 (-1.4 %) | 2.851e-5 (+26 %) | 205 | 542 |
-//! | $2v_{20} - v_{10}$ | | | 14.294 (-0.0 %) | 0.7573 (-0.9 %) | 8.193e-4 (-0.2 %) | 2.336e-5 (+2.9 %) | | |
-//! | reference | | | 14.295 | 0.7638 | 8.209e-4 | 2.27e-5 | | |
+//! With the curved cylinder (interpolated bounce-back):
 //!
-//! Every error about halves from $D = 10h$ to $20h$ (first order, as
-//! staircase bounce-back and the immersed boundary are); the last row
-//! assumes that order. At $D = 20h$ a step costs 1.96 coupling
+//! | D/h | grid | settled at | drag N/m | lift N/m | uy(A) m | ux(A) m | wall s (loaded) |
+//! |---|---|---|---|---|---|---|---|
+//! | 10 | 251 x 43 x 1 | 8.27 s | 15.563 (+8.9 %) | 0.7915 (+3.6 %) | 7.898e-4 (-3.8 %) | 3.441e-5 (+52 %) | 155 |
+//! | 20 | 501 x 84 x 1 | 7.77 s | 14.868 (+4.0 %) | 0.7722 (+1.1 %) | 7.980e-4 (-2.8 %) | 2.902e-5 (+28 %) | 242 |
+//! | $2v_{20} - v_{10}$ | | | 14.173 (-0.9 %) | 0.7529 (-1.4 %) | 8.061e-4 (-1.8 %) | 2.363e-5 (+4.1 %) | |
+//! | reference | | | 14.295 | 0.7638 | 8.209e-4 | 2.27e-5 | |
+//!
+//! With the staircase cylinder the D = 10 h and 20 h drags were 15.778
+//! (+10.4 %) and 15.036 (+5.2 %). The drag and lift errors about halve
+//! from $D = 10h$ to $20h$ (first order, as the immersed boundary is; the
+//! flag is 2 and 4 spacings thick); the last row assumes that order, which
+//! uy(A) does not follow as clearly (-3.8 % to -2.8 %). At $D = 20h$ a step costs 1.96 coupling
 //! iterations on average; the FE flag takes 40 % of the wall time, the
 //! fluid passes 37 %, checkpoints 12 %.
 
