@@ -32,6 +32,25 @@ use lbm::Fluid;
 use lbm::real::Storage;
 use std::time::Instant;
 
+/// Velocity (lattice units) of a stencil node as the forcing reads it: the
+/// fluid's half-force-corrected velocity, and zero at a solid node if the
+/// kernels are restricted to fluid nodes. A solid node's populations are
+/// not a fluid state (after an odd number of steps the AA pattern reads
+/// there the populations streaming into the wall). With restricted kernels
+/// ([`Stencils::restrict_to_fluid`]) a solid node's value has weight zero;
+/// it is set to zero so that nothing non-finite can enter.
+fn stencil_velocity_lattice<T: Storage>(
+    fluid: &Fluid<T>,
+    c: usize,
+    fluid_nodes_only: bool,
+) -> [f64; 3] {
+    if fluid_nodes_only && fluid.is_solid(c) {
+        [0.0; 3]
+    } else {
+        fluid.density_velocity_lattice(c).1
+    }
+}
+
 /// A triangulated immersed wall with its markers and scratch.
 pub struct ImmersedWall {
     pub grid: Grid,
@@ -48,6 +67,12 @@ pub struct ImmersedWall {
     step: u32,
     /// Seconds spent in the forcing stage since construction.
     pub ib_time_s: f64,
+    /// Markers whose kernel lay almost all in solid cells at the last
+    /// forcing stage (they do not force the fluid).
+    pub inactive_markers: usize,
+    /// Kernels restricted to fluid nodes (the default; see
+    /// [`ImmersedWall::with_kernels_on_solid_nodes`]).
+    fluid_nodes_only: bool,
 }
 
 impl ImmersedWall {
@@ -76,7 +101,23 @@ impl ImmersedWall {
             stencils,
             forcing,
             ib_time_s: 0.0,
+            inactive_markers: 0,
+            fluid_nodes_only: true,
         })
+    }
+
+    /// Let the kernels reach solid nodes unrestricted, as before the
+    /// restriction: a solid node is read through its populations and its
+    /// share of the force is lost. Kept for the systolic case, whose mass
+    /// balance was measured both ways (the 3.2 mm CI run to 0.08 s:
+    /// displaced 6.01 mL, lattice compression 0.59 mL; outflow 5.68 mL
+    /// unrestricted, 4.82 mL restricted: a residual of -4 % and +10 % of
+    /// the displaced volume). Which treatment of the rim, where the wall
+    /// meets the solid plate, is right is open; the Turek-Hron flag only
+    /// settles with restricted kernels.
+    pub fn with_kernels_on_solid_nodes(mut self) -> Self {
+        self.fluid_nodes_only = false;
+        self
     }
 
     /// The forcing stage for a wall at `vertices_m` moving at
@@ -108,6 +149,11 @@ impl ImmersedWall {
             &mut self.marker_velocity,
         );
         self.stencils.update(&self.grid, &self.markers.position_m)?;
+        if self.fluid_nodes_only {
+            self.inactive_markers = self
+                .stencils
+                .restrict_to_fluid(&self.grid, |c| fluid.is_solid(c));
+        }
         {
             let field = fluid
                 .force_field_lattice_mut()
@@ -133,11 +179,12 @@ impl ImmersedWall {
         let stamp = &mut self.stamp;
         self.step = self.step.wrapping_add(1).max(1);
         let now = self.step;
+        let fluid_nodes_only = self.fluid_nodes_only;
         // each support node once (they are shared by several markers)
         self.stencils.for_each_node(&self.grid, |c| {
             if stamp[c] != now {
                 stamp[c] = now;
-                let u = fluid.density_velocity_lattice(c).1;
+                let u = stencil_velocity_lattice(fluid, c, fluid_nodes_only);
                 for a in 0..3 {
                     velocity[a * n + c] = u[a] * vs;
                 }
@@ -181,5 +228,36 @@ impl ImmersedWall {
             }
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lbm::{FluidConfig, Operator};
+
+    /// After an odd number of steps a solid node's slots hold the
+    /// populations streaming into it: as a "fluid" it would move. The
+    /// forcing reads it as a wall at rest at both parities.
+    #[test]
+    fn solid_stencil_nodes_read_as_wall_at_rest() {
+        let cfg = FluidConfig::lattice([8, 8, 4], 0.1, Operator::Trt);
+        let mut fluid: Fluid<f64> = Fluid::new(&cfg).unwrap();
+        fluid.set_solid([4, 4, 2], 0).unwrap();
+        let c = fluid.cell_index([4, 4, 2]);
+        fluid.initialise(|_| (1.0, [0.05, 0.0, 0.0]));
+        for step in 1..=2 {
+            fluid.step().unwrap();
+            let raw = fluid.density_velocity_lattice(c).1;
+            if step == 1 {
+                assert!(raw[0].abs() > 1e-3, "odd parity: {raw:?}");
+            }
+            assert_eq!(stencil_velocity_lattice(&fluid, c, true), [0.0; 3]);
+            let fluid_cell = fluid.cell_index([1, 1, 1]);
+            assert_eq!(
+                stencil_velocity_lattice(&fluid, fluid_cell, true),
+                fluid.density_velocity_lattice(fluid_cell).1
+            );
+        }
     }
 }
