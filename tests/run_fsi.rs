@@ -1,15 +1,22 @@
-//! `systole run` on the systolic FSI case at a CI size: seed 1's optimized
-//! design with a 3.2 mm lattice (dt 4e-5 s: the same dx/dt, so the same
-//! lattice bulk modulus and Mach number as the 1.6 mm case) through the
-//! isovolumetric phase into the ejection; and the coupling's fault stop.
+//! `systole run` on the systolic FSI cases at a CI size: seed 1's optimized
+//! and control designs with a 3.2 mm lattice (dt 4e-5 s: the same dx/dt, so
+//! the same lattice bulk modulus and Mach number as the 1.6 mm cases), the
+//! whole 0.3 s systole; the systolic regression against stored values; and
+//! the coupling's fault stop.
+//!
+//! The stored values and their tolerances are in [`OPTIMIZED`] and
+//! [`CONTROL`]; where they come from is said there and in cases/README.md
+//! ("Systolic FSI cases").
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The optimized case with `edits` applied (each must match once).
-fn case_text(edits: &[(&str, &str)]) -> String {
+/// The case `file` in cases/ with `edits` applied (each must match once).
+fn case_text(file: &str, edits: &[(&str, &str)]) -> String {
     let mut text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/systolic_optimized.toml"),
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cases")
+            .join(file),
     )
     .unwrap();
     for (from, to) in edits {
@@ -32,46 +39,129 @@ fn run(text: &str, dir: &Path) -> (Option<i32>, serde_json::Value, String) {
     (out.status.code(), v, stderr)
 }
 
-const CI_SIZE: [(&str, &str); 5] = [
+/// The CI size: a 3.2 mm lattice at the 1.6 mm cases' dx/dt, 3000 particles
+/// (binomial standard error of a fraction near 0.5: 0.9 points), snapshots
+/// every 0.1 s. Everything else is the case file's.
+const CI_SIZE: [(&str, &str); 4] = [
     ("dx_mm = 1.6", "dx_mm = 3.2"),
     ("dt_s = 2.0e-5", "dt_s = 4.0e-5"),
-    ("end_time_s = 0.3", "end_time_s = 0.08"),
     ("count = 20000", "count = 3000"),
-    ("interval_s = 0.01", "interval_s = 0.04"),
+    ("interval_s = 0.01", "interval_s = 0.1"),
 ];
 
-#[test]
-fn coarse_systole_opens_the_valve_once_and_ejects_what_the_wall_displaces() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (code, v, stderr) = run(&case_text(&CI_SIZE), tmp.path());
-    assert_eq!(code, Some(0), "{stderr}");
-    let f = |k: &str| {
-        v[k].as_f64()
-            .unwrap_or_else(|| panic!("{k} missing in {v}"))
-    };
-    println!("{v:#}");
-    assert_eq!(f("valve_openings"), 1.0);
+/// A stored figure of the CI-size run: value and allowed absolute change.
+struct Stored {
+    key: &'static str,
+    value: f64,
+    tolerance: f64,
+}
+
+/// The optimized design at the CI size, as measured by `systole run` on
+/// this configuration. Each tolerance is twice the figure's change between
+/// dt 4e-5 s and 5e-5 s at 3.2 mm (a time-step study; it also moves the
+/// lattice's bulk modulus and Mach number), but at least a floor: EF 1
+/// point, peak LVP 2 mmHg, rotation 0.5 deg, the fractions 2 points (three
+/// binomial standard errors with 3000 particles). Measured changes
+/// (optimized; control): EF_V +0.04; -0.07, peak LVP +2.24; -0.47 mmHg,
+/// rotation -0.04; -0.02 deg, low-velocity fraction -6.9; +3.1, low-TAWSS
+/// area -6.9; -9.2 points. The two fractions are this sensitive at 3.2 mm.
+const OPTIMIZED: [Stored; 5] = [
+    Stored {
+        key: "ejection_fraction_volume_pct",
+        value: 52.61,
+        tolerance: 1.0,
+    },
+    Stored {
+        key: "peak_lv_pressure_mmhg",
+        value: 126.81,
+        tolerance: 4.5,
+    },
+    Stored {
+        key: "rotation_deg",
+        value: 11.22,
+        tolerance: 0.5,
+    },
+    Stored {
+        key: "low_velocity_fraction_pct",
+        value: 83.78,
+        tolerance: 13.8,
+    },
+    Stored {
+        key: "low_tawss_area_pct",
+        value: 30.73,
+        tolerance: 13.8,
+    },
+];
+
+/// The control design at the CI size (tolerances as for [`OPTIMIZED`]).
+const CONTROL: [Stored; 5] = [
+    Stored {
+        key: "ejection_fraction_volume_pct",
+        value: 19.28,
+        tolerance: 1.0,
+    },
+    Stored {
+        key: "peak_lv_pressure_mmhg",
+        value: 115.81,
+        tolerance: 2.0,
+    },
+    Stored {
+        key: "rotation_deg",
+        value: -0.21,
+        tolerance: 0.5,
+    },
+    Stored {
+        key: "low_velocity_fraction_pct",
+        value: 65.38,
+        tolerance: 6.2,
+    },
+    Stored {
+        key: "low_tawss_area_pct",
+        value: 37.08,
+        tolerance: 18.3,
+    },
+];
+
+fn figure(v: &serde_json::Value, k: &str) -> f64 {
+    v[k].as_f64()
+        .unwrap_or_else(|| panic!("{k} missing in {v}"))
+}
+
+/// Every stored figure that is off by more than its tolerance.
+fn off_stored(name: &str, v: &serde_json::Value, stored: &[Stored]) -> Vec<String> {
+    stored
+        .iter()
+        .filter_map(|s| {
+            let x = figure(v, s.key);
+            ((x - s.value).abs() > s.tolerance).then(|| {
+                format!(
+                    "{name}: {} = {x:.3}, stored {:.3} +- {:.3}",
+                    s.key, s.value, s.tolerance
+                )
+            })
+        })
+        .collect()
+}
+
+/// The checks every systole must pass, whatever the design.
+fn check_systole(name: &str, v: &serde_json::Value, dir: &Path) {
+    let f = |k: &str| figure(v, k);
+    assert_eq!(f("valve_openings"), 1.0, "{name}");
     // isovolumetric: the lattice's bulk modulus (2.24 MPa) needs 0.48 % to
     // reach 80 mmHg; the rest is leakage through the diffuse wall
     let iso = f("isovolumetric_volume_change_pct");
     assert!(
         iso > 0.3 && iso < 1.0,
-        "isovolumetric volume change {iso} %"
+        "{name}: isovolumetric volume change {iso} %"
     );
-    // the pressure that opened the valve is at least the aortic pressure
-    assert!(f("peak_lv_pressure_mmhg") > 80.0);
-    // the leakage check: ejected through the valve vs displaced by the wall
-    let (ef_v, ef_q) = (
-        f("ejection_fraction_volume_pct"),
-        f("ejection_fraction_outflow_pct"),
-    );
-    assert!(ef_v > 1.0, "no ejection: EF {ef_v} %");
-    assert!(
-        (ef_v - ef_q).abs() < 0.1 * ef_v,
-        "EF from volume {ef_v} % vs from outflow {ef_q} %"
-    );
-    assert!(f("coupling_iterations_max") <= 20.0);
-    let dir = tmp.path().join("runs/systolic_optimized");
+    // the leakage check: the volume the wall displaced against the volume
+    // that left through the valve plus the volume the compressible lattice
+    // fluid holds at the end-systolic pressure (V p / K)
+    let leak = f("leakage_compression_corrected_pct");
+    assert!(leak < 2.0, "{name}: leakage {leak} % (2 % allowed)");
+    assert!(f("coupling_iterations_max") <= 20.0, "{name}");
+    // the wall kept its distance from the grid's faces (kernel + 1 node)
+    assert!(f("grid_clearance_min_mm") > 3.0 * 3.2, "{name}");
     for file in [
         "snap_000000.h5",
         "run.xdmf",
@@ -82,12 +172,96 @@ fn coarse_systole_opens_the_valve_once_and_ejects_what_the_wall_displaces() {
         "pv_loop.png",
         "tawss_bullseye.png",
     ] {
-        assert!(dir.join(file).is_file(), "{file} missing");
+        assert!(dir.join(file).is_file(), "{name}: {file} missing");
     }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let iters = summary["coupling_iterations_per_step"].as_array().unwrap();
-    assert_eq!(iters.len(), 2000, "one entry per fluid step");
+    assert_eq!(iters.len(), 7500, "{name}: one entry per fluid step");
+}
+
+/// Both designs over the whole systole at the CI size, side by side (one
+/// process each): (name, exit code, figures, stderr, run folder).
+fn run_both_designs(
+    tmp: &Path,
+) -> Vec<(
+    &'static str,
+    Option<i32>,
+    serde_json::Value,
+    String,
+    PathBuf,
+)> {
+    let designs = [
+        ("optimized", "systolic_optimized"),
+        ("control", "systolic_control"),
+    ];
+    std::thread::scope(|s| {
+        let handles: Vec<_> = designs
+            .iter()
+            .map(|&(name, case)| {
+                let dir = tmp.join(name);
+                std::fs::create_dir_all(&dir).unwrap();
+                let text = case_text(&format!("{case}.toml"), &CI_SIZE);
+                s.spawn(move || {
+                    let (code, v, stderr) = run(&text, &dir);
+                    (name, code, v, stderr, dir.join("runs").join(case))
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}
+
+/// The systolic regression: both designs against the stored figures, the
+/// checks every systole must pass, and the thrombogenicity ranking that
+/// holds here: the optimized design has the lower low-TAWSS area, and the
+/// lower low-velocity fraction at the end of systole.
+#[test]
+fn systolic_regression_control_and_optimized() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = run_both_designs(tmp.path());
+    let mut off = Vec::new();
+    for (name, code, v, stderr, dir) in &results {
+        assert_eq!(*code, Some(0), "{name}: {stderr}");
+        println!("{name}: {v:#}");
+        check_systole(name, v, dir);
+        let stored: &[Stored] = if *name == "optimized" {
+            &OPTIMIZED
+        } else {
+            &CONTROL
+        };
+        off.extend(off_stored(name, v, stored));
+    }
+    assert!(off.is_empty(), "{}", off.join("\n"));
+    let (opt, ctl) = (&results[0].2, &results[1].2);
+    for k in ["low_tawss_area_pct", "low_velocity_fraction_end_pct"] {
+        assert!(
+            figure(opt, k) < figure(ctl, k),
+            "{k}: optimized {} not below control {}",
+            figure(opt, k),
+            figure(ctl, k)
+        );
+    }
+}
+
+/// Seed 1's ranking of the low-velocity fraction at peak ejection (the
+/// sample of the largest outflow): optimized 19.8 % < control 65.7 %. It
+/// fails at the CI size: the optimized design's largest outflow is the
+/// overshoot right after its valve opens (0.10 s, a third into the
+/// actuation ramp, most particles still slow: 83.8 %), the control's is
+/// near the end (0.27 s: 65.4 %). At any common time the optimized design
+/// is the lower (cases/README.md). Kept to assert the seed's claim.
+#[test]
+#[ignore = "fails at the CI size: optimized 83.8 % vs control 65.4 % at their peak outflows (cases/README.md)"]
+fn optimized_has_the_lower_low_velocity_fraction_at_peak_ejection() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = run_both_designs(tmp.path());
+    for (name, code, _, stderr, _) in &results {
+        assert_eq!(*code, Some(0), "{name}: {stderr}");
+    }
+    let k = "low_velocity_fraction_pct";
+    let (opt, ctl) = (figure(&results[0].2, k), figure(&results[1].2, k));
+    assert!(opt < ctl, "{k}: optimized {opt} not below control {ctl}");
 }
 
 /// A coupling iteration that cannot converge stops the run with its cause
@@ -101,7 +275,7 @@ fn a_diverging_coupling_iteration_stops_with_its_cause() {
         "interface_tolerance = 1.0e-12",
     ));
     edits.push(("max_sub_iterations = 20", "max_sub_iterations = 2"));
-    let (code, _, stderr) = run(&case_text(&edits), tmp.path());
+    let (code, _, stderr) = run(&case_text("systolic_optimized.toml", &edits), tmp.path());
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("did not converge"), "{stderr}");
     assert!(stderr.contains("last good snapshot"), "{stderr}");

@@ -57,6 +57,25 @@ pub enum CouplingError {
         position_m: [f64; 3],
         distance_m: f64,
     },
+    /// The wall came so close to a face of the fluid grid that its kernel
+    /// would reach the boundary nodes.
+    #[error(
+        "step {step} (t = {time_s:.5} s): the wall reached the edge of the fluid grid: surface node \
+         {node} at {position_m:?} m is {clearance_m:.3e} m from the {face} face, and the delta \
+         kernel needs {needed_m:.3e} m (cause: the wall moved further than the room the layout \
+         leaves: coupling::systole::layout::APEX_ROOM below the apex, RADIAL_ROOM around the wall, \
+         plus fluid.margin_cells; the wall moved {moved_m:.3e} m from its start)"
+    )]
+    WallNearGridEdge {
+        step: u64,
+        time_s: f64,
+        node: usize,
+        position_m: [f64; 3],
+        face: &'static str,
+        clearance_m: f64,
+        needed_m: f64,
+        moved_m: f64,
+    },
     /// The interface fixed-point iteration did not converge.
     #[error(
         "coupling iteration did not converge in {iterations} iterations at step {step}: residual {residual:.3e} > tolerance {tolerance:.3e}"

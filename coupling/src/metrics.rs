@@ -4,8 +4,14 @@
 //! - Ejection fraction from the cavity volume,
 //!   $EF_V = (EDV - ESV)/EDV$, with $EDV$ the volume at the start of the
 //!   record and $ESV$ the smallest volume after it.
-//! - Ejection fraction from the outflow, $EF_Q = \int Q\,dt / EDV$
-//!   (trapezoidal rule), the seed's way ("integrating the flow rate").
+//! - Ejection fraction from the outflow, $EF_Q = \int Q\,dt / EDV$, the
+//!   seed's way ("integrating the flow rate"): the integral summed over
+//!   every fluid step when the run supplies it
+//!   ([`TimeSeries::ejected_every_step_m3`]), else the trapezoidal rule
+//!   over the samples. Sampling matters: in the systolic runs $Q$ carries
+//!   fast acoustic content, and the trapezoid over samples ten steps apart
+//!   overstated $EF_Q$ by 2.2 points of EDV (54.6 % against 52.3 % summed
+//!   every step, 3.2 mm optimized design).
 //! - The leakage check: the volume the wall displaced and the volume that
 //!   left through the outlet agree, $|EF_V - EF_Q| \le 0.02\,EF_V$ (2 %
 //!   relative). A larger gap means the immersed boundary leaks (fluid
@@ -41,6 +47,9 @@ pub struct Sample {
 #[derive(Debug, Clone, Default)]
 pub struct TimeSeries {
     pub samples: Vec<Sample>,
+    /// $\int Q\,dt$ [m³] summed over every step up to the last sample,
+    /// when the producer has it (the samples alone alias fast content).
+    pub ejected_every_step_m3: Option<f64>,
 }
 
 /// The summary of a systole.
@@ -93,10 +102,13 @@ impl TimeSeries {
             .iter()
             .map(|x| x.lv_volume_m3)
             .fold(f64::INFINITY, f64::min);
-        let ejected: f64 = s
-            .windows(2)
-            .map(|w| 0.5 * (w[0].outflow_m3_s + w[1].outflow_m3_s) * (w[1].time_s - w[0].time_s))
-            .sum();
+        let ejected: f64 = self.ejected_every_step_m3.unwrap_or_else(|| {
+            s.windows(2)
+                .map(|w| {
+                    0.5 * (w[0].outflow_m3_s + w[1].outflow_m3_s) * (w[1].time_s - w[0].time_s)
+                })
+                .sum()
+        });
         let ef_v = (edv - esv) / edv;
         let ef_q = ejected / edv;
         let leakage = if ef_v > 0.0 {

@@ -137,6 +137,7 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
         sample_interval_steps: 10,
         valve_dwell_s: 2e-3,
         exterior_follows_lv: cp.exterior_pressure == crate::case::ExteriorPressure::Lv,
+        margin_cells: f.margin_cells.max(0) as usize,
     })
 }
 
@@ -316,8 +317,9 @@ fn run_typed<T: Storage>(
         {
             progress.update(sys.steps, l.time_s);
             if talk && std::env::var_os("SYSTOLE_TRACE").is_some() {
+                let area: f64 = sys.surface_vertex_areas().iter().sum();
                 eprintln!(
-                    "t {:.4} it {} res {:.1e} valve {:?} LVP {:.1} AoP {:.1} mmHg V {:.2} mL Q {:.2} mL/s rot {:.2}",
+                    "t {:.4} it {} res {:.1e} valve {:?} LVP {:.1} AoP {:.1} mmHg V {:.2} mL Q {:.2} mL/s rot {:.2} pext {:.1} mmHg A {:.2} cm2",
                     l.time_s,
                     l.coupling.iterations,
                     l.coupling.residual,
@@ -326,7 +328,9 @@ fn run_typed<T: Storage>(
                     l.aortic_pressure_pa / MMHG_PA,
                     l.lv_volume_m3 / ML_M3,
                     l.outflow_m3_s / ML_M3,
-                    sys.rotation_deg().0
+                    sys.rotation_deg().0,
+                    sys.exterior_pressure_pa / MMHG_PA,
+                    area * 1e4
                 );
             }
         }
@@ -347,6 +351,10 @@ fn run_typed<T: Storage>(
             ),
             ("leakage_relative_pct".into(), 100.0 * m.leakage_relative),
             (
+                "ejection_fraction_outflow_sampled_pct".into(),
+                100.0 * sampled_ejection_m3(&sys.series) / m.end_diastolic_volume_m3,
+            ),
+            (
                 "end_diastolic_volume_ml".into(),
                 m.end_diastolic_volume_m3 / ML_M3,
             ),
@@ -364,6 +372,22 @@ fn run_typed<T: Storage>(
             ),
         ]);
     }
+    if let (Some(m), Some(last)) = (summary, sys.last) {
+        // the lattice fluid is compressible (K = rho c_s^2, 2.2 MPa here
+        // against blood's 2.2 GPa): at the end it holds V p / K more than
+        // at p = 0, volume the wall displaced that did not leave
+        let bulk_pa = lbm::lattice::CS2 * sys.layout.units.pressure_pa();
+        let stored = last.lv_volume_m3 * last.lv_pressure_pa / bulk_pa;
+        let ef_q = m.ejection_fraction_outflow + stored / m.end_diastolic_volume_m3;
+        let ef_v = m.ejection_fraction_volume;
+        figures.extend([
+            ("compression_volume_ml".into(), stored / ML_M3),
+            (
+                "leakage_compression_corrected_pct".into(),
+                100.0 * (ef_v - ef_q).abs() / ef_v,
+            ),
+        ]);
+    }
     let (rot, rot_sd) = sys.rotation_deg();
     let iters = sys.iterations_total as f64 / sys.steps.max(1) as f64;
     let t = sys.times;
@@ -376,8 +400,18 @@ fn run_typed<T: Storage>(
         ),
         ("peak_outflow_time_s".into(), sys.peak_outflow_time_s),
         (
+            "low_velocity_fraction_end_pct".into(),
+            100.0 * sys.low_velocity_series.last().map_or(f64::NAN, |v| v.1),
+        ),
+        (
             "low_tawss_area_pct".into(),
             100.0 * sys.low_tawss_area_fraction(),
+        ),
+        ("apex_descent_max_mm".into(), sys.apex_descent_max_m / MM),
+        ("wall_radius_max_mm".into(), sys.wall_radius_max_m / MM),
+        (
+            "grid_clearance_min_mm".into(),
+            sys.grid_clearance_min_m / MM,
         ),
         ("coupling_iterations_mean".into(), iters),
         (
@@ -407,6 +441,15 @@ fn run_typed<T: Storage>(
         output_dir: dir.display().to_string(),
         figures,
     })
+}
+
+/// $\int Q\,dt$ [m^3] by the trapezoidal rule over the samples only (the
+/// summary's EF_Q sums every step; this is kept to show the difference).
+fn sampled_ejection_m3(s: &coupling::metrics::TimeSeries) -> f64 {
+    s.samples
+        .windows(2)
+        .map(|w| 0.5 * (w[0].outflow_m3_s + w[1].outflow_m3_s) * (w[1].time_s - w[0].time_s))
+        .sum()
 }
 
 /// `summary.json`: the figures, the particle speed histogram at peak

@@ -15,11 +15,20 @@ use lbm::boundary::open::Face;
 use lbm::real::Storage;
 use lbm::{Fluid, FluidConfig, InputError, LatticeUnits, PhysicalFluid, TimeStep};
 
-/// Lattice spacings between the wall's extreme positions and the box faces
-/// (the kernel's support plus room for outward bulging).
+/// Default lattice spacings between the wall's expected extreme positions
+/// and the box faces (`SystoleSetup::margin_cells`): the Peskin kernel's
+/// two, the one more the clearance check asks for, and one spare.
 pub const MARGIN_CELLS: usize = 4;
-/// Room below the apex for elongation, as a fraction of the cavity depth.
-pub const APEX_ROOM: f64 = 0.4;
+/// Room below the apex for elongation, as a fraction of the cavity depth:
+/// 1.5 times the largest descent measured (3.2 mm lattice, the calibrated
+/// seed-1 actuators, 0.3 s: control 19.3 mm, optimized 10.2 mm, i.e. 0.34
+/// and 0.18 of the 57.6 mm depth). The FE model is the same at every
+/// lattice spacing, so the wall's motion is too, to the fluid's load.
+pub const APEX_ROOM: f64 = 0.5;
+/// Room around the wall for outward bulging, as a fraction of the widest
+/// endocardial radius: more than twice the largest bulge measured
+/// (the control's 1.1 mm beyond the 28.6 mm base radius, 0.04).
+pub const RADIAL_ROOM: f64 = 0.1;
 /// Planes of the outflow chamber above the cap, the top one included.
 pub const CHAMBER_CELLS: usize = 6;
 /// Radius of the virtual pressure sensor, in lattice spacings.
@@ -69,13 +78,14 @@ impl Layout {
             .map(|x| x[2])
             .fold(setup.z_cap_m - setup.cavity_depth_m, f64::min);
         // even node count: the axis falls halfway between two nodes
-        let half = (r_max / h).ceil() as usize + MARGIN_CELLS;
+        let half = (r_max * (1.0 + RADIAL_ROOM) / h).ceil() as usize + setup.margin_cells;
         let nxy = 2 * half;
-        // below the apex, room for the elongation the designs produce (at
-        // 1.6 mm the optimized design's apex moved 17.6 mm, 31 % of the
-        // depth, by 0.27 s; the control's 10 mm at 3.2 mm)
+        // below the apex and around the wall, room for the motion the
+        // designs produce (APEX_ROOM, RADIAL_ROOM); the run stops as soon
+        // as the wall comes within the kernel's reach of a face
+        // (`Systole::step`)
         let below = ((setup.z_cap_m - z_min) * (1.0 + APEX_ROOM) / h).ceil() as usize;
-        let k_cap = below + MARGIN_CELLS;
+        let k_cap = below + setup.margin_cells;
         let nz = k_cap + 1 + CHAMBER_CELLS;
         let origin = [
             -((nxy - 1) as f64) * 0.5 * h,
@@ -246,5 +256,51 @@ impl Layout {
             return 0.0;
         }
         lbm::lattice::CS2 * (sum / n as f64 - 1.0) * self.units.pressure_pa()
+    }
+}
+
+/// The surface node closest to a boundary face of the grid (the side
+/// walls and the bottom reservoir; the top, beyond the cap, is guarded
+/// by the outlet-crossing check): (vertex index, face name, distance
+/// [m] from the face's node plane).
+pub fn closest_to_edge(g: &Grid, surface_m: &[[f64; 3]]) -> (usize, &'static str, f64) {
+    const FACES: [[&str; 2]; 3] = [["x-min", "x-max"], ["y-min", "y-max"], ["z-min", "z-max"]];
+    let mut best = (0, "none", f64::INFINITY);
+    for (k, x) in surface_m.iter().enumerate() {
+        let c = g.grid_coordinates(*x);
+        for a in 0..3 {
+            let lo = c[a] * g.dx_m;
+            if lo < best.2 {
+                best = (k, FACES[a][0], lo);
+            }
+            if a < 2 {
+                let hi = ((g.dims[a] - 1) as f64 - c[a]) * g.dx_m;
+                if hi < best.2 {
+                    best = (k, FACES[a][1], hi);
+                }
+            }
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_closest_face_and_its_distance() {
+        let g = Grid::new([0.0; 3], 1e-3, [10, 12, 20], [false; 3]).unwrap();
+        // 1.5 mm from x-min; 2.5 mm from y-max (node plane 11 at 11 mm)
+        let (k, face, d) = closest_to_edge(&g, &[[5e-3, 8.5e-3, 9e-3], [1.5e-3, 6e-3, 9e-3]]);
+        assert_eq!((k, face), (1, "x-min"));
+        assert!((d - 1.5e-3).abs() < 1e-12);
+        let (k, face, d) = closest_to_edge(&g, &[[5e-3, 9.5e-3, 9e-3], [4e-3, 6e-3, 2.0e-3]]);
+        assert_eq!((k, face), (0, "y-max"));
+        assert!((d - 1.5e-3).abs() < 1e-12);
+        // the bottom (reservoir) face counts, the top (chamber) face does not
+        let (_, face, d) = closest_to_edge(&g, &[[5e-3, 6e-3, 0.5e-3], [5e-3, 6e-3, 18.9e-3]]);
+        assert_eq!(face, "z-min");
+        assert!((d - 0.5e-3).abs() < 1e-12);
     }
 }

@@ -13,7 +13,9 @@
 //!   ([`crate::ib::wall`] argues this choice; `moving-wall-mass` measures
 //!   it);
 //! - **the exterior is held at the LV pressure**: the bottom boundary's
-//!   pressure follows the LV sensor (low-passed, [`EXTERIOR_LAG_S`]), so the immersed
+//!   pressure follows the LV sensor (filtered, [`EXTERIOR_LAG_S`]: two
+//!   first-order stages, the second estimating the first's lag, so a
+//!   ramp is followed without lag), so the immersed
 //!   wall carries only the dynamic part of the pressure jump, and the
 //!   static part $p_{ext}$ goes to the FE as a follower pressure on the
 //!   endocardium: traction $= \mathbf F_{IB}/A - p_{ext}\,\mathbf n_c$
@@ -128,6 +130,10 @@ pub struct SystoleSetup {
     /// Hold the fictitious exterior at the (low-passed) LV pressure
     /// (`true`, see the module doc) or at zero.
     pub exterior_follows_lv: bool,
+    /// Lattice spacings between the wall's expected extreme positions and
+    /// the box faces ([`layout::MARGIN_CELLS`] by default); the run stops
+    /// if the wall comes within the kernel's half width plus one spacing.
+    pub margin_cells: usize,
 }
 
 impl SystoleSetup {
@@ -240,6 +246,9 @@ pub struct Systole<T: Storage> {
     probes: Probes,
     /// Pressure of the fictitious exterior [Pa] (the last LV pressure).
     pub exterior_pressure_pa: f64,
+    /// First stage of the exterior filter, $y_1$ [Pa], and the estimate of
+    /// its lag, $y_2$ [Pa].
+    exterior_stage_pa: [f64; 2],
     pub series: TimeSeries,
     /// (time, low-velocity fraction) at every sample.
     pub low_velocity_series: Vec<(f64, f64)>,
@@ -260,10 +269,27 @@ pub struct Systole<T: Storage> {
     pub iterations_total: u64,
     pub max_iterations_seen: usize,
     pub max_residual_seen: f64,
+    /// Largest descent of the endocardium's lowest point below its start [m].
+    pub apex_descent_max_m: f64,
+    /// Largest endocardial radius reached [m] (its start: `layout`'s `r_max`).
+    pub wall_radius_max_m: f64,
+    /// Smallest distance of the wall from a grid face over the run [m].
+    pub grid_clearance_min_m: f64,
+    z_apex_start_m: f64,
+    /// $\int Q\,dt$ [m^3] summed over every fluid step (the series'
+    /// trapezoidal EF_Q uses the samples only).
+    pub outflow_integral_m3: f64,
 }
 
-/// Time constant [s] of the exterior pressure's pursuit of the LV pressure.
-pub const EXTERIOR_LAG_S: f64 = 5e-3;
+/// Time constant [s] of each stage of the exterior pressure's pursuit of
+/// the LV pressure: $\dot y_1 = (p_{LV} - y_1)/\tau$ lags a ramp by
+/// $\tau\,\dot p$; $\dot y_2 = (p_{LV} - y_1 - y_2)/\tau$ converges to that
+/// lag; $p_{ext} = y_1 + y_2$, transfer function
+/// $(1 + 2s\tau)/(1 + s\tau)^2$: exact on ramps, fast content damped as by
+/// one stage of $\tau/2$ (the single 5 ms stage used before lagged the
+/// isovolumetric rise by about 7 mmHg, which drove fluid out through the
+/// diffuse wall; a step overshoots by 13.5 %).
+pub const EXTERIOR_LAG_S: f64 = 1e-2;
 
 /// Bin width of the particle speed histogram [m/s].
 pub const HISTOGRAM_BIN_M_S: f64 = 0.05;
@@ -315,6 +341,20 @@ impl<T: Storage> Systole<T> {
             .map(|&n| structure.positions()[n])
             .collect();
         let layout = Layout::new(&setup, &surface_x)?;
+        let needed = (setup.kernel.half_width() + 1.0) * setup.fluid.dx_m;
+        let (k, face, clearance) = layout::closest_to_edge(&layout.grid, &surface_x);
+        if clearance < needed {
+            return Err(CouplingError::WallNearGridEdge {
+                step: 0,
+                time_s: 0.0,
+                node: surface_nodes[k],
+                position_m: surface_x[k],
+                face,
+                clearance_m: clearance,
+                needed_m: needed,
+                moved_m: 0.0,
+            });
+        }
         let mut fluid: Fluid<T> = layout.build_fluid(&setup)?;
         // the chamber starts at the aortic pressure, the rest at rest at p = 0
         let p0_ao = setup.aortic.trial_pressure_pa(0.0, setup.fluid.dt_s, 0.0);
@@ -366,6 +406,7 @@ impl<T: Storage> Systole<T> {
             normals: vec![[0.0; 3]; nv],
             probes,
             exterior_pressure_pa: 0.0,
+            exterior_stage_pa: [0.0; 2],
             series: TimeSeries::default(),
             low_velocity_series: Vec::new(),
             peak_histogram: vec![0; HISTOGRAM_BINS],
@@ -381,11 +422,22 @@ impl<T: Storage> Systole<T> {
             iterations_total: 0,
             max_iterations_seen: 0,
             max_residual_seen: 0.0,
+            apex_descent_max_m: 0.0,
+            wall_radius_max_m: 0.0,
+            grid_clearance_min_m: f64::INFINITY,
+            z_apex_start_m: 0.0,
+            outflow_integral_m3: 0.0,
             surface_nodes,
             structure,
             setup,
         };
         s.orient_normals_into_cavity();
+        s.z_apex_start_m = s
+            .surface_x
+            .iter()
+            .map(|x| x[2])
+            .fold(f64::INFINITY, f64::min);
+        s.grid_clearance_min_m = clearance;
         let p_ao = s.aortic.trial_pressure_pa(0.0, s.setup.fluid.dt_s, 0.0);
         s.layout
             .set_aortic_pressure(&mut s.fluid, p_ao)
@@ -501,8 +553,12 @@ impl<T: Storage> Systole<T> {
         } else {
             0.0
         };
-        self.exterior_pressure_pa +=
-            (dt / EXTERIOR_LAG_S).min(1.0) * (p_lv - self.exterior_pressure_pa);
+        let a = (dt / EXTERIOR_LAG_S).min(1.0);
+        let [y1, y2] = self.exterior_stage_pa;
+        let y1 = y1 + a * (p_lv - y1);
+        let y2 = y2 + a * (p_lv - y1 - y2);
+        self.exterior_stage_pa = [y1, y2];
+        self.exterior_pressure_pa = y1 + y2;
         self.layout
             .set_exterior_pressure(&mut self.fluid, self.exterior_pressure_pa)
             .map_err(lbm_err)?;
@@ -552,7 +608,9 @@ impl<T: Storage> Systole<T> {
             *x = self.structure.positions()[n];
         }
         self.check_outlet_crossing()?;
+        self.check_grid_clearance()?;
         let q = self.layout.outflow_m3_s(&self.fluid);
+        self.outflow_integral_m3 += q * dt;
         let p_ao = self.aortic.advance(t1, dt, q);
         let p_lv = self.layout.lv_pressure_pa(&self.fluid, &self.surface_x);
         let v = self.cavity_volume_m3();
@@ -591,8 +649,51 @@ impl<T: Storage> Systole<T> {
         Ok(())
     }
 
+    /// Track the wall's motion and stop as soon as a surface node comes
+    /// within the kernel's half width plus one spacing of a grid face (the
+    /// kernel would then reach the boundary nodes: the side walls or the
+    /// bottom reservoir).
+    fn check_grid_clearance(&mut self) -> Result<(), CouplingError> {
+        let z_low = self
+            .surface_x
+            .iter()
+            .map(|x| x[2])
+            .fold(f64::INFINITY, f64::min);
+        let r_max = self
+            .surface_x
+            .iter()
+            .map(|x| (x[0] * x[0] + x[1] * x[1]).sqrt())
+            .fold(0.0, f64::max);
+        self.apex_descent_max_m = self.apex_descent_max_m.max(self.z_apex_start_m - z_low);
+        self.wall_radius_max_m = self.wall_radius_max_m.max(r_max);
+        let (k, face, clearance) = layout::closest_to_edge(&self.layout.grid, &self.surface_x);
+        self.grid_clearance_min_m = self.grid_clearance_min_m.min(clearance);
+        let needed = (self.setup.kernel.half_width() + 1.0) * self.setup.fluid.dx_m;
+        if clearance < needed {
+            let x = self.surface_x[k];
+            let x0 = self.structure.model.mesh.nodes[self.surface_nodes[k]];
+            let moved = [0, 1, 2]
+                .map(|a| (x[a] - x0[a]).powi(2))
+                .iter()
+                .sum::<f64>()
+                .sqrt();
+            return Err(CouplingError::WallNearGridEdge {
+                step: self.steps,
+                time_s: self.time_s,
+                node: self.surface_nodes[k],
+                position_m: x,
+                face,
+                clearance_m: clearance,
+                needed_m: needed,
+                moved_m: moved,
+            });
+        }
+        Ok(())
+    }
+
     fn record_sample(&mut self, p_ao: f64, p_lv: f64, q: f64) {
         let (rot, _) = self.rotation_deg();
+        self.series.ejected_every_step_m3 = Some(self.outflow_integral_m3);
         self.series.push(Sample {
             time_s: self.time_s,
             lv_pressure_pa: p_lv,
