@@ -84,7 +84,7 @@ fn bad_case_exits_2_and_names_the_key() {
         ),
         (
             "section.toml",
-            "[outlet]\nkind = \"whole_cap\"\n",
+            "[outlet]\nkind = \"orifice\"\norifice_diameter_mm = 22.0\n",
             "",
             "`outlet`",
         ),
