@@ -33,18 +33,14 @@ use lbm::real::Storage;
 use std::time::Instant;
 
 /// Velocity (lattice units) of a stencil node as the forcing reads it: the
-/// fluid's half-force-corrected velocity, and zero at a solid node if the
-/// kernels are restricted to fluid nodes. A solid node's populations are
-/// not a fluid state (after an odd number of steps the AA pattern reads
-/// there the populations streaming into the wall). With restricted kernels
-/// ([`Stencils::restrict_to_fluid`]) a solid node's value has weight zero;
-/// it is set to zero so that nothing non-finite can enter.
-fn stencil_velocity_lattice<T: Storage>(
-    fluid: &Fluid<T>,
-    c: usize,
-    fluid_nodes_only: bool,
-) -> [f64; 3] {
-    if fluid_nodes_only && fluid.is_solid(c) {
+/// fluid's half-force-corrected velocity, and zero at a solid node. A
+/// solid node's populations are not a fluid state (after an odd number of
+/// steps the AA pattern reads there the populations streaming into the
+/// wall). The kernels are restricted to fluid nodes
+/// ([`Stencils::restrict_to_fluid`]), so a solid node's value has weight
+/// zero; it is set to zero so that nothing non-finite can enter.
+fn stencil_velocity_lattice<T: Storage>(fluid: &Fluid<T>, c: usize) -> [f64; 3] {
+    if fluid.is_solid(c) {
         [0.0; 3]
     } else {
         fluid.density_velocity_lattice(c).1
@@ -70,9 +66,6 @@ pub struct ImmersedWall {
     /// Markers whose kernel lay almost all in solid cells at the last
     /// forcing stage (they do not force the fluid).
     pub inactive_markers: usize,
-    /// Kernels restricted to fluid nodes (the default; see
-    /// [`ImmersedWall::with_kernels_on_solid_nodes`]).
-    fluid_nodes_only: bool,
 }
 
 impl ImmersedWall {
@@ -102,22 +95,7 @@ impl ImmersedWall {
             forcing,
             ib_time_s: 0.0,
             inactive_markers: 0,
-            fluid_nodes_only: true,
         })
-    }
-
-    /// Let the kernels reach solid nodes unrestricted, as before the
-    /// restriction: a solid node is read through its populations and its
-    /// share of the force is lost. Kept for the systolic case, whose mass
-    /// balance was measured both ways (the 3.2 mm CI run to 0.08 s:
-    /// displaced 6.01 mL, lattice compression 0.59 mL; outflow 5.68 mL
-    /// unrestricted, 4.82 mL restricted: a residual of -4 % and +10 % of
-    /// the displaced volume). Which treatment of the rim, where the wall
-    /// meets the solid plate, is right is open; the Turek-Hron flag only
-    /// settles with restricted kernels.
-    pub fn with_kernels_on_solid_nodes(mut self) -> Self {
-        self.fluid_nodes_only = false;
-        self
     }
 
     /// The forcing stage for a wall at `vertices_m` moving at
@@ -149,11 +127,9 @@ impl ImmersedWall {
             &mut self.marker_velocity,
         );
         self.stencils.update(&self.grid, &self.markers.position_m)?;
-        if self.fluid_nodes_only {
-            self.inactive_markers = self
-                .stencils
-                .restrict_to_fluid(&self.grid, |c| fluid.is_solid(c));
-        }
+        self.inactive_markers = self
+            .stencils
+            .restrict_to_fluid(&self.grid, |c| fluid.is_solid(c));
         {
             let field = fluid
                 .force_field_lattice_mut()
@@ -179,12 +155,11 @@ impl ImmersedWall {
         let stamp = &mut self.stamp;
         self.step = self.step.wrapping_add(1).max(1);
         let now = self.step;
-        let fluid_nodes_only = self.fluid_nodes_only;
         // each support node once (they are shared by several markers)
         self.stencils.for_each_node(&self.grid, |c| {
             if stamp[c] != now {
                 stamp[c] = now;
-                let u = stencil_velocity_lattice(fluid, c, fluid_nodes_only);
+                let u = stencil_velocity_lattice(fluid, c);
                 for a in 0..3 {
                     velocity[a * n + c] = u[a] * vs;
                 }
@@ -252,10 +227,10 @@ mod tests {
             if step == 1 {
                 assert!(raw[0].abs() > 1e-3, "odd parity: {raw:?}");
             }
-            assert_eq!(stencil_velocity_lattice(&fluid, c, true), [0.0; 3]);
+            assert_eq!(stencil_velocity_lattice(&fluid, c), [0.0; 3]);
             let fluid_cell = fluid.cell_index([1, 1, 1]);
             assert_eq!(
-                stencil_velocity_lattice(&fluid, fluid_cell, true),
+                stencil_velocity_lattice(&fluid, fluid_cell),
                 fluid.density_velocity_lattice(fluid_cell).1
             );
         }

@@ -369,10 +369,7 @@ impl<T: Storage> Systole<T> {
             setup.fluid.dx_m,
             setup.kernel,
             setup.forcing_iterations,
-        )?
-        // the rim's treatment is open (see the method's doc): until it is
-        // settled the systolic case keeps the measured, better-balanced one
-        .with_kernels_on_solid_nodes();
+        )?;
         let coupling = CouplingStep::new(surface_nodes.len(), setup.coupling)?;
         let outlet = Outlet::new([0.0, 0.0, setup.z_cap_m], [0.0, 0.0, 1.0], setup.outlet)?;
         let (ri, hi, zc) = (setup.cavity_radius_m, setup.cavity_depth_m, setup.z_cap_m);
