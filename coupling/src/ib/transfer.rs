@@ -45,9 +45,12 @@ pub struct Stencils {
     weights: Vec<[[f64; MAX_SUPPORT]; 3]>,
     /// $1/W_k$ per marker (0: inactive); 1 until [`Stencils::restrict_to_fluid`].
     inverse_fluid_weight: Vec<f64>,
-    /// $m(\mathbf x)$ per grid node (empty: every node is fluid); valid at
-    /// the current stencils' nodes.
+    /// $m(\mathbf x)$ per grid node, valid at the current stencils' nodes
+    /// when `restricted` (allocated once per grid size, never refilled:
+    /// only stencil nodes are written and read).
     node_weight: Vec<f64>,
+    /// Whether [`Stencils::restrict_to_fluid`] ran since the last update.
+    restricted: bool,
 }
 
 impl Stencils {
@@ -59,6 +62,7 @@ impl Stencils {
             weights: vec![[[0.0; MAX_SUPPORT]; 3]; markers],
             inverse_fluid_weight: vec![1.0; markers],
             node_weight: Vec::new(),
+            restricted: false,
         }
     }
 
@@ -83,7 +87,7 @@ impl Stencils {
             .resize(positions_m.len(), [[0.0; MAX_SUPPORT]; 3]);
         self.inverse_fluid_weight.clear();
         self.inverse_fluid_weight.resize(positions_m.len(), 1.0);
-        self.node_weight.clear();
+        self.restricted = false;
         let support = self.kernel.support();
         for (k, &x) in positions_m.iter().enumerate() {
             let s = grid.grid_coordinates(x);
@@ -121,23 +125,17 @@ impl Stencils {
             self.node_weight.clear();
             self.node_weight.resize(n, 1.0);
         }
+        self.restricted = true;
         let sup = self.kernel.support();
         let mut inactive = 0;
         for k in 0..self.len() {
-            let (nd, w) = (&self.nodes[k], &self.weights[k]);
             let mut fluid_weight = 0.0;
-            for c in 0..sup {
-                for b in 0..sup {
-                    let wbc = w[1][b] * w[2][c];
-                    let row = grid.dims[0] * (nd[1][b] + grid.dims[1] * nd[2][c]);
-                    for a in 0..sup {
-                        let i = row + nd[0][a];
-                        let m = if is_solid(i) { 0.0 } else { 1.0 };
-                        self.node_weight[i] = m;
-                        fluid_weight += m * w[0][a] * wbc;
-                    }
-                }
-            }
+            let node_weight = &mut self.node_weight;
+            for_each_support_node(grid, sup, &self.nodes[k], &self.weights[k], |i, wx, wyz| {
+                let m = if is_solid(i) { 0.0 } else { 1.0 };
+                node_weight[i] = m;
+                fluid_weight += m * wx * wyz;
+            });
             self.inverse_fluid_weight[k] = if fluid_weight >= MIN_FLUID_WEIGHT {
                 1.0 / fluid_weight
             } else {
@@ -157,7 +155,7 @@ impl Stencils {
     /// $m(\mathbf x)$ of node `i` (1 unless restricted).
     #[inline]
     fn node_weight(&self, i: usize) -> f64 {
-        if self.node_weight.is_empty() {
+        if !self.restricted {
             1.0
         } else {
             self.node_weight[i]
@@ -169,15 +167,8 @@ impl Stencils {
     /// marker).
     pub fn for_each_node(&self, grid: &Grid, mut visit: impl FnMut(usize)) {
         let sup = self.kernel.support();
-        for nd in &self.nodes {
-            for c in 0..sup {
-                for b in 0..sup {
-                    let row = grid.dims[0] * (nd[1][b] + grid.dims[1] * nd[2][c]);
-                    for &i in &nd[0][..sup] {
-                        visit(row + i);
-                    }
-                }
-            }
+        for (nd, w) in self.nodes.iter().zip(&self.weights) {
+            for_each_support_node(grid, sup, nd, w, |i, _, _| visit(i));
         }
     }
 
@@ -186,21 +177,14 @@ impl Stencils {
         let n = grid.nodes();
         let sup = self.kernel.support();
         for (k, o) in out.iter_mut().enumerate().take(self.len()) {
-            let (nd, w) = (&self.nodes[k], &self.weights[k]);
+            let inv = self.inverse_fluid_weight[k];
             let mut acc = [0.0; 3];
-            for c in 0..sup {
-                for b in 0..sup {
-                    let wbc = w[1][b] * w[2][c] * self.inverse_fluid_weight[k];
-                    let row = grid.dims[0] * (nd[1][b] + grid.dims[1] * nd[2][c]);
-                    for a in 0..sup {
-                        let i = row + nd[0][a];
-                        let wt = w[0][a] * wbc * self.node_weight(i);
-                        acc[0] += wt * field[i];
-                        acc[1] += wt * field[n + i];
-                        acc[2] += wt * field[2 * n + i];
-                    }
-                }
-            }
+            for_each_support_node(grid, sup, &self.nodes[k], &self.weights[k], |i, wx, wyz| {
+                let wt = wx * (wyz * inv) * self.node_weight(i);
+                acc[0] += wt * field[i];
+                acc[1] += wt * field[n + i];
+                acc[2] += wt * field[2 * n + i];
+            });
             *o = acc;
         }
     }
@@ -229,27 +213,42 @@ impl Stencils {
         let both = !second.is_empty();
         let inv_h3 = 1.0 / grid.cell_volume_m3();
         for (k, f) in forces_n.iter().enumerate().take(self.len()) {
-            let (nd, w) = (&self.nodes[k], &self.weights[k]);
             let fk = f.map(|v| v * inv_h3 * self.inverse_fluid_weight[k]);
             let f1 = fk.map(|v| v * scales[0]);
             let f2 = fk.map(|v| v * scales[1]);
-            for c in 0..sup {
-                for b in 0..sup {
-                    let wbc = w[1][b] * w[2][c];
-                    let row = grid.dims[0] * (nd[1][b] + grid.dims[1] * nd[2][c]);
-                    for a in 0..sup {
-                        let i = row + nd[0][a];
-                        let wt = w[0][a] * wbc * self.node_weight(i);
-                        for d in 0..3 {
-                            first[d * n + i] += wt * f1[d];
-                        }
-                        if both {
-                            for d in 0..3 {
-                                second[d * n + i] += wt * f2[d];
-                            }
-                        }
+            for_each_support_node(grid, sup, &self.nodes[k], &self.weights[k], |i, wx, wyz| {
+                let wt = wx * wyz * self.node_weight(i);
+                for d in 0..3 {
+                    first[d * n + i] += wt * f1[d];
+                }
+                if both {
+                    for d in 0..3 {
+                        second[d * n + i] += wt * f2[d];
                     }
                 }
+            });
+        }
+    }
+}
+
+/// Call `visit(i, w_x, w_yz)` for each node `i` of one marker's tensor
+/// support (`nodes`, `weights` per axis, `sup` slots each), with its kernel
+/// weight $w_x\,w_{yz} = \phi(s_x - i)\,[\phi(s_y - j)\,\phi(s_z - k)]$:
+/// the one loop behind interpolation, spreading and the fluid restriction.
+#[inline(always)]
+fn for_each_support_node(
+    grid: &Grid,
+    sup: usize,
+    nodes: &[[usize; MAX_SUPPORT]; 3],
+    weights: &[[f64; MAX_SUPPORT]; 3],
+    mut visit: impl FnMut(usize, f64, f64),
+) {
+    for c in 0..sup {
+        for b in 0..sup {
+            let wyz = weights[1][b] * weights[2][c];
+            let row = grid.dims[0] * (nodes[1][b] + grid.dims[1] * nodes[2][c]);
+            for a in 0..sup {
+                visit(row + nodes[0][a], weights[0][a], wyz);
             }
         }
     }
@@ -281,17 +280,41 @@ mod tests {
         (g, pts, st)
     }
 
+    /// A random force per marker [N], each component in [-1/2, 1/2).
+    fn random_forces(markers: usize, seed: &mut u64) -> Vec<[f64; 3]> {
+        (0..markers)
+            .map(|_| [0, 1, 2].map(|_| lcg(seed) - 0.5))
+            .collect()
+    }
+
+    /// Spreading `forces` into `f` and interpolating a random field are
+    /// transposes: the grid power equals the marker power.
+    fn assert_transpose(g: &Grid, st: &Stencils, forces: &[[f64; 3]], f: &[f64], seed: &mut u64) {
+        let n = g.nodes();
+        let u: Vec<f64> = (0..3 * n).map(|_| lcg(seed) - 0.5).collect();
+        let mut uk = vec![[0.0; 3]; forces.len()];
+        st.interpolate(g, &u, &mut uk);
+        let grid_power: f64 =
+            f.iter().zip(&u).map(|(a, b)| a * b).sum::<f64>() * g.cell_volume_m3();
+        let marker_power: f64 = forces
+            .iter()
+            .zip(&uk)
+            .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+            .sum();
+        assert!(
+            (grid_power - marker_power).abs() < 1e-12,
+            "{:?}",
+            st.kernel()
+        );
+    }
+
     #[test]
     fn spread_conserves_force_and_is_the_transpose_of_interpolation() {
         for kernel in [Kernel::Peskin4, Kernel::Roma3] {
             let (g, pts, st) = setup(kernel, [false; 3]);
             let n = g.nodes();
             let mut seed = 99;
-            let forces: Vec<[f64; 3]> = pts
-                .iter()
-                .map(|_| [0, 1, 2].map(|_| lcg(&mut seed) - 0.5))
-                .collect();
-            let u: Vec<f64> = (0..3 * n).map(|_| lcg(&mut seed) - 0.5).collect();
+            let forces = random_forces(pts.len(), &mut seed);
             let mut f = vec![0.0; 3 * n];
             st.spread_add(&g, &forces, 1.0, &mut f);
             let h3 = g.cell_volume_m3();
@@ -300,15 +323,7 @@ mod tests {
                 let marker_sum: f64 = forces.iter().map(|v| v[a]).sum();
                 assert!((grid_sum - marker_sum).abs() < 1e-12, "{kernel:?} axis {a}");
             }
-            let mut uk = vec![[0.0; 3]; pts.len()];
-            st.interpolate(&g, &u, &mut uk);
-            let grid_power: f64 = f.iter().zip(&u).map(|(a, b)| a * b).sum::<f64>() * h3;
-            let marker_power: f64 = forces
-                .iter()
-                .zip(&uk)
-                .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
-                .sum();
-            assert!((grid_power - marker_power).abs() < 1e-12, "{kernel:?}");
+            assert_transpose(&g, &st, &forces, &f, &mut seed);
         }
     }
 
@@ -358,10 +373,7 @@ mod tests {
                 "{kernel:?}: {inactive}"
             );
             let mut seed = 5;
-            let forces: Vec<[f64; 3]> = pts
-                .iter()
-                .map(|_| [0, 1, 2].map(|_| lcg(&mut seed) - 0.5))
-                .collect();
+            let forces = random_forces(pts.len(), &mut seed);
             let mut f = vec![0.0; 3 * n];
             st.spread_add(&g, &forces, 1.0, &mut f);
             let h3 = g.cell_volume_m3();
@@ -376,17 +388,9 @@ mod tests {
                     assert_eq!(f[a * n + i], 0.0);
                 }
             }
-            let u: Vec<f64> = (0..3 * n).map(|_| lcg(&mut seed) - 0.5).collect();
-            let mut uk = vec![[0.0; 3]; pts.len()];
-            st.interpolate(&g, &u, &mut uk);
-            let grid_power: f64 = f.iter().zip(&u).map(|(a, b)| a * b).sum::<f64>() * h3;
-            let marker_power: f64 = forces
-                .iter()
-                .zip(&uk)
-                .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
-                .sum();
-            assert!((grid_power - marker_power).abs() < 1e-12, "{kernel:?}");
+            assert_transpose(&g, &st, &forces, &f, &mut seed);
             // uniform velocity in the fluid, garbage in the solid
+            let mut uk = vec![[0.0; 3]; pts.len()];
             let u: Vec<f64> = (0..3 * n)
                 .map(|j| if is_solid(j % n) { 1e3 } else { 0.7 })
                 .collect();

@@ -284,6 +284,42 @@ pub fn closest_to_edge(g: &Grid, surface_m: &[[f64; 3]]) -> (usize, &'static str
     best
 }
 
+/// The wall's smallest distance from a grid face [m] ([`closest_to_edge`]),
+/// or, under `needed_m`, the [`CouplingError::WallNearGridEdge`] fault for
+/// the closest surface node at `step` / `time_s`. `surface_nodes` maps the
+/// surface vertices to mesh nodes, whose reference positions
+/// `reference_m` give how far the node has moved.
+pub fn grid_clearance(
+    g: &Grid,
+    surface_m: &[[f64; 3]],
+    surface_nodes: &[usize],
+    reference_m: &[[f64; 3]],
+    needed_m: f64,
+    step: u64,
+    time_s: f64,
+) -> Result<f64, CouplingError> {
+    let (k, face, clearance) = closest_to_edge(g, surface_m);
+    if clearance >= needed_m {
+        return Ok(clearance);
+    }
+    let (x, x0) = (surface_m[k], reference_m[surface_nodes[k]]);
+    let moved = [0, 1, 2]
+        .map(|a| (x[a] - x0[a]).powi(2))
+        .iter()
+        .sum::<f64>()
+        .sqrt();
+    Err(CouplingError::WallNearGridEdge {
+        step,
+        time_s,
+        node: surface_nodes[k],
+        position_m: x,
+        face,
+        clearance_m: clearance,
+        needed_m,
+        moved_m: moved,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -137,6 +137,13 @@ pub struct SystoleSetup {
 }
 
 impl SystoleSetup {
+    /// The wall's smallest allowed distance from a grid face [m]: the
+    /// kernel's half width plus one spacing (closer, the kernel reaches the
+    /// boundary nodes).
+    pub fn clearance_needed_m(&self) -> f64 {
+        (self.kernel.half_width() + 1.0) * self.fluid.dx_m
+    }
+
     fn validate(&self) -> Result<(), CouplingError> {
         positive("time.end_time_s", self.end_time_s)?;
         positive("time.ramp_time_s", self.ramp_time_s)?;
@@ -341,20 +348,15 @@ impl<T: Storage> Systole<T> {
             .map(|&n| structure.positions()[n])
             .collect();
         let layout = Layout::new(&setup, &surface_x)?;
-        let needed = (setup.kernel.half_width() + 1.0) * setup.fluid.dx_m;
-        let (k, face, clearance) = layout::closest_to_edge(&layout.grid, &surface_x);
-        if clearance < needed {
-            return Err(CouplingError::WallNearGridEdge {
-                step: 0,
-                time_s: 0.0,
-                node: surface_nodes[k],
-                position_m: surface_x[k],
-                face,
-                clearance_m: clearance,
-                needed_m: needed,
-                moved_m: 0.0,
-            });
-        }
+        let clearance = layout::grid_clearance(
+            &layout.grid,
+            &surface_x,
+            &surface_nodes,
+            &structure.model.mesh.nodes,
+            setup.clearance_needed_m(),
+            0,
+            0.0,
+        )?;
         let mut fluid: Fluid<T> = layout.build_fluid(&setup)?;
         // the chamber starts at the aortic pressure, the rest at rest at p = 0
         let p0_ao = setup.aortic.trial_pressure_pa(0.0, setup.fluid.dt_s, 0.0);
@@ -666,28 +668,16 @@ impl<T: Storage> Systole<T> {
             .fold(0.0, f64::max);
         self.apex_descent_max_m = self.apex_descent_max_m.max(self.z_apex_start_m - z_low);
         self.wall_radius_max_m = self.wall_radius_max_m.max(r_max);
-        let (k, face, clearance) = layout::closest_to_edge(&self.layout.grid, &self.surface_x);
+        let clearance = layout::grid_clearance(
+            &self.layout.grid,
+            &self.surface_x,
+            &self.surface_nodes,
+            &self.structure.model.mesh.nodes,
+            self.setup.clearance_needed_m(),
+            self.steps,
+            self.time_s,
+        )?;
         self.grid_clearance_min_m = self.grid_clearance_min_m.min(clearance);
-        let needed = (self.setup.kernel.half_width() + 1.0) * self.setup.fluid.dx_m;
-        if clearance < needed {
-            let x = self.surface_x[k];
-            let x0 = self.structure.model.mesh.nodes[self.surface_nodes[k]];
-            let moved = [0, 1, 2]
-                .map(|a| (x[a] - x0[a]).powi(2))
-                .iter()
-                .sum::<f64>()
-                .sqrt();
-            return Err(CouplingError::WallNearGridEdge {
-                step: self.steps,
-                time_s: self.time_s,
-                node: self.surface_nodes[k],
-                position_m: x,
-                face,
-                clearance_m: clearance,
-                needed_m: needed,
-                moved_m: moved,
-            });
-        }
         Ok(())
     }
 
