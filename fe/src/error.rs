@@ -116,6 +116,12 @@ pub(crate) fn check_range(
     }
 }
 
+/// Checks a Poisson ratio: finite and in $(-1, 1/2)$ (the isotropic
+/// stability range; 1/2 is the incompressible limit, not allowed).
+pub(crate) fn check_poisson_ratio(name: &'static str, value: f64) -> Result<f64, FeError> {
+    check_range(name, value, -1.0, 0.5, false, false, "in (-1, 0.5)")
+}
+
 /// Checks that `value` is finite (any sign).
 pub(crate) fn check_finite(name: &'static str, value: f64) -> Result<f64, FeError> {
     check_range(

@@ -32,7 +32,7 @@
 
 use crate::assembly::global::Pattern;
 use crate::element::quad4;
-use crate::error::{FeError, check_positive, check_range};
+use crate::error::{FeError, check_poisson_ratio, check_positive};
 use crate::model::Model;
 
 /// The shell's size and membrane properties.
@@ -77,15 +77,7 @@ impl ShellSpec {
         check_positive("restraint long_radius_m", self.long_radius_m)?;
         check_positive("restraint thickness_m", self.thickness_m)?;
         check_positive("restraint youngs_modulus_pa", self.youngs_modulus_pa)?;
-        check_range(
-            "restraint poisson_ratio",
-            self.poisson_ratio,
-            -1.0,
-            0.5,
-            false,
-            false,
-            "in (-1, 0.5)",
-        )?;
+        check_poisson_ratio("restraint poisson_ratio", self.poisson_ratio)?;
         Ok(())
     }
 }

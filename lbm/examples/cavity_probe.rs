@@ -9,8 +9,7 @@
 //! few rows across the cavity; `RAMP=T` raises the lid speed as
 //! U sin^2(pi t / 2T) over the first T steps instead of starting it at once.
 use lbm::collision::Operator;
-use lbm::fluid::{Fluid, FluidConfig};
-use lbm::geometry::Shape;
+use lbm::problems::cavity::cavity_fluid;
 
 /// Argument `k`, or `default` when absent; exits with a message when it does
 /// not parse.
@@ -40,25 +39,14 @@ fn main() {
     let every: u64 = arg(&a, 6, 10_000);
     let nu = lid * nodes as f64 / re;
     let n = nodes + 2;
-    let mut cfg = FluidConfig::lattice([n, n, 1], nu, op);
-    cfg.periodic = [false, false, true];
-    let mut f = Fluid::<f64>::new(&cfg).unwrap();
-    f.close_non_periodic_faces();
-    let top = (n - 1) as f64;
     let ramp: u64 = std::env::var("RAMP")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(0);
-    let lid_id = f
-        .add_obstacle(
-            &Shape::Cuboid {
-                min: [0.5, top - 0.5, -1.0],
-                max: [top - 0.5, top + 0.5, 1.0],
-            },
-            [if ramp > 0 { 0.0 } else { lid }, 0.0, 0.0],
-        )
-        .unwrap();
-    f.initialise(|_| (1.0, [0.0; 3]));
+    let (mut f, lid_id) = cavity_fluid(nodes, nu, lid, op).unwrap();
+    if ramp > 0 {
+        f.set_wall_velocity(lid_id, [0.0; 3]).unwrap();
+    }
     let mid = n / 2;
     let dump = std::env::var("DUMP").is_ok();
     while f.time_step() < steps {

@@ -3,8 +3,7 @@
 //! deviation from the linear profile.
 //! `cargo run --release -p lbm --example couette_probe -- GAP NU LID OPERATOR STEPS EVERY [NX]`.
 use lbm::collision::Operator;
-use lbm::fluid::{Fluid, FluidConfig};
-use lbm::geometry::Shape;
+use lbm::problems::couette::{couette_fluid, couette_profile};
 
 /// Argument `k`, or `default` when absent; exits with a message when it does
 /// not parse.
@@ -34,30 +33,11 @@ fn main() {
     let every: u64 = arg(&a, 6, 10_000);
     let nx: usize = arg(&a, 7, 2);
     let n = gap + 2;
-    let mut cfg = FluidConfig::lattice([nx, n, 1], nu, op);
-    cfg.periodic = [true, false, true];
-    let mut f = Fluid::<f64>::new(&cfg).unwrap();
-    f.close_non_periodic_faces();
-    let top = (n - 1) as f64;
-    f.add_obstacle(
-        &Shape::Cuboid {
-            min: [-1.0, top - 0.5, -1.0],
-            max: [nx as f64 + 1.0, top + 0.5, 1.0],
-        },
-        [lid, 0.0, 0.0],
-    )
-    .unwrap();
-    f.initialise(|_| (1.0, [0.0; 3]));
+    let mut f = couette_fluid(op, gap, nx, nu, lid).unwrap();
     while f.time_step() < steps {
         f.run(every).unwrap();
-        let mut worst: f64 = 0.0;
-        let mut prof = Vec::new();
-        for j in 1..n - 1 {
-            let u = f.density_velocity_lattice(f.cell_index([0, j, 0])).1[0] / lid;
-            let exact = (j as f64 - 0.5) / gap as f64;
-            worst = worst.max((u - exact).abs());
-            prof.push(format!("{u:.4}"));
-        }
+        let (profile, worst) = couette_profile(&f, gap, lid);
+        let prof: Vec<String> = profile.iter().map(|u| format!("{u:.4}")).collect();
         let sxy = f.viscous_stress_pa(f.cell_index([0, n / 2, 0]))[3];
         println!(
             "{} step {}: max |u - linear| {worst:.2e}, sigma_xy mid {sxy:.4e} (rho nu U/H = {:.4e}); u {}",

@@ -718,16 +718,8 @@ impl<T: Storage> Fluid<T> {
     /// The stream-collide sweep ([`crate::kernel`]) over the whole grid.
     fn sweep(&mut self, odd: bool) -> ObstacleMomentum {
         let les = self.cw_delta_sq.is_some();
-        let (u_prev, u_next) = if les {
-            let [a, b] = &mut self.velocity;
-            if self.current_velocity == 0 {
-                (a.as_ptr(), b.as_mut_ptr())
-            } else {
-                (b.as_ptr(), a.as_mut_ptr())
-            }
-        } else {
-            (std::ptr::null(), std::ptr::null_mut())
-        };
+        let (u_prev, u_next) =
+            crate::kernel::velocity_buffers(&mut self.velocity, self.current_velocity, les);
         let sweep = Sweep {
             pops: self.pops.as_mut_ptr(),
             n: self.n,

@@ -557,6 +557,25 @@ impl Simd {
     }
 }
 
+/// Pointers into the double-buffered WALE velocity field: the previous
+/// step's (`velocity[current]`, read for the gradients) and the other one
+/// (written by this sweep); both null when `les` is off.
+pub(crate) fn velocity_buffers<T>(
+    velocity: &mut [Vec<T>; 2],
+    current: usize,
+    les: bool,
+) -> (*const T, *mut T) {
+    if !les {
+        return (std::ptr::null(), std::ptr::null_mut());
+    }
+    let [a, b] = velocity;
+    if current == 0 {
+        (a.as_ptr(), b.as_mut_ptr())
+    } else {
+        (b.as_ptr(), a.as_mut_ptr())
+    }
+}
+
 /// One sweep over all rows in parallel; returns the momentum given to each
 /// obstacle. Called through [`Storage::sweep`], so that it is compiled in
 /// this crate once per precision.

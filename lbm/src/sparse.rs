@@ -370,16 +370,8 @@ impl<T: Storage> SparseFluid<T> {
         if odd {
             acc = self.bounce(true);
         }
-        let (u_prev, u_next) = if les {
-            let [a, b] = &mut self.velocity;
-            if self.current_velocity == 0 {
-                (a.as_ptr(), b.as_mut_ptr())
-            } else {
-                (b.as_ptr(), a.as_mut_ptr())
-            }
-        } else {
-            (std::ptr::null(), std::ptr::null_mut())
-        };
+        let (u_prev, u_next) =
+            crate::kernel::velocity_buffers(&mut self.velocity, self.current_velocity, les);
         let s = SparseSweep {
             pops: self.pops.as_mut_ptr(),
             nf: self.nf,

@@ -3,35 +3,17 @@
 //! lid-driven cavity at Re 1000 on a coarse grid.
 
 use lbm::Operator;
-use lbm::fluid::{Fluid, FluidConfig};
-use lbm::geometry::Shape;
 use lbm::problems::cavity;
+use lbm::problems::couette::{couette_fluid, couette_profile};
 
 /// Steady plane Couette flow between a still wall and a wall moving at U,
 /// `gap` fluid nodes, half-way walls: u(y) = U (y / H) exactly, and the shear
 /// stress rho nu U / H, whatever the operator.
 fn couette(op: Operator, gap: usize, nu: f64, lid: f64, steps: u64) -> (f64, f64) {
     let n = gap + 2;
-    let mut cfg = FluidConfig::lattice([2, n, 1], nu, op);
-    cfg.periodic = [true, false, true];
-    let mut f = Fluid::<f64>::new(&cfg).unwrap();
-    f.close_non_periodic_faces();
-    let top = (n - 1) as f64;
-    f.add_obstacle(
-        &Shape::Cuboid {
-            min: [-1.0, top - 0.5, -1.0],
-            max: [3.0, top + 0.5, 1.0],
-        },
-        [lid, 0.0, 0.0],
-    )
-    .unwrap();
-    f.initialise(|_| (1.0, [0.0; 3]));
+    let mut f = couette_fluid(op, gap, 2, nu, lid).unwrap();
     f.run(steps).unwrap();
-    let mut worst: f64 = 0.0;
-    for j in 1..n - 1 {
-        let u = f.density_velocity_lattice(f.cell_index([0, j, 0])).1[0] / lid;
-        worst = worst.max((u - (j as f64 - 0.5) / gap as f64).abs());
-    }
+    let (_, worst) = couette_profile(&f, gap, lid);
     let shear = f.viscous_stress_pa(f.cell_index([0, n / 2, 0]))[3];
     let exact = nu * lid / gap as f64;
     (worst, (shear - exact).abs() / exact)

@@ -36,7 +36,7 @@
 pub mod guccione;
 pub mod neo_hookean;
 
-use crate::error::{FeError, check_positive, check_range};
+use crate::error::{FeError, check_poisson_ratio, check_positive, check_range};
 
 pub use guccione::Guccione;
 pub use neo_hookean::NeoHookean;
@@ -128,15 +128,7 @@ impl MaterialSpec {
                 density_kg_m3,
             } => {
                 check_positive("youngs_modulus_pa", youngs_modulus_pa)?;
-                check_range(
-                    "poisson_ratio",
-                    poisson_ratio,
-                    -1.0,
-                    0.5,
-                    false,
-                    false,
-                    "in (-1, 0.5)",
-                )?;
+                check_poisson_ratio("poisson_ratio", poisson_ratio)?;
                 check_positive("density_kg_m3", density_kg_m3)?;
                 let mu = youngs_modulus_pa / (2.0 * (1.0 + poisson_ratio));
                 let k = youngs_modulus_pa / (3.0 * (1.0 - 2.0 * poisson_ratio));

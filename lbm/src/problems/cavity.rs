@@ -55,6 +55,32 @@ pub struct Cavity {
     pub steps: u64,
 }
 
+/// The cavity at rest: `nodes` fluid nodes per side, lattice viscosity `nu`,
+/// the lid (returned obstacle id) moving at `lid`.
+pub fn cavity_fluid(
+    nodes: usize,
+    nu: f64,
+    lid: f64,
+    operator: Operator,
+) -> Result<(Fluid<f64>, usize), LbmError> {
+    let n = nodes + 2;
+    let mut cfg = FluidConfig::lattice([n, n, 1], nu, operator);
+    cfg.periodic = [false, false, true];
+    cfg.fault_check_interval = 1000;
+    let mut f = Fluid::<f64>::new(&cfg)?;
+    f.close_non_periodic_faces();
+    let top = (n - 1) as f64;
+    let lid_id = f.add_obstacle(
+        &Shape::Cuboid {
+            min: [0.5, top - 0.5, -1.0],
+            max: [top - 0.5, top + 0.5, 1.0],
+        },
+        [lid, 0.0, 0.0],
+    )?;
+    f.initialise(|_| (1.0, [0.0; 3]));
+    Ok((f, lid_id))
+}
+
 /// Run the cavity at `reynolds` (100 or 1000) with `nodes` fluid nodes per
 /// side and lid speed `lid` (lattice).
 pub fn cavity(
@@ -77,22 +103,7 @@ pub fn cavity(
         .into());
     };
     let l = nodes as f64;
-    let nu = lid * l / reynolds;
-    let n = nodes + 2;
-    let mut cfg = FluidConfig::lattice([n, n, 1], nu, operator);
-    cfg.periodic = [false, false, true];
-    cfg.fault_check_interval = 1000;
-    let mut f = Fluid::<f64>::new(&cfg)?;
-    f.close_non_periodic_faces();
-    let top = (n - 1) as f64;
-    f.add_obstacle(
-        &Shape::Cuboid {
-            min: [0.5, top - 0.5, -1.0],
-            max: [top - 0.5, top + 0.5, 1.0],
-        },
-        [lid, 0.0, 0.0],
-    )?;
-    f.initialise(|_| (1.0, [0.0; 3]));
+    let (mut f, _) = cavity_fluid(nodes, lid * l / reynolds, lid, operator)?;
     // sample u(x = 1/2, y) and v(x, y = 1/2): lattice coordinate p = 1/2 + s L
     let sample = |f: &Fluid<f64>, along_y: bool, s: f64| -> f64 {
         let p = 0.5 + s * l;

@@ -4,6 +4,7 @@
 //! registers them (quick and `--full` sizes).
 
 pub mod cavity;
+pub mod couette;
 pub mod poiseuille;
 pub mod schaefer_turek;
 pub mod taylor_green;
