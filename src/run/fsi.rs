@@ -396,9 +396,14 @@ fn run_typed<T: Storage>(
         ("rotation_sd_deg".into(), rot_sd),
         (
             "low_velocity_fraction_pct".into(),
-            100.0 * sys.low_velocity_at_peak,
+            100.0 * sys.peak_ejection.low_velocity_fraction,
         ),
-        ("peak_outflow_time_s".into(), sys.peak_outflow_time_s),
+        ("peak_ejection_time_s".into(), sys.peak_ejection.time_s),
+        (
+            "low_velocity_fraction_peak_outflow_pct".into(),
+            100.0 * sys.peak_outflow.low_velocity_fraction,
+        ),
+        ("peak_outflow_time_s".into(), sys.peak_outflow.time_s),
         (
             "low_velocity_fraction_end_pct".into(),
             100.0 * sys.low_velocity_series.last().map_or(f64::NAN, |v| v.1),
@@ -467,7 +472,14 @@ fn write_summary<T: Storage>(
         "peak_ejection_speed_histogram".into(),
         serde_json::json!({
             "bin_width_m_s": coupling::systole::HISTOGRAM_BIN_M_S,
-            "counts": sys.peak_histogram,
+            "counts": sys.peak_ejection.speed_histogram,
+        }),
+    );
+    m.insert(
+        "peak_outflow_speed_histogram".into(),
+        serde_json::json!({
+            "bin_width_m_s": coupling::systole::HISTOGRAM_BIN_M_S,
+            "counts": sys.peak_outflow.speed_histogram,
         }),
     );
     let hist = sys.coupling_history();

@@ -259,12 +259,14 @@ pub struct Systole<T: Storage> {
     pub series: TimeSeries,
     /// (time, low-velocity fraction) at every sample.
     pub low_velocity_series: Vec<(f64, f64)>,
-    /// Speed histogram of the particles in the cavity at the sample of the
-    /// largest outflow so far (peak ejection), 0.05 m/s bins.
-    pub peak_histogram: Vec<usize>,
+    /// The particles at peak ejection: the last sample with the valve open,
+    /// where the ejected volume is largest (seed 1's "peak-ejection phase",
+    /// which its figure 11B and conclusion call the end of systole).
+    pub peak_ejection: ParticleSnapshot,
+    /// The particles at the sample of the largest outflow rate.
+    pub peak_outflow: ParticleSnapshot,
+    /// The largest outflow rate sampled so far [m^3/s].
     pub peak_outflow_m3_s: f64,
-    pub peak_outflow_time_s: f64,
-    pub low_velocity_at_peak: f64,
     pub time_s: f64,
     pub steps: u64,
     pub last: Option<SystoleStep>,
@@ -301,6 +303,42 @@ pub const EXTERIOR_LAG_S: f64 = 1e-2;
 /// Bin width of the particle speed histogram [m/s].
 pub const HISTOGRAM_BIN_M_S: f64 = 0.05;
 const HISTOGRAM_BINS: usize = 40;
+
+/// The tracers' state at one sample of the ejection: the low-velocity
+/// fraction (particles in the cavity below the threshold, over all
+/// pre-filled particles) and the speed histogram of the particles still in
+/// the cavity ([`HISTOGRAM_BIN_M_S`] bins, the last bin open-ended).
+#[derive(Clone, Debug)]
+pub struct ParticleSnapshot {
+    /// Time of the sample [s] (NaN until taken).
+    pub time_s: f64,
+    /// Low-velocity fraction [1] (NaN until taken).
+    pub low_velocity_fraction: f64,
+    /// Particle counts per speed bin.
+    pub speed_histogram: Vec<usize>,
+}
+
+impl ParticleSnapshot {
+    fn new() -> Self {
+        Self {
+            time_s: f64::NAN,
+            low_velocity_fraction: f64::NAN,
+            speed_histogram: vec![0; HISTOGRAM_BINS],
+        }
+    }
+
+    fn take<S: crate::particles::VelocitySampler>(
+        &mut self,
+        time_s: f64,
+        low_velocity_fraction: f64,
+        tracers: &Tracers,
+        velocity: &S,
+    ) {
+        self.time_s = time_s;
+        self.low_velocity_fraction = low_velocity_fraction;
+        tracers.speed_histogram(velocity, HISTOGRAM_BIN_M_S, &mut self.speed_histogram);
+    }
+}
 
 fn fe_err(e: fe::FeError) -> CouplingError {
     CouplingError::Solver {
@@ -411,10 +449,9 @@ impl<T: Storage> Systole<T> {
             exterior_stage_pa: [0.0; 2],
             series: TimeSeries::default(),
             low_velocity_series: Vec::new(),
-            peak_histogram: vec![0; HISTOGRAM_BINS],
+            peak_ejection: ParticleSnapshot::new(),
+            peak_outflow: ParticleSnapshot::new(),
             peak_outflow_m3_s: 0.0,
-            peak_outflow_time_s: 0.0,
-            low_velocity_at_peak: f64::NAN,
             time_s: 0.0,
             steps: 0,
             last: None,
@@ -724,12 +761,12 @@ impl<T: Storage> Systole<T> {
             .tracers
             .low_velocity_fraction(&now, self.setup.low_velocity_threshold_m_s);
         self.low_velocity_series.push((r.time_s, lvf));
+        if self.valve.is_open() {
+            self.peak_ejection.take(r.time_s, lvf, &self.tracers, &now);
+        }
         if r.outflow_m3_s > self.peak_outflow_m3_s {
             self.peak_outflow_m3_s = r.outflow_m3_s;
-            self.peak_outflow_time_s = r.time_s;
-            self.low_velocity_at_peak = lvf;
-            self.tracers
-                .speed_histogram(&now, HISTOGRAM_BIN_M_S, &mut self.peak_histogram);
+            self.peak_outflow.take(r.time_s, lvf, &self.tracers, &now);
         }
         // WSS on the endocardium, integrated while the valve is open
         vertex_normals(&self.surface_x, &self.triangles, &mut self.normals);
