@@ -62,10 +62,28 @@ impl PipeSetup {
     }
 
     /// The Womersley CI case: $\alpha = 4$, $R = 8h$ (Stokes layer
-    /// $\sqrt2 R/\alpha = 2.8h$). Measured TAWSS over the 4th period: mean
-    /// -2.4 %, worst vertex 4.3 %, OSI 0.498 at $R = 8h$; mean +2.6 %, worst
-    /// vertex 4.1 % at $R = 12h$. The per-vertex figure misses the 3 %
-    /// target (see the `ib-womersley` validate problem).
+    /// $\sqrt2 R/\alpha = 2.8h$). Measured TAWSS over the 4th period
+    /// (`cargo run --release -p coupling --example ib_womersley_resolution
+    /// -- 8 12 16 24`), mean error / worst vertex / OSI:
+    ///
+    /// | R | mean | worst vertex | OSI |
+    /// |---|---|---|---|
+    /// | 8 h | -2.45 % | 4.30 % | 0.498 |
+    /// | 12 h | +2.64 % | 4.07 % | 0.499 |
+    /// | 16 h | +3.60 % | 4.84 % | 0.499 |
+    /// | 24 h | +3.28 % | 4.46 % | 0.500 |
+    ///
+    /// The error does not fall with resolution as one effect: it is two of
+    /// opposite sign. The linear two-probe extrapolation (probes 2.5 h and
+    /// 3.5 h from the wall) of the exact Womersley stress
+    /// $\propto J_1(\Lambda r/R)$ under-reads the amplitude by 13.1, 5.2,
+    /// 2.4 and 0.65 % at these radii (computed from the analytic profile);
+    /// the remainder, +10.6, +7.8, +6.0 and +3.9 %, is close to
+    /// $0.94\,h/R$: a first-order offset of the diffuse wall's effective
+    /// position, which the steady Poiseuille WSS does not see (its stress
+    /// is linear in $r$ whatever the wall's position). The 8 h mean passes
+    /// by the cancellation; the worst vertex misses the 3 % target at every
+    /// radius tried (see the `ib-womersley` validate problem).
     pub fn womersley_quick() -> Self {
         PipeSetup {
             womersley_alpha: Some(4.0),
