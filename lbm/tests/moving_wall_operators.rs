@@ -1,10 +1,10 @@
 //! Moving-wall bounce-back with each operator near tau = 1/2 (tau 0.519, the
-//! lattice values of the Re 1000 cavity): plane Couette flow, and the
-//! lid-driven cavity at Re 1000 on a coarse grid.
+//! lattice values of the Re 1000 cavity): plane Couette flow, a grid-scale
+//! perturbation of it, and the lid-driven cavity at Re 1000 on a coarse grid.
 
-use lbm::Operator;
 use lbm::problems::cavity;
 use lbm::problems::couette::{couette_fluid, couette_profile};
+use lbm::{Fluid, Operator};
 
 /// Steady plane Couette flow between a still wall and a wall moving at U,
 /// `gap` fluid nodes, half-way walls: u(y) = U (y / H) exactly, and the shear
@@ -37,6 +37,62 @@ fn couette_is_linear_with_the_nominal_wall_shear_for_every_operator() {
     }
 }
 
+/// Amplitude of the grid-scale (Nyquist, $k_x = \pi$) mode of $u_x$ along
+/// the x-row `j`, in units of `lid`: $|\sum_i (-1)^i u_x(i, j)| / (n_x U)$.
+fn nyquist_amplitude(f: &Fluid<f64>, nx: usize, j: usize, lid: f64) -> f64 {
+    let s: f64 = (0..nx)
+        .map(|i| {
+            let u = f.density_velocity_lattice(f.cell_index([i, j, 0])).1[0];
+            if i % 2 == 0 { u } else { -u }
+        })
+        .sum();
+    s.abs() / (nx as f64 * lid)
+}
+
+/// Plane Couette flow (16 nodes across, 16 along, nu 0.0064, U 0.1: tau
+/// 0.519) started from its exact profile plus a checkerboard
+/// $\pm 10^{-6} U$ in both velocity components; returns the Nyquist amplitude
+/// in the row next to the moving wall after 3,000 steps, over the seed
+/// amplitude. Above 1 the grid-scale mode grows: a linear instability.
+fn checkerboard_growth_next_to_moving_wall(op: Operator) -> f64 {
+    let (gap, nx, nu, lid) = (16, 16, 0.0064, 0.1);
+    let seed = 1e-6 * lid;
+    let mut f = couette_fluid(op, gap, nx, nu, lid).unwrap();
+    // lattice units: the position in metres is the node index
+    f.initialise(|p| {
+        let (i, j) = (p[0].round() as usize, p[1].round() as usize);
+        let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
+        let y = (j as f64 - 0.5) / gap as f64;
+        (1.0, [lid * y + seed * sign, seed * sign, 0.0])
+    });
+    f.run(3000).unwrap();
+    nyquist_amplitude(&f, nx, gap, lid) / (seed / lid)
+}
+
+#[test]
+fn checkerboard_next_to_a_moving_wall_decays_with_bgk_and_trt() {
+    for op in [Operator::Bgk, Operator::Trt] {
+        let growth = checkerboard_growth_next_to_moving_wall(op);
+        eprintln!(
+            "{}: Nyquist amplitude x {growth:.2e} in 3000 steps",
+            op.name()
+        );
+        assert!(growth < 1.0, "{}: grows by {growth:.2e}", op.name());
+    }
+}
+
+/// Fails today (2026-12-13): rr's grid-scale mode next to a bounce-back
+/// wall grows from 1e-6 U to O(U) within 1,000 steps (x ~1e5 in 3,000).
+/// This is the mode that wrecks the cavity under the lid (lbm/README.md,
+/// "rr in the cavity").
+#[test]
+#[ignore = "open: rr has a growing grid-scale mode next to bounce-back walls with tangential flow (lbm/README.md)"]
+fn checkerboard_next_to_a_moving_wall_decays_with_rr() {
+    let growth = checkerboard_growth_next_to_moving_wall(Operator::RecursiveRegularized);
+    eprintln!("rr: Nyquist amplitude x {growth:.2e} in 3000 steps");
+    assert!(growth < 1.0, "rr: grows by {growth:.2e}");
+}
+
 /// Re 1000 at 64^2 with lid 0.1 (nu 0.0064, tau 0.519), compared with Ghia
 /// et al.; 5 % of U allows for the coarse grid (TRT: 1.8 % u, 1.1 % v).
 fn cavity_re1000_coarse(op: Operator) {
@@ -61,12 +117,15 @@ fn cavity_re1000_coarse_trt_follows_ghia() {
     cavity_re1000_coarse(Operator::Trt);
 }
 
-/// Fails today (2026-12-13): the regularized operator, like BGK, develops a
-/// grid-scale oscillation in the row under the lid, starting at the
-/// downstream lid corner within ~300 steps, and the flow under the lid runs
-/// against the lid (u error 1.01 U). See lbm/README.md, "rr in the cavity".
+/// Fails today (2026-12-13): the regularized operator develops a grid-scale
+/// oscillation in the row under the lid, seen first at the downstream lid
+/// corner within ~300 steps, and the flow under the lid runs against the lid
+/// (u error 1.02 U). The cause is not the corner: it is the growing
+/// grid-scale mode of `checkerboard_next_to_a_moving_wall_decays_with_rr`;
+/// holding the lid still in its two end cells changes nothing (u error
+/// 1.01 U), nor does WALE (0.95 U). See lbm/README.md, "rr in the cavity".
 #[test]
-#[ignore = "open: rr is unstable at the lid corners near tau = 1/2 (lbm/README.md)"]
+#[ignore = "open: rr has a growing grid-scale mode next to bounce-back walls with tangential flow (lbm/README.md)"]
 fn cavity_re1000_coarse_rr_follows_ghia() {
     cavity_re1000_coarse(Operator::RecursiveRegularized);
 }
