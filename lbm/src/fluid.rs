@@ -744,17 +744,28 @@ impl<T: Storage> Fluid<T> {
 
     // ----- reading the state between steps ----------------------------------
 
-    /// Slot holding the pre-collision population `i` of cell `c` for the
-    /// next step, and the moving-wall term a read adds to it.
+    /// Slot holding the pre-collision population `i` of cell `c` (at
+    /// `ijk`) for the next step, and the moving-wall term a read adds to it.
+    /// After an even number of steps that is slot `i` of the cell; after an
+    /// odd number, slot $\bar i$ of the neighbour $\mathbf x - \mathbf c_i$, or
+    /// the cell's own slot `i` plus the wall term if that neighbour is solid.
     #[inline]
-    fn pre_collision_slot(&self, c: usize, i: usize) -> (usize, f64) {
+    fn pre_collision_slot(&self, c: usize, ijk: [usize; 3], i: usize) -> (usize, f64) {
         if self.time_step.is_multiple_of(2) {
             return (i * self.n + c, 0.0);
         }
-        let p = self.cell_ijk(c);
         let j = OPP[i];
-        let q = [0, 1, 2]
-            .map(|a| (p[a] as isize + C[j][a] as isize).rem_euclid(self.dims[a] as isize) as usize);
+        // one step along c_j with wrap-around (|c_j| <= 1: one compare per axis)
+        let q = [0, 1, 2].map(|a| {
+            let d = self.dims[a];
+            match C[j][a] {
+                -1 if ijk[a] == 0 => d - 1,
+                -1 => ijk[a] - 1,
+                1 if ijk[a] + 1 == d => 0,
+                1 => ijk[a] + 1,
+                _ => ijk[a],
+            }
+        });
         let m = self.cell_index(q);
         if self.kind[m] == kind::SOLID {
             let uw = self.wall_velocity[self.obstacle[m] as usize];
@@ -769,17 +780,19 @@ impl<T: Storage> Fluid<T> {
 
     /// Shifted pre-collision populations $\tilde f_i = f_i - w_i$ of a cell.
     pub fn populations(&self, c: usize) -> [f64; Q] {
+        let ijk = self.cell_ijk(c);
         let mut f = [0.0; Q];
         for (i, fi) in f.iter_mut().enumerate() {
-            let (s, corr) = self.pre_collision_slot(c, i);
+            let (s, corr) = self.pre_collision_slot(c, ijk, i);
             *fi = self.pops[s].to_f64() + corr;
         }
         f
     }
 
     fn set_populations(&mut self, c: usize, f: &[f64; Q]) {
+        let ijk = self.cell_ijk(c);
         for (i, fi) in f.iter().enumerate() {
-            let (s, corr) = self.pre_collision_slot(c, i);
+            let (s, corr) = self.pre_collision_slot(c, ijk, i);
             self.pops[s] = T::from_f64(fi - corr);
         }
     }
