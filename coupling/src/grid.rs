@@ -7,6 +7,7 @@
 //! tensor field is six blocks in the order xx yy zz xy xz yz.
 
 use crate::error::{CouplingError, positive};
+use rayon::prelude::*;
 
 /// Geometry of a uniform node grid.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,6 +99,29 @@ impl Grid {
         } else {
             None
         }
+    }
+
+    /// Nodes per $z$ plane, $n_x n_y$ (plane $z$ holds the nodes
+    /// $z\,n_x n_y .. (z + 1)\,n_x n_y$ of each block).
+    pub fn plane_len(&self) -> usize {
+        self.dims[0] * self.dims[1]
+    }
+
+    /// The $z$ planes of a 3-block vector field, in parallel: item $z$ is
+    /// the plane's slice of the x, y and z blocks (disjoint for distinct
+    /// planes, so each plane's task writes its own nodes).
+    pub fn planes_mut<'a>(
+        &self,
+        field: &'a mut [f64],
+    ) -> impl IndexedParallelIterator<Item = [&'a mut [f64]; 3]> + use<'a> {
+        let n = self.nodes();
+        let (x, rest) = field[..3 * n].split_at_mut(n);
+        let (y, z) = rest.split_at_mut(n);
+        let pl = self.plane_len();
+        x.par_chunks_mut(pl)
+            .zip(y.par_chunks_mut(pl))
+            .zip(z.par_chunks_mut(pl))
+            .map(|((x, y), z)| [x, y, z])
     }
 
     /// Trilinear interpolation of the `blocks`-component field `field`

@@ -28,6 +28,7 @@
 use crate::delta::{Kernel, MAX_SUPPORT};
 use crate::error::CouplingError;
 use crate::grid::Grid;
+use rayon::prelude::*;
 
 /// The smallest fluid share $W_k$ of a kernel for its marker to take part in
 /// the forcing. A marker on a flat solid face has $W_k \approx 1/2$; below
@@ -35,7 +36,30 @@ use crate::grid::Grid;
 /// force density on the few fluid nodes left.
 pub const MIN_FLUID_WEIGHT: f64 = 0.25;
 
-/// Per-marker kernel support: node indices and 1D weights per axis.
+/// Every support slot fluid: $m = 1$ on all $4^3$ nodes.
+const ALL_FLUID: u64 = u64::MAX;
+
+/// Bit of the support slot `(a, b, c)` (x, y, z) in a fluid mask.
+#[inline(always)]
+fn slot_bit(a: usize, b: usize, c: usize) -> u32 {
+    (a + MAX_SUPPORT * (b + MAX_SUPPORT * c)) as u32
+}
+
+/// Per-marker kernel support: node indices and 1D weights per axis, the
+/// fluid restriction, and the markers and distinct nodes of each $z$
+/// plane of the grid.
+///
+/// Everything here is computed once per marker configuration
+/// ([`Stencils::update`], [`Stencils::restrict_to_fluid`]) and reused by
+/// every interpolation and spreading of the forcing iterations.
+///
+/// **Parallel and deterministic.** Interpolation runs over markers in
+/// parallel (each marker's sum is its own). Spreading runs over the $z$
+/// planes of the grid in parallel: a plane's task adds the contributions of
+/// the markers whose support reaches it, in increasing marker order, so
+/// every node receives its terms in the order of a serial loop over the
+/// markers; the result is the serial one bit for bit, whatever the number
+/// of threads.
 #[derive(Debug, Clone, Default)]
 pub struct Stencils {
     kernel: Kernel,
@@ -45,12 +69,23 @@ pub struct Stencils {
     weights: Vec<[[f64; MAX_SUPPORT]; 3]>,
     /// $1/W_k$ per marker (0: inactive); 1 until [`Stencils::restrict_to_fluid`].
     inverse_fluid_weight: Vec<f64>,
-    /// $m(\mathbf x)$ per grid node, valid at the current stencils' nodes
-    /// when `restricted` (allocated once per grid size, never refilled:
-    /// only stencil nodes are written and read).
-    node_weight: Vec<f64>,
-    /// Whether [`Stencils::restrict_to_fluid`] ran since the last update.
-    restricted: bool,
+    /// $m(\mathbf x)$ of each support node of each marker, bit
+    /// $a + 4(b + 4c)$ for slot $(a, b, c)$; all ones until
+    /// [`Stencils::restrict_to_fluid`].
+    fluid_mask: Vec<u64>,
+    /// Nodes per $z$ plane, $n_x n_y$.
+    plane_len: usize,
+    /// Markers reaching each $z$ plane: `plane_markers[plane_start[z]..plane_start[z + 1]]`,
+    /// each entry `MAX_SUPPORT * k + c` (marker `k`, its z slot `c`), in increasing `k`.
+    plane_start: Vec<usize>,
+    plane_markers: Vec<u32>,
+    /// Distinct support nodes of plane `z` (index within the plane, in
+    /// order of first visit): `support[z * plane_len..][..support_count[z]]`.
+    support: Vec<u32>,
+    support_count: Vec<usize>,
+    /// Per node: the value of `generation` when it was last listed in `support`.
+    stamp: Vec<u32>,
+    generation: u32,
 }
 
 impl Stencils {
@@ -61,8 +96,8 @@ impl Stencils {
             nodes: vec![[[0; MAX_SUPPORT]; 3]; markers],
             weights: vec![[[0.0; MAX_SUPPORT]; 3]; markers],
             inverse_fluid_weight: vec![1.0; markers],
-            node_weight: Vec::new(),
-            restricted: false,
+            fluid_mask: vec![ALL_FLUID; markers],
+            ..Default::default()
         }
     }
 
@@ -80,70 +115,170 @@ impl Stencils {
 
     /// Recompute the stencils for marker positions [m]. A marker whose
     /// support leaves a non-periodic axis, or a non-finite position, is an
-    /// error. Reuses the buffers (allocates only if the count grew).
+    /// error (the lowest such marker is reported). Reuses the buffers
+    /// (allocates only if the marker count or the grid grew).
     pub fn update(&mut self, grid: &Grid, positions_m: &[[f64; 3]]) -> Result<(), CouplingError> {
-        self.nodes.resize(positions_m.len(), [[0; MAX_SUPPORT]; 3]);
-        self.weights
-            .resize(positions_m.len(), [[0.0; MAX_SUPPORT]; 3]);
+        let nm = positions_m.len();
+        self.nodes.resize(nm, [[0; MAX_SUPPORT]; 3]);
+        self.weights.resize(nm, [[0.0; MAX_SUPPORT]; 3]);
         self.inverse_fluid_weight.clear();
-        self.inverse_fluid_weight.resize(positions_m.len(), 1.0);
-        self.restricted = false;
-        let support = self.kernel.support();
-        for (k, &x) in positions_m.iter().enumerate() {
-            let s = grid.grid_coordinates(x);
-            for a in 0..3 {
-                if !s[a].is_finite() {
-                    return Err(CouplingError::NotFinite {
-                        name: "marker position",
-                        index: k,
-                        value: x[a],
-                    });
+        self.inverse_fluid_weight.resize(nm, 1.0);
+        self.fluid_mask.clear();
+        self.fluid_mask.resize(nm, ALL_FLUID);
+        let kernel = self.kernel;
+        let support = kernel.support();
+        let bad = self
+            .nodes
+            .par_iter_mut()
+            .zip(self.weights.par_iter_mut())
+            .zip(positions_m.par_iter())
+            .enumerate()
+            .with_min_len(64)
+            .find_map_first(|(k, ((nodes, weights), &x))| {
+                let s = grid.grid_coordinates(x);
+                for a in 0..3 {
+                    if !s[a].is_finite() {
+                        return Some(CouplingError::NotFinite {
+                            name: "marker position",
+                            index: k,
+                            value: x[a],
+                        });
+                    }
+                    let (first, w) = kernel.weights(s[a]);
+                    weights[a] = w;
+                    for m in 0..support {
+                        match grid.wrap(a, first + m as i64) {
+                            Some(i) => nodes[a][m] = i,
+                            None => {
+                                return Some(CouplingError::MarkerOutsideGrid {
+                                    marker: k,
+                                    position_m: x,
+                                    axis: a,
+                                });
+                            }
+                        }
+                    }
                 }
-                let (first, w) = self.kernel.weights(s[a]);
-                self.weights[k][a] = w;
-                for m in 0..support {
-                    self.nodes[k][a][m] =
-                        grid.wrap(a, first + m as i64)
-                            .ok_or(CouplingError::MarkerOutsideGrid {
-                                marker: k,
-                                position_m: x,
-                                axis: a,
-                            })?;
-                }
+                None
+            });
+        if let Some(e) = bad {
+            return Err(e);
+        }
+        self.index_planes(grid);
+        Ok(())
+    }
+
+    /// The markers of each $z$ plane (a counting sort, stable in the marker
+    /// index) and the distinct support nodes of each plane (in parallel
+    /// over planes: a plane's stamps and list are its own).
+    fn index_planes(&mut self, grid: &Grid) {
+        let nz = grid.dims[2];
+        let pl = grid.plane_len();
+        let sup = self.kernel.support();
+        self.plane_len = pl;
+        self.plane_start.clear();
+        self.plane_start.resize(nz + 1, 0);
+        for nd in &self.nodes {
+            for &z in &nd[2][..sup] {
+                self.plane_start[z + 1] += 1;
             }
         }
-        Ok(())
+        for z in 0..nz {
+            self.plane_start[z + 1] += self.plane_start[z];
+        }
+        self.plane_markers.resize(self.plane_start[nz], 0);
+        let mut cursor = std::mem::take(&mut self.support_count);
+        cursor.clear();
+        cursor.extend_from_slice(&self.plane_start[..nz]);
+        for (k, nd) in self.nodes.iter().enumerate() {
+            for (c, &z) in nd[2][..sup].iter().enumerate() {
+                self.plane_markers[cursor[z]] = (MAX_SUPPORT * k + c) as u32;
+                cursor[z] += 1;
+            }
+        }
+        self.support_count = cursor;
+        // distinct nodes per plane
+        let n = grid.nodes();
+        if self.stamp.len() != n {
+            self.stamp.clear();
+            self.stamp.resize(n, 0);
+            self.support.clear();
+            self.support.resize(n, 0);
+            self.generation = 0;
+        }
+        self.generation = self.generation.wrapping_add(1).max(1);
+        let now = self.generation;
+        let (nodes, plane_start, plane_markers) =
+            (&self.nodes, &self.plane_start, &self.plane_markers);
+        let nx = grid.dims[0];
+        self.stamp
+            .par_chunks_mut(pl)
+            .zip(self.support.par_chunks_mut(pl))
+            .zip(self.support_count.par_iter_mut())
+            .enumerate()
+            .for_each(|(z, ((stamp, list), count))| {
+                *count = 0;
+                for &e in &plane_markers[plane_start[z]..plane_start[z + 1]] {
+                    let nd = &nodes[e as usize / MAX_SUPPORT];
+                    for &y in &nd[1][..sup] {
+                        for &x in &nd[0][..sup] {
+                            let local = x + nx * y;
+                            if stamp[local] != now {
+                                stamp[local] = now;
+                                list[*count] = local as u32;
+                                *count += 1;
+                            }
+                        }
+                    }
+                }
+            });
     }
 
     /// Restrict the kernels of the current stencils to the nodes where
     /// `is_solid` is false (see the module doc). Returns the number of
-    /// inactive markers. Call after [`Stencils::update`]; reuses its
-    /// buffers (allocates the node weights once per grid size).
-    pub fn restrict_to_fluid(&mut self, grid: &Grid, is_solid: impl Fn(usize) -> bool) -> usize {
-        let n = grid.nodes();
-        if self.node_weight.len() != n {
-            self.node_weight.clear();
-            self.node_weight.resize(n, 1.0);
+    /// inactive markers. Call after [`Stencils::update`].
+    pub fn restrict_to_fluid(
+        &mut self,
+        grid: &Grid,
+        is_solid: impl Fn(usize) -> bool + Sync,
+    ) -> usize {
+        match self.kernel {
+            Kernel::Peskin4 => self.restrict_with::<4>(grid, is_solid),
+            Kernel::Roma3 => self.restrict_with::<3>(grid, is_solid),
         }
-        self.restricted = true;
-        let sup = self.kernel.support();
-        let mut inactive = 0;
-        for k in 0..self.len() {
-            let mut fluid_weight = 0.0;
-            let node_weight = &mut self.node_weight;
-            for_each_support_node(grid, sup, &self.nodes[k], &self.weights[k], |i, wx, wyz| {
-                let m = if is_solid(i) { 0.0 } else { 1.0 };
-                node_weight[i] = m;
-                fluid_weight += m * wx * wyz;
-            });
-            self.inverse_fluid_weight[k] = if fluid_weight >= MIN_FLUID_WEIGHT {
-                1.0 / fluid_weight
-            } else {
-                inactive += 1;
-                0.0
-            };
-        }
-        inactive
+    }
+
+    /// [`Stencils::restrict_to_fluid`] for a kernel of `SUP` nodes per axis.
+    fn restrict_with<const SUP: usize>(
+        &mut self,
+        grid: &Grid,
+        is_solid: impl Fn(usize) -> bool + Sync,
+    ) -> usize {
+        self.nodes
+            .par_iter()
+            .zip(self.weights.par_iter())
+            .zip(self.fluid_mask.par_iter_mut())
+            .zip(self.inverse_fluid_weight.par_iter_mut())
+            .with_min_len(64)
+            .map(|(((nodes, weights), mask), inverse)| {
+                let mut fluid_weight = 0.0;
+                *mask = 0;
+                for_each_support_node::<SUP>(grid, nodes, weights, |i, bit, wx, wyz| {
+                    let m = if is_solid(i) { 0.0 } else { 1.0 };
+                    if m == 1.0 {
+                        *mask |= 1 << bit;
+                    }
+                    fluid_weight += m * wx * wyz;
+                });
+                if fluid_weight >= MIN_FLUID_WEIGHT {
+                    *inverse = 1.0 / fluid_weight;
+                    0
+                } else {
+                    *inverse = 0.0;
+                    1
+                }
+            })
+            .sum()
     }
 
     /// Whether marker `k` takes part in the forcing (see
@@ -152,41 +287,45 @@ impl Stencils {
         self.inverse_fluid_weight[k] > 0.0
     }
 
-    /// $m(\mathbf x)$ of node `i` (1 unless restricted).
-    #[inline]
-    fn node_weight(&self, i: usize) -> f64 {
-        if !self.restricted {
-            1.0
-        } else {
-            self.node_weight[i]
-        }
+    /// The distinct support nodes of all markers in $z$ plane `z`, as
+    /// indices within the plane (node $z\,n_x n_y + i$).
+    pub fn plane_support(&self, z: usize) -> &[u32] {
+        let count = self.support_count.get(z).copied().unwrap_or(0);
+        &self.support[z * self.plane_len..][..count]
     }
 
-    /// Call `visit` with the linear index of every node of every marker's
-    /// support (a node shared by several markers is visited once per
-    /// marker).
-    pub fn for_each_node(&self, grid: &Grid, mut visit: impl FnMut(usize)) {
-        let sup = self.kernel.support();
-        for (nd, w) in self.nodes.iter().zip(&self.weights) {
-            for_each_support_node(grid, sup, nd, w, |i, _, _| visit(i));
-        }
-    }
-
-    /// $\mathbf U_k$ from a 3-block field (same units as the field).
+    /// $\mathbf U_k$ from a 3-block field (same units as the field), in
+    /// parallel over markers.
     pub fn interpolate(&self, grid: &Grid, field: &[f64], out: &mut [[f64; 3]]) {
-        let n = grid.nodes();
-        let sup = self.kernel.support();
-        for (k, o) in out.iter_mut().enumerate().take(self.len()) {
-            let inv = self.inverse_fluid_weight[k];
-            let mut acc = [0.0; 3];
-            for_each_support_node(grid, sup, &self.nodes[k], &self.weights[k], |i, wx, wyz| {
-                let wt = wx * (wyz * inv) * self.node_weight(i);
-                acc[0] += wt * field[i];
-                acc[1] += wt * field[n + i];
-                acc[2] += wt * field[2 * n + i];
-            });
-            *o = acc;
+        match self.kernel {
+            Kernel::Peskin4 => self.interpolate_with::<4>(grid, field, out),
+            Kernel::Roma3 => self.interpolate_with::<3>(grid, field, out),
         }
+    }
+
+    /// [`Stencils::interpolate`] for a kernel of `SUP` nodes per axis.
+    fn interpolate_with<const SUP: usize>(&self, grid: &Grid, field: &[f64], out: &mut [[f64; 3]]) {
+        let n = grid.nodes();
+        let (fx, rest) = field[..3 * n].split_at(n);
+        let (fy, fz) = rest.split_at(n);
+        let len = self.len();
+        out[..len]
+            .par_iter_mut()
+            .zip(self.nodes.par_iter())
+            .zip(self.weights.par_iter())
+            .zip(self.fluid_mask.par_iter())
+            .zip(self.inverse_fluid_weight.par_iter())
+            .with_min_len(64)
+            .for_each(|((((o, nodes), weights), &mask), &inv)| {
+                let mut acc = [0.0; 3];
+                for_each_support_node::<SUP>(grid, nodes, weights, |i, bit, wx, wyz| {
+                    let wt = wx * (wyz * inv) * fluid_share(mask, bit);
+                    acc[0] += wt * fx[i];
+                    acc[1] += wt * fy[i];
+                    acc[2] += wt * fz[i];
+                });
+                *o = acc;
+            });
     }
 
     /// Add $\mathbf f = \sum_k \mathbf F_k \delta_h$ [N/m³] for marker forces
@@ -199,7 +338,8 @@ impl Stencils {
     /// [`Stencils::spread_add`] into two fields in one pass over the
     /// stencils: `first` scaled by `scales[0]`, `second` (if not empty) by
     /// `scales[1]` (the direct forcing moves the force field and the
-    /// velocity estimate together).
+    /// velocity estimate together). In parallel over $z$ planes, in the
+    /// serial order per node (see [`Stencils`]).
     pub fn spread_add_pair(
         &self,
         grid: &Grid,
@@ -208,47 +348,106 @@ impl Stencils {
         first: &mut [f64],
         second: &mut [f64],
     ) {
-        let n = grid.nodes();
-        let sup = self.kernel.support();
-        let both = !second.is_empty();
+        assert_eq!(self.plane_len, grid.plane_len(), "stencils of another grid");
+        assert!(forces_n.len() >= self.len(), "one force per marker");
+        match self.kernel {
+            Kernel::Peskin4 => self.spread_planes::<4>(grid, forces_n, scales, first, second),
+            Kernel::Roma3 => self.spread_planes::<3>(grid, forces_n, scales, first, second),
+        }
+    }
+
+    /// [`Stencils::spread_add_pair`] for a kernel of `SUP` nodes per axis:
+    /// the $z$ planes in parallel.
+    fn spread_planes<const SUP: usize>(
+        &self,
+        grid: &Grid,
+        forces_n: &[[f64; 3]],
+        scales: [f64; 2],
+        first: &mut [f64],
+        second: &mut [f64],
+    ) {
+        if second.is_empty() {
+            grid.planes_mut(first).enumerate().for_each(|(z, f)| {
+                let none: [&mut [f64]; 3] = [&mut [], &mut [], &mut []];
+                self.spread_plane::<SUP, false>(grid, z, forces_n, scales, f, none)
+            });
+        } else {
+            grid.planes_mut(first)
+                .zip(grid.planes_mut(second))
+                .enumerate()
+                .for_each(|(z, (f, s))| {
+                    self.spread_plane::<SUP, true>(grid, z, forces_n, scales, f, s)
+                });
+        }
+    }
+
+    /// The spreading into $z$ plane `z` (that plane's slices of the blocks
+    /// of the two fields; `second` only if `BOTH`): the markers reaching it
+    /// in increasing order, each over its support nodes in the plane.
+    fn spread_plane<const SUP: usize, const BOTH: bool>(
+        &self,
+        grid: &Grid,
+        z: usize,
+        forces_n: &[[f64; 3]],
+        scales: [f64; 2],
+        first: [&mut [f64]; 3],
+        second: [&mut [f64]; 3],
+    ) {
+        let nx = grid.dims[0];
         let inv_h3 = 1.0 / grid.cell_volume_m3();
-        for (k, f) in forces_n.iter().enumerate().take(self.len()) {
-            let fk = f.map(|v| v * inv_h3 * self.inverse_fluid_weight[k]);
-            let f1 = fk.map(|v| v * scales[0]);
-            let f2 = fk.map(|v| v * scales[1]);
-            for_each_support_node(grid, sup, &self.nodes[k], &self.weights[k], |i, wx, wyz| {
-                let wt = wx * wyz * self.node_weight(i);
-                for d in 0..3 {
-                    first[d * n + i] += wt * f1[d];
-                }
-                if both {
-                    for d in 0..3 {
-                        second[d * n + i] += wt * f2[d];
+        let [f0, f1, f2] = first;
+        let [s0, s1, s2] = second;
+        for &e in &self.plane_markers[self.plane_start[z]..self.plane_start[z + 1]] {
+            let (k, c) = (e as usize / MAX_SUPPORT, e as usize % MAX_SUPPORT);
+            let (nodes, weights, mask) = (&self.nodes[k], &self.weights[k], self.fluid_mask[k]);
+            let fk = forces_n[k].map(|v| v * inv_h3 * self.inverse_fluid_weight[k]);
+            let g1 = fk.map(|v| v * scales[0]);
+            let g2 = fk.map(|v| v * scales[1]);
+            for b in 0..SUP {
+                let wyz = weights[1][b] * weights[2][c];
+                let row = nx * nodes[1][b];
+                for a in 0..SUP {
+                    let i = row + nodes[0][a];
+                    let wt = weights[0][a] * wyz * fluid_share(mask, slot_bit(a, b, c));
+                    f0[i] += wt * g1[0];
+                    f1[i] += wt * g1[1];
+                    f2[i] += wt * g1[2];
+                    if BOTH {
+                        s0[i] += wt * g2[0];
+                        s1[i] += wt * g2[1];
+                        s2[i] += wt * g2[2];
                     }
                 }
-            });
+            }
         }
     }
 }
 
-/// Call `visit(i, w_x, w_yz)` for each node `i` of one marker's tensor
-/// support (`nodes`, `weights` per axis, `sup` slots each), with its kernel
-/// weight $w_x\,w_{yz} = \phi(s_x - i)\,[\phi(s_y - j)\,\phi(s_z - k)]$:
-/// the one loop behind interpolation, spreading and the fluid restriction.
+/// $m(\mathbf x) \in \{0, 1\}$ of support slot `bit` from a fluid mask.
 #[inline(always)]
-fn for_each_support_node(
+fn fluid_share(mask: u64, bit: u32) -> f64 {
+    ((mask >> bit) & 1) as f64
+}
+
+/// Call `visit(i, bit, w_x, w_yz)` for each node `i` of one marker's tensor
+/// support (`nodes`, `weights` per axis, `SUP` slots each), with its slot's
+/// bit in the fluid mask and its kernel weight
+/// $w_x\,w_{yz} = \phi(s_x - i)\,[\phi(s_y - j)\,\phi(s_z - k)]$:
+/// the one loop behind interpolation and the fluid restriction (spreading
+/// runs the same loop a plane at a time, [`Stencils::spread_plane`]).
+#[inline(always)]
+fn for_each_support_node<const SUP: usize>(
     grid: &Grid,
-    sup: usize,
     nodes: &[[usize; MAX_SUPPORT]; 3],
     weights: &[[f64; MAX_SUPPORT]; 3],
-    mut visit: impl FnMut(usize, f64, f64),
+    mut visit: impl FnMut(usize, u32, f64, f64),
 ) {
-    for c in 0..sup {
-        for b in 0..sup {
+    for c in 0..SUP {
+        for b in 0..SUP {
             let wyz = weights[1][b] * weights[2][c];
             let row = grid.dims[0] * (nodes[1][b] + grid.dims[1] * nodes[2][c]);
-            for a in 0..sup {
-                visit(row + nodes[0][a], weights[0][a], wyz);
+            for a in 0..SUP {
+                visit(row + nodes[0][a], slot_bit(a, b, c), weights[0][a], wyz);
             }
         }
     }

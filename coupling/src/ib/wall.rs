@@ -30,6 +30,7 @@ use crate::error::CouplingError;
 use crate::grid::Grid;
 use lbm::Fluid;
 use lbm::real::Storage;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Velocity (lattice units) of a stencil node as the forcing reads it: the
@@ -52,15 +53,18 @@ pub struct ImmersedWall {
     pub grid: Grid,
     pub triangles: Vec<[usize; 3]>,
     pub markers: MarkerSet,
-    pub stencils: Stencils,
+    /// The stencils of the last forcing stage (only [`ImmersedWall::apply`]
+    /// updates them: their support is where the wall wrote the force).
+    stencils: Stencils,
     pub forcing: DirectForcing,
     /// Marker target velocities [m/s].
     marker_velocity: Vec<[f64; 3]>,
     /// Velocity scratch (3 blocks) [m/s], valid only at stencil nodes.
     velocity: Vec<f64>,
-    /// Step stamp per node: the node's velocity was read this step.
-    stamp: Vec<u32>,
-    step: u32,
+    /// Whether the fluid's force field is zero outside the stencils'
+    /// support: the last forcing stage ran to its end without a
+    /// background field. The next one then clears only that support.
+    force_only_on_support: bool,
     /// Seconds spent in the forcing stage since construction.
     pub ib_time_s: f64,
     /// Markers whose kernel lay almost all in solid cells at the last
@@ -88,8 +92,7 @@ impl ImmersedWall {
             triangles: triangles.to_vec(),
             marker_velocity: vec![[0.0; 3]; markers.len()],
             velocity: vec![0.0; 3 * grid.nodes()],
-            stamp: vec![0; grid.nodes()],
-            step: 0,
+            force_only_on_support: false,
             markers,
             stencils,
             forcing,
@@ -98,11 +101,22 @@ impl ImmersedWall {
         })
     }
 
+    /// The stencils of the last forcing stage.
+    pub fn stencils(&self) -> &Stencils {
+        &self.stencils
+    }
+
     /// The forcing stage for a wall at `vertices_m` moving at
     /// `vertex_velocity_m_s`; leaves the force in `fluid`'s force field.
     /// `background` (3 blocks, lattice units), if given, is a non-IB force
     /// field the step also applies (it is in the field while the predicted
     /// velocity is read, so the forcing accounts for it).
+    ///
+    /// Without a background the field is zero but at the wall's support.
+    /// Only the nodes the last stage wrote are cleared (the whole field
+    /// after a background, an error, or at the first stage), so the field
+    /// must be the one this wall forced last and nobody else may write it
+    /// between two stages.
     pub fn apply<T: Storage>(
         &mut self,
         fluid: &mut Fluid<T>,
@@ -126,10 +140,6 @@ impl ImmersedWall {
             vertex_velocity_m_s,
             &mut self.marker_velocity,
         );
-        self.stencils.update(&self.grid, &self.markers.position_m)?;
-        self.inactive_markers = self
-            .stencils
-            .restrict_to_fluid(&self.grid, |c| fluid.is_solid(c));
         {
             let field = fluid
                 .force_field_lattice_mut()
@@ -147,24 +157,46 @@ impl ImmersedWall {
                         expected: field.len(),
                     });
                 }
-                None => field.iter_mut().for_each(|f| *f = 0.0),
+                None if self.force_only_on_support => {
+                    let (stencils, pl) = (&self.stencils, self.grid.plane_len());
+                    self.grid
+                        .planes_mut(field)
+                        .enumerate()
+                        .for_each(|(z, [fx, fy, fz])| {
+                            for &i in stencils.plane_support(z) {
+                                let i = i as usize;
+                                debug_assert!(i < pl);
+                                fx[i] = 0.0;
+                                fy[i] = 0.0;
+                                fz[i] = 0.0;
+                            }
+                        });
+                }
+                None => field.par_iter_mut().for_each(|f| *f = 0.0),
             }
         }
+        self.force_only_on_support = false;
+        self.stencils.update(&self.grid, &self.markers.position_m)?;
+        let solid = &*fluid;
+        self.inactive_markers = self
+            .stencils
+            .restrict_to_fluid(&self.grid, |c| solid.is_solid(c));
+        // the predicted velocity at each distinct support node, in
+        // parallel over z planes (each plane's nodes are its own)
         let vs = units.velocity_m_s();
-        let velocity = &mut self.velocity;
-        let stamp = &mut self.stamp;
-        self.step = self.step.wrapping_add(1).max(1);
-        let now = self.step;
-        // each support node once (they are shared by several markers)
-        self.stencils.for_each_node(&self.grid, |c| {
-            if stamp[c] != now {
-                stamp[c] = now;
-                let u = stencil_velocity_lattice(fluid, c);
-                for a in 0..3 {
-                    velocity[a * n + c] = u[a] * vs;
+        let (stencils, pl) = (&self.stencils, self.grid.plane_len());
+        self.grid
+            .planes_mut(&mut self.velocity)
+            .enumerate()
+            .for_each(|(z, [vx, vy, vz])| {
+                for &i in stencils.plane_support(z) {
+                    let i = i as usize;
+                    let u = stencil_velocity_lattice(solid, z * pl + i);
+                    vx[i] = u[0] * vs;
+                    vy[i] = u[1] * vs;
+                    vz[i] = u[2] * vs;
                 }
-            }
-        });
+            });
         let beta = units.dt_s / (2.0 * units.density_kg_m3);
         let field = fluid.force_field_lattice_mut().expect("checked above");
         let report = self.forcing.apply(
@@ -177,6 +209,7 @@ impl ImmersedWall {
             &mut self.velocity,
             field,
         )?;
+        self.force_only_on_support = background.is_none();
         self.ib_time_s += t0.elapsed().as_secs_f64();
         Ok(report)
     }
