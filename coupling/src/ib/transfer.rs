@@ -620,4 +620,65 @@ mod tests {
         let e = st.update(&g, &[[f64::NAN, 2.0, 2.5]]).unwrap_err();
         assert!(matches!(e, CouplingError::NotFinite { .. }));
     }
+
+    /// The plane-parallel spreading and the marker-parallel interpolation
+    /// give the same bits on one and on three threads (markers of
+    /// neighbouring planes share nodes; a periodic axis shorter than the
+    /// support visits a node twice per marker), and each plane lists every
+    /// support node once.
+    #[test]
+    fn transfer_is_the_same_on_any_number_of_threads() {
+        for (dims, periodic) in [([12, 10, 9], [false; 3]), ([5, 4, 3], [true; 3])] {
+            let g = Grid::new([0.0; 3], 1e-3, dims, periodic).unwrap();
+            let n = g.nodes();
+            let mut seed = 11;
+            let pts: Vec<[f64; 3]> = (0..400)
+                .map(|_| {
+                    [0, 1, 2].map(|a| {
+                        let span = if periodic[a] {
+                            dims[a] as f64
+                        } else {
+                            dims[a] as f64 - 5.0
+                        };
+                        1e-3 * (if periodic[a] { 0.0 } else { 2.5 } + span * lcg(&mut seed))
+                    })
+                })
+                .collect();
+            let forces = random_forces(pts.len(), &mut seed);
+            let u: Vec<f64> = (0..3 * n).map(|_| lcg(&mut seed) - 0.5).collect();
+            let run = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                pool.install(|| {
+                    let mut st = Stencils::with_capacity(Kernel::Peskin4, pts.len());
+                    st.update(&g, &pts).unwrap();
+                    st.restrict_to_fluid(&g, |i| i % 13 == 0);
+                    let mut distinct = std::collections::BTreeSet::new();
+                    for z in 0..dims[2] {
+                        for &i in st.plane_support(z) {
+                            assert!(distinct.insert(z * g.plane_len() + i as usize));
+                        }
+                    }
+                    let mut reached = std::collections::BTreeSet::new();
+                    for (nodes, weights) in st.nodes.iter().zip(&st.weights) {
+                        for_each_support_node::<4>(&g, nodes, weights, |i, _, _, _| {
+                            reached.insert(i);
+                        });
+                    }
+                    assert_eq!(reached, distinct);
+                    let mut f = vec![0.0; 3 * n];
+                    let mut v = u.clone();
+                    st.spread_add_pair(&g, &forces, [0.5, 2.0], &mut f, &mut v);
+                    let mut uk = vec![[0.0; 3]; pts.len()];
+                    st.interpolate(&g, &v, &mut uk);
+                    (f, v, uk)
+                })
+            };
+            let (a, b) = (run(1), run(3));
+            assert!(a.0.iter().any(|&x| x != 0.0));
+            assert!(a.0 == b.0 && a.1 == b.1 && a.2 == b.2, "{dims:?}");
+        }
+    }
 }
