@@ -146,9 +146,9 @@ impl Stencils {
                     }
                     let (first, w) = kernel.weights(s[a]);
                     weights[a] = w;
-                    for m in 0..support {
+                    for (m, node) in nodes[a][..support].iter_mut().enumerate() {
                         match grid.wrap(a, first + m as i64) {
-                            Some(i) => nodes[a][m] = i,
+                            Some(i) => *node = i,
                             None => {
                                 return Some(CouplingError::MarkerOutsideGrid {
                                     marker: k,
