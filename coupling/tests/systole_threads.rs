@@ -35,10 +35,10 @@ fn run_on(threads: usize, steps: usize) -> Vec<u64> {
             let (rho, u) = s.fluid.density_velocity_lattice(c);
             bits.extend([rho, u[0], u[1], u[2]].map(f64::to_bits));
         }
-        for x in s.structure.positions() {
+        for &x in s.structure.positions() {
             bits.extend(x.map(f64::to_bits));
         }
-        for f in &s.wall.forcing.marker_force_n {
+        for &f in &s.wall.forcing.marker_force_n {
             bits.extend(f.map(f64::to_bits));
         }
         bits
