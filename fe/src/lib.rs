@@ -86,6 +86,7 @@
 pub mod actuator;
 pub mod assembly;
 pub mod cavity;
+pub mod convergence;
 pub mod element;
 pub mod error;
 pub mod markers;

@@ -589,6 +589,20 @@ pub mod presets {
         )
     }
 
+    /// Seed 1's optimized design (`cases/seed1_optimized.toml`): 3 x 3DMcK
+    /// endocardial helices at -60 deg (seed 1: "a negative angle") and 3
+    /// 2DMcK rings mid-wall.
+    pub fn seed1_optimized(mesh: LvMesh, s: f64, cavity: CavityMode) -> Myocardium {
+        seed1(
+            mesh,
+            vec![
+                family("endo", mckibben_3d(s), -60.0, 3),
+                family("mid", flat_mckibben(s), 0.0, 3),
+            ],
+            cavity,
+        )
+    }
+
     /// Seed 0's PAM: E = 1.78 MPa, 5 mm diameter, density 450 kg/m^3
     /// (given); nu = 0.3 chosen; free strains axial -s, transverse +s.
     pub fn seed0_pam(s: f64) -> ActuatorType {

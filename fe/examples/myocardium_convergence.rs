@@ -1,0 +1,43 @@
+//! Prints one resolution level of seed 1's optimized or endo + mid design
+//! (s = 0.3116, the cases' calibrated value): dLVV, dLVP, sub-apical
+//! rotation, captured actuator volume and wall time. The registered study is
+//! `systole validate myocardium-convergence` (this is the measurement aid).
+//! Usage: myocardium_convergence optimized|endo_mid NC NL NT M
+use fe::StaticSettings;
+use fe::convergence::{Resolution, run_level};
+use fe::myocardium::{CavityMode, LvMesh, presets};
+
+fn main() {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    let n = |i: usize, d: usize| a.get(i).map_or(d, |v| v.parse().expect("integer"));
+    let mesh = LvMesh {
+        circumferential: n(1, 24),
+        longitudinal: n(2, 10),
+        transmural: n(3, 3),
+    };
+    let s = 0.3116;
+    let design = match a.first().map(String::as_str) {
+        Some("endo_mid") => presets::seed1_endo_mid(mesh, s, CavityMode::NoLoad),
+        _ => presets::seed1_optimized(mesh, s, CavityMode::NoLoad),
+    };
+    let res = Resolution {
+        mesh,
+        subsamples: n(4, 3),
+    };
+    let r = run_level(&design, res, 2.4e6, &StaticSettings::default()).expect("solve");
+    println!(
+        "{} {}x{}x{} m={} ({} el): dLVV {:.3} %  dLVP {:.3} mmHg  rot {:.3} +- {:.3} deg  captured {:.4}  {:.1} s",
+        a.first().map_or("optimized", String::as_str),
+        mesh.circumferential,
+        mesh.longitudinal,
+        mesh.transmural,
+        res.subsamples,
+        r.elements,
+        r.dlvv_percent,
+        r.dlvp_mmhg,
+        r.rotation_mean_deg,
+        r.rotation_sd_deg,
+        r.captured_fraction,
+        r.wall_seconds
+    );
+}

@@ -1,0 +1,154 @@
+//! Resolution studies of the myocardium model: how dLVV, dLVP, the
+//! sub-apical rotation and the captured actuator volume change as the mesh
+//! or the actuator-membership sub-sampling is refined, and the observed
+//! order and Richardson extrapolation of such a sequence.
+//!
+//! A level is one [`Resolution`] (mesh divisions and sub-points per Gauss
+//! octant, $m^3$ per Gauss point, see [`crate::actuator::embed`]). Every
+//! level runs the design twice, as the cases do: no-load (dLVV, rotation)
+//! and blocked with the fluid's bulk modulus (dLVP).
+//!
+//! # Observed order with unequal refinement ratios
+//!
+//! For three levels of size $h_1 > h_2 > h_3$ with values $f_i = f^* + C h_i^p$
+//! the ratio of successive differences fixes $p$:
+//!
+//! $$ r = \frac{f_1 - f_2}{f_2 - f_3} = \frac{h_1^p - h_2^p}{h_2^p - h_3^p}, $$
+//!
+//! solved for $p$ by bisection (the right side rises monotonically with $p$);
+//! then $f^* = f_3 + (f_3 - f_2)\,h_3^p / (h_2^p - h_3^p)$. A sequence whose
+//! differences change sign ($r \le 0$, oscillating) or whose order falls
+//! outside $[0.1, 8]$ has no estimate ([`richardson`] returns `None`).
+
+use crate::error::FeError;
+use crate::myocardium::{CavityMode, LvMesh, Myocardium};
+use crate::solver::statics::StaticSettings;
+
+/// One level of a resolution study.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resolution {
+    pub mesh: LvMesh,
+    /// Sub-points per direction per Gauss-point octant (m; m^3 per point).
+    pub subsamples: usize,
+}
+
+/// The measured quantities of one level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelResult {
+    pub resolution: Resolution,
+    pub elements: usize,
+    /// No-load volume reduction [% of the undeformed cavity].
+    pub dlvv_percent: f64,
+    /// Blocked cavity pressure [mmHg].
+    pub dlvp_mmhg: f64,
+    /// Sub-apical (first marker plane) rotation, no-load, mean and SD [deg].
+    pub rotation_mean_deg: f64,
+    pub rotation_sd_deg: f64,
+    /// Captured / nominal actuator volume, summed over all actuators.
+    pub captured_fraction: f64,
+    /// Wall time of both solves and both set-ups [s].
+    pub wall_seconds: f64,
+}
+
+/// Runs `design` at `resolution`: no-load then blocked with `bulk_modulus_pa`.
+pub fn run_level(
+    design: &Myocardium,
+    resolution: Resolution,
+    bulk_modulus_pa: f64,
+    settings: &StaticSettings,
+) -> Result<LevelResult, FeError> {
+    let start = std::time::Instant::now();
+    let at = |cavity| Myocardium {
+        mesh: resolution.mesh,
+        subsamples: resolution.subsamples,
+        cavity,
+        ..design.clone()
+    };
+    let (built, free) = at(CavityMode::NoLoad).run(settings)?;
+    let (_, blocked) = at(CavityMode::Blocked { bulk_modulus_pa }).run(settings)?;
+    let captured: f64 = built.embed.captured_volume_m3.iter().sum();
+    let nominal: f64 = built.embed.nominal_volume_m3.iter().sum();
+    let rotation = free.rotations.first().ok_or(FeError::InvalidParameter {
+        name: "marker_planes (count)",
+        value: 0.0,
+        allowed: "at least one marker plane (the sub-apical rotation)",
+    })?;
+    Ok(LevelResult {
+        resolution,
+        elements: built.model.mesh.elements.len(),
+        dlvv_percent: free.dlvv_percent,
+        dlvp_mmhg: blocked.dlvp_mmhg,
+        rotation_mean_deg: rotation.mean_deg,
+        rotation_sd_deg: rotation.sd_deg,
+        captured_fraction: captured / nominal,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Observed order and extrapolated value of a three-level sequence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Richardson {
+    pub order: f64,
+    pub extrapolated: f64,
+}
+
+/// Observed order and Richardson extrapolation of values `f` at sizes `h`
+/// (strictly decreasing, positive); `None` for an oscillating or stagnant
+/// sequence or an order outside [0.1, 8] (see the module docs).
+pub fn richardson(h: [f64; 3], f: [f64; 3]) -> Option<Richardson> {
+    if !(h[0] > h[1] && h[1] > h[2] && h[2] > 0.0) || f.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let (d12, d23) = (f[0] - f[1], f[1] - f[2]);
+    if d23 == 0.0 || d12 == 0.0 {
+        return None;
+    }
+    let r = d12 / d23;
+    if r <= 0.0 {
+        return None;
+    }
+    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p)) - r;
+    let (lo, hi) = (0.1, 8.0);
+    if g(lo) > 0.0 || g(hi) < 0.0 {
+        return None;
+    }
+    let p = crate::verification::bisect(g, lo, hi);
+    let (a, b) = (h[1].powf(p), h[2].powf(p));
+    Some(Richardson {
+        order: p,
+        extrapolated: f[2] + (f[2] - f[1]) * b / (a - b),
+    })
+}
+
+/// Characteristic element size of a level relative to one element per wall
+/// [1]: $N_e^{-1/3}$ (the LV meshes refine all three directions together).
+pub fn mesh_size(mesh: &LvMesh) -> f64 {
+    ((mesh.circumferential * mesh.longitudinal * mesh.transmural) as f64).powf(-1.0 / 3.0)
+}
+
+/// Sub-cell size of the membership sampling relative to a Gauss octant: 1/m.
+pub fn subsample_size(subsamples: usize) -> f64 {
+    1.0 / subsamples as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn richardson_recovers_order_and_limit_with_unequal_ratios() {
+        let h: [f64; 3] = [1.0 / 24.0, 1.0 / 32.0, 1.0 / 48.0];
+        let f = h.map(|x| 3.0 - 40.0 * x.powf(1.7));
+        let r = richardson(h, f).expect("monotone");
+        assert!((r.order - 1.7).abs() < 1e-9, "{r:?}");
+        assert!((r.extrapolated - 3.0).abs() < 1e-9, "{r:?}");
+    }
+
+    #[test]
+    fn richardson_refuses_oscillation_and_bad_sizes() {
+        let h = [0.3, 0.2, 0.1];
+        assert!(richardson(h, [1.0, 2.0, 1.5]).is_none());
+        assert!(richardson([0.1, 0.2, 0.3], [1.0, 2.0, 2.5]).is_none());
+        assert!(richardson(h, [1.0, f64::NAN, 2.0]).is_none());
+    }
+}
