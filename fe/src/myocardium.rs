@@ -436,8 +436,10 @@ impl BuiltMyocardium {
 pub mod presets {
     use super::*;
 
-    /// Mesh of the cases: converged to 0.2 % in blocked dLVP and 4.5 % in
-    /// no-load dLVV against 48 x 20 x 6 for the control design.
+    /// Mesh of the cases. For the control design (rings only, s = 0.25) it
+    /// is within 0.2 % (blocked dLVP) and 4.5 % (no-load dLVV) of 48 x 20 x 6;
+    /// for the helical designs see the actuator-resolution study in
+    /// cases/README.md (`systole validate myocardium-convergence`).
     pub const CASE_MESH: LvMesh = LvMesh {
         circumferential: 32,
         longitudinal: 14,

@@ -66,7 +66,10 @@ fn helical_count_up_raises_rotation() {
 
 /// Seed 1 finds dLVV and dLVP falling as helical actuators are added
 /// (crowding pushes them outward). This model does not reproduce it: on the
-/// CI mesh N = 3 -> 6 gives dLVV 12.3 -> 19.0 % and dLVP 29 -> 59 mmHg.
+/// CI mesh N = 3 -> 6 gives dLVV 12.3 -> 19.0 % and dLVP 29 -> 59 mmHg, and
+/// the rise persists with N = 9, 12, with 125 sub-points and with
+/// contraction only, and N = 3 on the case mesh matches the CI mesh
+/// (cases/README.md, "Helical count up"; `fe/examples/myocardium_helical.rs`).
 #[test]
 #[ignore = "not reproduced: dLVV and dLVP rise with the helical count here (see the doc comment)"]
 fn helical_count_up_lowers_volume_and_pressure() {
