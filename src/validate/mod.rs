@@ -116,6 +116,7 @@ pub fn registry() -> Vec<Problem> {
     let mut all = Vec::new();
     all.extend(lbm::problems());
     all.extend(fe::problems());
+    all.extend(myocardium::problems());
     all.extend(coupling::problems());
     all
 }
@@ -123,6 +124,7 @@ pub fn registry() -> Vec<Problem> {
 pub mod coupling;
 pub mod fe;
 pub mod lbm;
+pub mod myocardium;
 
 /// Problems too expensive for the quick level: `systole validate` without
 /// `--full` skips them and says so (each crate's file lists its own).

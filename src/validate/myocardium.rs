@@ -1,0 +1,252 @@
+//! `myocardium-convergence`: the actuator-resolution study of issue 5 ("the
+//! actuator geometry must be resolved by the mesh or the quadrature").
+//!
+//! Seed 1's optimized design (endocardial helices at -60 deg, so it rotates)
+//! and the calibration design endo + mid, read from their shipped case files
+//! (`cases/seed1_optimized.toml`, `cases/seed1_endo_mid.toml`, calibrated
+//! s = 0.3116), are run on a mesh sequence at fixed membership sub-sampling
+//! and on a sub-sampling sequence at a fixed mesh. Each level reports dLVV
+//! (no-load), dLVP (blocked), the sub-apical rotation (mean +- SD) and the
+//! captured actuator volume fraction; the sequences give the observed order
+//! and the Richardson value ([`fe::convergence`]).
+//!
+//! Checks (none tuned; each states what it asserts):
+//! - differences shrink: for each quantity the last difference
+//!   |f_n - f_{n-1}| is at most the previous one |f_{n-1} - f_{n-2}| (a
+//!   convergent sequence, not a fitted number); for the rotation, a last
+//!   difference below the finest level's marker-to-marker SD also passes
+//!   (the values table reports the rotation as mean +- SD: a change below the
+//!   SD is below what it resolves);
+//! - the captured volume fraction approaches 1: its distance from 1 on the
+//!   finest level is at most the distance on the coarsest;
+//! - (`--full`) the case mesh's deviation from the finest level is at most
+//!   [`CASE_MESH_ACCURACY`].
+
+use super::{Check, Level, Problem, Tolerance};
+use fe::StaticSettings;
+use fe::convergence::{LevelResult, Resolution, mesh_size, richardson, run_level, subsample_size};
+use fe::myocardium::LvMesh;
+
+pub fn problems() -> Vec<Problem> {
+    vec![Problem {
+        name: "myocardium-convergence",
+        description: "actuator resolution: seed 1 optimized and endo + mid designs (case files, s = 0.3116) on a mesh sequence and a membership sub-point sequence; dLVV, dLVP, sub-apical rotation and captured actuator volume converge",
+        run: myocardium_convergence,
+    }]
+}
+
+/// The designs of the study, as shipped.
+const DESIGNS: [(&str, &str); 2] = [
+    (
+        "optimized",
+        include_str!("../../cases/seed1_optimized.toml"),
+    ),
+    ("endo_mid", include_str!("../../cases/seed1_endo_mid.toml")),
+];
+
+/// Accuracy the values table of cases/README.md claims for the case mesh
+/// (32 x 14 x 4, 27 sub-points) against the finest level of the `--full`
+/// study, relative, per quantity.
+pub const CASE_MESH_ACCURACY: f64 = 0.1;
+
+const fn lv(circumferential: usize, longitudinal: usize, transmural: usize) -> LvMesh {
+    LvMesh {
+        circumferential,
+        longitudinal,
+        transmural,
+    }
+}
+
+/// The case mesh of the seed 1 cases.
+const CASE_MESH: LvMesh = lv(32, 14, 4);
+/// Membership sub-points per direction per Gauss octant of the cases.
+const CASE_SUBSAMPLES: usize = 3;
+
+/// Levels of one run: the mesh sequence (at [`CASE_SUBSAMPLES`]) and the
+/// sub-point sequence at `subsample_mesh`.
+struct Plan {
+    meshes: Vec<LvMesh>,
+    subsample_mesh: LvMesh,
+    subsamples: Vec<usize>,
+}
+
+fn plan(level: Level) -> Plan {
+    match level {
+        // CI: 27, 64 and 125 sub-points on the CI mesh (about 4 min on a
+        // loaded 2-core machine)
+        Level::Quick => Plan {
+            meshes: vec![],
+            subsample_mesh: lv(24, 10, 3),
+            subsamples: vec![3, 4, 5],
+        },
+        Level::Full => Plan {
+            meshes: vec![lv(24, 10, 3), CASE_MESH, lv(48, 20, 6)],
+            subsample_mesh: CASE_MESH,
+            subsamples: vec![2, 3, 4, 5],
+        },
+    }
+}
+
+fn mesh_name(m: &LvMesh) -> String {
+    format!("{}x{}x{}", m.circumferential, m.longitudinal, m.transmural)
+}
+
+type Quantity = (&'static str, &'static str, fn(&LevelResult) -> f64);
+
+const QUANTITIES: [Quantity; 3] = [
+    ("dlvv", "%", |r| r.dlvv_percent),
+    ("dlvp", "mmHg", |r| r.dlvp_mmhg),
+    ("rotation", "deg", |r| r.rotation_mean_deg),
+];
+
+/// One line per level for the notes.
+fn table(rows: &[LevelResult]) -> String {
+    rows.iter()
+        .map(|r| {
+            format!(
+                "{} m={} ({} el): dLVV {:.2} %, dLVP {:.1} mmHg, rotation {:.2} +- {:.2} deg, captured {:.3}, {:.0} s",
+                mesh_name(&r.resolution.mesh),
+                r.resolution.subsamples,
+                r.elements,
+                r.dlvv_percent,
+                r.dlvp_mmhg,
+                r.rotation_mean_deg,
+                r.rotation_sd_deg,
+                r.captured_fraction,
+                r.wall_seconds
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Checks of one sequence (`what` = "mesh" or "subpoints"), sizes `h`.
+fn sequence_checks(design: &str, what: &str, rows: &[LevelResult], h: &[f64]) -> Vec<Check> {
+    let mut checks = Vec::new();
+    let n = rows.len();
+    let listing = table(rows);
+    if n >= 3 {
+        for (q, unit, f) in QUANTITIES {
+            let v: Vec<f64> = rows.iter().map(f).collect();
+            let (d_prev, d_last) = ((v[n - 2] - v[n - 3]).abs(), (v[n - 1] - v[n - 2]).abs());
+            let floor = if q == "rotation" {
+                rows[n - 1].rotation_sd_deg
+            } else {
+                0.0
+            };
+            let rich = richardson(
+                [h[n - 3], h[n - 2], h[n - 1]],
+                [v[n - 3], v[n - 2], v[n - 1]],
+            );
+            let rich_text = match rich {
+                Some(r) => format!(
+                    "observed order {:.2}, Richardson value {:.3} {unit}",
+                    r.order, r.extrapolated
+                ),
+                None => {
+                    "no Richardson estimate (differences change sign or order outside [0.1, 8])"
+                        .into()
+                }
+            };
+            checks.push(
+                Check::new(
+                    format!("{design}_{what}_{q}_last_difference_{unit}"),
+                    unit,
+                    d_last,
+                    0.0,
+                    Tolerance::AtMost {
+                        max: d_prev.max(floor),
+                    },
+                )
+                .with_note(format!(
+                    "|f_n - f_(n-1)| <= max(|f_(n-1) - f_(n-2)|, floor = {floor:.3}) over the finest three levels; {rich_text}; levels: {listing}"
+                )),
+            );
+        }
+    }
+    if n >= 2 {
+        let (c0, c1) = (rows[0].captured_fraction, rows[n - 1].captured_fraction);
+        checks.push(
+            Check::new(
+                format!("{design}_{what}_captured_volume_error"),
+                "1",
+                (c1 - 1.0).abs(),
+                0.0,
+                Tolerance::AtMost {
+                    max: (c0 - 1.0).abs(),
+                },
+            )
+            .with_note(format!(
+                "|captured/nominal - 1| on the finest level (coarsest: {c0:.4}, finest: {c1:.4}); the bound is the coarsest level's"
+            )),
+        );
+    }
+    checks
+}
+
+fn myocardium_convergence(level: Level) -> anyhow::Result<Vec<Check>> {
+    let p = plan(level);
+    let settings = StaticSettings::default();
+    let mut checks = Vec::new();
+    for (name, text) in DESIGNS {
+        let case = crate::case::Case::from_toml(text, &format!("cases/seed1_{name}.toml"))
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let (design, _) =
+            crate::run::myocardium::design(&case.file).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let k = case
+            .file
+            .cavity
+            .as_ref()
+            .and_then(|c| c.bulk_modulus_mpa)
+            .unwrap_or(2.4)
+            * 1e6;
+        let run = |mesh, subsamples| {
+            run_level(&design, Resolution { mesh, subsamples }, k, &settings)
+                .map_err(|e| anyhow::anyhow!("{name} {} m={subsamples}: {e}", mesh_name(&mesh)))
+        };
+        let meshes: Vec<LevelResult> = p
+            .meshes
+            .iter()
+            .map(|&m| run(m, CASE_SUBSAMPLES))
+            .collect::<anyhow::Result<_>>()?;
+        let h: Vec<f64> = meshes
+            .iter()
+            .map(|r| mesh_size(&r.resolution.mesh))
+            .collect();
+        checks.extend(sequence_checks(name, "mesh", &meshes, &h));
+        let subs: Vec<LevelResult> = p
+            .subsamples
+            .iter()
+            .map(|&m| run(p.subsample_mesh, m))
+            .collect::<anyhow::Result<_>>()?;
+        let h: Vec<f64> = subs
+            .iter()
+            .map(|r| subsample_size(r.resolution.subsamples))
+            .collect();
+        checks.extend(sequence_checks(name, "subpoints", &subs, &h));
+        if let (Some(case_level), Some(finest)) = (
+            meshes.iter().find(|r| r.resolution.mesh == CASE_MESH),
+            meshes.last().filter(|r| r.resolution.mesh != CASE_MESH),
+        ) {
+            for (q, unit, f) in QUANTITIES {
+                checks.push(
+                    Check::new(
+                        format!("{name}_case_mesh_{q}_{unit}"),
+                        unit,
+                        f(case_level),
+                        f(finest),
+                        Tolerance::Relative {
+                            rel: CASE_MESH_ACCURACY,
+                        },
+                    )
+                    .with_note(format!(
+                        "case mesh {} vs the finest level {}",
+                        mesh_name(&CASE_MESH),
+                        mesh_name(&finest.resolution.mesh)
+                    )),
+                );
+            }
+        }
+    }
+    Ok(checks)
+}
