@@ -72,8 +72,8 @@ struct Plan {
 
 fn plan(level: Level) -> Plan {
     match level {
-        // CI: 27, 64 and 125 sub-points on the CI mesh (about 4 min on a
-        // loaded 2-core machine)
+        // CI: 27, 64 and 125 sub-points on the CI mesh (74 s for both
+        // designs on the 2-core machine at load 3-5)
         Level::Quick => Plan {
             meshes: vec![],
             subsample_mesh: lv(24, 10, 3),
