@@ -436,8 +436,10 @@ impl BuiltMyocardium {
 pub mod presets {
     use super::*;
 
-    /// Mesh of the cases: converged to 0.2 % in blocked dLVP and 4.5 % in
-    /// no-load dLVV against 48 x 20 x 6 for the control design.
+    /// Mesh of the cases. For the control design (rings only, s = 0.25) it
+    /// is within 0.2 % (blocked dLVP) and 4.5 % (no-load dLVV) of 48 x 20 x 6;
+    /// for the helical designs see the actuator-resolution study in
+    /// cases/README.md (`systole validate myocardium-convergence`).
     pub const CASE_MESH: LvMesh = LvMesh {
         circumferential: 32,
         longitudinal: 14,
@@ -584,6 +586,20 @@ pub mod presets {
             vec![
                 family("endo", mckibben_3d(s), 60.0, 3),
                 family("mid", mckibben_3d(s), 0.0, 3),
+            ],
+            cavity,
+        )
+    }
+
+    /// Seed 1's optimized design (`cases/seed1_optimized.toml`): 3 x 3DMcK
+    /// endocardial helices at -60 deg (seed 1: "a negative angle") and 3
+    /// 2DMcK rings mid-wall.
+    pub fn seed1_optimized(mesh: LvMesh, s: f64, cavity: CavityMode) -> Myocardium {
+        seed1(
+            mesh,
+            vec![
+                family("endo", mckibben_3d(s), -60.0, 3),
+                family("mid", flat_mckibben(s), 0.0, 3),
             ],
             cavity,
         )
