@@ -24,7 +24,13 @@ fn main() {
         mesh,
         subsamples: n(4, 3),
     };
-    let r = run_level(&design, res, 2.4e6, &StaticSettings::default()).expect("solve");
+    let r = match run_level(&design, res, 2.4e6, &StaticSettings::default()) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("level did not solve: {e}");
+            std::process::exit(1);
+        }
+    };
     println!(
         "{} {}x{}x{} m={} ({} el): dLVV {:.3} %  dLVP {:.3} mmHg  rot {:.3} +- {:.3} deg  captured {:.4}  {:.1} s",
         a.first().map_or("optimized", String::as_str),
