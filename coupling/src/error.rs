@@ -117,3 +117,19 @@ pub(crate) fn length(
         })
     }
 }
+
+/// A failure of the fluid solver, as a coupling error.
+pub(crate) fn fluid_error(e: impl std::fmt::Display) -> CouplingError {
+    CouplingError::Solver {
+        which: "fluid",
+        what: e.to_string(),
+    }
+}
+
+/// A failure of the structural solver, as a coupling error.
+pub(crate) fn structure_error(e: impl std::fmt::Display) -> CouplingError {
+    CouplingError::Solver {
+        which: "structure",
+        what: e.to_string(),
+    }
+}

@@ -17,6 +17,7 @@ pub mod accel;
 pub mod aortic;
 pub mod delta;
 pub mod error;
+mod explicit_structure;
 pub mod fsi;
 pub mod grid;
 pub mod ib;

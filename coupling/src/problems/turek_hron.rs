@@ -98,8 +98,9 @@
 //! fluid passes 37 %, checkpoints 12 %.
 
 use crate::delta::Kernel;
-use crate::error::{CouplingError, positive};
-use crate::fsi::{Acceleration, CouplingSettings, CouplingStep, FluidSolver, StructureSolver};
+use crate::error::{CouplingError, fluid_error, positive, structure_error};
+use crate::explicit_structure::{ExplicitStructure, advanced_positions, timed};
+use crate::fsi::{Acceleration, CouplingSettings, CouplingStep, FluidSolver};
 use crate::grid::Grid;
 use crate::ib::ImmersedWall;
 use fe::solver::explicit::{ExplicitCheckpoint, ExplicitDynamics, ExplicitSettings};
@@ -644,20 +645,6 @@ impl TurekHronRun {
     }
 }
 
-fn lbm_err(e: impl std::fmt::Display) -> CouplingError {
-    CouplingError::Solver {
-        which: "fluid",
-        what: e.to_string(),
-    }
-}
-
-fn fe_err(e: fe::FeError) -> CouplingError {
-    CouplingError::Solver {
-        which: "structure",
-        what: e.to_string(),
-    }
-}
-
 /// The fluid pass: the markers at the mid-step position moving at the
 /// iterate velocity, one LBM step, the traction per surface node with the
 /// internal-mass term.
@@ -686,17 +673,17 @@ impl FluidSolver for FluidSide<'_> {
     }
 
     fn save(&mut self) {
-        let t = Instant::now();
-        self.fluid.save_checkpoint(self.checkpoint);
-        *self.checkpoint_s += t.elapsed().as_secs_f64();
+        timed(self.checkpoint_s, || {
+            self.fluid.save_checkpoint(self.checkpoint)
+        });
     }
 
     fn restore(&mut self) {
-        let t = Instant::now();
-        self.fluid
-            .restore_checkpoint(self.checkpoint)
-            .expect("a checkpoint of this fluid");
-        *self.checkpoint_s += t.elapsed().as_secs_f64();
+        timed(self.checkpoint_s, || {
+            self.fluid
+                .restore_checkpoint(self.checkpoint)
+                .expect("a checkpoint of this fluid")
+        });
     }
 
     fn advance(
@@ -705,28 +692,14 @@ impl FluidSolver for FluidSide<'_> {
         wall_velocity_m_s: &[[f64; 3]],
         traction_pa: &mut [[f64; 3]],
     ) -> Result<(), CouplingError> {
-        for ((m, x), v) in self
-            .x_mid
-            .iter_mut()
-            .zip(self.x_start)
-            .zip(wall_velocity_m_s)
-        {
-            *m = [0, 1, 2].map(|a| x[a] + 0.5 * dt_s * v[a]);
-        }
+        advanced_positions(self.x_mid, self.x_start, wall_velocity_m_s, 0.5 * dt_s);
         self.wall
             .apply(self.fluid, self.x_mid, wall_velocity_m_s, self.background)?;
-        self.fluid.step().map_err(lbm_err)?;
+        self.fluid.step().map_err(fluid_error)?;
         self.wall.vertex_loads_n(self.loads);
         match self.inner.as_deref_mut() {
             Some(inner) => {
-                for ((e, x), v) in self
-                    .x_end
-                    .iter_mut()
-                    .zip(self.x_start)
-                    .zip(wall_velocity_m_s)
-                {
-                    *e = [0, 1, 2].map(|a| x[a] + dt_s * v[a]);
-                }
+                advanced_positions(self.x_end, self.x_start, wall_velocity_m_s, dt_s);
                 inner.momentum_change_n(self.fluid, self.x_end, dt_s, self.inertia);
             }
             None => self.inertia.iter_mut().for_each(|f| *f = [0.0; 3]),
@@ -738,51 +711,6 @@ impl FluidSolver for FluidSide<'_> {
             } else {
                 [0.0; 3]
             };
-        }
-        Ok(())
-    }
-}
-
-/// The structure pass: the explicit FE flag over the step.
-struct StructureSide<'a> {
-    structure: &'a mut ExplicitDynamics,
-    checkpoint: &'a mut ExplicitCheckpoint,
-    x_start: &'a [[f64; 3]],
-    checkpoint_s: f64,
-}
-
-impl StructureSolver for StructureSide<'_> {
-    fn interface_nodes(&self) -> usize {
-        self.x_start.len()
-    }
-
-    fn save(&mut self) {
-        let t = Instant::now();
-        self.structure.save_checkpoint(self.checkpoint);
-        self.checkpoint_s += t.elapsed().as_secs_f64();
-    }
-
-    fn restore(&mut self) {
-        let t = Instant::now();
-        self.structure
-            .restore_checkpoint(self.checkpoint)
-            .expect("a checkpoint of this model");
-        self.checkpoint_s += t.elapsed().as_secs_f64();
-    }
-
-    fn advance(
-        &mut self,
-        dt_s: f64,
-        traction_pa: &[[f64; 3]],
-        wall_velocity_m_s: &mut [[f64; 3]],
-    ) -> Result<(), CouplingError> {
-        let s = self.structure.advance(dt_s, traction_pa).map_err(fe_err)?;
-        for ((w, x1), x0) in wall_velocity_m_s
-            .iter_mut()
-            .zip(s.positions)
-            .zip(self.x_start)
-        {
-            *w = [0, 1, 2].map(|a| (x1[a] - x0[a]) / dt_s);
         }
         Ok(())
     }
@@ -1009,7 +937,7 @@ pub fn run_with(
         viscosity_pa_s: case.fluid_kinematic_viscosity_m2_s * case.fluid_density_kg_m3,
         velocity_scale_m_s: u_peak,
     })
-    .map_err(lbm_err)?;
+    .map_err(fluid_error)?;
     let dt = units.dt_s;
     // fluid nodes y = (j - 1/2) h, j = 1..=gap; walls half-way at 0 and gap h
     let gap = (CHANNEL_HEIGHT_M / h).round() as usize;
@@ -1029,7 +957,7 @@ pub fn run_with(
         runaway_speed_lattice: 0.5,
     };
     let grid = Grid::of_fluid(&cfg)?;
-    let mut fluid: Fluid<f64> = Fluid::new(&cfg).map_err(lbm_err)?;
+    let mut fluid: Fluid<f64> = Fluid::new(&cfg).map_err(fluid_error)?;
     fluid.close_non_periodic_faces();
     let cylinder = fluid
         .add_curved_obstacle(
@@ -1041,7 +969,7 @@ pub fn run_with(
             },
             [0.0; 3],
         )
-        .map_err(lbm_err)?;
+        .map_err(fluid_error)?;
     let inlet = fluid
         .add_velocity_boundary(Face::XMin, |p| {
             let y = p[1].clamp(0.0, height);
@@ -1051,14 +979,14 @@ pub fn run_with(
                 0.0,
             ]
         })
-        .map_err(lbm_err)?;
+        .map_err(fluid_error)?;
     fluid
         .add_pressure_boundary(Face::XMax, 0.0)
-        .map_err(lbm_err)?;
+        .map_err(fluid_error)?;
     fluid.initialise(|_| (1.0, [0.0; 3]));
 
     // the flag
-    let model = flag_model(&case, setup.flag_divisions, depth).map_err(fe_err)?;
+    let model = flag_model(&case, setup.flag_divisions, depth).map_err(structure_error)?;
     let fe_elements = model.mesh.elements.len();
     let tail: Vec<usize> = model.mesh.node_sets["x_max"]
         .iter()
@@ -1071,7 +999,7 @@ pub fn run_with(
         mass_damping_per_s: setup.structure_damping_per_s,
         ..Default::default()
     };
-    let mut structure = ExplicitDynamics::new(model, settings).map_err(fe_err)?;
+    let mut structure = ExplicitDynamics::new(model, settings).map_err(structure_error)?;
     let fe_substeps = dt / structure.dt_s;
     let surface_nodes = structure.coupling_nodes().to_vec();
     let local = |id: usize| surface_nodes.binary_search(&id).expect("face node");
@@ -1164,7 +1092,7 @@ pub fn run_with(
         let t1 = (step + 1) as f64 * dt;
         fluid
             .set_open_boundary_scale(inlet, ramp(t1, setup.ramp_time_s))
-            .map_err(lbm_err)?;
+            .map_err(fluid_error)?;
         structure.coupling_node_areas_m2(&mut areas);
         let r1 = ramp(t1, setup.ramp_time_s);
         for &(c, sigma_dt, u_target) in &layer {
@@ -1192,7 +1120,7 @@ pub fn run_with(
                 areas: &areas,
                 checkpoint_s: &mut checkpoint_s,
             };
-            let mut structure_side = StructureSide {
+            let mut structure_side = ExplicitStructure {
                 structure: &mut structure,
                 checkpoint: &mut structure_checkpoint,
                 x_start: &surface_x,

@@ -60,7 +60,8 @@ mod sides;
 
 use crate::aortic::AorticLoad;
 use crate::delta::Kernel;
-use crate::error::{CouplingError, positive};
+use crate::error::{CouplingError, fluid_error, positive, structure_error};
+use crate::explicit_structure::ExplicitStructure;
 use crate::fsi::{CouplingSettings, CouplingStep, StageTimes, StepReport};
 use crate::grid::Grid;
 use crate::ib::ImmersedWall;
@@ -74,7 +75,7 @@ use fe::solver::explicit::{ExplicitCheckpoint, ExplicitDynamics, ExplicitSetting
 use layout::Layout;
 use lbm::real::Storage;
 use lbm::{Fluid, FluidCheckpoint, Operator};
-use sides::{FluidSide, FluidStress, StructureSide};
+use sides::{FluidSide, FluidStress};
 use std::time::Instant;
 
 /// Physical inputs of the fluid (SI).
@@ -340,20 +341,6 @@ impl ParticleSnapshot {
     }
 }
 
-fn fe_err(e: fe::FeError) -> CouplingError {
-    CouplingError::Solver {
-        which: "structure",
-        what: e.to_string(),
-    }
-}
-
-fn lbm_err(e: impl std::fmt::Display) -> CouplingError {
-    CouplingError::Solver {
-        which: "fluid",
-        what: e.to_string(),
-    }
-}
-
 impl<T: Storage> Systole<T> {
     /// Build the fluid, the wall, the structure and the tracers.
     pub fn new(setup: SystoleSetup) -> Result<Self, CouplingError> {
@@ -367,7 +354,8 @@ impl<T: Storage> Systole<T> {
             target_time_step: Some(setup.fluid.dt_s),
             ..Default::default()
         };
-        let structure = ExplicitDynamics::new(setup.structure.clone(), settings).map_err(fe_err)?;
+        let structure =
+            ExplicitDynamics::new(setup.structure.clone(), settings).map_err(structure_error)?;
         let surface_nodes = structure.coupling_nodes().to_vec();
         let endo_faces = structure.coupling_faces().to_vec();
         let local = |id: usize| surface_nodes.binary_search(&id).expect("face node");
@@ -480,7 +468,7 @@ impl<T: Storage> Systole<T> {
         let p_ao = s.aortic.trial_pressure_pa(0.0, s.setup.fluid.dt_s, 0.0);
         s.layout
             .set_aortic_pressure(&mut s.fluid, p_ao)
-            .map_err(lbm_err)?;
+            .map_err(fluid_error)?;
         s.record_sample(p_ao, 0.0, 0.0);
         Ok(s)
     }
@@ -573,7 +561,7 @@ impl<T: Storage> Systole<T> {
             if after != before {
                 self.layout
                     .set_valve(&mut self.fluid, after == ValveState::Open)
-                    .map_err(lbm_err)?;
+                    .map_err(fluid_error)?;
                 self.valve_changed_s = self.time_s;
                 if after == ValveState::Open && self.volume_at_opening_m3.is_none() {
                     self.volume_at_opening_m3 = Some(self.cavity_volume_m3());
@@ -583,7 +571,7 @@ impl<T: Storage> Systole<T> {
         let p_ao = self.aortic.trial_pressure_pa(t1, dt, q_last);
         self.layout
             .set_aortic_pressure(&mut self.fluid, p_ao)
-            .map_err(lbm_err)?;
+            .map_err(fluid_error)?;
         // low-pass (time constant EXTERIOR_LAG_S, longer than an acoustic
         // transit of the box): following the sensor step by step feeds its
         // acoustic noise back through the leaky wall and diverges
@@ -600,7 +588,7 @@ impl<T: Storage> Systole<T> {
         self.exterior_pressure_pa = y1 + y2;
         self.layout
             .set_exterior_pressure(&mut self.fluid, self.exterior_pressure_pa)
-            .map_err(lbm_err)?;
+            .map_err(fluid_error)?;
         // 2. actuation
         self.structure.set_load_factor(self.setup.load_factor(t1));
         // 3. the coupled step
@@ -621,7 +609,7 @@ impl<T: Storage> Systole<T> {
                 exterior_pressure_pa: self.exterior_pressure_pa,
                 checkpoint_s: &mut self.times.checkpoint_s,
             };
-            let mut structure = StructureSide {
+            let mut structure = ExplicitStructure {
                 structure: &mut self.structure,
                 checkpoint: &mut self.structure_checkpoint,
                 x_start: &self.surface_x,

@@ -1,15 +1,14 @@
 //! The two sides of the interface iteration over the real solvers, and
 //! stress sampling of the fluid next to the wall.
 
-use crate::error::CouplingError;
-use crate::fsi::{FluidSolver, StructureSolver};
+use crate::error::{CouplingError, fluid_error};
+use crate::explicit_structure::{advanced_positions, timed};
+use crate::fsi::FluidSolver;
 use crate::grid::Grid;
 use crate::ib::ImmersedWall;
 use crate::wss::StressSampler;
-use fe::solver::explicit::{ExplicitCheckpoint, ExplicitDynamics};
 use lbm::real::Storage;
 use lbm::{Fluid, FluidCheckpoint};
-use std::time::Instant;
 
 /// The fluid pass: the wall at the mid-step position moving at the
 /// iterate velocity, one LBM step, the traction per surface node.
@@ -38,17 +37,17 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
     }
 
     fn save(&mut self) {
-        let t = Instant::now();
-        self.fluid.save_checkpoint(self.checkpoint);
-        *self.checkpoint_s += t.elapsed().as_secs_f64();
+        timed(self.checkpoint_s, || {
+            self.fluid.save_checkpoint(self.checkpoint)
+        });
     }
 
     fn restore(&mut self) {
-        let t = Instant::now();
-        self.fluid
-            .restore_checkpoint(self.checkpoint)
-            .expect("a checkpoint of this fluid");
-        *self.checkpoint_s += t.elapsed().as_secs_f64();
+        timed(self.checkpoint_s, || {
+            self.fluid
+                .restore_checkpoint(self.checkpoint)
+                .expect("a checkpoint of this fluid")
+        });
     }
 
     fn advance(
@@ -57,20 +56,10 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
         wall_velocity_m_s: &[[f64; 3]],
         traction_pa: &mut [[f64; 3]],
     ) -> Result<(), CouplingError> {
-        for ((m, x), v) in self
-            .x_mid
-            .iter_mut()
-            .zip(self.x_start)
-            .zip(wall_velocity_m_s)
-        {
-            *m = [0, 1, 2].map(|a| x[a] + 0.5 * dt_s * v[a]);
-        }
+        advanced_positions(self.x_mid, self.x_start, wall_velocity_m_s, 0.5 * dt_s);
         self.wall
             .apply(self.fluid, self.x_mid, wall_velocity_m_s, None)?;
-        self.fluid.step().map_err(|e| CouplingError::Solver {
-            which: "fluid",
-            what: e.to_string(),
-        })?;
+        self.fluid.step().map_err(fluid_error)?;
         self.wall.vertex_loads_n(self.loads);
         let pe = self.exterior_pressure_pa;
         for (((t, f), &a), n) in traction_pa
@@ -84,57 +73,6 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
             } else {
                 [0.0; 3]
             };
-        }
-        Ok(())
-    }
-}
-
-/// The structure pass: explicit FE over the step under the traction.
-pub(super) struct StructureSide<'a> {
-    pub structure: &'a mut ExplicitDynamics,
-    pub checkpoint: &'a mut ExplicitCheckpoint,
-    pub x_start: &'a [[f64; 3]],
-    pub checkpoint_s: f64,
-}
-
-impl StructureSolver for StructureSide<'_> {
-    fn interface_nodes(&self) -> usize {
-        self.x_start.len()
-    }
-
-    fn save(&mut self) {
-        let t = Instant::now();
-        self.structure.save_checkpoint(self.checkpoint);
-        self.checkpoint_s += t.elapsed().as_secs_f64();
-    }
-
-    fn restore(&mut self) {
-        let t = Instant::now();
-        self.structure
-            .restore_checkpoint(self.checkpoint)
-            .expect("a checkpoint of this model");
-        self.checkpoint_s += t.elapsed().as_secs_f64();
-    }
-
-    fn advance(
-        &mut self,
-        dt_s: f64,
-        traction_pa: &[[f64; 3]],
-        wall_velocity_m_s: &mut [[f64; 3]],
-    ) -> Result<(), CouplingError> {
-        let s = self
-            .structure
-            .advance(dt_s, traction_pa)
-            .map_err(|e| CouplingError::Solver {
-                which: "structure",
-                what: e.to_string(),
-            })?;
-        for ((w, x1), x0) in wall_velocity_m_s
-            .iter_mut()
-            .zip(s.positions)
-            .zip(self.x_start)
-        {
-            *w = [0, 1, 2].map(|a| (x1[a] - x0[a]) / dt_s);
         }
         Ok(())
     }
