@@ -31,19 +31,5 @@ fn main() {
             std::process::exit(1);
         }
     };
-    println!(
-        "{} {}x{}x{} m={} ({} el): dLVV {:.3} %  dLVP {:.3} mmHg  rot {:.3} +- {:.3} deg  captured {:.4}  {:.1} s",
-        a.first().map_or("optimized", String::as_str),
-        mesh.circumferential,
-        mesh.longitudinal,
-        mesh.transmural,
-        res.subsamples,
-        r.elements,
-        r.dlvv_percent,
-        r.dlvp_mmhg,
-        r.rotation_mean_deg,
-        r.rotation_sd_deg,
-        r.captured_fraction,
-        r.wall_seconds
-    );
+    println!("{} {r}", a.first().map_or("optimized", String::as_str));
 }

@@ -54,16 +54,7 @@ fn main() {
         );
         match r {
             Ok(r) => println!(
-                "{}x{}x{} m={m} s={s} ratio={ratio} d={d_mm}mm depth={depth:.3} s_lo={s_lo} angle={angle} N={n}: dLVV {:.2} %  dLVP {:.1} mmHg  rot {:.2} +- {:.2} deg  captured {:.3}  {:.0} s",
-                mesh.circumferential,
-                mesh.longitudinal,
-                mesh.transmural,
-                r.dlvv_percent,
-                r.dlvp_mmhg,
-                r.rotation_mean_deg,
-                r.rotation_sd_deg,
-                r.captured_fraction,
-                r.wall_seconds
+                "s={s} ratio={ratio} d={d_mm}mm depth={depth:.3} s_lo={s_lo} angle={angle} N={n}: {r}"
             ),
             Err(e) => println!("N={n}: {e}"),
         }

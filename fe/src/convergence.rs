@@ -50,6 +50,37 @@ pub struct LevelResult {
     pub wall_seconds: f64,
 }
 
+impl std::fmt::Display for Resolution {
+    /// `NCxNLxNT m=M`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let m = &self.mesh;
+        write!(
+            f,
+            "{}x{}x{} m={}",
+            m.circumferential, m.longitudinal, m.transmural, self.subsamples
+        )
+    }
+}
+
+impl std::fmt::Display for LevelResult {
+    /// One line: resolution, elements, dLVV, dLVP, rotation, captured
+    /// volume fraction and wall time.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} ({} el): dLVV {:.2} %, dLVP {:.1} mmHg, rotation {:.2} +- {:.2} deg, captured {:.3}, {:.0} s",
+            self.resolution,
+            self.elements,
+            self.dlvv_percent,
+            self.dlvp_mmhg,
+            self.rotation_mean_deg,
+            self.rotation_sd_deg,
+            self.captured_fraction,
+            self.wall_seconds
+        )
+    }
+}
+
 /// Runs `design` at `resolution`: no-load then blocked with `bulk_modulus_pa`.
 pub fn run_level(
     design: &Myocardium,

@@ -102,20 +102,7 @@ const QUANTITIES: [Quantity; 3] = [
 /// One line per level for the notes.
 fn table(rows: &[LevelResult]) -> String {
     rows.iter()
-        .map(|r| {
-            format!(
-                "{} m={} ({} el): dLVV {:.2} %, dLVP {:.1} mmHg, rotation {:.2} +- {:.2} deg, captured {:.3}, {:.0} s",
-                mesh_name(&r.resolution.mesh),
-                r.resolution.subsamples,
-                r.elements,
-                r.dlvv_percent,
-                r.dlvp_mmhg,
-                r.rotation_mean_deg,
-                r.rotation_sd_deg,
-                r.captured_fraction,
-                r.wall_seconds
-            )
-        })
+        .map(LevelResult::to_string)
         .collect::<Vec<_>>()
         .join("; ")
 }
