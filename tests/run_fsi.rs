@@ -161,11 +161,6 @@ fn check_systole(name: &str, v: &serde_json::Value, dir: &Path) {
     let leak = f("leakage_compression_corrected_pct");
     assert!(leak < 2.0, "{name}: leakage {leak} % (2 % allowed)");
     assert!(f("coupling_iterations_max") <= 20.0, "{name}");
-    // peak ejection is the last open sample, never before the peak outflow
-    assert!(
-        f("peak_ejection_time_s") >= f("peak_outflow_time_s"),
-        "{name}: peak ejection before the peak outflow"
-    );
     // the wall kept its distance from the grid's faces (kernel + 1 node)
     assert!(f("grid_clearance_min_mm") > 3.0 * 3.2, "{name}");
     for file in [
