@@ -1,21 +1,34 @@
 //! The strongly coupled partitioned FSI step.
 //!
 //! One coupling step of length $\Delta t$ solves the interface fixed point
-//! $\mathbf v = S(F(\mathbf v))$: the fluid $F$ advances with the wall moving
-//! at the interface velocities $\mathbf v$ and returns the traction on the
-//! wall; the structure $S$ advances under that traction and returns new
-//! interface velocities $\tilde{\mathbf v}$. Each sub-iteration restarts both
-//! solvers from the state saved at the start of the step:
+//! $\mathbf v = S(F(\mathbf v))$: the fluid $F$ gives the traction on the
+//! wall moving at the interface velocities $\mathbf v$ over the step; the
+//! structure $S$ advances under that traction and returns new interface
+//! velocities $\tilde{\mathbf v}$. Each sub-iteration restarts the
+//! structure from the state saved at the start of the step:
 //!
-//! 1. save fluid and structure; predict $\mathbf v_0$ (the last step's
-//!    converged velocities);
-//! 2. restore the fluid, advance it with $\mathbf v_k$ (interpolate,
-//!    force, stream-collide, sample the traction): stage "fluid";
+//! 1. begin the fluid's step, save the structure; predict $\mathbf v_0$
+//!    (the last step's converged velocities, or their extrapolation);
+//! 2. the fluid's traction for $\mathbf v_k$: stage "fluid";
 //! 3. restore the structure, advance it under the traction: stage
 //!    "structure";
 //! 4. residual $|\tilde{\mathbf v}_k - \mathbf v_k| / \max(|\tilde{\mathbf v}_k|, v_{ref})$;
-//!    below the tolerance: done; else accelerate (Aitken or IQN-ILS,
-//!    [`crate::accel`]) to $\mathbf v_{k+1}$ and repeat: stage "coupling".
+//!    below the tolerance: complete the fluid's step with the wall of the
+//!    last iterate (stage "fluid") and stop; else accelerate (Aitken or
+//!    IQN-ILS, [`crate::accel`]) to $\mathbf v_{k+1}$ and repeat: stage
+//!    "coupling".
+//!
+//! **The fluid is advanced once per step.** With direct-forcing immersed
+//! boundaries the traction is the force the forcing stage puts on the
+//! fluid, which follows from the state at the start of the step and the
+//! wall's velocity alone (see [`crate::ib::forcing`]): the LBM step that
+//! follows does not change it. A fluid side that computes its traction
+//! that way ([`FluidSolver::wall_traction`] without advancing) steps the
+//! lattice once, in [`FluidSolver::complete_step`], instead of once per
+//! sub-iteration, and keeps no checkpoint. The fixed point, and the final
+//! state, are those of re-running the whole fluid step per sub-iteration
+//! from a checkpoint; a fluid side whose traction does need the advanced
+//! state (the Turek-Hron problem's internal-mass term) still does that.
 //!
 //! A step that does not converge within the iteration limit is an error
 //! ([`CouplingError::NotConverged`]) and the caller keeps its last good
@@ -25,22 +38,26 @@ use crate::accel::{Aitken, IqnIls};
 use crate::error::CouplingError;
 use std::time::Instant;
 
-/// The fluid side of the interface.
+/// The fluid side of the interface. Per coupling step:
+/// [`FluidSolver::begin_step`], then [`FluidSolver::wall_traction`] once per
+/// sub-iteration, then [`FluidSolver::complete_step`] once.
 pub trait FluidSolver {
     /// Number of interface nodes.
     fn interface_nodes(&self) -> usize;
-    /// Checkpoint the state at the start of a coupling step.
-    fn save(&mut self);
-    /// Return to the checkpoint.
-    fn restore(&mut self);
-    /// Advance `dt_s` with the wall moving at `wall_velocity_m_s`; write
-    /// the traction on the wall [Pa] per interface node.
-    fn advance(
+    /// A coupling step starts from the current state.
+    fn begin_step(&mut self);
+    /// The traction on the wall [Pa] per interface node over a step of
+    /// `dt_s` with the wall moving at `wall_velocity_m_s`. Every call of a
+    /// step answers from the state at the step's start.
+    fn wall_traction(
         &mut self,
         dt_s: f64,
         wall_velocity_m_s: &[[f64; 3]],
         traction_pa: &mut [[f64; 3]],
     ) -> Result<(), CouplingError>;
+    /// Leave the fluid advanced by `dt_s` with the wall of the last
+    /// [`FluidSolver::wall_traction`] call.
+    fn complete_step(&mut self, dt_s: f64) -> Result<(), CouplingError>;
 }
 
 /// The structure side of the interface.
@@ -202,7 +219,7 @@ impl CouplingStep {
             structure.interface_nodes(),
             nodes,
         )?;
-        fluid.save();
+        fluid.begin_step();
         structure.save();
         if self.settings.extrapolate && self.step >= 2 {
             for (v, p) in self.v.iter_mut().zip(self.v_previous.iter_mut()) {
@@ -223,10 +240,7 @@ impl CouplingStep {
                 *w = [v[0], v[1], v[2]];
             }
             let t = Instant::now();
-            if k > 1 {
-                fluid.restore();
-            }
-            fluid.advance(dt_s, &self.wall_velocity, &mut self.traction)?;
+            fluid.wall_traction(dt_s, &self.wall_velocity, &mut self.traction)?;
             self.times.fluid_s += t.elapsed().as_secs_f64();
             let t = Instant::now();
             if k > 1 {
@@ -247,6 +261,9 @@ impl CouplingStep {
             residual = r / scale;
             self.times.coupling_s += t.elapsed().as_secs_f64();
             if residual < self.settings.tolerance {
+                let t = Instant::now();
+                fluid.complete_step(dt_s)?;
+                self.times.fluid_s += t.elapsed().as_secs_f64();
                 // the structure's state (v_tilde) is the converged one
                 self.v.copy_from_slice(&self.v_tilde);
                 self.step += 1;
@@ -280,19 +297,15 @@ mod tests {
         rho_l: f64,
         p_in: f64,
         v: f64,
-        saved: f64,
+        /// Wall velocity of the last traction evaluation.
+        last: f64,
     }
     impl FluidSolver for Column {
         fn interface_nodes(&self) -> usize {
             1
         }
-        fn save(&mut self) {
-            self.saved = self.v;
-        }
-        fn restore(&mut self) {
-            self.v = self.saved;
-        }
-        fn advance(
+        fn begin_step(&mut self) {}
+        fn wall_traction(
             &mut self,
             dt: f64,
             w: &[[f64; 3]],
@@ -300,8 +313,12 @@ mod tests {
         ) -> Result<(), CouplingError> {
             // traction on the wall along x: the fluid pushes with p_w
             let p_wall = self.p_in - self.rho_l * (w[0][0] - self.v) / dt;
-            self.v = w[0][0];
+            self.last = w[0][0];
             t[0] = [p_wall, 0.0, 0.0];
+            Ok(())
+        }
+        fn complete_step(&mut self, _dt: f64) -> Result<(), CouplingError> {
+            self.v = self.last;
             Ok(())
         }
     }
@@ -358,7 +375,7 @@ mod tests {
                     rho_l: m_a,
                     p_in,
                     v: 0.0,
-                    saved: 0.0,
+                    last: 0.0,
                 };
                 let mut wall = Wall {
                     m: m_s,
@@ -406,7 +423,7 @@ mod tests {
             rho_l: 16.0,
             p_in: 100.0,
             v: 0.0,
-            saved: 0.0,
+            last: 0.0,
         };
         let mut wall = Wall {
             m: 1.0,

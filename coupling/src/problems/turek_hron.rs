@@ -645,13 +645,19 @@ impl TurekHronRun {
     }
 }
 
-/// The fluid pass: the markers at the mid-step position moving at the
-/// iterate velocity, one LBM step, the traction per surface node with the
-/// internal-mass term.
+/// The fluid side: the markers at the mid-step position moving at the
+/// iterate velocity, the traction per surface node with the internal-mass
+/// term. Without that term the traction is the forcing stage's alone and
+/// the lattice steps once per coupling step ([`crate::fsi`]); the
+/// internal-mass term reads the advanced fluid inside the flag, so with it
+/// every sub-iteration steps the lattice from a checkpoint of the step's
+/// start.
 struct FluidSide<'a> {
     fluid: &'a mut Fluid<f64>,
     wall: &'a mut ImmersedWall,
     checkpoint: &'a mut FluidCheckpoint<f64>,
+    /// Whether the lattice has been stepped since the step began.
+    stepped: bool,
     x_start: &'a [[f64; 3]],
     x_mid: &'a mut [[f64; 3]],
     /// Hydrodynamic nodal loads [N] of the last pass (marker loads).
@@ -672,33 +678,37 @@ impl FluidSolver for FluidSide<'_> {
         self.x_start.len()
     }
 
-    fn save(&mut self) {
-        timed(self.checkpoint_s, || {
-            self.fluid.save_checkpoint(self.checkpoint)
-        });
+    fn begin_step(&mut self) {
+        self.stepped = false;
+        if self.inner.is_some() {
+            timed(self.checkpoint_s, || {
+                self.fluid.save_checkpoint(self.checkpoint)
+            });
+        }
     }
 
-    fn restore(&mut self) {
-        timed(self.checkpoint_s, || {
-            self.fluid
-                .restore_checkpoint(self.checkpoint)
-                .expect("a checkpoint of this fluid")
-        });
-    }
-
-    fn advance(
+    fn wall_traction(
         &mut self,
         dt_s: f64,
         wall_velocity_m_s: &[[f64; 3]],
         traction_pa: &mut [[f64; 3]],
     ) -> Result<(), CouplingError> {
+        if self.stepped {
+            timed(self.checkpoint_s, || {
+                self.fluid
+                    .restore_checkpoint(self.checkpoint)
+                    .expect("a checkpoint of this fluid")
+            });
+            self.stepped = false;
+        }
         advanced_positions(self.x_mid, self.x_start, wall_velocity_m_s, 0.5 * dt_s);
         self.wall
             .apply(self.fluid, self.x_mid, wall_velocity_m_s, self.background)?;
-        self.fluid.step().map_err(fluid_error)?;
         self.wall.vertex_loads_n(self.loads);
         match self.inner.as_deref_mut() {
             Some(inner) => {
+                self.fluid.step().map_err(fluid_error)?;
+                self.stepped = true;
                 advanced_positions(self.x_end, self.x_start, wall_velocity_m_s, dt_s);
                 inner.momentum_change_n(self.fluid, self.x_end, dt_s, self.inertia);
             }
@@ -711,6 +721,14 @@ impl FluidSolver for FluidSide<'_> {
             } else {
                 [0.0; 3]
             };
+        }
+        Ok(())
+    }
+
+    fn complete_step(&mut self, _dt_s: f64) -> Result<(), CouplingError> {
+        if !self.stepped {
+            self.fluid.step().map_err(fluid_error)?;
+            self.stepped = true;
         }
         Ok(())
     }
@@ -1110,6 +1128,7 @@ pub fn run_with(
                 fluid: &mut fluid,
                 wall: &mut wall,
                 checkpoint: &mut fluid_checkpoint,
+                stepped: false,
                 x_start: &surface_x,
                 x_mid: &mut x_mid,
                 loads: &mut loads,
@@ -1127,7 +1146,9 @@ pub fn run_with(
                 checkpoint_s: 0.0,
             };
             if setup.rigid_flag {
-                fluid_side.advance(dt, &rigid_velocity, &mut rigid_traction)?;
+                fluid_side.begin_step();
+                fluid_side.wall_traction(dt, &rigid_velocity, &mut rigid_traction)?;
+                fluid_side.complete_step(dt)?;
                 crate::fsi::StepReport {
                     step: step + 1,
                     iterations: 1,

@@ -42,8 +42,9 @@
 //!    fluid step: the fluid pass moves the immersed wall at the iterate
 //!    velocity $\mathbf v_k$ (markers at the mid-step position
 //!    $\mathbf x^n + \tfrac12\Delta t\,\mathbf v_k$), forces it with
-//!    multi-direct forcing, streams and collides, and returns the
-//!    hydrodynamic traction per surface node; the structure pass advances
+//!    multi-direct forcing and returns the hydrodynamic traction per
+//!    surface node (the lattice streams and collides once, with the
+//!    converged iterate's forcing); the structure pass advances
 //!    the explicit FE model under that traction (sub-cycled at its own
 //!    stable step) and returns $\tilde{\mathbf v}_k = (\mathbf x^{n+1} - \mathbf x^n)/\Delta t$.
 //!    Aitken or IQN-ILS relaxes until
@@ -74,7 +75,7 @@ use fe::markers::MarkerSet as FeMarkers;
 use fe::solver::explicit::{ExplicitCheckpoint, ExplicitDynamics, ExplicitSettings};
 use layout::Layout;
 use lbm::real::Storage;
-use lbm::{Fluid, FluidCheckpoint, Operator};
+use lbm::{Fluid, Operator};
 use sides::{FluidSide, FluidStress};
 use std::time::Instant;
 
@@ -229,7 +230,6 @@ pub struct Systole<T: Storage> {
     pub wall: ImmersedWall,
     pub structure: ExplicitDynamics,
     coupling: CouplingStep,
-    fluid_checkpoint: FluidCheckpoint<T>,
     structure_checkpoint: ExplicitCheckpoint,
     /// Coupling-surface node ids (FE numbering), in surface-vertex order.
     pub surface_nodes: Vec<usize>,
@@ -414,7 +414,6 @@ impl<T: Storage> Systole<T> {
             fluid,
             wall,
             coupling,
-            fluid_checkpoint: FluidCheckpoint::default(),
             structure_checkpoint: ExplicitCheckpoint::default(),
             triangles,
             surface_x_mid: surface_x.clone(),
@@ -600,14 +599,12 @@ impl<T: Storage> Systole<T> {
             let mut fluid = FluidSide {
                 fluid: &mut self.fluid,
                 wall: &mut self.wall,
-                checkpoint: &mut self.fluid_checkpoint,
                 x_start: &self.surface_x,
                 x_mid: &mut self.surface_x_mid,
                 loads: &mut self.surface_loads,
                 areas: &self.surface_areas,
                 normals: &self.normals,
                 exterior_pressure_pa: self.exterior_pressure_pa,
-                checkpoint_s: &mut self.times.checkpoint_s,
             };
             let mut structure = ExplicitStructure {
                 structure: &mut self.structure,

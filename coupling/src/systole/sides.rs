@@ -2,20 +2,21 @@
 //! stress sampling of the fluid next to the wall.
 
 use crate::error::{CouplingError, fluid_error};
-use crate::explicit_structure::{advanced_positions, timed};
+use crate::explicit_structure::advanced_positions;
 use crate::fsi::FluidSolver;
 use crate::grid::Grid;
 use crate::ib::ImmersedWall;
 use crate::wss::StressSampler;
+use lbm::Fluid;
 use lbm::real::Storage;
-use lbm::{Fluid, FluidCheckpoint};
 
-/// The fluid pass: the wall at the mid-step position moving at the
-/// iterate velocity, one LBM step, the traction per surface node.
+/// The fluid side: per sub-iteration, the forcing stage for the wall at
+/// the mid-step position moving at the iterate velocity, whose marker
+/// forces give the traction per surface node; once the iteration has
+/// converged, one LBM step with the last forcing (see [`crate::fsi`]).
 pub(super) struct FluidSide<'a, T: Storage> {
     pub fluid: &'a mut Fluid<T>,
     pub wall: &'a mut ImmersedWall,
-    pub checkpoint: &'a mut FluidCheckpoint<T>,
     /// Surface positions at the start of the step [m].
     pub x_start: &'a [[f64; 3]],
     pub x_mid: &'a mut [[f64; 3]],
@@ -28,7 +29,6 @@ pub(super) struct FluidSide<'a, T: Storage> {
     /// Pressure the fictitious exterior is held at [Pa]: the wall's
     /// traction is the immersed-boundary jump minus $p_{ext}\,\mathbf n_c$.
     pub exterior_pressure_pa: f64,
-    pub checkpoint_s: &'a mut f64,
 }
 
 impl<T: Storage> FluidSolver for FluidSide<'_, T> {
@@ -36,21 +36,9 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
         self.x_start.len()
     }
 
-    fn save(&mut self) {
-        timed(self.checkpoint_s, || {
-            self.fluid.save_checkpoint(self.checkpoint)
-        });
-    }
+    fn begin_step(&mut self) {}
 
-    fn restore(&mut self) {
-        timed(self.checkpoint_s, || {
-            self.fluid
-                .restore_checkpoint(self.checkpoint)
-                .expect("a checkpoint of this fluid")
-        });
-    }
-
-    fn advance(
+    fn wall_traction(
         &mut self,
         dt_s: f64,
         wall_velocity_m_s: &[[f64; 3]],
@@ -59,7 +47,6 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
         advanced_positions(self.x_mid, self.x_start, wall_velocity_m_s, 0.5 * dt_s);
         self.wall
             .apply(self.fluid, self.x_mid, wall_velocity_m_s, None)?;
-        self.fluid.step().map_err(fluid_error)?;
         self.wall.vertex_loads_n(self.loads);
         let pe = self.exterior_pressure_pa;
         for (((t, f), &a), n) in traction_pa
@@ -75,6 +62,10 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
             };
         }
         Ok(())
+    }
+
+    fn complete_step(&mut self, _dt_s: f64) -> Result<(), CouplingError> {
+        self.fluid.step().map_err(fluid_error)
     }
 }
 
