@@ -41,7 +41,7 @@ fn check_omega(omega0: f64) -> Result<(), CouplingError> {
 }
 
 /// Aitken dynamic relaxation with its history.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Aitken {
     omega0: f64,
     omega: f64,
@@ -109,7 +109,7 @@ impl Aitken {
 }
 
 /// Interface quasi-Newton with inverse least-squares Jacobian.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct IqnIls {
     n: usize,
     omega0: f64,

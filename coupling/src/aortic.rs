@@ -18,7 +18,7 @@ use std::f64::consts::PI;
 /// typical aortic tracings) and 100 mmHg at the end of the 0.3 s ejection.
 /// Raised-cosine pieces make $p$ and $dp/dt$ continuous ($dp/dt = 0$ at the
 /// start, the peak and the end).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SystolicWaveform {
     pub start_mmhg: f64,
     pub peak_mmhg: f64,
@@ -85,7 +85,7 @@ impl SystolicWaveform {
 
 /// A tabulated waveform, linear between samples, held constant before the
 /// first and after the last.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TabulatedWaveform {
     time_s: Vec<f64>,
     pressure_pa: Vec<f64>,
@@ -180,7 +180,7 @@ impl TabulatedWaveform {
 /// $$p_C^{n+1} = \frac{(1 - a)\,p_C^n + \frac{\Delta t}{2C}(Q^n + Q^{n+1})}{1 + a}.$$
 /// Defaults (REFERENCE.md): $R_p = 0.058$ mmHg s/mL, $C = 1.54$ mL/mmHg,
 /// $R_d = 0.889$ mmHg s/mL; SI inside.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Windkessel {
     /// $R_p$ [Pa s/m³].
     pub proximal_resistance_pa_s_m3: f64,
@@ -252,7 +252,7 @@ impl Windkessel {
 }
 
 /// Where the aortic pressure comes from.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum AorticLoad {
     /// The built-in systolic waveform (the default).
     Waveform(SystolicWaveform),

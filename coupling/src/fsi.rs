@@ -75,7 +75,7 @@ pub trait StructureSolver {
 }
 
 /// Which acceleration the interface iteration uses.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Acceleration {
     /// Aitken dynamic relaxation with first factor `omega0`.
     Aitken { omega0: f64 },
@@ -92,13 +92,14 @@ impl Default for Acceleration {
     }
 }
 
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 enum Accelerator {
     Aitken(Aitken),
     Iqn(IqnIls),
 }
 
 /// Settings of the coupling iteration.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CouplingSettings {
     pub acceleration: Acceleration,
     /// Relative interface-velocity residual that ends the iteration.
@@ -124,7 +125,7 @@ impl Default for CouplingSettings {
 }
 
 /// Wall-clock seconds per stage, summed over steps.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageTimes {
     pub fluid_s: f64,
     pub structure_s: f64,
@@ -132,7 +133,7 @@ pub struct StageTimes {
 }
 
 /// What one coupling step did.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StepReport {
     pub step: u64,
     pub iterations: usize,
@@ -141,6 +142,7 @@ pub struct StepReport {
 
 /// The coupling step: scratch buffers, the accelerator and the counters.
 /// The solvers are borrowed per call.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CouplingStep {
     settings: CouplingSettings,
     accel: Accelerator,
@@ -193,6 +195,11 @@ impl CouplingStep {
             times: StageTimes::default(),
             history: Vec::new(),
         })
+    }
+
+    /// Number of interface nodes.
+    pub fn interface_nodes(&self) -> usize {
+        self.wall_velocity.len()
     }
 
     /// The converged interface velocities of the last step.

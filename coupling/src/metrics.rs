@@ -27,7 +27,7 @@ use crate::surface::{cross, dot, norm, sub};
 use crate::units::{PA_PER_MMHG, mmhg};
 
 /// One sample of the systole's time series.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     pub time_s: f64,
     /// LV (cavity) pressure [Pa], from the virtual sensor.
@@ -44,7 +44,7 @@ pub struct Sample {
 }
 
 /// The recorded series.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct TimeSeries {
     pub samples: Vec<Sample>,
     /// $\int Q\,dt$ [m³] summed over every step up to the last sample,

@@ -43,7 +43,7 @@ impl VelocitySampler for GridVelocity<'_> {
 }
 
 /// Fate of a particle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum ParticleState {
     /// In the cavity.
     Active,
@@ -54,7 +54,7 @@ pub enum ParticleState {
 }
 
 /// A set of tracers.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Tracers {
     pub position_m: Vec<[f64; 3]>,
     pub state: Vec<ParticleState>,

@@ -13,7 +13,7 @@ use crate::error::{CouplingError, positive};
 use crate::surface::{dot, norm, sub};
 
 /// State of the valve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum ValveState {
     #[default]
     Closed,
@@ -21,7 +21,7 @@ pub enum ValveState {
 }
 
 /// The unidirectional valve's state machine.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Valve {
     pub state: ValveState,
     /// Number of openings so far (a regression check: one per systole).

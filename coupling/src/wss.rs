@@ -147,7 +147,7 @@ pub fn wall_shear_stress<S: StressSampler>(
 }
 
 /// Running time integrals of the wall shear stress at each vertex.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct ShearAccumulator {
     /// $\int |\boldsymbol\tau_w|\,dt$ [Pa s].
     pub integral_magnitude: Vec<f64>,

@@ -15,7 +15,17 @@ use crate::sparse::SparseSweep;
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
 /// Storage precision of the populations and stored macroscopic fields.
-pub trait Storage: Copy + Send + Sync + Default + PartialEq + std::fmt::Debug + 'static {
+pub trait Storage:
+    Copy
+    + Send
+    + Sync
+    + Default
+    + PartialEq
+    + std::fmt::Debug
+    + serde::Serialize
+    + serde::de::DeserializeOwned
+    + 'static
+{
     /// Name used in reports: `f32` or `f64`.
     const NAME: &'static str;
     /// Bytes per stored value.

@@ -57,7 +57,10 @@
 //!    open the wall shear stress into the TAWSS integrals.
 
 pub mod layout;
+mod restart;
 mod sides;
+
+pub use restart::SystoleRestart;
 
 use crate::aortic::AorticLoad;
 use crate::delta::Kernel;
@@ -194,7 +197,7 @@ impl SystoleSetup {
 }
 
 /// What happened in one coupling step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SystoleStep {
     pub step: u64,
     pub time_s: f64,
@@ -207,7 +210,7 @@ pub struct SystoleStep {
 }
 
 /// Wall-clock seconds per stage.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SystoleTimes {
     /// Fluid passes: immersed-boundary forcing plus the LBM step.
     pub fluid_pass_s: f64,
@@ -309,7 +312,7 @@ const HISTOGRAM_BINS: usize = 40;
 /// fraction (particles in the cavity below the threshold, over all
 /// pre-filled particles) and the speed histogram of the particles still in
 /// the cavity ([`HISTOGRAM_BIN_M_S`] bins, the last bin open-ended).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct ParticleSnapshot {
     /// Time of the sample [s] (NaN until taken).
     pub time_s: f64,

@@ -65,7 +65,7 @@ impl Default for ExplicitSettings {
 }
 
 /// Energy history sample.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnergySample {
     pub time_s: f64,
     pub kinetic_j: f64,
@@ -91,7 +91,7 @@ pub struct SurfaceState<'a> {
 }
 
 /// A saved [`ExplicitDynamics`] state (see [`ExplicitDynamics::save_checkpoint`]).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct ExplicitCheckpoint {
     x: Vec<[f64; 3]>,
     v: Vec<[f64; 3]>,

@@ -35,7 +35,7 @@ impl Face {
     }
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum OpenKind {
     /// Prescribed velocity: `profile[k]` (lattice) times a time-varying scale.
     Velocity { profile: Vec<[f64; 3]>, scale: f64 },

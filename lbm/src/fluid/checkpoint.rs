@@ -41,7 +41,8 @@ fn copy_parallel<T: Storage>(dst: &mut Vec<T>, src: &[T]) {
 }
 
 /// A saved fluid state; reuse one for many saves (no allocation after the first).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+#[serde(bound = "T: Storage")]
 pub struct FluidCheckpoint<T> {
     pops: Vec<T>,
     velocity: [Vec<T>; 2],
