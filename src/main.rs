@@ -29,7 +29,17 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run a case (no CASE: the built-in default, seed 1's optimized design, coarse).
-    Run { case: Option<PathBuf> },
+    Run {
+        case: Option<PathBuf>,
+        /// Continue an interrupted FSI run of this case from the restart file in its output
+        /// folder (`restart.bin`, written every `output.restart_interval_min`).
+        #[arg(long)]
+        resume: bool,
+        /// Stop an FSI run after this many wall-clock minutes, writing its restart file
+        /// (exit code 75); `--resume` continues it. For job time limits.
+        #[arg(long, value_name = "MIN")]
+        stop_after_min: Option<f64>,
+    },
     /// Validate case files and print derived quantities (lattice tau, Mach, stable steps).
     Check {
         #[arg(required = true)]
@@ -60,11 +70,18 @@ enum Command {
 const BAD_INPUT: u8 = 2;
 /// Exit code 1: the work itself failed.
 const RUN_FAILED: u8 = 1;
+/// A run stopped by `--stop-after-min` with its restart file written
+/// (sysexits' EX_TEMPFAIL: try again, with `--resume`).
+const RUN_STOPPED: u8 = 75;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { ref case } => cmd_run(&cli, case.as_deref()),
+        Command::Run {
+            ref case,
+            resume,
+            stop_after_min,
+        } => cmd_run(&cli, case.as_deref(), resume, stop_after_min),
         Command::Check { ref cases } => cmd_check(&cli, cases),
         Command::Info { ref file } => cmd_info(&cli, file),
         Command::Validate {
@@ -90,7 +107,21 @@ fn print_json(value: &serde_json::Value) {
     );
 }
 
-fn cmd_run(cli: &Cli, path: Option<&std::path::Path>) -> ExitCode {
+fn cmd_run(
+    cli: &Cli,
+    path: Option<&std::path::Path>,
+    resume: bool,
+    stop_after_min: Option<f64>,
+) -> ExitCode {
+    if let Some(m) = stop_after_min
+        && !(m.is_finite() && m >= 0.0)
+    {
+        eprintln!(
+            "error: --stop-after-min = {m}: must be a finite number of minutes >= 0 (0 stops \
+             after the first step)"
+        );
+        return ExitCode::from(BAD_INPUT);
+    }
     let case = match load(path) {
         Ok(c) => c,
         Err(e) => {
@@ -114,6 +145,8 @@ fn cmd_run(cli: &Cli, path: Option<&std::path::Path>) -> ExitCode {
     let opts = run::RunOptions {
         quiet: cli.quiet,
         json: cli.json,
+        resume,
+        stop_after_s: stop_after_min.map(|m| 60.0 * m),
     };
     match run::run_case(&case, &opts) {
         Ok(report) => {
@@ -132,6 +165,28 @@ fn cmd_run(cli: &Cli, path: Option<&std::path::Path>) -> ExitCode {
                 println!("output: {}", report.output_dir);
             }
             ExitCode::SUCCESS
+        }
+        Err(run::RunError::Stopped {
+            time_s,
+            steps,
+            restart,
+        }) => {
+            if cli.json {
+                print_json(&serde_json::json!({
+                    "case": case.file.case.name,
+                    "stopped": true,
+                    "time_s": time_s,
+                    "steps": steps,
+                    "restart": restart,
+                }));
+            } else if !cli.quiet {
+                eprintln!(
+                    "stopped at step {steps} (t = {time_s:.5} s) after --stop-after-min; restart \
+                     file {restart}; continue with `systole run {} --resume`",
+                    case.source
+                );
+            }
+            ExitCode::from(RUN_STOPPED)
         }
         Err(e) => {
             eprintln!("error: {e}");

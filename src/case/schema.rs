@@ -693,6 +693,14 @@ pub struct Output {
     /// Field names to write; empty = all fields of the run.
     #[serde(default)]
     pub fields: Vec<String>,
+    /// Wall-clock minutes between restart files (`restart.bin`, FSI runs;
+    /// 0 = none). `systole run --resume` continues from the last one.
+    #[serde(default = "default_restart_interval_min")]
+    pub restart_interval_min: f64,
+}
+
+fn default_restart_interval_min() -> f64 {
+    15.0
 }
 
 /// Metric thresholds.

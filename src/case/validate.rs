@@ -1450,6 +1450,14 @@ fn output(o: &Output, ck: &mut Checker) {
         "s",
         "snapshot interval in simulated time",
     );
+    ck.range(
+        "output.restart_interval_min",
+        o.restart_interval_min,
+        0.0,
+        1.0e4,
+        "min",
+        "wall-clock minutes between restart files; 0 writes none",
+    );
     if let Some(d) = &o.directory {
         let p = std::path::Path::new(d);
         let escapes = p.is_absolute()

@@ -121,6 +121,14 @@ pub enum OutputError {
         /// What the HDF5 library said.
         cause: String,
     },
+    /// A restart file that cannot be used for this run.
+    #[error("{path}: {reason}")]
+    Restart {
+        /// The restart file.
+        path: PathBuf,
+        /// Why it cannot be used.
+        reason: String,
+    },
 }
 
 /// Result alias of this module.

@@ -22,30 +22,37 @@ pub const FORMAT_VERSION: u32 = 1;
 pub const UNIT_NONE: &str = "1";
 
 /// Reference to one HDF5 dataset as XDMF needs it.
-#[derive(Debug, Clone, PartialEq)]
+/// One of the writer's fixed XDMF names (an alias, so that serde's derive
+/// does not take a `&'static str` field as borrowed from its input).
+pub(crate) type StaticName = &'static str;
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct DataRef {
     /// Absolute path inside the file.
     pub h5_path: String,
     /// Dataset shape.
     pub dims: Vec<usize>,
     /// XDMF `NumberType`: `Float`, `Int` or `UInt`.
-    pub number_type: &'static str,
+    #[serde(deserialize_with = "super::restart::interned")]
+    pub number_type: StaticName,
     /// Bytes per value.
     pub precision: usize,
 }
 
 /// One XDMF attribute (a field).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct AttrRef {
     pub name: String,
-    pub attribute_type: &'static str,
+    #[serde(deserialize_with = "super::restart::interned")]
+    pub attribute_type: StaticName,
     /// `Node` or `Cell`.
-    pub center: &'static str,
+    #[serde(deserialize_with = "super::restart::interned")]
+    pub center: StaticName,
     pub data: DataRef,
 }
 
 /// The topology and geometry of one spatial part of a snapshot.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) enum Shape {
     /// Rectilinear grid: cells `[nz, ny, nx]`, node coordinate arrays x, y, z.
     Rect {
@@ -54,7 +61,8 @@ pub(crate) enum Shape {
     },
     /// Unstructured mesh of one cell kind.
     Unstructured {
-        topology_type: &'static str,
+        #[serde(deserialize_with = "super::restart::interned")]
+        topology_type: StaticName,
         nodes_per_element: usize,
         elements: usize,
         connectivity: DataRef,
@@ -63,7 +71,7 @@ pub(crate) enum Shape {
 }
 
 /// What was written for one part (fluid, solid, a surface, particles).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct PartRecord {
     /// Grid name in XDMF: `fluid`, `solid`, `surface_<name>`, `particles`.
     pub name: String,

@@ -10,6 +10,7 @@
 //! | `run.xdmf` | XDMF 3 index of every complete snapshot: open this in ParaView |
 //! | `run_solid.xdmf`, `run_surface_<name>.xdmf`, `run_particles.xdmf` | the same, one part each (meshio reads these) |
 //! | `timeseries.h5` | scalars over time: `time_s`, `lv_volume_m3`, `lv_pressure_pa`, ... |
+//! | `restart.bin` | the state to resume an FSI run from (`systole run --resume`), rewritten every `output.restart_interval_min`, removed when the run completes ([`restart`]) |
 //! | `.snap_000012.h5.tmp`, `.run.xdmf.tmp` | a file being written; left only by a killed run, never referenced |
 //!
 //! ## Writing it
@@ -145,6 +146,7 @@ mod data;
 mod error;
 mod h5;
 mod options;
+pub mod restart;
 mod summary;
 mod writer;
 mod xdmf;
@@ -158,5 +160,6 @@ pub use h5::{FORMAT_VERSION, SNAPSHOT_FORMAT, TIME_SERIES_FORMAT, UNIT_NONE};
 pub use options::{Group, OutputOptions, SelectEntry, Selection};
 pub use summary::{DatasetSummary, Summary, summarize};
 pub use writer::{
-    OutputWriter, PendingSnapshot, RUN_XDMF, TIME_SERIES_FILE, resolve_run_dir, snapshot_file_name,
+    OutputWriter, PendingSnapshot, RUN_XDMF, TIME_SERIES_FILE, WriterState, resolve_run_dir,
+    snapshot_file_name,
 };

@@ -41,6 +41,7 @@ fn is_own_file(name: &str) -> bool {
         || base == RUN_XDMF
         || (base.starts_with("run_") && base.ends_with(".xdmf"))
         || base == TIME_SERIES_FILE
+        || base == super::restart::RESTART_FILE
 }
 
 /// Resolves `requested` (from a case file) to a folder inside `base`, creating it.
@@ -116,6 +117,14 @@ impl Drop for PendingSnapshot {
     }
 }
 
+/// The part of an [`OutputWriter`] a restart file keeps (see [`OutputWriter::state`]).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct WriterState {
+    snapshots: Vec<SnapshotRecord>,
+    next_index: usize,
+    last_time_s: Option<f64>,
+}
+
 /// Writes a run's output folder. See the [module documentation](super) for the layout.
 #[derive(Debug)]
 pub struct OutputWriter {
@@ -175,6 +184,75 @@ impl OutputWriter {
             snapshots: Vec::new(),
             next_index: 0,
             last_time_s: None,
+        };
+        w.write_xdmf()?;
+        Ok(w)
+    }
+
+    /// What [`OutputWriter::resume`] needs to continue this folder: the
+    /// committed snapshots and the next index.
+    pub fn state(&self) -> WriterState {
+        WriterState {
+            snapshots: self.snapshots.clone(),
+            next_index: self.next_index,
+            last_time_s: self.last_time_s,
+        }
+    }
+
+    /// Reopens the run folder of an interrupted run at `state` (from its
+    /// restart file): the snapshots it lists are kept and indexed, later
+    /// snapshot files (written after the restart state, and to be written
+    /// again) and temporary files are removed, and the XDMF files are
+    /// rewritten.
+    ///
+    /// # Errors
+    /// [`OutputError::Restart`] if a listed snapshot file is missing;
+    /// [`OutputError::Io`] for file-system failures.
+    pub fn resume(
+        run_dir: impl AsRef<Path>,
+        case_text: &str,
+        code_version: &str,
+        options: OutputOptions,
+        state: WriterState,
+    ) -> Result<Self> {
+        let run_dir = run_dir.as_ref();
+        let run_dir = fs::canonicalize(run_dir).map_err(io_err(run_dir, "canonicalize"))?;
+        for s in &state.snapshots {
+            let p = run_dir.join(&s.file);
+            if !p.is_file() {
+                return Err(OutputError::Restart {
+                    path: run_dir.join(super::restart::RESTART_FILE),
+                    reason: format!(
+                        "the restart state lists snapshot {} (t = {} s), which is missing: \
+                         the run folder was changed after the restart file was written; run \
+                         without --resume to start again",
+                        s.file, s.time_s
+                    ),
+                });
+            }
+        }
+        let listed: std::collections::HashSet<&str> =
+            state.snapshots.iter().map(|s| s.file.as_str()).collect();
+        for entry in fs::read_dir(&run_dir).map_err(io_err(&run_dir, "read_dir"))? {
+            let entry = entry.map_err(io_err(&run_dir, "read_dir"))?;
+            let Some(name) = entry.file_name().to_str().map(str::to_owned) else {
+                continue;
+            };
+            let stale_snapshot = name.starts_with("snap_") && !listed.contains(name.as_str());
+            let temporary = name.starts_with('.') && name.ends_with(".tmp") && is_own_file(&name);
+            if is_own_file(&name) && (stale_snapshot || temporary) {
+                let p = run_dir.join(&name);
+                fs::remove_file(&p).map_err(io_err(&p, "remove_file"))?;
+            }
+        }
+        let w = OutputWriter {
+            run_dir,
+            case_text: case_text.to_owned(),
+            code_version: code_version.to_owned(),
+            options,
+            snapshots: state.snapshots,
+            next_index: state.next_index,
+            last_time_s: state.last_time_s,
         };
         w.write_xdmf()?;
         Ok(w)

@@ -5,7 +5,7 @@ use std::fmt::Write;
 use super::h5::{DataRef, PartRecord, Shape};
 
 /// One complete snapshot as listed in the XDMF.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct SnapshotRecord {
     pub index: usize,
     pub time_s: f64,

@@ -10,13 +10,16 @@
 use coupling::aortic::{AorticLoad, SystolicWaveform, TabulatedWaveform, Windkessel};
 use coupling::delta::Kernel;
 use coupling::fsi::{Acceleration as Accel, CouplingSettings};
-use coupling::systole::{FluidParameters, Systole, SystoleSetup};
+use coupling::systole::{FluidParameters, Systole, SystoleRestart, SystoleSetup};
 use coupling::valve::OutletShape;
 use fe::myocardium::CavityMode as FeCavity;
 use lbm::real::Storage;
 
 use super::{RunError, RunOptions, RunReport, open_writer};
 use crate::case::{Acceleration, AorticKind, Case, CaseFile, DeltaKernel, OutletKind, Precision};
+use crate::output::restart::{
+    RESTART_FILE, RESTART_FORMAT, RESTART_VERSION, RestartFile, RestartHeader, write_restart,
+};
 use crate::output::{Field, Particles, Snapshot, Surface, TimeSeries, UniformGrid};
 use crate::progress::Progress;
 use crate::units::{ML_M3, MMHG_PA};
@@ -265,6 +268,20 @@ fn run_typed<T: Storage>(
         .map(|o| o.interval_s)
         .unwrap_or(setup.end_time_s);
     let mut sys: Systole<T> = Systole::new(setup).map_err(fail)?;
+    let (mut writer, wall_before_s) = if opts.resume {
+        resume_from_restart(case, &mut sys)?
+    } else {
+        let mut w = open_writer(case)?;
+        w.write_snapshot(&snapshot(&sys)).map_err(out_err)?;
+        (w, 0.0)
+    };
+    let restart_every_s = 60.0
+        * case
+            .file
+            .output
+            .as_ref()
+            .map_or(15.0, |o| o.restart_interval_min);
+    let mut last_restart = std::time::Instant::now();
     let steps = sys.total_steps();
     let every = ((interval / sys.dt_s()).round() as u64).clamp(1, steps.max(1));
     let talk = !opts.quiet && !opts.json;
@@ -287,8 +304,14 @@ fn run_typed<T: Storage>(
             sys.dt_s()
         );
     }
-    let mut writer = open_writer(case)?;
-    writer.write_snapshot(&snapshot(&sys)).map_err(out_err)?;
+    if talk && opts.resume {
+        eprintln!(
+            "fsi: resumed at step {} (t = {:.5} s) from {}",
+            sys.steps,
+            sys.time_s,
+            writer.run_dir().join(RESTART_FILE).display()
+        );
+    }
     let progress = Progress::new(steps, sys.setup.end_time_s, talk);
     while sys.steps < steps {
         if let Err(e) = sys.step() {
@@ -311,6 +334,27 @@ fn run_typed<T: Storage>(
             writer
                 .write_time_series(&series_of(&sys.series, &sys.low_velocity_series))
                 .map_err(out_err)?;
+        }
+        if let Some(limit) = opts.stop_after_s
+            && sys.steps < steps
+            && start.elapsed().as_secs_f64() >= limit
+        {
+            progress.finish();
+            let wall = wall_before_s + start.elapsed().as_secs_f64();
+            let restart = write_restart_file(case, &sys, &writer, wall)?;
+            return Err(RunError::Stopped {
+                time_s: sys.time_s,
+                steps: sys.steps,
+                restart: restart.display().to_string(),
+            });
+        }
+        if restart_every_s > 0.0
+            && sys.steps < steps
+            && last_restart.elapsed().as_secs_f64() >= restart_every_s
+        {
+            let wall = wall_before_s + start.elapsed().as_secs_f64();
+            write_restart_file(case, &sys, &writer, wall)?;
+            last_restart = std::time::Instant::now();
         }
         if let Some(l) = sys.last
             && (sys.steps.is_multiple_of(50) || sys.steps == steps)
@@ -336,7 +380,8 @@ fn run_typed<T: Storage>(
         }
     }
     progress.finish();
-    let wall = start.elapsed().as_secs_f64();
+    let wall = wall_before_s + start.elapsed().as_secs_f64();
+    remove_restart_file(writer.run_dir())?;
     let summary = sys.series.summary();
     let mut figures: Vec<(String, f64)> = Vec::new();
     if let Some(m) = summary {
@@ -446,6 +491,73 @@ fn run_typed<T: Storage>(
         output_dir: dir.display().to_string(),
         figures,
     })
+}
+
+/// Write the run's restart file (see [`crate::output::restart`]).
+fn write_restart_file<T: Storage>(
+    case: &Case,
+    sys: &Systole<T>,
+    writer: &crate::output::OutputWriter,
+    wall_time_s: f64,
+) -> Result<std::path::PathBuf, RunError> {
+    let header = RestartHeader {
+        format: RESTART_FORMAT.into(),
+        version: RESTART_VERSION,
+        code_version: crate::VERSION.into(),
+        case_text: case.text.clone(),
+        precision: T::NAME.into(),
+        time_s: sys.time_s,
+        steps: sys.steps,
+        wall_time_s,
+        writer: writer.state(),
+    };
+    write_restart(writer.run_dir(), &header, &sys.restart_state()).map_err(out_err)
+}
+
+/// Load the restart file of `case`'s run folder into `sys` (built from the
+/// same case) and reopen the folder; returns the writer and the wall time
+/// the run had already taken [s].
+fn resume_from_restart<T: Storage>(
+    case: &Case,
+    sys: &mut Systole<T>,
+) -> Result<(crate::output::OutputWriter, f64), RunError> {
+    let (dir, options) = super::output_folder(case)?;
+    let file = RestartFile::read(&dir, &case.text).map_err(out_err)?;
+    if file.header.precision != T::NAME {
+        return Err(RunError::Failed(format!(
+            "{}: written with fluid.precision = \"{}\", the case asks for \"{}\"",
+            file.path.display(),
+            file.header.precision,
+            T::NAME
+        )));
+    }
+    let state: SystoleRestart<T> = file.state().map_err(out_err)?;
+    sys.resume(state).map_err(|e| {
+        RunError::Failed(format!(
+            "{}: the state does not fit the run this case builds: {e}",
+            file.path.display()
+        ))
+    })?;
+    let writer = crate::output::OutputWriter::resume(
+        &dir,
+        &case.text,
+        crate::VERSION,
+        options,
+        file.header.writer.clone(),
+    )
+    .map_err(out_err)?;
+    Ok((writer, file.header.wall_time_s))
+}
+
+/// Remove the restart file of a run that completed (a completed run has
+/// nothing to resume).
+fn remove_restart_file(dir: &std::path::Path) -> Result<(), RunError> {
+    let p = dir.join(RESTART_FILE);
+    match std::fs::remove_file(&p) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(RunError::Failed(format!("{}: remove: {e}", p.display()))),
+    }
 }
 
 /// $\int Q\,dt$ [m^3] by the trapezoidal rule over the samples only (the

@@ -17,6 +17,14 @@ pub enum RunError {
     },
     #[error("{0}")]
     Failed(String),
+    /// Stopped by `--stop-after-min` at step `steps` (time `time_s` [s]),
+    /// with the restart file `restart` written.
+    #[error("stopped at step {steps} (t = {time_s} s); restart file {restart}")]
+    Stopped {
+        time_s: f64,
+        steps: u64,
+        restart: String,
+    },
 }
 
 /// Summary figures of a finished run, each keyed by quantity and unit
@@ -37,6 +45,15 @@ pub mod structure;
 /// Open the run's output folder (inside the working directory, see
 /// [`crate::output::resolve_run_dir`]) with the case's field selection.
 pub fn open_writer(case: &Case) -> Result<crate::output::OutputWriter, RunError> {
+    let (dir, options) = output_folder(case)?;
+    crate::output::OutputWriter::create(dir, &case.text, crate::VERSION, options)
+        .map_err(|e| RunError::Failed(format!("output: {e}")))
+}
+
+/// The case's run folder (inside the working directory) and its output options.
+pub fn output_folder(
+    case: &Case,
+) -> Result<(std::path::PathBuf, crate::output::OutputOptions), RunError> {
     let fail = |e: crate::output::OutputError| RunError::Failed(format!("output: {e}"));
     let dir = crate::output::resolve_run_dir(std::path::Path::new("."), &case.output_dir())
         .map_err(fail)?;
@@ -49,11 +66,18 @@ pub fn open_writer(case: &Case) -> Result<crate::output::OutputWriter, RunError>
         overwrite: true,
         ..Default::default()
     };
-    crate::output::OutputWriter::create(dir, &case.text, crate::VERSION, options).map_err(fail)
+    Ok((dir, options))
 }
 
 /// Run a validated case.
 pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
+    if (opts.resume || opts.stop_after_s.is_some()) && case.file.case.physics != Physics::Fsi {
+        return Err(RunError::Failed(format!(
+            "--resume / --stop-after-min: case.physics = \"{}\" has no restart files; only FSI \
+             runs (physics = \"fsi\") write and resume them",
+            format!("{:?}", case.file.case.physics).to_lowercase()
+        )));
+    }
     match case.file.case.physics {
         Physics::Fsi => fsi::run(case, opts),
         Physics::Fluid => fluid::run(case, opts),
@@ -66,4 +90,8 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
 pub struct RunOptions {
     pub quiet: bool,
     pub json: bool,
+    /// Continue from the run folder's restart file (FSI runs).
+    pub resume: bool,
+    /// Stop after this many wall-clock seconds with a restart file (FSI runs).
+    pub stop_after_s: Option<f64>,
 }
