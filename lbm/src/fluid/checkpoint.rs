@@ -1,8 +1,9 @@
 //! Checkpoints of the fluid state, and solid/fluid changes between steps.
 //!
-//! A strongly coupled FSI step advances the fluid several times from the
-//! same state (one pass per interface sub-iteration), so the coupling saves
-//! the state at the start of the step and returns to it before each pass.
+//! A coupling that advances the fluid several times from the same state
+//! (one pass per interface sub-iteration, when the traction needs the
+//! advanced fluid) saves the state at the start of the step and returns to
+//! it before each pass; a restart file stores it (it is serde-serializable).
 //! [`FluidCheckpoint`] holds everything a step reads and writes: the
 //! populations, the WALE velocity history, the step counter (the AA
 //! pattern's parity), the momentum-exchange forces and the open-boundary
