@@ -352,8 +352,17 @@ fn run_typed<T: Storage>(
             && sys.steps < steps
             && last_restart.elapsed().as_secs_f64() >= restart_every_s
         {
+            // a failed restart write (a full disk) costs only the ability
+            // to resume from here: the run goes on, and says so
             let wall = wall_before_s + start.elapsed().as_secs_f64();
-            write_restart_file(case, &sys, &writer, wall)?;
+            if let Err(e) = write_restart_file(case, &sys, &writer, wall)
+                && !opts.quiet
+            {
+                eprintln!(
+                    "warning: step {}: restart file not written ({e}); the run continues",
+                    sys.steps
+                );
+            }
             last_restart = std::time::Instant::now();
         }
         if let Some(l) = sys.last
