@@ -1,0 +1,172 @@
+//! Microbenchmark of the immersed-boundary forcing stage
+//! ([`coupling::ib::ImmersedWall::apply`]) at the size of the paper's
+//! systolic case: an 88 x 88 x 119 lattice (h = 0.8 mm, f32 populations),
+//! an ellipsoidal wall of about 31,000 markers (Peskin 4-point kernel, 3
+//! multi-direct iterations), the lowest planes solid so that some kernels
+//! are restricted to fluid nodes.
+//!
+//! Prints the CPU time (user + system, all threads, from /proc) and wall
+//! time per stage, in ms per call, and ns per node visit of the forcing
+//! (interpolations and spreadings), and a checksum of the bits of the force
+//! field and marker forces to compare versions for bit-identity.
+//!
+//! `cargo run --release -p coupling --example ib_forcing_speed -- [repeats]`
+
+use coupling::Grid;
+use coupling::delta::Kernel;
+use coupling::ib::{DirectForcing, ImmersedWall, Stencils};
+use coupling::surface::ellipsoid;
+use lbm::units::LatticeUnits;
+use lbm::{Fluid, FluidConfig, Operator};
+use std::time::Instant;
+
+/// CPU time of this process, all threads [s] (user + system, clock ticks
+/// of 10 ms from /proc/self/stat).
+fn cpu_s() -> f64 {
+    let s = std::fs::read_to_string("/proc/self/stat").expect("/proc/self/stat");
+    let after = &s[s.rfind(')').expect("comm field") + 2..];
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let ticks: f64 = f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap();
+    ticks / 100.0
+}
+
+/// (cpu ms, wall ms) per call of `body` run `repeats` times.
+fn time(repeats: usize, mut body: impl FnMut()) -> (f64, f64) {
+    let (c0, t0) = (cpu_s(), Instant::now());
+    for _ in 0..repeats {
+        body();
+    }
+    let r = repeats as f64;
+    (
+        1e3 * (cpu_s() - c0) / r,
+        1e3 * t0.elapsed().as_secs_f64() / r,
+    )
+}
+
+/// FNV-1a over the bits of `values`, folded into `h`.
+fn hash(h: &mut u64, values: impl Iterator<Item = f64>) {
+    for v in values {
+        for b in v.to_bits().to_le_bytes() {
+            *h ^= b as u64;
+            *h = h.wrapping_mul(0x100_0000_01b3);
+        }
+    }
+}
+
+fn main() {
+    let repeats: usize = std::env::args()
+        .nth(1)
+        .map(|a| a.parse().expect("repeats"))
+        .unwrap_or(20);
+    let dims = [88, 88, 119];
+    let h = 0.8e-3;
+    let dt = 2.0e-5;
+    let nu = 3.5e-6;
+    let mut cfg = FluidConfig::lattice(dims, nu * dt / (h * h), Operator::Trt);
+    cfg.units = LatticeUnits {
+        dx_m: h,
+        dt_s: dt,
+        density_kg_m3: 1060.0,
+        kinematic_viscosity_m2_s: nu,
+        nu_lattice: nu * dt / (h * h),
+        velocity_scale_lattice: 0.05,
+    };
+    cfg.periodic = [false; 3];
+    cfg.force_field = true;
+    let mut fluid: Fluid<f32> = Fluid::new(&cfg).unwrap();
+    fluid.close_non_periodic_faces();
+    for z in 0..13 {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                fluid.set_solid([x, y, z], 0).unwrap();
+            }
+        }
+    }
+    let centre = [35.2e-3, 35.2e-3, 47.0e-3];
+    let axes = [20.0e-3, 20.0e-3, 35.0e-3];
+    fluid.initialise(|x| {
+        let r = [0, 1, 2].map(|a| (x[a] - centre[a]) / axes[a]);
+        (1.0, [-0.05 * r[1], 0.05 * r[0], -0.1 * r[2]])
+    });
+    fluid.step().unwrap();
+    let grid = Grid::of_fluid(&cfg).unwrap();
+    let (vertices, triangles) = ellipsoid(centre, axes, 57, 57);
+    let velocity: Vec<[f64; 3]> = vertices
+        .iter()
+        .map(|v| [0, 1, 2].map(|a| -0.02 * (v[a] - centre[a]) / axes[a]))
+        .collect();
+    let mut wall =
+        ImmersedWall::new(grid, &vertices, &triangles, h, Kernel::Peskin4, 3).unwrap();
+    let nm = wall.markers.len();
+    println!(
+        "{} x {} x {} lattice, {nm} markers, {} threads",
+        dims[0],
+        dims[1],
+        dims[2],
+        rayon::current_num_threads()
+    );
+    // the whole stage, at both parities of the AA pattern
+    let mut checksum = 0xcbf2_9ce4_8422_2325u64;
+    let mut stage = [(0.0, 0.0); 2];
+    for (parity, s) in stage.iter_mut().enumerate() {
+        wall.apply(&mut fluid, &vertices, &velocity, None).unwrap();
+        *s = time(repeats, || {
+            wall.apply(&mut fluid, &vertices, &velocity, None).unwrap();
+        });
+        let f = fluid.force_field_lattice_mut().unwrap();
+        hash(&mut checksum, f.iter().copied());
+        hash(
+            &mut checksum,
+            wall.forcing.marker_force_n.iter().flatten().copied(),
+        );
+        if parity == 0 {
+            fluid.step().unwrap();
+        }
+    }
+    println!(
+        "apply (even, odd parity): cpu {:.2} {:.2} ms, wall {:.2} {:.2} ms",
+        stage[0].0, stage[1].0, stage[0].1, stage[1].1
+    );
+    // the parts, on the same markers
+    let positions = wall.markers.position_m.clone();
+    let mut st = Stencils::with_capacity(Kernel::Peskin4, nm);
+    let update = time(repeats, || st.update(&grid, &positions).unwrap());
+    let restrict = time(repeats, || {
+        st.restrict_to_fluid(&grid, |c| fluid.is_solid(c));
+    });
+    let n = grid.nodes();
+    let mut u = vec![0.0; 3 * n];
+    fluid.velocity_field_m_s(&mut u);
+    let mut f = vec![0.0; 3 * n];
+    let mut uk = vec![[0.0; 3]; nm];
+    let interpolate = time(repeats, || st.interpolate(&grid, &u, &mut uk));
+    let forces: Vec<[f64; 3]> = uk.iter().map(|v| v.map(|x| 1e-9 * x)).collect();
+    let spread = time(repeats, || {
+        st.spread_add_pair(&grid, &forces, [1.0, 1e-3], &mut f, &mut u)
+    });
+    let mut df = DirectForcing::new(3, nm).unwrap();
+    let area = wall.markers.area_m2.clone();
+    let target = vec![[0.01, 0.0, -0.02]; nm];
+    let forcing = time(repeats, || {
+        df.apply(&grid, &st, &area, &target, 1e-8, 1.0, &mut u, &mut f)
+            .unwrap();
+    });
+    let visits = (nm * 64 * 7) as f64;
+    for (name, (c, w)) in [
+        ("stencils update", update),
+        ("restrict to fluid", restrict),
+        ("interpolate (1 of 4)", interpolate),
+        ("spread pair (1 of 3)", spread),
+        ("direct forcing (3 it.)", forcing),
+    ] {
+        println!("{name:24} cpu {c:7.2} ms  wall {w:7.2} ms");
+    }
+    println!(
+        "forcing: {:.2} ns cpu per node visit ({} visits)",
+        1e6 * forcing.0 / visits,
+        visits
+    );
+    hash(&mut checksum, f.iter().copied());
+    hash(&mut checksum, u.iter().copied());
+    println!("checksum {checksum:016x}");
+}
