@@ -64,7 +64,7 @@ fn slot_bit(a: usize, b: usize, c: usize) -> u32 {
 pub struct Stencils {
     kernel: Kernel,
     /// Wrapped node index per axis and support slot.
-    nodes: Vec<[[usize; MAX_SUPPORT]; 3]>,
+    nodes: Vec<[[u32; MAX_SUPPORT]; 3]>,
     /// $\phi(s_a - j)$ per axis and slot (zero past the kernel's support).
     weights: Vec<[[f64; MAX_SUPPORT]; 3]>,
     /// $1/W_k$ per marker (0: inactive); 1 until [`Stencils::restrict_to_fluid`].
@@ -148,7 +148,7 @@ impl Stencils {
                     weights[a] = w;
                     for (m, node) in nodes[a][..support].iter_mut().enumerate() {
                         match grid.wrap(a, first + m as i64) {
-                            Some(i) => *node = i,
+                            Some(i) => *node = i as u32,
                             None => {
                                 return Some(CouplingError::MarkerOutsideGrid {
                                     marker: k,
@@ -180,7 +180,7 @@ impl Stencils {
         self.plane_start.resize(nz + 1, 0);
         for nd in &self.nodes {
             for &z in &nd[2][..sup] {
-                self.plane_start[z + 1] += 1;
+                self.plane_start[z as usize + 1] += 1;
             }
         }
         for z in 0..nz {
@@ -192,6 +192,7 @@ impl Stencils {
         cursor.extend_from_slice(&self.plane_start[..nz]);
         for (k, nd) in self.nodes.iter().enumerate() {
             for (c, &z) in nd[2][..sup].iter().enumerate() {
+                let z = z as usize;
                 self.plane_markers[cursor[z]] = (MAX_SUPPORT * k + c) as u32;
                 cursor[z] += 1;
             }
@@ -222,7 +223,7 @@ impl Stencils {
                     let nd = &nodes[e as usize / MAX_SUPPORT];
                     for &y in &nd[1][..sup] {
                         for &x in &nd[0][..sup] {
-                            let local = x + nx * y;
+                            let local = x as usize + nx * y as usize;
                             if stamp[local] != now {
                                 stamp[local] = now;
                                 list[*count] = local as u32;
@@ -403,23 +404,50 @@ impl Stencils {
             let fk = forces_n[k].map(|v| v * inv_h3 * self.inverse_fluid_weight[k]);
             let g1 = fk.map(|v| v * scales[0]);
             let g2 = fk.map(|v| v * scales[1]);
+            let x0 = nodes[0][0] as usize;
+            let contiguous = (0..SUP).all(|a| nodes[0][a] as usize == x0 + a);
             for b in 0..SUP {
                 let wyz = weights[1][b] * weights[2][c];
-                let row = nx * nodes[1][b];
-                for a in 0..SUP {
-                    let i = row + nodes[0][a];
-                    let wt = weights[0][a] * wyz * fluid_share(mask, slot_bit(a, b, c));
-                    f0[i] += wt * g1[0];
-                    f1[i] += wt * g1[1];
-                    f2[i] += wt * g1[2];
+                let row = nx * nodes[1][b] as usize;
+                let wt: [f64; SUP] = std::array::from_fn(|a| {
+                    weights[0][a] * wyz * fluid_share(mask, slot_bit(a, b, c))
+                });
+                if contiguous {
+                    // the row's nodes are consecutive: whole-row array
+                    // operations, node by node the same arithmetic
+                    let i = row + x0;
+                    add_row(&mut f0[i..i + SUP], &wt, g1[0]);
+                    add_row(&mut f1[i..i + SUP], &wt, g1[1]);
+                    add_row(&mut f2[i..i + SUP], &wt, g1[2]);
                     if BOTH {
-                        s0[i] += wt * g2[0];
-                        s1[i] += wt * g2[1];
-                        s2[i] += wt * g2[2];
+                        add_row(&mut s0[i..i + SUP], &wt, g2[0]);
+                        add_row(&mut s1[i..i + SUP], &wt, g2[1]);
+                        add_row(&mut s2[i..i + SUP], &wt, g2[2]);
+                    }
+                } else {
+                    for a in 0..SUP {
+                        let i = row + nodes[0][a] as usize;
+                        f0[i] += wt[a] * g1[0];
+                        f1[i] += wt[a] * g1[1];
+                        f2[i] += wt[a] * g1[2];
+                        if BOTH {
+                            s0[i] += wt[a] * g2[0];
+                            s1[i] += wt[a] * g2[1];
+                            s2[i] += wt[a] * g2[2];
+                        }
                     }
                 }
             }
         }
+    }
+}
+
+/// `row[a] += w[a] g` for the `SUP` consecutive nodes of a support row.
+#[inline(always)]
+fn add_row<const SUP: usize>(row: &mut [f64], w: &[f64; SUP], g: f64) {
+    let row: &mut [f64; SUP] = row.try_into().expect("a row of SUP nodes");
+    for a in 0..SUP {
+        row[a] += w[a] * g;
     }
 }
 
@@ -438,16 +466,16 @@ fn fluid_share(mask: u64, bit: u32) -> f64 {
 #[inline(always)]
 fn for_each_support_node<const SUP: usize>(
     grid: &Grid,
-    nodes: &[[usize; MAX_SUPPORT]; 3],
+    nodes: &[[u32; MAX_SUPPORT]; 3],
     weights: &[[f64; MAX_SUPPORT]; 3],
     mut visit: impl FnMut(usize, u32, f64, f64),
 ) {
     for c in 0..SUP {
         for b in 0..SUP {
             let wyz = weights[1][b] * weights[2][c];
-            let row = grid.dims[0] * (nodes[1][b] + grid.dims[1] * nodes[2][c]);
+            let row = grid.dims[0] * (nodes[1][b] as usize + grid.dims[1] * nodes[2][c] as usize);
             for a in 0..SUP {
-                visit(row + nodes[0][a], slot_bit(a, b, c), weights[0][a], wyz);
+                visit(row + nodes[0][a] as usize, slot_bit(a, b, c), weights[0][a], wyz);
             }
         }
     }
