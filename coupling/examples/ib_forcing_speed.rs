@@ -20,27 +20,32 @@ use lbm::units::LatticeUnits;
 use lbm::{Fluid, FluidConfig, Operator};
 use std::time::Instant;
 
-/// CPU time of this process, all threads [s] (user + system, clock ticks
-/// of 10 ms from /proc/self/stat).
+/// CPU time of this process, all threads [s]: the sum of the run times
+/// of its tasks (/proc/self/task/*/schedstat, nanoseconds).
 fn cpu_s() -> f64 {
-    let s = std::fs::read_to_string("/proc/self/stat").expect("/proc/self/stat");
-    let after = &s[s.rfind(')').expect("comm field") + 2..];
-    let f: Vec<&str> = after.split_whitespace().collect();
-    let ticks: f64 = f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap();
-    ticks / 100.0
+    let mut ns = 0u64;
+    for t in std::fs::read_dir("/proc/self/task").expect("/proc/self/task") {
+        let path = t.expect("task").path().join("schedstat");
+        if let Ok(s) = std::fs::read_to_string(path) {
+            ns += s.split_whitespace().next().and_then(|v| v.parse().ok()).unwrap_or(0);
+        }
+    }
+    1e-9 * ns as f64
 }
 
-/// (cpu ms, wall ms) per call of `body` run `repeats` times.
+/// (cpu ms, wall ms) of `body`: the least over `repeats` calls (on a
+/// shared machine, the call least disturbed by the other processes).
 fn time(repeats: usize, mut body: impl FnMut()) -> (f64, f64) {
-    let (c0, t0) = (cpu_s(), Instant::now());
+    let mut cpu = Vec::with_capacity(repeats);
+    let mut wall = Vec::with_capacity(repeats);
     for _ in 0..repeats {
+        let (c0, t0) = (cpu_s(), Instant::now());
         body();
+        wall.push(1e3 * t0.elapsed().as_secs_f64());
+        cpu.push(1e3 * (cpu_s() - c0));
     }
-    let r = repeats as f64;
-    (
-        1e3 * (cpu_s() - c0) / r,
-        1e3 * t0.elapsed().as_secs_f64() / r,
-    )
+    let least = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    (least(&cpu), least(&wall))
 }
 
 /// FNV-1a over the bits of `values`, folded into `h`.

@@ -319,12 +319,18 @@ impl Stencils {
             .with_min_len(64)
             .for_each(|((((o, nodes), weights), &mask), &inv)| {
                 let mut acc = [0.0; 3];
-                for_each_support_node::<SUP>(grid, nodes, weights, |i, bit, wx, wyz| {
-                    let wt = wx * (wyz * inv) * fluid_share(mask, bit);
+                let visit = |i: usize, wt: f64| {
                     acc[0] += wt * fx[i];
                     acc[1] += wt * fy[i];
                     acc[2] += wt * fz[i];
-                });
+                };
+                // a kernel on fluid nodes only has m = 1 everywhere, and
+                // w m = w exactly: the same sum without reading the mask
+                if mask == fluid_mask_full::<SUP>() {
+                    for_each_weighted_node::<SUP, true>(grid, nodes, weights, inv, mask, visit);
+                } else {
+                    for_each_weighted_node::<SUP, false>(grid, nodes, weights, inv, mask, visit);
+                }
                 *o = acc;
             });
     }
@@ -455,6 +461,63 @@ fn add_row<const SUP: usize>(row: &mut [f64], w: &[f64; SUP], g: f64) {
 #[inline(always)]
 fn fluid_share(mask: u64, bit: u32) -> f64 {
     ((mask >> bit) & 1) as f64
+}
+
+/// The fluid mask of a marker whose `SUP`$^3$ support nodes are all fluid.
+#[inline(always)]
+const fn fluid_mask_full<const SUP: usize>() -> u64 {
+    let mut mask = 0u64;
+    let mut c = 0;
+    while c < SUP {
+        let mut b = 0;
+        while b < SUP {
+            let mut a = 0;
+            while a < SUP {
+                mask |= 1 << (a + MAX_SUPPORT * (b + MAX_SUPPORT * c));
+                a += 1;
+            }
+            b += 1;
+        }
+        c += 1;
+    }
+    mask
+}
+
+/// Call `visit(i, w)` for each node `i` of one marker's support in the
+/// order of [`for_each_support_node`], with its interpolation weight
+/// $w = \phi_x\,(\phi_y\phi_z / W_k)\,m$ (`scale` $= 1/W_k$). `ALL_FLUID`
+/// says that `mask` is [`fluid_mask_full`] ($m = 1$, not read); a support
+/// row of consecutive $x$ nodes is addressed from its first node.
+#[inline(always)]
+fn for_each_weighted_node<const SUP: usize, const ALL_FLUID: bool>(
+    grid: &Grid,
+    nodes: &[[u32; MAX_SUPPORT]; 3],
+    weights: &[[f64; MAX_SUPPORT]; 3],
+    scale: f64,
+    mask: u64,
+    mut visit: impl FnMut(usize, f64),
+) {
+    let x0 = nodes[0][0] as usize;
+    let contiguous = (0..SUP).all(|a| nodes[0][a] as usize == x0 + a);
+    for c in 0..SUP {
+        for b in 0..SUP {
+            let wyz = weights[1][b] * weights[2][c] * scale;
+            let row = grid.dims[0] * (nodes[1][b] as usize + grid.dims[1] * nodes[2][c] as usize);
+            for a in 0..SUP {
+                let i = if contiguous {
+                    row + x0 + a
+                } else {
+                    row + nodes[0][a] as usize
+                };
+                let w = weights[0][a] * wyz;
+                if ALL_FLUID {
+                    visit(i, w);
+                } else {
+                    visit(i, w * fluid_share(mask, slot_bit(a, b, c)));
+                }
+            }
+        }
+    }
 }
 
 /// Call `visit(i, bit, w_x, w_yz)` for each node `i` of one marker's tensor
