@@ -412,11 +412,18 @@ impl Stencils {
             let g2 = fk.map(|v| v * scales[1]);
             let x0 = nodes[0][0] as usize;
             let contiguous = (0..SUP).all(|a| nodes[0][a] as usize == x0 + a);
+            let all_fluid = mask == fluid_mask_full::<SUP>();
             for b in 0..SUP {
                 let wyz = weights[1][b] * weights[2][c];
                 let row = nx * nodes[1][b] as usize;
+                // all fluid: m = 1 and w m = w exactly
                 let wt: [f64; SUP] = std::array::from_fn(|a| {
-                    weights[0][a] * wyz * fluid_share(mask, slot_bit(a, b, c))
+                    let w = weights[0][a] * wyz;
+                    if all_fluid {
+                        w
+                    } else {
+                        w * fluid_share(mask, slot_bit(a, b, c))
+                    }
                 });
                 if contiguous {
                     // the row's nodes are consecutive: whole-row array
