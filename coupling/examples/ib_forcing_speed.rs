@@ -27,7 +27,11 @@ fn cpu_s() -> f64 {
     for t in std::fs::read_dir("/proc/self/task").expect("/proc/self/task") {
         let path = t.expect("task").path().join("schedstat");
         if let Ok(s) = std::fs::read_to_string(path) {
-            ns += s.split_whitespace().next().and_then(|v| v.parse().ok()).unwrap_or(0);
+            ns += s
+                .split_whitespace()
+                .next()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(0);
         }
     }
     1e-9 * ns as f64
@@ -100,8 +104,7 @@ fn main() {
         .iter()
         .map(|v| [0, 1, 2].map(|a| -0.02 * (v[a] - centre[a]) / axes[a]))
         .collect();
-    let mut wall =
-        ImmersedWall::new(grid, &vertices, &triangles, h, Kernel::Peskin4, 3).unwrap();
+    let mut wall = ImmersedWall::new(grid, &vertices, &triangles, h, Kernel::Peskin4, 3).unwrap();
     let nm = wall.markers.len();
     println!(
         "{} x {} x {} lattice, {nm} markers, {} threads",
@@ -139,6 +142,34 @@ fn main() {
     let restrict = time(repeats, || {
         st.restrict_to_fluid(&grid, |c| fluid.is_solid(c));
     });
+    // the read of the predicted velocity at the distinct support nodes
+    // (serial; odd parity, the fluid stepped once since the even stage)
+    let pl = grid.plane_len();
+    let mut sink = 0.0;
+    let gather_cell = time(repeats, || {
+        for z in 0..dims[2] {
+            for &i in st.plane_support(z) {
+                let c = z * pl + i as usize;
+                if !fluid.is_solid(c) {
+                    sink += fluid.density_velocity_lattice(c).1[0];
+                }
+            }
+        }
+    });
+    let gather_at = time(repeats, || {
+        for z in 0..dims[2] {
+            for &i in st.plane_support(z) {
+                let i = i as usize;
+                let c = z * pl + i;
+                if !fluid.is_solid(c) {
+                    let ijk = [i % dims[0], i / dims[0], z];
+                    sink -= fluid.density_velocity_lattice_at(c, ijk).1[0];
+                }
+            }
+        }
+    });
+    let distinct: usize = (0..dims[2]).map(|z| st.plane_support(z).len()).sum();
+    println!("{distinct} distinct support nodes (gather sink {sink:e})");
     let n = grid.nodes();
     let mut u = vec![0.0; 3 * n];
     fluid.velocity_field_m_s(&mut u);
@@ -160,6 +191,8 @@ fn main() {
     for (name, (c, w)) in [
         ("stencils update", update),
         ("restrict to fluid", restrict),
+        ("gather, cell index", gather_cell),
+        ("gather, cell position", gather_at),
         ("interpolate (1 of 4)", interpolate),
         ("spread pair (1 of 3)", spread),
         ("direct forcing (3 it.)", forcing),

@@ -812,6 +812,42 @@ impl<T: Storage> Fluid<T> {
         collision::moments(&self.populations(c), self.force_lattice(c))
     }
 
+    /// [`Fluid::density_velocity_lattice`] of cell `c` at `ijk` (for a
+    /// caller that has both, e.g. reading many cells of a plane): the same
+    /// bits, without recovering `ijk` from `c`, and for a cell off the
+    /// faces with the neighbours of the odd-parity read found by fixed
+    /// index offsets instead of a wrap-around per axis.
+    pub fn density_velocity_lattice_at(&self, c: usize, ijk: [usize; 3]) -> (f64, [f64; 3]) {
+        debug_assert_eq!(c, self.cell_index(ijk));
+        let interior = (0..3).all(|a| ijk[a] >= 1 && ijk[a] + 1 < self.dims[a]);
+        let mut f = [0.0; Q];
+        if self.time_step.is_multiple_of(2) || !interior {
+            for (i, fi) in f.iter_mut().enumerate() {
+                let (s, corr) = self.pre_collision_slot(c, ijk, i);
+                *fi = self.pops[s].to_f64() + corr;
+            }
+        } else {
+            // the neighbour x + c_j, j = opposite of i, at offset
+            // c_jx + n_x (c_jy + n_y c_jz) from c
+            let (nx, nxy) = (
+                self.dims[0] as isize,
+                (self.dims[0] * self.dims[1]) as isize,
+            );
+            for (i, fi) in f.iter_mut().enumerate() {
+                let j = OPP[i];
+                let offset = C[j][0] as isize + nx * C[j][1] as isize + nxy * C[j][2] as isize;
+                let m = (c as isize + offset) as usize;
+                let (s, corr) = if self.kind[m] == kind::SOLID {
+                    self.pre_collision_slot(c, ijk, i)
+                } else {
+                    (j * self.n + m, 0.0)
+                };
+                *fi = self.pops[s].to_f64() + corr;
+            }
+        }
+        collision::moments(&f, self.force_lattice(c))
+    }
+
     fn apply_open_boundaries(&mut self) {
         for k in 0..self.open.len() {
             for m in 0..self.open[k].nodes.len() {

@@ -80,7 +80,7 @@ pub struct Stencils {
     plane_start: Vec<usize>,
     plane_markers: Vec<u32>,
     /// Distinct support nodes of plane `z` (index within the plane, in
-    /// order of first visit): `support[z * plane_len..][..support_count[z]]`.
+    /// increasing order): `support[z * plane_len..][..support_count[z]]`.
     support: Vec<u32>,
     support_count: Vec<usize>,
     /// Per node: the value of `generation` when it was last listed in `support`.
@@ -218,18 +218,22 @@ impl Stencils {
             .zip(self.support_count.par_iter_mut())
             .enumerate()
             .for_each(|(z, ((stamp, list), count))| {
-                *count = 0;
-                for &e in &plane_markers[plane_start[z]..plane_start[z + 1]] {
+                let entries = &plane_markers[plane_start[z]..plane_start[z + 1]];
+                for &e in entries {
                     let nd = &nodes[e as usize / MAX_SUPPORT];
                     for &y in &nd[1][..sup] {
                         for &x in &nd[0][..sup] {
-                            let local = x as usize + nx * y as usize;
-                            if stamp[local] != now {
-                                stamp[local] = now;
-                                list[*count] = local as u32;
-                                *count += 1;
-                            }
+                            stamp[x as usize + nx * y as usize] = now;
                         }
+                    }
+                }
+                // the stamped nodes in increasing order (reads of the
+                // fluid at them then go through memory in order)
+                *count = 0;
+                if !entries.is_empty() {
+                    for (local, &s) in stamp.iter().enumerate() {
+                        list[*count] = local as u32;
+                        *count += (s == now) as usize;
                     }
                 }
             });
@@ -289,7 +293,7 @@ impl Stencils {
     }
 
     /// The distinct support nodes of all markers in $z$ plane `z`, as
-    /// indices within the plane (node $z\,n_x n_y + i$).
+    /// indices within the plane (node $z\,n_x n_y + i$), in increasing order.
     pub fn plane_support(&self, z: usize) -> &[u32] {
         let count = self.support_count.get(z).copied().unwrap_or(0);
         &self.support[z * self.plane_len..][..count]
@@ -545,7 +549,12 @@ fn for_each_support_node<const SUP: usize>(
             let wyz = weights[1][b] * weights[2][c];
             let row = grid.dims[0] * (nodes[1][b] as usize + grid.dims[1] * nodes[2][c] as usize);
             for a in 0..SUP {
-                visit(row + nodes[0][a] as usize, slot_bit(a, b, c), weights[0][a], wyz);
+                visit(
+                    row + nodes[0][a] as usize,
+                    slot_bit(a, b, c),
+                    weights[0][a],
+                    wyz,
+                );
             }
         }
     }
@@ -755,7 +764,9 @@ mod tests {
                     st.restrict_to_fluid(&g, |i| i % 13 == 0);
                     let mut distinct = std::collections::BTreeSet::new();
                     for z in 0..dims[2] {
-                        for &i in st.plane_support(z) {
+                        let support = st.plane_support(z);
+                        assert!(support.windows(2).all(|w| w[0] < w[1]), "plane {z} sorted");
+                        for &i in support {
                             assert!(distinct.insert(z * g.plane_len() + i as usize));
                         }
                     }

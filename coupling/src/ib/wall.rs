@@ -40,11 +40,12 @@ use std::time::Instant;
 /// wall). The kernels are restricted to fluid nodes
 /// ([`Stencils::restrict_to_fluid`]), so a solid node's value has weight
 /// zero; it is set to zero so that nothing non-finite can enter.
-fn stencil_velocity_lattice<T: Storage>(fluid: &Fluid<T>, c: usize) -> [f64; 3] {
+/// `c` is the cell at `ijk`.
+fn stencil_velocity_lattice<T: Storage>(fluid: &Fluid<T>, c: usize, ijk: [usize; 3]) -> [f64; 3] {
     if fluid.is_solid(c) {
         [0.0; 3]
     } else {
-        fluid.density_velocity_lattice(c).1
+        fluid.density_velocity_lattice_at(c, ijk).1
     }
 }
 
@@ -184,14 +185,15 @@ impl ImmersedWall {
         // the predicted velocity at each distinct support node, in
         // parallel over z planes (each plane's nodes are its own)
         let vs = units.velocity_m_s();
-        let (stencils, pl) = (&self.stencils, self.grid.plane_len());
+        let (stencils, pl, nx) = (&self.stencils, self.grid.plane_len(), self.grid.dims[0]);
         self.grid
             .planes_mut(&mut self.velocity)
             .enumerate()
             .for_each(|(z, [vx, vy, vz])| {
                 for &i in stencils.plane_support(z) {
                     let i = i as usize;
-                    let u = stencil_velocity_lattice(solid, z * pl + i);
+                    let ijk = [i % nx, i / nx, z];
+                    let u = stencil_velocity_lattice(solid, z * pl + i, ijk);
                     vx[i] = u[0] * vs;
                     vy[i] = u[1] * vs;
                     vz[i] = u[2] * vs;
@@ -260,10 +262,10 @@ mod tests {
             if step == 1 {
                 assert!(raw[0].abs() > 1e-3, "odd parity: {raw:?}");
             }
-            assert_eq!(stencil_velocity_lattice(&fluid, c), [0.0; 3]);
+            assert_eq!(stencil_velocity_lattice(&fluid, c, [4, 4, 2]), [0.0; 3]);
             let fluid_cell = fluid.cell_index([1, 1, 1]);
             assert_eq!(
-                stencil_velocity_lattice(&fluid, fluid_cell),
+                stencil_velocity_lattice(&fluid, fluid_cell, [1, 1, 1]),
                 fluid.density_velocity_lattice(fluid_cell).1
             );
         }

@@ -1,0 +1,70 @@
+//! The read of one cell's moments given its grid position,
+//! [`Fluid::density_velocity_lattice_at`], gives the bits of
+//! [`Fluid::density_velocity_lattice`] on every cell at both parities of
+//! the AA pattern: interior and face cells, next to moving solid walls, with
+//! a force field, on periodic and closed axes.
+
+use lbm::{Fluid, FluidConfig, Operator};
+
+fn check<T: lbm::real::Storage>(periodic: [bool; 3]) {
+    let dims = [7, 6, 5];
+    let mut cfg = FluidConfig::lattice(dims, 0.05, Operator::Trt);
+    cfg.periodic = periodic;
+    cfg.force_field = true;
+    let mut fluid: Fluid<T> = Fluid::new(&cfg).unwrap();
+    fluid.close_non_periodic_faces();
+    for ijk in [[3, 3, 2], [2, 1, 1], [5, 4, 3]] {
+        fluid.set_solid(ijk, 0).unwrap();
+    }
+    fluid.set_wall_velocity(0, [0.01, -0.02, 0.005]).unwrap();
+    fluid.initialise(|x| {
+        (
+            1.0 + 0.01 * x[0],
+            [0.02 * x[1].sin(), -0.01, 0.03 * x[2].cos()],
+        )
+    });
+    let n = fluid.cells();
+    for (k, f) in fluid
+        .force_field_lattice_mut()
+        .unwrap()
+        .iter_mut()
+        .enumerate()
+    {
+        *f = 1e-4 * ((k * 7919) % 13) as f64 - 6e-4;
+    }
+    let mut odd_reads = 0;
+    for step in 0..3 {
+        for c in 0..n {
+            let ijk = fluid.cell_ijk(c);
+            let (r0, u0) = fluid.density_velocity_lattice(c);
+            let (r1, u1) = fluid.density_velocity_lattice_at(c, ijk);
+            assert_eq!(
+                r0.to_bits(),
+                r1.to_bits(),
+                "{} step {step} cell {ijk:?}",
+                T::NAME
+            );
+            for a in 0..3 {
+                assert_eq!(
+                    u0[a].to_bits(),
+                    u1[a].to_bits(),
+                    "{} step {step} cell {ijk:?}",
+                    T::NAME
+                );
+            }
+        }
+        if fluid.time_step() % 2 == 1 {
+            odd_reads += 1;
+        }
+        fluid.step().unwrap();
+    }
+    assert_eq!(odd_reads, 1);
+}
+
+#[test]
+fn cell_read_at_a_position_is_the_cell_read() {
+    for periodic in [[false; 3], [true, false, true], [true; 3]] {
+        check::<f32>(periodic);
+        check::<f64>(periodic);
+    }
+}
