@@ -406,8 +406,11 @@ impl Stencils {
     ) {
         let nx = grid.dims[0];
         let inv_h3 = 1.0 / grid.cell_volume_m3();
-        let [f0, f1, f2] = first;
-        let [s0, s1, s2] = second;
+        // every block cut to the plane's length, so that one bound per
+        // row covers all of them
+        let pl = self.plane_len;
+        let [f0, f1, f2] = first.map(|b| &mut b[..pl]);
+        let [s0, s1, s2] = second.map(|b| if BOTH { &mut b[..pl] } else { b });
         for &e in &self.plane_markers[self.plane_start[z]..self.plane_start[z + 1]] {
             let (k, c) = (e as usize / MAX_SUPPORT, e as usize % MAX_SUPPORT);
             let (nodes, weights, mask) = (&self.nodes[k], &self.weights[k], self.fluid_mask[k]);
@@ -433,6 +436,7 @@ impl Stencils {
                     // the row's nodes are consecutive: whole-row array
                     // operations, node by node the same arithmetic
                     let i = row + x0;
+                    assert!(i + SUP <= pl, "a support row inside the plane");
                     add_row(&mut f0[i..i + SUP], &wt, g1[0]);
                     add_row(&mut f1[i..i + SUP], &wt, g1[1]);
                     add_row(&mut f2[i..i + SUP], &wt, g1[2]);
