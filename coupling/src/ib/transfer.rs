@@ -64,7 +64,7 @@ fn slot_bit(a: usize, b: usize, c: usize) -> u32 {
 pub struct Stencils {
     kernel: Kernel,
     /// Wrapped node index per axis and support slot.
-    nodes: Vec<[[usize; MAX_SUPPORT]; 3]>,
+    nodes: Vec<[[u32; MAX_SUPPORT]; 3]>,
     /// $\phi(s_a - j)$ per axis and slot (zero past the kernel's support).
     weights: Vec<[[f64; MAX_SUPPORT]; 3]>,
     /// $1/W_k$ per marker (0: inactive); 1 until [`Stencils::restrict_to_fluid`].
@@ -80,7 +80,7 @@ pub struct Stencils {
     plane_start: Vec<usize>,
     plane_markers: Vec<u32>,
     /// Distinct support nodes of plane `z` (index within the plane, in
-    /// order of first visit): `support[z * plane_len..][..support_count[z]]`.
+    /// increasing order): `support[z * plane_len..][..support_count[z]]`.
     support: Vec<u32>,
     support_count: Vec<usize>,
     /// Per node: the value of `generation` when it was last listed in `support`.
@@ -148,7 +148,7 @@ impl Stencils {
                     weights[a] = w;
                     for (m, node) in nodes[a][..support].iter_mut().enumerate() {
                         match grid.wrap(a, first + m as i64) {
-                            Some(i) => *node = i,
+                            Some(i) => *node = i as u32,
                             None => {
                                 return Some(CouplingError::MarkerOutsideGrid {
                                     marker: k,
@@ -180,7 +180,7 @@ impl Stencils {
         self.plane_start.resize(nz + 1, 0);
         for nd in &self.nodes {
             for &z in &nd[2][..sup] {
-                self.plane_start[z + 1] += 1;
+                self.plane_start[z as usize + 1] += 1;
             }
         }
         for z in 0..nz {
@@ -192,6 +192,7 @@ impl Stencils {
         cursor.extend_from_slice(&self.plane_start[..nz]);
         for (k, nd) in self.nodes.iter().enumerate() {
             for (c, &z) in nd[2][..sup].iter().enumerate() {
+                let z = z as usize;
                 self.plane_markers[cursor[z]] = (MAX_SUPPORT * k + c) as u32;
                 cursor[z] += 1;
             }
@@ -217,18 +218,22 @@ impl Stencils {
             .zip(self.support_count.par_iter_mut())
             .enumerate()
             .for_each(|(z, ((stamp, list), count))| {
-                *count = 0;
-                for &e in &plane_markers[plane_start[z]..plane_start[z + 1]] {
+                let entries = &plane_markers[plane_start[z]..plane_start[z + 1]];
+                for &e in entries {
                     let nd = &nodes[e as usize / MAX_SUPPORT];
                     for &y in &nd[1][..sup] {
                         for &x in &nd[0][..sup] {
-                            let local = x + nx * y;
-                            if stamp[local] != now {
-                                stamp[local] = now;
-                                list[*count] = local as u32;
-                                *count += 1;
-                            }
+                            stamp[x as usize + nx * y as usize] = now;
                         }
+                    }
+                }
+                // the stamped nodes in increasing order (reads of the
+                // fluid at them then go through memory in order)
+                *count = 0;
+                if !entries.is_empty() {
+                    for (local, &s) in stamp.iter().enumerate() {
+                        list[*count] = local as u32;
+                        *count += (s == now) as usize;
                     }
                 }
             });
@@ -288,7 +293,7 @@ impl Stencils {
     }
 
     /// The distinct support nodes of all markers in $z$ plane `z`, as
-    /// indices within the plane (node $z\,n_x n_y + i$).
+    /// indices within the plane (node $z\,n_x n_y + i$), in increasing order.
     pub fn plane_support(&self, z: usize) -> &[u32] {
         let count = self.support_count.get(z).copied().unwrap_or(0);
         &self.support[z * self.plane_len..][..count]
@@ -318,12 +323,18 @@ impl Stencils {
             .with_min_len(64)
             .for_each(|((((o, nodes), weights), &mask), &inv)| {
                 let mut acc = [0.0; 3];
-                for_each_support_node::<SUP>(grid, nodes, weights, |i, bit, wx, wyz| {
-                    let wt = wx * (wyz * inv) * fluid_share(mask, bit);
+                let visit = |i: usize, wt: f64| {
                     acc[0] += wt * fx[i];
                     acc[1] += wt * fy[i];
                     acc[2] += wt * fz[i];
-                });
+                };
+                // a kernel on fluid nodes only has m = 1 everywhere, and
+                // w m = w exactly: the same sum without reading the mask
+                if mask == fluid_mask_full::<SUP>() {
+                    for_each_weighted_node::<SUP, true>(grid, nodes, weights, inv, mask, visit);
+                } else {
+                    for_each_weighted_node::<SUP, false>(grid, nodes, weights, inv, mask, visit);
+                }
                 *o = acc;
             });
     }
@@ -395,27 +406,56 @@ impl Stencils {
     ) {
         let nx = grid.dims[0];
         let inv_h3 = 1.0 / grid.cell_volume_m3();
-        let [f0, f1, f2] = first;
-        let [s0, s1, s2] = second;
+        // every block cut to the plane's length, so that one bound per
+        // row covers all of them
+        let pl = self.plane_len;
+        let [f0, f1, f2] = first.map(|b| &mut b[..pl]);
+        let [s0, s1, s2] = second.map(|b| if BOTH { &mut b[..pl] } else { b });
         for &e in &self.plane_markers[self.plane_start[z]..self.plane_start[z + 1]] {
             let (k, c) = (e as usize / MAX_SUPPORT, e as usize % MAX_SUPPORT);
             let (nodes, weights, mask) = (&self.nodes[k], &self.weights[k], self.fluid_mask[k]);
             let fk = forces_n[k].map(|v| v * inv_h3 * self.inverse_fluid_weight[k]);
             let g1 = fk.map(|v| v * scales[0]);
             let g2 = fk.map(|v| v * scales[1]);
+            let x0 = nodes[0][0] as usize;
+            let contiguous = (0..SUP).all(|a| nodes[0][a] as usize == x0 + a);
+            let all_fluid = mask == fluid_mask_full::<SUP>();
             for b in 0..SUP {
                 let wyz = weights[1][b] * weights[2][c];
-                let row = nx * nodes[1][b];
-                for a in 0..SUP {
-                    let i = row + nodes[0][a];
-                    let wt = weights[0][a] * wyz * fluid_share(mask, slot_bit(a, b, c));
-                    f0[i] += wt * g1[0];
-                    f1[i] += wt * g1[1];
-                    f2[i] += wt * g1[2];
+                let row = nx * nodes[1][b] as usize;
+                // all fluid: m = 1 and w m = w exactly
+                let wt: [f64; SUP] = std::array::from_fn(|a| {
+                    let w = weights[0][a] * wyz;
+                    if all_fluid {
+                        w
+                    } else {
+                        w * fluid_share(mask, slot_bit(a, b, c))
+                    }
+                });
+                if contiguous {
+                    // the row's nodes are consecutive: whole-row array
+                    // operations, node by node the same arithmetic
+                    let i = row + x0;
+                    assert!(i + SUP <= pl, "a support row inside the plane");
+                    add_row(&mut f0[i..i + SUP], &wt, g1[0]);
+                    add_row(&mut f1[i..i + SUP], &wt, g1[1]);
+                    add_row(&mut f2[i..i + SUP], &wt, g1[2]);
                     if BOTH {
-                        s0[i] += wt * g2[0];
-                        s1[i] += wt * g2[1];
-                        s2[i] += wt * g2[2];
+                        add_row(&mut s0[i..i + SUP], &wt, g2[0]);
+                        add_row(&mut s1[i..i + SUP], &wt, g2[1]);
+                        add_row(&mut s2[i..i + SUP], &wt, g2[2]);
+                    }
+                } else {
+                    for a in 0..SUP {
+                        let i = row + nodes[0][a] as usize;
+                        f0[i] += wt[a] * g1[0];
+                        f1[i] += wt[a] * g1[1];
+                        f2[i] += wt[a] * g1[2];
+                        if BOTH {
+                            s0[i] += wt[a] * g2[0];
+                            s1[i] += wt[a] * g2[1];
+                            s2[i] += wt[a] * g2[2];
+                        }
                     }
                 }
             }
@@ -423,10 +463,76 @@ impl Stencils {
     }
 }
 
+/// `row[a] += w[a] g` for the `SUP` consecutive nodes of a support row.
+#[inline(always)]
+fn add_row<const SUP: usize>(row: &mut [f64], w: &[f64; SUP], g: f64) {
+    let row: &mut [f64; SUP] = row.try_into().expect("a row of SUP nodes");
+    for a in 0..SUP {
+        row[a] += w[a] * g;
+    }
+}
+
 /// $m(\mathbf x) \in \{0, 1\}$ of support slot `bit` from a fluid mask.
 #[inline(always)]
 fn fluid_share(mask: u64, bit: u32) -> f64 {
     ((mask >> bit) & 1) as f64
+}
+
+/// The fluid mask of a marker whose `SUP`$^3$ support nodes are all fluid.
+#[inline(always)]
+const fn fluid_mask_full<const SUP: usize>() -> u64 {
+    let mut mask = 0u64;
+    let mut c = 0;
+    while c < SUP {
+        let mut b = 0;
+        while b < SUP {
+            let mut a = 0;
+            while a < SUP {
+                mask |= 1 << (a + MAX_SUPPORT * (b + MAX_SUPPORT * c));
+                a += 1;
+            }
+            b += 1;
+        }
+        c += 1;
+    }
+    mask
+}
+
+/// Call `visit(i, w)` for each node `i` of one marker's support in the
+/// order of [`for_each_support_node`], with its interpolation weight
+/// $w = \phi_x\,(\phi_y\phi_z / W_k)\,m$ (`scale` $= 1/W_k$). `ALL_FLUID`
+/// says that `mask` is [`fluid_mask_full`] ($m = 1$, not read); a support
+/// row of consecutive $x$ nodes is addressed from its first node.
+#[inline(always)]
+fn for_each_weighted_node<const SUP: usize, const ALL_FLUID: bool>(
+    grid: &Grid,
+    nodes: &[[u32; MAX_SUPPORT]; 3],
+    weights: &[[f64; MAX_SUPPORT]; 3],
+    scale: f64,
+    mask: u64,
+    mut visit: impl FnMut(usize, f64),
+) {
+    let x0 = nodes[0][0] as usize;
+    let contiguous = (0..SUP).all(|a| nodes[0][a] as usize == x0 + a);
+    for c in 0..SUP {
+        for b in 0..SUP {
+            let wyz = weights[1][b] * weights[2][c] * scale;
+            let row = grid.dims[0] * (nodes[1][b] as usize + grid.dims[1] * nodes[2][c] as usize);
+            for a in 0..SUP {
+                let i = if contiguous {
+                    row + x0 + a
+                } else {
+                    row + nodes[0][a] as usize
+                };
+                let w = weights[0][a] * wyz;
+                if ALL_FLUID {
+                    visit(i, w);
+                } else {
+                    visit(i, w * fluid_share(mask, slot_bit(a, b, c)));
+                }
+            }
+        }
+    }
 }
 
 /// Call `visit(i, bit, w_x, w_yz)` for each node `i` of one marker's tensor
@@ -438,16 +544,21 @@ fn fluid_share(mask: u64, bit: u32) -> f64 {
 #[inline(always)]
 fn for_each_support_node<const SUP: usize>(
     grid: &Grid,
-    nodes: &[[usize; MAX_SUPPORT]; 3],
+    nodes: &[[u32; MAX_SUPPORT]; 3],
     weights: &[[f64; MAX_SUPPORT]; 3],
     mut visit: impl FnMut(usize, u32, f64, f64),
 ) {
     for c in 0..SUP {
         for b in 0..SUP {
             let wyz = weights[1][b] * weights[2][c];
-            let row = grid.dims[0] * (nodes[1][b] + grid.dims[1] * nodes[2][c]);
+            let row = grid.dims[0] * (nodes[1][b] as usize + grid.dims[1] * nodes[2][c] as usize);
             for a in 0..SUP {
-                visit(row + nodes[0][a], slot_bit(a, b, c), weights[0][a], wyz);
+                visit(
+                    row + nodes[0][a] as usize,
+                    slot_bit(a, b, c),
+                    weights[0][a],
+                    wyz,
+                );
             }
         }
     }
@@ -657,7 +768,9 @@ mod tests {
                     st.restrict_to_fluid(&g, |i| i % 13 == 0);
                     let mut distinct = std::collections::BTreeSet::new();
                     for z in 0..dims[2] {
-                        for &i in st.plane_support(z) {
+                        let support = st.plane_support(z);
+                        assert!(support.windows(2).all(|w| w[0] < w[1]), "plane {z} sorted");
+                        for &i in support {
                             assert!(distinct.insert(z * g.plane_len() + i as usize));
                         }
                     }
