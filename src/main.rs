@@ -70,7 +70,7 @@ enum Command {
 const BAD_INPUT: u8 = 2;
 /// Exit code 1: the work itself failed.
 const RUN_FAILED: u8 = 1;
-/// A run stopped by `--stop-after-min` with its restart file written
+/// A run stopped by `--stop-after-min` or a signal with its restart file written
 /// (sysexits' EX_TEMPFAIL: try again, with `--resume`).
 const RUN_STOPPED: u8 = 75;
 
@@ -181,8 +181,8 @@ fn cmd_run(
                 }));
             } else if !cli.quiet {
                 eprintln!(
-                    "stopped at step {steps} (t = {time_s:.5} s) after --stop-after-min; restart \
-                     file {restart}; continue with `systole run {} --resume`",
+                    "stopped at step {steps} (t = {time_s:.5} s) by --stop-after-min or a signal; \
+                     restart file {restart}; continue with `systole run {} --resume`",
                     case.source
                 );
             }

@@ -1,5 +1,5 @@
-//! `systole run --stop-after-min` / `--resume` on the systolic FSI case: a
-//! run stopped (with its restart file) and resumed, once or several times,
+//! `systole run --stop-after-min` / SIGTERM / `--resume` on the systolic FSI
+//! case: a run stopped (with its restart file) and resumed, several times,
 //! ends with the same summary figures, the same time series and the same
 //! snapshot list as the run that never stopped. A resume with another
 //! case file, or with no restart file, is refused with the reason.
@@ -85,14 +85,12 @@ fn a_stopped_and_resumed_run_ends_as_the_uninterrupted_run() {
         assert_eq!(code, 75, "{err}");
         assert_eq!(v["steps"], expected);
     }
-    // a stop part-way (wherever 2 s of wall time lands), then the rest
-    let (code, v, err) = run(&split, &["--resume", "--stop-after-min", "0.033"]);
-    assert!(code == 75 || code == 0, "{err}");
-    if code == 75 {
-        eprintln!("second stop at step {}", v["steps"]);
-        let (code, _, err) = run(&split, &["--resume"]);
-        assert_eq!(code, 0, "{err}");
-    }
+    // a SIGTERM part-way (a shutdown or a job scheduler): the run ends at
+    // the end of its step with the restart file written, exit 75
+    // (the 197 steps left take several seconds)
+    assert_eq!(terminate_after_resuming(&split), 75);
+    let (code, _, err) = run(&split, &["--resume"]);
+    assert_eq!(code, 0, "{err}");
     let resumed: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(run_dir(&split).join("summary.json")).unwrap(),
     )
@@ -139,6 +137,43 @@ fn resume_refuses_another_case_and_a_missing_restart_file() {
     let (code, _, err) = run(&dir, &["--stop-after-min=-1"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--stop-after-min"), "{err}");
+}
+
+/// `systole run case.toml --resume` in `dir`, sent SIGTERM a second after it
+/// says it resumed (its signal handler is in place by then); its exit code.
+fn terminate_after_resuming(dir: &Path) -> i32 {
+    use std::io::BufRead as _;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_systole"))
+        .args(["run", "case.toml", "--resume"])
+        .current_dir(dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = child.stderr.take().unwrap();
+    let mut lines = std::io::BufReader::new(stderr).lines();
+    for line in lines.by_ref() {
+        if line.unwrap().contains("fsi: resumed at step") {
+            break;
+        }
+    }
+    std::thread::sleep(std::time::Duration::from_secs(1));
+    let status = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let said: Vec<String> = lines.map_while(Result::ok).collect();
+    let code = child.wait().unwrap().code().unwrap_or(-1);
+    if code == 75 {
+        assert!(
+            said.iter()
+                .any(|l| l.contains("by --stop-after-min or a signal")),
+            "{said:?}"
+        );
+        assert!(run_dir(dir).join("restart.bin").exists());
+    }
+    code
 }
 
 /// A fresh folder under the target directory's tmp.

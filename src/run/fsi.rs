@@ -267,6 +267,21 @@ fn run_typed<T: Storage>(
         .as_ref()
         .map(|o| o.interval_s)
         .unwrap_or(setup.end_time_s);
+    // Ctrl-C, SIGTERM or SIGHUP (a shutdown, a job scheduler) end the run at
+    // the end of the current step with its restart file written, as
+    // --stop-after-min does; a second signal while it is written is ignored
+    let interrupt = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        if let Err(e) =
+            ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed))
+            && !opts.quiet
+        {
+            eprintln!(
+                "warning: no signal handler ({e}): an interrupt will not write a restart file"
+            );
+        }
+    }
     let mut sys: Systole<T> = Systole::new(setup).map_err(fail)?;
     let (mut writer, wall_before_s) = if opts.resume {
         resume_from_restart(case, &mut sys)?
@@ -335,9 +350,12 @@ fn run_typed<T: Storage>(
                 .write_time_series(&series_of(&sys.series, &sys.low_velocity_series))
                 .map_err(out_err)?;
         }
-        if let Some(limit) = opts.stop_after_s
-            && sys.steps < steps
-            && start.elapsed().as_secs_f64() >= limit
+        let interrupted = interrupt.load(std::sync::atomic::Ordering::Relaxed);
+        if sys.steps < steps
+            && (interrupted
+                || opts
+                    .stop_after_s
+                    .is_some_and(|l| start.elapsed().as_secs_f64() >= l))
         {
             progress.finish();
             let wall = wall_before_s + start.elapsed().as_secs_f64();
