@@ -1,17 +1,27 @@
-//! Calibration of the 3D McKibben free-strain magnitude s (axial -s,
-//! transverse +s) on ONE published configuration: seed 1's endo + mid design,
-//! blocked dLVP = 256.5 mmHg. Secant iteration on s; prints every evaluation.
-//! Usage: myocardium_calibrate [nc nl nt]
+//! Calibration of an actuator type's free-strain magnitude s (axial -s,
+//! transverse +s) on ONE published configuration of its own device, by a
+//! secant iteration on s; prints every evaluation.
+//!
+//! - `seed1` (default): seed 1's 3D McKibben on the endo + mid design,
+//!   blocked dLVP = 256.5 mmHg.
+//! - `seed0`: seed 0's 2014 PAM (a different actuator: 5 mm, E = 1.78 MPa,
+//!   20 psi) on its LV with the base rigidly fixed, apical rotation
+//!   7.78 deg (FE; 7.89 deg measured).
+//!
+//! Usage: myocardium_calibrate [seed1|seed0] [nc nl nt]
 use fe::StaticSettings;
-use fe::myocardium::presets;
+use fe::myocardium::{CavityMode, LvMesh, Support, presets};
 
 fn main() {
-    let a: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|s| s.parse().unwrap())
-        .collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let which = if args.first().is_some_and(|a| a.starts_with("seed")) {
+        args.remove(0)
+    } else {
+        "seed1".to_string()
+    };
+    let a: Vec<usize> = args.iter().map(|s| s.parse().unwrap()).collect();
     let mesh = if a.len() == 3 {
-        fe::myocardium::LvMesh {
+        LvMesh {
             circumferential: a[0],
             longitudinal: a[1],
             transmural: a[2],
@@ -19,26 +29,42 @@ fn main() {
     } else {
         presets::CASE_MESH
     };
-    let target = 256.5;
-    let f = |s: f64| {
-        let d = presets::seed1_endo_mid(
-            mesh,
-            s,
-            fe::myocardium::CavityMode::Blocked {
-                bulk_modulus_pa: 2.4e6,
-            },
-        );
-        let (_, r) = d.run(&StaticSettings::default()).unwrap();
-        println!(
-            "s = {s:.5}: dLVP = {:.3} mmHg, rotation {:.3} deg",
-            r.dlvp_mmhg, r.rotations[0].mean_deg
-        );
-        r.dlvp_mmhg - target
+    let (target, start): (f64, (f64, f64)) = match which.as_str() {
+        "seed1" => (256.5, (0.25, 0.35)),
+        "seed0" => (7.78, (0.05, 0.12)),
+        other => panic!("unknown configuration {other}: seed1 or seed0"),
     };
-    let (mut s0, mut s1) = (0.25, 0.35);
+    let f = |s: f64| {
+        let value = if which == "seed1" {
+            let d = presets::seed1_endo_mid(
+                mesh,
+                s,
+                CavityMode::Blocked {
+                    bulk_modulus_pa: 2.4e6,
+                },
+            );
+            let (_, r) = d.run(&StaticSettings::default()).unwrap();
+            println!(
+                "s = {s:.5}: dLVP = {:.3} mmHg, rotation {:.3} deg",
+                r.dlvp_mmhg, r.rotations[0].mean_deg
+            );
+            r.dlvp_mmhg
+        } else {
+            let d = presets::seed0(mesh, 8, s, vec![], Support::FixedBase);
+            let (_, r) = d.run(&StaticSettings::default()).unwrap();
+            println!(
+                "s = {s:.5}: apical rotation {:.3} +- {:.3} deg, dLVV {:.2} %",
+                r.rotations[0].mean_deg, r.rotations[0].sd_deg, r.dlvv_percent
+            );
+            r.rotations[0].mean_deg
+        };
+        value - target
+    };
+    let tol = if which == "seed1" { 0.05 } else { 0.005 };
+    let (mut s0, mut s1) = start;
     let (mut f0, mut f1) = (f(s0), f(s1));
-    for _ in 0..4 {
-        if f1.abs() < 0.05 {
+    for _ in 0..6 {
+        if f1.abs() < tol {
             break;
         }
         let s2 = s1 - f1 * (s1 - s0) / (f1 - f0);
@@ -47,5 +73,5 @@ fn main() {
         s1 = s2;
         f1 = f(s1);
     }
-    println!("calibrated s = {s1:.5} (dLVP error {f1:.3} mmHg)");
+    println!("calibrated s = {s1:.5} (error {f1:.4} against {target})");
 }

@@ -605,6 +605,15 @@ pub mod presets {
         )
     }
 
+    /// Free-strain magnitude s of seed 0's PAM (axial -s, transverse +s),
+    /// CALIBRATED on one seed 0 configuration only: the rigid-base apical
+    /// rotation 7.78 deg of [`seed0`] with 8 PAMs on [`CASE_MESH`] (secant,
+    /// 4 evaluations: s = 0.07794 gives 7.7793 deg;
+    /// `cargo run --release -p fe --example myocardium_calibrate -- seed0`).
+    /// Seed 0's PAM (5 mm, E = 1.78 MPa, 20 psi) is its own actuator, so it
+    /// does not share seed 1's McKibben value; seed 0 does not give it.
+    pub const SEED0_PAM_STRAIN: f64 = 0.0779;
+
     /// Seed 0's PAM: E = 1.78 MPa, 5 mm diameter, density 450 kg/m^3
     /// (given); nu = 0.3 chosen; free strains axial -s, transverse +s.
     pub fn seed0_pam(s: f64) -> ActuatorType {

@@ -207,7 +207,13 @@ fn rotation_falls_from_minus_50_to_minus_70_deg() {
 #[test]
 fn switching_off_pams_lowers_apical_rotation_most_over_the_dead_pams() {
     let run = |scales: Vec<f64>| {
-        let d = presets::seed0(CI_MESH, 8, S, scales, Support::FixedBase);
+        let d = presets::seed0(
+            CI_MESH,
+            8,
+            presets::SEED0_PAM_STRAIN,
+            scales,
+            Support::FixedBase,
+        );
         let (_, r) = d.run(&StaticSettings::default()).unwrap();
         r.rotations[0].clone()
     };
