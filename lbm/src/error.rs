@@ -6,6 +6,13 @@ use thiserror::Error;
 /// exists, a fix.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum InputError {
+    #[error(
+        "arithmetic = \"{arithmetic}\" with {storage} storage: f32 arithmetic needs f32 storage (use arithmetic = \"f64\", or f32 storage)"
+    )]
+    ArithmeticNeedsF32Storage {
+        arithmetic: &'static str,
+        storage: &'static str,
+    },
     #[error("{name} = {value}: allowed {allowed}")]
     OutOfRange {
         name: &'static str,

@@ -20,7 +20,7 @@ use crate::error::{Fault, InputError, LbmError};
 use crate::geometry::Shape;
 use crate::kernel::{MAX_OBSTACLES, ObstacleMomentum, Simd, Sweep, kind};
 use crate::lattice::{C, CF, CS2, OPP, Q, W};
-use crate::real::Storage;
+use crate::real::{Arithmetic, Storage};
 use crate::units::LatticeUnits;
 use crate::wale::{self, derivative};
 
@@ -36,6 +36,9 @@ pub struct FluidConfig {
     /// boundary nodes on both of its faces.
     pub periodic: [bool; 3],
     pub operator: Operator,
+    /// Arithmetic of the bulk cells ([`Arithmetic`]); `F32` needs `f32`
+    /// storage. Default `F64`.
+    pub arithmetic: Arithmetic,
     /// WALE constant $C_w$; `None` runs without a subgrid model.
     pub wale_cw: Option<f64>,
     pub units: LatticeUnits,
@@ -56,6 +59,7 @@ impl FluidConfig {
             dims,
             periodic: [true; 3],
             operator,
+            arithmetic: Arithmetic::F64,
             wale_cw: None,
             units: LatticeUnits::lattice(nu_lattice, 0.0),
             origin_m: [0.0; 3],
@@ -108,6 +112,18 @@ pub struct Fluid<T: Storage> {
     runaway_speed: f64,
     last_good: Snapshot<T>,
     pub(crate) simd: Simd,
+    pub(crate) arithmetic: Arithmetic,
+}
+
+/// `F32` arithmetic needs `f32` storage.
+fn check_arithmetic<T: Storage>(a: Arithmetic) -> Result<(), InputError> {
+    if a == Arithmetic::F32 && T::BYTES != 4 {
+        return Err(InputError::ArithmeticNeedsF32Storage {
+            arithmetic: a.name(),
+            storage: T::NAME,
+        });
+    }
+    Ok(())
 }
 
 fn index(dims: [usize; 3], p: [usize; 3]) -> usize {
@@ -160,6 +176,7 @@ impl<T: Storage> Fluid<T> {
                 allowed: "(0, 1]".into(),
             });
         }
+        check_arithmetic::<T>(cfg.arithmetic)?;
         let n = cfg.dims[0] * cfg.dims[1] * cfg.dims[2];
         let les = cfg.wale_cw.is_some();
         Ok(Fluid {
@@ -198,6 +215,7 @@ impl<T: Storage> Fluid<T> {
             runaway_speed: cfg.runaway_speed_lattice,
             last_good: Snapshot::default(),
             simd: Simd::detect(),
+            arithmetic: cfg.arithmetic,
         })
     }
 
@@ -227,6 +245,17 @@ impl<T: Storage> Fluid<T> {
         if simd == Simd::Portable || Simd::detect() == Simd::Avx512 || simd == Simd::detect() {
             self.simd = simd;
         }
+    }
+    /// Arithmetic of the bulk cells.
+    pub fn arithmetic(&self) -> Arithmetic {
+        self.arithmetic
+    }
+    /// Change the arithmetic of the bulk cells (between steps; the state is
+    /// kept). `F32` with `f64` storage is refused.
+    pub fn set_arithmetic(&mut self, arithmetic: Arithmetic) -> Result<(), InputError> {
+        check_arithmetic::<T>(arithmetic)?;
+        self.arithmetic = arithmetic;
+        Ok(())
     }
     pub fn cell_index(&self, ijk: [usize; 3]) -> usize {
         index(self.dims, ijk)
@@ -739,7 +768,7 @@ impl<T: Storage> Fluid<T> {
             nu: self.units.nu_lattice,
             cw_delta_sq: self.cw_delta_sq.unwrap_or(0.0),
         };
-        T::sweep(&sweep, self.operator, odd, les, self.simd)
+        T::sweep(&sweep, self.operator, odd, les, self.simd, self.arithmetic)
     }
 
     // ----- reading the state between steps ----------------------------------
@@ -878,7 +907,9 @@ impl<T: Storage> Fluid<T> {
     }
 
     /// WALE eddy viscosity (lattice units) of a fluid cell, as the next step
-    /// will compute it from the stored velocity of the last step.
+    /// will compute it from the stored velocity of the last step (in `f64`;
+    /// with [`Arithmetic::F32`] the sweep's bulk cells evaluate the same
+    /// formula in `f32`, which differs by its round-off).
     pub fn eddy_viscosity_lattice(&self, c: usize) -> f64 {
         let Some(cw2) = self.cw_delta_sq else {
             return 0.0;

@@ -38,10 +38,16 @@
 //!   checks.
 //!
 //! Both paths call the same [`collide`]. The bundle is an AVX-512 or AVX2
-//! register, or a single `f64` on the portable path ([`crate::lanes`]).
+//! register, or a single `f64` on the portable path ([`crate::lanes`]); in
+//! `f32` arithmetic ([`crate::Arithmetic::F32`], `f32` storage only) the bulk
+//! bundles are the `f32` ones ([`F32Lanes`]: 16 cells per AVX-512 register, 8
+//! per AVX2 register, one `f32` on the portable path), and the per-link path
+//! stays in `f64`, so that every instruction set gives the same bits.
 
 use crate::collision::{Bgk, Operator, RecursiveRegularized, Relaxation, Trt, collide, unroll};
-use crate::lanes::Bundle;
+#[cfg(doc)]
+use crate::lanes::F32Lanes;
+use crate::lanes::{Bundle, Lanes};
 use crate::lattice::{C, CF, OPP, Q, W};
 use crate::real::{Num, Storage};
 use crate::wale::{derivative, relaxation_rate, relaxation_rate_wale};
@@ -472,7 +478,8 @@ impl<T: Storage> Sweep<T> {
     }
 }
 
-/// The row update compiled for AVX2 + FMA, with 4-cell bundles.
+/// The row update compiled for AVX2 + FMA, with bundles `V` of
+/// [`Lanes::Avx2`] (4 `f64` or 8 `f32` cells).
 ///
 /// # Safety
 /// As [`Sweep::row`], and the CPU must support AVX2 and FMA.
@@ -480,6 +487,7 @@ impl<T: Storage> Sweep<T> {
 #[target_feature(enable = "avx2,fma")]
 unsafe fn row_avx2<
     T: Storage,
+    V: Bundle,
     R: Relaxation,
     const ODD: bool,
     const LES: bool,
@@ -490,10 +498,11 @@ unsafe fn row_avx2<
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<crate::lanes::F64x4, R, ODD, LES, FORCE>(op, row, acc) }
+    unsafe { s.row::<V, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
-/// The row update compiled for AVX-512, with 8-cell bundles.
+/// The row update compiled for AVX-512, with bundles `V` of
+/// [`Lanes::Avx512`] (8 `f64` or 16 `f32` cells).
 ///
 /// # Safety
 /// As [`Sweep::row`], and the CPU must support AVX-512F and FMA.
@@ -501,6 +510,7 @@ unsafe fn row_avx2<
 #[target_feature(enable = "avx512f,avx2,fma")]
 unsafe fn row_avx512<
     T: Storage,
+    V: Bundle,
     R: Relaxation,
     const ODD: bool,
     const LES: bool,
@@ -511,15 +521,16 @@ unsafe fn row_avx512<
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<crate::lanes::F64x8, R, ODD, LES, FORCE>(op, row, acc) }
+    unsafe { s.row::<V, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
-/// The row update of the portable path (single-cell bundles).
+/// The row update of the portable path (single-cell bundles, `f64` or `f32`).
 ///
 /// # Safety
 /// As [`Sweep::row`].
 unsafe fn row_portable<
     T: Storage,
+    V: Bundle,
     R: Relaxation,
     const ODD: bool,
     const LES: bool,
@@ -530,7 +541,7 @@ unsafe fn row_portable<
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<f64, R, ODD, LES, FORCE>(op, row, acc) }
+    unsafe { s.row::<V, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
 /// Instruction set the sweep uses.
@@ -576,10 +587,11 @@ pub(crate) fn velocity_buffers<T>(
     }
 }
 
-/// One sweep over all rows in parallel; returns the momentum given to each
-/// obstacle. Called through [`Storage::sweep`], so that it is compiled in
-/// this crate once per precision.
-pub fn sweep<T: Storage>(
+/// One sweep over all rows in parallel, the bulk cells on the bundles of
+/// `L`; returns the momentum given to each obstacle. Called through
+/// [`Storage::sweep`], so that it is compiled in this crate once per
+/// precision and arithmetic.
+pub fn sweep<T: Storage, L: Lanes>(
     s: &Sweep<T>,
     op: Operator,
     odd: bool,
@@ -587,13 +599,15 @@ pub fn sweep<T: Storage>(
     simd: Simd,
 ) -> ObstacleMomentum {
     match op {
-        Operator::Bgk => sweep_with(s, Bgk, odd, les, simd),
-        Operator::Trt => sweep_with(s, Trt::default(), odd, les, simd),
-        Operator::RecursiveRegularized => sweep_with(s, RecursiveRegularized, odd, les, simd),
+        Operator::Bgk => sweep_with::<T, L, _>(s, Bgk, odd, les, simd),
+        Operator::Trt => sweep_with::<T, L, _>(s, Trt::default(), odd, les, simd),
+        Operator::RecursiveRegularized => {
+            sweep_with::<T, L, _>(s, RecursiveRegularized, odd, les, simd)
+        }
     }
 }
 
-fn sweep_with<T: Storage, R: Relaxation>(
+fn sweep_with<T: Storage, L: Lanes, R: Relaxation>(
     s: &Sweep<T>,
     op: R,
     odd: bool,
@@ -603,18 +617,25 @@ fn sweep_with<T: Storage, R: Relaxation>(
     // whether any body force acts; without one the forcing terms are not computed
     let force = !s.force_field.is_null() || s.uniform_force != [0.0; 3];
     match (odd, les, force) {
-        (false, false, false) => sweep_rows::<T, R, false, false, false>(s, op, simd),
-        (false, false, true) => sweep_rows::<T, R, false, false, true>(s, op, simd),
-        (false, true, false) => sweep_rows::<T, R, false, true, false>(s, op, simd),
-        (false, true, true) => sweep_rows::<T, R, false, true, true>(s, op, simd),
-        (true, false, false) => sweep_rows::<T, R, true, false, false>(s, op, simd),
-        (true, false, true) => sweep_rows::<T, R, true, false, true>(s, op, simd),
-        (true, true, false) => sweep_rows::<T, R, true, true, false>(s, op, simd),
-        (true, true, true) => sweep_rows::<T, R, true, true, true>(s, op, simd),
+        (false, false, false) => sweep_rows::<T, L, R, false, false, false>(s, op, simd),
+        (false, false, true) => sweep_rows::<T, L, R, false, false, true>(s, op, simd),
+        (false, true, false) => sweep_rows::<T, L, R, false, true, false>(s, op, simd),
+        (false, true, true) => sweep_rows::<T, L, R, false, true, true>(s, op, simd),
+        (true, false, false) => sweep_rows::<T, L, R, true, false, false>(s, op, simd),
+        (true, false, true) => sweep_rows::<T, L, R, true, false, true>(s, op, simd),
+        (true, true, false) => sweep_rows::<T, L, R, true, true, false>(s, op, simd),
+        (true, true, true) => sweep_rows::<T, L, R, true, true, true>(s, op, simd),
     }
 }
 
-fn sweep_rows<T: Storage, R: Relaxation, const ODD: bool, const LES: bool, const FORCE: bool>(
+fn sweep_rows<
+    T: Storage,
+    L: Lanes,
+    R: Relaxation,
+    const ODD: bool,
+    const LES: bool,
+    const FORCE: bool,
+>(
     s: &Sweep<T>,
     op: R,
     simd: Simd,
@@ -630,10 +651,12 @@ fn sweep_rows<T: Storage, R: Relaxation, const ODD: bool, const LES: bool, const
             unsafe {
                 match simd {
                     #[cfg(target_arch = "x86_64")]
-                    Simd::Avx512 => row_avx512::<T, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
+                    Simd::Avx512 => {
+                        row_avx512::<T, L::Avx512, R, ODD, LES, FORCE>(s, &op, row, &mut acc)
+                    }
                     #[cfg(target_arch = "x86_64")]
-                    Simd::Avx2 => row_avx2::<T, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
-                    _ => row_portable::<T, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
+                    Simd::Avx2 => row_avx2::<T, L::Avx2, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
+                    _ => row_portable::<T, L::Portable, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
                 }
             }
             acc
@@ -719,7 +742,7 @@ mod tests {
                 nu: 0.01,
                 cw_delta_sq: if les { 0.1 } else { 0.0 },
             };
-            let acc = sweep(&s, op, odd, les, simd);
+            let acc = sweep::<f64, crate::lanes::F64Lanes>(&s, op, odd, les, simd);
             assert!(
                 acc.iter().flatten().all(|&v| v == 0.0),
                 "no walls, no momentum"
@@ -772,6 +795,138 @@ mod tests {
                         }
                         if les {
                             assert_eq!(got.1, want.1, "{what}: velocity");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`two_sweeps`] on `f32` storage in `f32` arithmetic: the state
+    /// rounded to `f32`, bulk cells on the `f32` bundles of `simd`.
+    #[allow(clippy::too_many_arguments)]
+    fn two_sweeps_f32(
+        dims: [usize; 3],
+        op: Operator,
+        les: bool,
+        field: bool,
+        uniform: bool,
+        simd: Simd,
+        state: &(Vec<f64>, Vec<f64>, Vec<f64>),
+    ) -> (Vec<f32>, Vec<f32>) {
+        let n = dims[0] * dims[1] * dims[2];
+        let mut pops: Vec<f32> = state.0.iter().map(|&v| v as f32).collect();
+        let u_prev: Vec<f32> = state.1.iter().map(|&v| v as f32).collect();
+        let force = &state.2;
+        let mut u_next = vec![0.0f32; 3 * n];
+        // bulk, with scattered per-link cells (partial bundles at runs' ends)
+        let kinds: Vec<u8> = (0..n)
+            .map(|c| {
+                if (c * 7919) % 41 < 3 {
+                    kind::EDGE
+                } else {
+                    kind::BULK
+                }
+            })
+            .collect();
+        let obstacle = vec![0u8; n];
+        for odd in [false, true] {
+            let s = Sweep {
+                pops: pops.as_mut_ptr(),
+                n,
+                dims,
+                periodic: [true; 3],
+                kind: kinds.as_ptr(),
+                obstacle: obstacle.as_ptr(),
+                wall_velocity: [[0.0; 3]; MAX_OBSTACLES],
+                force_field: if field {
+                    force.as_ptr()
+                } else {
+                    std::ptr::null()
+                },
+                uniform_force: if uniform {
+                    [2e-5, -1e-5, 3e-5]
+                } else {
+                    [0.0; 3]
+                },
+                u_prev: u_prev.as_ptr(),
+                u_next: u_next.as_mut_ptr(),
+                nu: 0.01,
+                cw_delta_sq: if les { 0.1 } else { 0.0 },
+            };
+            let acc = sweep::<f32, crate::lanes::F32Lanes>(&s, op, odd, les, simd);
+            assert!(acc.iter().flatten().all(|&v| v == 0.0));
+        }
+        (pops, u_next)
+    }
+
+    /// `f32` arithmetic: every instruction set (one `f32`, 8 in AVX2, 16 in
+    /// AVX-512, full, partial and wrapping bundles) gives the same bits, and
+    /// the result is within `f32` round-off of the `f64` arithmetic.
+    #[test]
+    fn f32_arithmetic_is_the_same_on_every_instruction_set() {
+        let mut sets = vec![];
+        match Simd::detect() {
+            Simd::Avx512 => sets.extend([Simd::Avx2, Simd::Avx512]),
+            Simd::Avx2 => sets.push(Simd::Avx2),
+            Simd::Portable => {}
+        }
+        // rows: one partial bundle wrapping at both ends (8, 12), one full
+        // 16-bundle wrapping at both ends (16), bundles and tails (19, 35),
+        // two 16-bundles wrapping at either end (32)
+        for dims in [
+            [8, 3, 3],
+            [12, 3, 2],
+            [16, 3, 3],
+            [19, 4, 3],
+            [32, 3, 2],
+            [35, 2, 3],
+        ] {
+            let n = dims[0] * dims[1] * dims[2];
+            let state = random_state(n, 100 + dims[0] as u64);
+            for op in Operator::ALL {
+                for (les, field, uniform) in [
+                    (false, false, false),
+                    (true, false, false),
+                    (false, false, true),
+                    (true, true, true),
+                    (false, true, false),
+                ] {
+                    let want =
+                        two_sweeps_f32(dims, op, les, field, uniform, Simd::Portable, &state);
+                    let what = format!("{dims:?} {op:?} les {les} force {field} {uniform}");
+                    // against f64 arithmetic on f64 storage of the same state
+                    let (f64_pops, _) = two_sweeps(
+                        dims,
+                        kind::BULK,
+                        op,
+                        les,
+                        field,
+                        uniform,
+                        Simd::Portable,
+                        &(
+                            state.0.iter().map(|&v| v as f32 as f64).collect(),
+                            state.1.iter().map(|&v| v as f32 as f64).collect(),
+                            state.2.clone(),
+                        ),
+                    );
+                    let worst = want
+                        .0
+                        .iter()
+                        .zip(&f64_pops)
+                        .map(|(&a, &b)| (a as f64 - b).abs())
+                        .fold(0.0, f64::max);
+                    // populations O(1e-2), two steps: a few f32 ulps of O(1) sums
+                    assert!(worst < 1e-6, "{what}: f32 vs f64 arithmetic {worst:e}");
+                    for &simd in &sets {
+                        let got = two_sweeps_f32(dims, op, les, field, uniform, simd, &state);
+                        for (k, (a, b)) in got.0.iter().zip(&want.0).enumerate() {
+                            assert_eq!(a.to_bits(), b.to_bits(), "{what} {simd:?}: slot {k}");
+                        }
+                        if les {
+                            for (k, (a, b)) in got.1.iter().zip(&want.1).enumerate() {
+                                assert_eq!(a.to_bits(), b.to_bits(), "{what} {simd:?}: u {k}");
+                            }
                         }
                     }
                 }

@@ -2,7 +2,7 @@
 //! uniform Cartesian grid. Knows nothing of solids: immersed-boundary forcing
 //! arrives as a per-cell body-force field.
 //!
-//! - [`lattice`]: the velocity set; [`real`]: storage precision; [`lanes`]: SIMD bundles of cells;
+//! - [`lattice`]: the velocity set; [`real`]: storage precision and arithmetic; [`lanes`]: SIMD bundles of cells;
 //! - [`collision`]: BGK, TRT, recursive regularized, behind one kernel;
 //! - [`wale`]: the subgrid model; [`kernel`]: the AA-pattern sweep;
 //! - [`sparse`]: the same sweep on a list of fluid cells (for comparison);
@@ -34,5 +34,6 @@ pub mod wale;
 pub use collision::Operator;
 pub use error::{Fault, InputError, LbmError};
 pub use fluid::{Fluid, FluidCheckpoint, FluidConfig};
+pub use real::Arithmetic;
 pub use sparse::SparseFluid;
 pub use units::{LatticeUnits, PhysicalFluid, TimeStep};

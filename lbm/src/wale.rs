@@ -35,8 +35,15 @@ pub fn eddy_viscosity<N: Num>(g: &[[N; 3]; 3], cw_delta_sq: f64) -> N {
 }
 
 /// [`eddy_viscosity`] as numerator and denominator,
-/// $\big((C_w\Delta)^2 (S^d{:}S^d)^{3/2},\ \max((S{:}S)^{5/2} + (S^d{:}S^d)^{5/4}, 10^{-300})\big)$,
+/// $\big((C_w\Delta)^2 (S^d{:}S^d)^{3/2},\ \max((S{:}S)^{5/2} + (S^d{:}S^d)^{5/4}, T)\big)$,
 /// so that the sweep can fold the division into the one of $\omega$.
+///
+/// The floor $T$ is [`Num::TINY`] ($10^{-300}$ in `f64`, $10^{-36}$ in `f32`,
+/// where $10^{-300}$ would be 0): a zero or tiny gradient (a fluid at rest)
+/// underflows both powers to 0 or subnormals, and the floor turns 0/0 into
+/// $\nu_t = 0$. Where it acts, $S^d{:}S^d < T^{4/5}$, so the $\nu_t$ it
+/// returns is below $(C_w\Delta)^2\,T^{1/5}$: $6.3\times10^{-8}(C_w\Delta)^2$
+/// in `f32` (the test `f32_gives_zero_not_nan_for_a_fluid_at_rest`).
 ///
 /// Both tensors are symmetric, so their squared norms are summed over the
 /// diagonal and the upper triangle: with $p_{ij} = g^2_{ij} + g^2_{ji}$,
@@ -65,7 +72,7 @@ pub fn eddy_viscosity_ratio<N: Num>(g: &[[N; 3]; 3], cw_delta_sq: f64) -> (N, N)
     let root = sdsd.sqrt();
     let num = N::splat(cw_delta_sq) * sdsd * root;
     let den = (ss * ss).mul_add(ss.sqrt(), sdsd * root.sqrt());
-    (num, den.max(N::splat(1e-300)))
+    (num, den.max(N::splat(N::TINY)))
 }
 
 /// Relaxation rate without a subgrid model, $\omega = 1/(3\nu + \tfrac12)$
@@ -121,6 +128,45 @@ mod tests {
             assert_eq!(eddy_viscosity(&g, 0.1), 0.0);
             let g = [[0.0; 3], [0.0; 3], [gamma, 0.0, 0.0]];
             assert_eq!(eddy_viscosity(&g, 0.1), 0.0);
+        }
+    }
+
+    /// In `f32` the powers 5/2 and 5/4 of a tiny gradient underflow
+    /// (1e-8: (S:S)^(5/2) ~ 1e-40, subnormal; 1e-12: 0): no NaN, and a
+    /// relaxation rate that is the molecular one.
+    #[test]
+    fn f32_gives_zero_not_nan_for_a_fluid_at_rest() {
+        let cw2 = DEFAULT_CW * DEFAULT_CW;
+        let nu = 1.56e-4;
+        let molecular: f32 = relaxation_rate(nu);
+        for scale in [0.0f32, 1e-30, 1e-20, 1e-12, 1e-10, 1e-8, 1e-6, 1e-4] {
+            for g in [
+                [[0.3, -0.7, 0.2], [0.5, 0.1, -0.4], [-0.2, 0.6, -0.4]],
+                [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0; 3]],
+                [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0; 3]],
+            ] {
+                let g32 = g.map(|r| r.map(|v: f32| v * scale));
+                let (num, den) = eddy_viscosity_ratio(&g32, cw2);
+                assert!(num.is_finite() && num >= 0.0, "{scale:e}: num {num}");
+                assert!(den.is_finite() && den > 0.0, "{scale:e}: den {den}");
+                let nu_t = eddy_viscosity(&g32, cw2);
+                assert!(nu_t.is_finite() && nu_t >= 0.0, "{scale:e}: nu_t {nu_t}");
+                // the f64 value of the same gradient, ~ Cw^2 |g|
+                let g64 = g32.map(|r| r.map(|v| v as f64));
+                let want = eddy_viscosity(&g64, cw2);
+                assert!(
+                    (nu_t as f64 - want).abs() <= 1e-4 * want + 1e-8 * cw2,
+                    "{scale:e}: f32 {nu_t:e} vs f64 {want:e}"
+                );
+                let omega: f32 = relaxation_rate_wale(&g32, nu, cw2);
+                assert!(omega.is_finite(), "{scale:e}: omega {omega}");
+                if scale <= 1e-10 {
+                    assert!(
+                        ((omega - molecular) / molecular).abs() < 1e-6,
+                        "{scale:e}: omega {omega} vs molecular {molecular}"
+                    );
+                }
+            }
         }
     }
 
