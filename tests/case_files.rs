@@ -162,6 +162,48 @@ fn unknown_choice_lists_the_allowed_ones() {
 }
 
 #[test]
+fn bad_arithmetic_is_refused_with_the_allowed_values() {
+    let text = edit(
+        DEFAULT_CASE,
+        "precision",
+        Some("precision = \"f32\"\narithmetic = \"f16\""),
+    );
+    let e = errors(&text);
+    assert_eq!(e.errors[0].key, "fluid.arithmetic", "{e}");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("f16") && msg.contains("f32") && msg.contains("f64"),
+        "{e}"
+    );
+}
+
+#[test]
+fn f32_arithmetic_needs_f32_storage() {
+    let text = edit(
+        DEFAULT_CASE,
+        "precision",
+        Some("precision = \"f64\"\narithmetic = \"f32\""),
+    );
+    let e = errors(&text);
+    assert!(
+        e.errors
+            .iter()
+            .any(|x| x.key == "fluid.arithmetic" && x.problem.contains("precision")),
+        "{e}"
+    );
+    let ok = edit(
+        DEFAULT_CASE,
+        "precision",
+        Some("precision = \"f32\"\narithmetic = \"f32\""),
+    );
+    let case = Case::from_toml(&ok, "test.toml").expect("f32 arithmetic on f32 storage");
+    assert_eq!(
+        case.file.fluid.as_ref().unwrap().arithmetic,
+        systole::case::Arithmetic::F32
+    );
+}
+
+#[test]
 fn key_of_another_variant_is_refused() {
     let text = edit(
         DEFAULT_CASE,

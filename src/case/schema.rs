@@ -418,6 +418,10 @@ pub struct Fluid {
     pub collision: Collision,
     #[serde(default)]
     pub precision: Precision,
+    /// Arithmetic of the bulk cells: `f64` (default), or `f32`, which needs
+    /// `precision = "f32"` (16 cells per AVX-512 register instead of 8).
+    #[serde(default)]
+    pub arithmetic: Arithmetic,
     /// WALE constant; 0 switches the subgrid model off.
     #[serde(default = "default_wale_cw")]
     pub wale_cw: f64,
@@ -554,6 +558,15 @@ pub enum Collision {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Precision {
+    F32,
+    #[default]
+    F64,
+}
+
+/// Arithmetic of the fluid's bulk cells (`lbm::Arithmetic`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Arithmetic {
     F32,
     #[default]
     F64,

@@ -1030,6 +1030,13 @@ fn fluid(f: &Fluid, physics: Physics, ck: &mut Checker) {
         "",
         "WALE constant (0.325 OpenFOAM, 0.25 code_saturne; 0 = no LES)",
     );
+    if f.arithmetic == Arithmetic::F32 && f.precision != Precision::F32 {
+        ck.fail(
+            "fluid.arithmetic",
+            "\"f32\"",
+            "f32 arithmetic needs f32 storage: set fluid.precision = \"f32\", or arithmetic = \"f64\" (allowed: \"f64\", \"f32\")",
+        );
+    }
     ck.count(
         "fluid.margin_cells",
         f.margin_cells,

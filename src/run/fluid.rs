@@ -12,8 +12,8 @@ use lbm::{Fluid, FluidConfig, LatticeUnits, Operator, PhysicalFluid, TimeStep};
 
 use super::{RunError, RunOptions, RunReport, open_writer};
 use crate::case::{
-    BoxFace, Case, Collision, FluidBoundaryKind, InitialFlow, InletProfile, ObstacleShape,
-    Precision,
+    Arithmetic, BoxFace, Case, Collision, FluidBoundaryKind, InitialFlow, InletProfile,
+    ObstacleShape, Precision,
 };
 use crate::output::{Field, Snapshot, TimeSeries, UniformGrid};
 use crate::progress::Progress;
@@ -26,6 +26,14 @@ pub fn operator(c: Collision) -> Operator {
         Collision::Bgk => Operator::Bgk,
         Collision::Trt => Operator::Trt,
         Collision::RecursiveRegularized => Operator::RecursiveRegularized,
+    }
+}
+
+/// The case file's `arithmetic` as the solver's.
+pub fn arithmetic(a: Arithmetic) -> lbm::Arithmetic {
+    match a {
+        Arithmetic::F64 => lbm::Arithmetic::F64,
+        Arithmetic::F32 => lbm::Arithmetic::F32,
     }
 }
 
@@ -102,6 +110,7 @@ fn build<T: Storage>(case: &Case) -> Result<(Fluid<T>, Vec<String>), RunError> {
         dims,
         periodic,
         operator: operator(f.collision),
+        arithmetic: arithmetic(f.arithmetic),
         wale_cw: (f.wale_cw > 0.0).then_some(f.wale_cw),
         units,
         origin_m: f.origin_mm.unwrap_or([0.0; 3]).map(|x| x * MM),

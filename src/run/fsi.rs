@@ -114,6 +114,7 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
             viscosity_pa_s: f.viscosity_pa_s,
             velocity_scale_m_s: f.velocity_scale_m_s,
             operator: super::fluid::operator(f.collision),
+            arithmetic: super::fluid::arithmetic(f.arithmetic),
             wale_cw: (f.wale_cw > 0.0).then_some(f.wale_cw),
         },
         kernel: match cp.kernel {

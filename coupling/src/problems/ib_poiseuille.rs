@@ -208,6 +208,7 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
         dims,
         periodic: [false, false, true],
         operator: setup.operator,
+        arithmetic: lbm::Arithmetic::F64,
         wale_cw: None,
         units,
         origin_m: [0.0; 3],

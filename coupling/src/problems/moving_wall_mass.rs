@@ -111,6 +111,7 @@ pub fn run(setup: ContractionSetup) -> Result<ContractionResult, CouplingError> 
         dims,
         periodic: [false; 3],
         operator: setup.operator,
+        arithmetic: lbm::Arithmetic::F64,
         wale_cw: None,
         units,
         origin_m: [0.0; 3],

@@ -967,6 +967,7 @@ pub fn run_with(
         dims,
         periodic: [false, false, true],
         operator: setup.operator,
+        arithmetic: lbm::Arithmetic::F64,
         wale_cw: None,
         units,
         origin_m: [0.0, -0.5 * h, 0.0],

@@ -144,6 +144,7 @@ impl Layout {
             dims: self.grid.dims,
             periodic: [false; 3],
             operator: setup.fluid.operator,
+            arithmetic: setup.fluid.arithmetic,
             wale_cw: setup.fluid.wale_cw,
             units: self.units,
             origin_m: self.grid.origin_m,

@@ -92,6 +92,8 @@ pub struct FluidParameters {
     /// Velocity scale for the Mach-number check [m/s].
     pub velocity_scale_m_s: f64,
     pub operator: Operator,
+    /// Arithmetic of the bulk fluid cells (`F32` needs `f32` storage).
+    pub arithmetic: lbm::Arithmetic,
     /// WALE constant, `None` without the subgrid model.
     pub wale_cw: Option<f64>,
 }

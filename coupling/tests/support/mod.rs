@@ -31,6 +31,7 @@ pub fn setup(z_cap_m: f64) -> SystoleSetup {
             viscosity_pa_s: 0.0035,
             velocity_scale_m_s: 1.5,
             operator: Operator::RecursiveRegularized,
+            arithmetic: lbm::Arithmetic::F64,
             wale_cw: Some(0.325),
         },
         kernel: Kernel::Peskin4,
