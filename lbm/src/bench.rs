@@ -10,7 +10,7 @@
 use crate::collision::Operator;
 use crate::error::LbmError;
 use crate::fluid::{Fluid, FluidConfig};
-use crate::real::Storage;
+use crate::real::{Arithmetic, Storage};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -107,8 +107,20 @@ pub fn sweep_mlups<T: Storage>(
     wale: Option<f64>,
     steps: u64,
 ) -> Result<Rate, LbmError> {
+    sweep_mlups_with::<T>(n, operator, wale, Arithmetic::F64, steps)
+}
+
+/// [`sweep_mlups`] with the bulk cells in `arithmetic` (`F32` needs `T = f32`).
+pub fn sweep_mlups_with<T: Storage>(
+    n: usize,
+    operator: Operator,
+    wale: Option<f64>,
+    arithmetic: Arithmetic,
+    steps: u64,
+) -> Result<Rate, LbmError> {
     let mut cfg = FluidConfig::lattice([n, n, n], 1e-3, operator);
     cfg.wale_cw = wale;
+    cfg.arithmetic = arithmetic;
     let mut f = Fluid::<T>::new(&cfg)?;
     let k = 2.0 * std::f64::consts::PI / n as f64;
     f.initialise(|p| (1.0, [0.03 * (k * p[1]).sin(), 0.01 * (k * p[2]).cos(), 0.0]));

@@ -1,16 +1,18 @@
 //! Benchmarks of the `lbm` crate: MLUPS per operator, precision and thread
 //! count at 256^3 (out of the 480 MiB L3), against the in-place
-//! read-modify-write bandwidth measured in the same run.
+//! read-modify-write bandwidth measured in the same run. The precisions are
+//! `f64`, `f32` (storage; `f64` arithmetic) and `f32_f32a` (`f32` storage
+//! with `lbm::Arithmetic::F32`, the bulk cells computed in `f32`).
 
 use super::{Bench, Figure};
-use lbm::Operator;
-use lbm::bench::{bytes_per_update, cavity_mlups, stream_bandwidth, sweep_mlups};
+use lbm::bench::{bytes_per_update, cavity_mlups, stream_bandwidth, sweep_mlups, sweep_mlups_with};
 use lbm::wale::DEFAULT_CW;
+use lbm::{Arithmetic, Operator};
 
 pub fn benches() -> Vec<Bench> {
     vec![Bench {
         name: "lbm",
-        description: "LBM sweep MLUPS (256^3 periodic box) per operator / precision / threads, fraction of the a=c*a+b bandwidth",
+        description: "LBM sweep MLUPS (256^3 periodic box) per operator / precision (f64, f32, f32 storage with f32 arithmetic) / threads, fraction of the a=c*a+b bandwidth",
         run: lbm_bench,
     }]
 }
@@ -48,16 +50,16 @@ fn lbm_bench() -> anyhow::Result<Vec<Figure>> {
         (Operator::RecursiveRegularized, None),
         (Operator::RecursiveRegularized, Some(DEFAULT_CW)),
     ];
-    let mut reference = [[0.0f64; 3]; 2]; // best of bgk/trt per precision, per threads
-    for (p, prec) in ["f64", "f32"].into_iter().enumerate() {
+    // best of bgk/trt per precision, per threads
+    let mut reference = [[0.0f64; 3]; 3];
+    // storage and arithmetic: f64, f32 (f64 arithmetic), f32 with f32 arithmetic
+    for (p, prec) in ["f64", "f32", "f32_f32a"].into_iter().enumerate() {
         for threads in [1usize, 2] {
             for (op, wale) in configs {
-                let rate = pool(threads)?.install(|| {
-                    if p == 0 {
-                        sweep_mlups::<f64>(n, op, wale, steps)
-                    } else {
-                        sweep_mlups::<f32>(n, op, wale, steps)
-                    }
+                let rate = pool(threads)?.install(|| match p {
+                    0 => sweep_mlups::<f64>(n, op, wale, steps),
+                    1 => sweep_mlups::<f32>(n, op, wale, steps),
+                    _ => sweep_mlups_with::<f32>(n, op, wale, Arithmetic::F32, steps),
                 })?;
                 let bytes = bytes_per_update(if p == 0 { 8 } else { 4 }, wale.is_some());
                 let label = format!(

@@ -13,6 +13,7 @@ use crate::collision::Operator;
 use crate::error::LbmError;
 use crate::fluid::{Fluid, FluidConfig};
 use crate::lattice::CS2;
+use crate::real::{Arithmetic, Storage};
 
 /// Drive of the channel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,6 +39,18 @@ pub fn channel(
     operator: Operator,
     drive: Drive,
 ) -> Result<Channel, LbmError> {
+    channel_with::<f64>(gap, nu, u_max, operator, drive, Arithmetic::F64)
+}
+
+/// [`channel`] with populations stored as `T`, bulk cells in `arithmetic`.
+pub fn channel_with<T: Storage>(
+    gap: usize,
+    nu: f64,
+    u_max: f64,
+    operator: Operator,
+    drive: Drive,
+    arithmetic: Arithmetic,
+) -> Result<Channel, LbmError> {
     let ny = gap + 2;
     let nx = match drive {
         Drive::BodyForce => 1,
@@ -45,7 +58,8 @@ pub fn channel(
     };
     let mut cfg = FluidConfig::lattice([nx, ny, 1], nu, operator);
     cfg.periodic = [drive == Drive::BodyForce, false, true];
-    let mut f = Fluid::<f64>::new(&cfg)?;
+    cfg.arithmetic = arithmetic;
+    let mut f = Fluid::<T>::new(&cfg)?;
     f.close_non_periodic_faces();
     let h = gap as f64;
     let g = 8.0 * nu * u_max / (h * h);

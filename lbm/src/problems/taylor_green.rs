@@ -10,7 +10,7 @@
 use crate::collision::Operator;
 use crate::error::LbmError;
 use crate::fluid::{Fluid, FluidConfig};
-use crate::real::Storage;
+use crate::real::{Arithmetic, Storage};
 use std::f64::consts::PI;
 
 /// Result of the 2D decay.
@@ -23,7 +23,20 @@ pub struct Decay {
 
 /// 2D Taylor-Green decay on an `n` x `n` grid, lattice units.
 pub fn decay(n: usize, nu: f64, u0: f64, operator: Operator) -> Result<Decay, LbmError> {
-    let mut f = Fluid::<f64>::new(&FluidConfig::lattice([n, n, 1], nu, operator))?;
+    decay_with::<f64>(n, nu, u0, operator, Arithmetic::F64)
+}
+
+/// [`decay`] with populations stored as `T`, bulk cells in `arithmetic`.
+pub fn decay_with<T: Storage>(
+    n: usize,
+    nu: f64,
+    u0: f64,
+    operator: Operator,
+    arithmetic: Arithmetic,
+) -> Result<Decay, LbmError> {
+    let mut cfg = FluidConfig::lattice([n, n, 1], nu, operator);
+    cfg.arithmetic = arithmetic;
+    let mut f = Fluid::<T>::new(&cfg)?;
     let k = 2.0 * PI / n as f64;
     f.initialise(|p| {
         let (x, y) = (k * p[0], k * p[1]);
@@ -77,10 +90,55 @@ pub fn vortex_3d<T: Storage>(
     turnovers: f64,
     samples: usize,
 ) -> Result<Vortex3d, LbmError> {
+    Vortex3dCase {
+        n,
+        reynolds,
+        u0,
+        operator,
+        wale_cw,
+        arithmetic: Arithmetic::F64,
+        turnovers,
+        samples,
+    }
+    .run::<T>()
+}
+
+/// The set-up of [`vortex_3d`], with the arithmetic of the bulk cells.
+#[derive(Debug, Clone, Copy)]
+pub struct Vortex3dCase {
+    pub n: usize,
+    pub reynolds: f64,
+    pub u0: f64,
+    pub operator: Operator,
+    pub wale_cw: Option<f64>,
+    pub arithmetic: Arithmetic,
+    pub turnovers: f64,
+    pub samples: usize,
+}
+
+impl Vortex3dCase {
+    /// Run it with populations stored as `T`.
+    pub fn run<T: Storage>(&self) -> Result<Vortex3d, LbmError> {
+        vortex_3d_run::<T>(self)
+    }
+}
+
+fn vortex_3d_run<T: Storage>(c: &Vortex3dCase) -> Result<Vortex3d, LbmError> {
+    let Vortex3dCase {
+        n,
+        reynolds,
+        u0,
+        operator,
+        wale_cw,
+        arithmetic,
+        turnovers,
+        samples,
+    } = *c;
     let l = n as f64 / (2.0 * PI);
     let nu = u0 * l / reynolds;
     let mut cfg = FluidConfig::lattice([n, n, n], nu, operator);
     cfg.wale_cw = wale_cw;
+    cfg.arithmetic = arithmetic;
     cfg.fault_check_interval = 50;
     let mut f = Fluid::<T>::new(&cfg)?;
     let k = 2.0 * PI / n as f64;
