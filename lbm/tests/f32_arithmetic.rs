@@ -93,6 +93,8 @@ fn poiseuille_f32_arithmetic_error_within_two_percent_of_f64_arithmetic() {
 /// and T = 1000 steps gives a relative drift near $3.5\times10^{-8}\sqrt{T/N} \approx 10^{-8}$;
 /// the bound 1e-6 leaves a factor 100 for correlated round-off and stays far
 /// below the systematic worst case ($6\times10^{-8}$ per step, 6e-5).
+/// Measured: bgk 4.6e-8, trt 3.3e-9, rr 3.8e-8 (f64 arithmetic on the same
+/// f32 storage: 1.3e-10 to 4.4e-10).
 #[test]
 fn mass_drift_in_a_closed_periodic_box_in_f32_arithmetic() {
     for op in Operator::ALL {
