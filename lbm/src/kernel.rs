@@ -600,6 +600,11 @@ pub fn sweep<T: Storage, L: Lanes>(
 ) -> ObstacleMomentum {
     match op {
         Operator::Bgk => sweep_with::<T, L, _>(s, Bgk, odd, les, simd),
+        // without WALE every cell relaxes at the molecular rate
+        Operator::Trt if !les => {
+            let trt = Trt::default().with_uniform_rate(relaxation_rate::<f64>(s.nu));
+            sweep_with::<T, L, _>(s, trt, odd, les, simd)
+        }
         Operator::Trt => sweep_with::<T, L, _>(s, Trt::default(), odd, les, simd),
         Operator::RecursiveRegularized => {
             sweep_with::<T, L, _>(s, RecursiveRegularized, odd, les, simd)
