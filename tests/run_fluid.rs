@@ -1,26 +1,13 @@
 //! `systole run` on fluid-only cases: the case maps onto the lbm crate in SI
 //! and the run's figures and files come out.
 
-use std::process::Command;
-
-fn run_case(name: &str, dir: &std::path::Path) -> serde_json::Value {
-    let case = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("cases")
-        .join(name);
-    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
-        .args(["--json", "run", case.to_str().unwrap()])
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{name}: {stderr}");
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod run_support;
+use run_support::run_shipped_case_in;
 
 #[test]
 fn poiseuille_channel_reaches_the_analytic_centreline_speed() {
     let tmp = tempfile::tempdir().unwrap();
-    let v = run_case("fluid_poiseuille_channel.toml", tmp.path());
+    let v = run_shipped_case_in("fluid_poiseuille_channel.toml", tmp.path());
     // u_max = f H^2 / (8 mu) at the centre; the nearest nodes are dx/2 off
     // it: u = u_max (1 - (dx / H)^2). TRT with the magic parameter 3/16 is
     // exact for this flow with half-way walls, and after 30 s the transient
@@ -37,7 +24,7 @@ fn poiseuille_channel_reaches_the_analytic_centreline_speed() {
 #[test]
 fn taylor_green_decays_at_the_input_viscosity() {
     let tmp = tempfile::tempdir().unwrap();
-    let v = run_case("fluid_taylor_green.toml", tmp.path());
+    let v = run_shipped_case_in("fluid_taylor_green.toml", tmp.path());
     let k = 2.0 * std::f64::consts::PI / 0.016;
     let nu = 0.0035 / 1050.0;
     let expect = 0.005 * (-2.0 * nu * k * k * 2.0).exp();

@@ -2,33 +2,19 @@
 //! Ecoflex): the rigid-base case holds its calibration, and the flexible
 //! band, which was not calibrated on, is compared with the experiment.
 
-use std::process::Command;
-
-fn run_case(file: &str) -> serde_json::Value {
-    let tmp = tempfile::tempdir().unwrap();
-    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("cases")
-        .join(file);
-    let out = Command::new(env!("CARGO_BIN_EXE_systole"))
-        .args(["--json", "run", src.to_str().unwrap()])
-        .current_dir(tmp.path())
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{stderr}");
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod run_support;
+use run_support::run_shipped_case;
 
 #[test]
 fn seed0_rigid_base_holds_its_calibration_and_flexible_band_predicts_the_experiment() {
-    let fixed = run_case("seed0_fixed_base.toml");
+    let fixed = run_shipped_case("seed0_fixed_base.toml");
     let apex = fixed["rotation_apical_mean_deg"].as_f64().unwrap();
     println!("rigid base: apical rotation {apex:.4} deg (seed 0 FE 7.78 +- 0.55)");
     // s was fitted to 7.78 deg to 7e-4 deg and rounded to 0.0779 (-0.004
     // deg); a change of the model moves it by more than 0.05 deg
     assert!((apex - 7.78).abs() < 0.05, "{apex}");
 
-    let band = run_case("seed0_flexible_band.toml");
+    let band = run_shipped_case("seed0_flexible_band.toml");
     let apex = band["rotation_apical_mean_deg"].as_f64().unwrap();
     let base = band["rotation_basal_mean_deg"].as_f64().unwrap();
     println!(

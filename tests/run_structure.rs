@@ -3,6 +3,9 @@
 
 use std::process::{Command, Output};
 
+mod run_support;
+use run_support::run_shipped_case;
+
 /// `systole ARGS` run in `dir`.
 fn systole(dir: &std::path::Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_systole"))
@@ -67,21 +70,9 @@ fn structural_case_with_a_missing_capability_exits_1() {
     assert!(stderr.contains("flexible-band support"), "{stderr}");
 }
 
-/// Runs a shipped case with `--json` in a temporary folder; the figures.
-fn run_case(file: &str) -> serde_json::Value {
-    let tmp = tempfile::tempdir().unwrap();
-    let case = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("cases")
-        .join(file);
-    let out = systole(tmp.path(), &["--json", "run", case.to_str().unwrap()]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{stderr}");
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
 #[test]
 fn dogbone_case_gauge_force_matches_uniaxial_neo_hookean() {
-    let v = run_case("dogbone_pull.toml");
+    let v = run_shipped_case("dogbone_pull.toml");
     let l = v["gauge_stretch"].as_f64().unwrap();
     let s = v["gauge_nominal_stress_kpa"].as_f64().unwrap();
     // the case's material: C10 = 11.3333 kPa, D1 = 1.96 / MPa (mm, MPa and
@@ -96,7 +87,7 @@ fn dogbone_case_gauge_force_matches_uniaxial_neo_hookean() {
 
 #[test]
 fn capped_tube_case_matches_lame_at_mid_length() {
-    let v = run_case("capped_tube_pressure.toml");
+    let v = run_shipped_case("capped_tube_pressure.toml");
     let (mu, k) = (2.0 * 11_333.3, 2.0 / 1.96e-6);
     let e = 9.0 * k * mu / (3.0 * k + mu);
     let nu = (3.0 * k - 2.0 * mu) / (2.0 * (3.0 * k + mu));

@@ -600,11 +600,6 @@ pub fn sweep<T: Storage, L: Lanes>(
 ) -> ObstacleMomentum {
     match op {
         Operator::Bgk => sweep_with::<T, L, _>(s, Bgk, odd, les, simd),
-        // without WALE every cell relaxes at the molecular rate
-        Operator::Trt if !les => {
-            let trt = Trt::default().with_uniform_rate(relaxation_rate::<f64>(s.nu));
-            sweep_with::<T, L, _>(s, trt, odd, les, simd)
-        }
         Operator::Trt => sweep_with::<T, L, _>(s, Trt::default(), odd, les, simd),
         Operator::RecursiveRegularized => {
             sweep_with::<T, L, _>(s, RecursiveRegularized, odd, les, simd)
@@ -679,6 +674,7 @@ fn sweep_rows<
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lanes::{F32Lanes, F64Lanes};
 
     /// Populations, previous velocity and force field of a pseudo-random
     /// periodic state.
@@ -696,26 +692,30 @@ mod tests {
         (pops, u, force)
     }
 
-    /// Two sweeps (even, odd) of one state. `cell_kind` BULK: every cell
-    /// bulk except a scattered few marked EDGE (partial bundles at runs'
-    /// ends); EDGE: every cell through the per-link path.
+    /// Two sweeps (even, odd) of one state, stored as `T`, the bulk cells on
+    /// the bundles `L` of `simd`. `cell_kind` BULK: every cell bulk except a
+    /// scattered few (`(c * 7919) % edge_period < 3`) marked EDGE (partial
+    /// bundles at runs' ends); EDGE: every cell through the per-link path.
     #[allow(clippy::too_many_arguments)]
-    fn two_sweeps(
+    fn two_sweeps<T: Storage, L: Lanes>(
         dims: [usize; 3],
         cell_kind: u8,
+        edge_period: usize,
         op: Operator,
         les: bool,
         field: bool,
         uniform: bool,
         simd: Simd,
         state: &(Vec<f64>, Vec<f64>, Vec<f64>),
-    ) -> (Vec<f64>, Vec<f64>) {
+    ) -> (Vec<T>, Vec<T>) {
         let n = dims[0] * dims[1] * dims[2];
-        let (mut pops, u_prev, force) = state.clone();
-        let mut u_next = vec![0.0; 3 * n];
+        let mut pops: Vec<T> = state.0.iter().map(|&v| T::from_f64(v)).collect();
+        let u_prev: Vec<T> = state.1.iter().map(|&v| T::from_f64(v)).collect();
+        let force = &state.2;
+        let mut u_next = vec![T::default(); 3 * n];
         let kinds: Vec<u8> = (0..n)
             .map(|c| {
-                if cell_kind == kind::BULK && (c * 7919) % 23 < 3 {
+                if cell_kind == kind::BULK && (c * 7919) % edge_period < 3 {
                     kind::EDGE
                 } else {
                     cell_kind
@@ -747,7 +747,7 @@ mod tests {
                 nu: 0.01,
                 cw_delta_sq: if les { 0.1 } else { 0.0 },
             };
-            let acc = sweep::<f64, crate::lanes::F64Lanes>(&s, op, odd, les, simd);
+            let acc = sweep::<T, L>(&s, op, odd, les, simd);
             assert!(
                 acc.iter().flatten().all(|&v| v == 0.0),
                 "no walls, no momentum"
@@ -780,9 +780,10 @@ mod tests {
                     (true, true, true),
                     (false, true, false),
                 ] {
-                    let want = two_sweeps(
+                    let want = two_sweeps::<f64, F64Lanes>(
                         dims,
                         kind::EDGE,
+                        23,
                         op,
                         les,
                         field,
@@ -791,8 +792,17 @@ mod tests {
                         &state,
                     );
                     for &simd in &sets {
-                        let got =
-                            two_sweeps(dims, kind::BULK, op, les, field, uniform, simd, &state);
+                        let got = two_sweeps::<f64, F64Lanes>(
+                            dims,
+                            kind::BULK,
+                            23,
+                            op,
+                            les,
+                            field,
+                            uniform,
+                            simd,
+                            &state,
+                        );
                         let what =
                             format!("{dims:?} {op:?} les {les} force {field} {uniform} {simd:?}");
                         for (k, (a, b)) in got.0.iter().zip(&want.0).enumerate() {
@@ -805,64 +815,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    /// [`two_sweeps`] on `f32` storage in `f32` arithmetic: the state
-    /// rounded to `f32`, bulk cells on the `f32` bundles of `simd`.
-    #[allow(clippy::too_many_arguments)]
-    fn two_sweeps_f32(
-        dims: [usize; 3],
-        op: Operator,
-        les: bool,
-        field: bool,
-        uniform: bool,
-        simd: Simd,
-        state: &(Vec<f64>, Vec<f64>, Vec<f64>),
-    ) -> (Vec<f32>, Vec<f32>) {
-        let n = dims[0] * dims[1] * dims[2];
-        let mut pops: Vec<f32> = state.0.iter().map(|&v| v as f32).collect();
-        let u_prev: Vec<f32> = state.1.iter().map(|&v| v as f32).collect();
-        let force = &state.2;
-        let mut u_next = vec![0.0f32; 3 * n];
-        // bulk, with scattered per-link cells (partial bundles at runs' ends)
-        let kinds: Vec<u8> = (0..n)
-            .map(|c| {
-                if (c * 7919) % 41 < 3 {
-                    kind::EDGE
-                } else {
-                    kind::BULK
-                }
-            })
-            .collect();
-        let obstacle = vec![0u8; n];
-        for odd in [false, true] {
-            let s = Sweep {
-                pops: pops.as_mut_ptr(),
-                n,
-                dims,
-                periodic: [true; 3],
-                kind: kinds.as_ptr(),
-                obstacle: obstacle.as_ptr(),
-                wall_velocity: [[0.0; 3]; MAX_OBSTACLES],
-                force_field: if field {
-                    force.as_ptr()
-                } else {
-                    std::ptr::null()
-                },
-                uniform_force: if uniform {
-                    [2e-5, -1e-5, 3e-5]
-                } else {
-                    [0.0; 3]
-                },
-                u_prev: u_prev.as_ptr(),
-                u_next: u_next.as_mut_ptr(),
-                nu: 0.01,
-                cw_delta_sq: if les { 0.1 } else { 0.0 },
-            };
-            let acc = sweep::<f32, crate::lanes::F32Lanes>(&s, op, odd, les, simd);
-            assert!(acc.iter().flatten().all(|&v| v == 0.0));
-        }
-        (pops, u_next)
     }
 
     /// `f32` arithmetic: every instruction set (one `f32`, 8 in AVX2, 16 in
@@ -897,13 +849,23 @@ mod tests {
                     (true, true, true),
                     (false, true, false),
                 ] {
-                    let want =
-                        two_sweeps_f32(dims, op, les, field, uniform, Simd::Portable, &state);
-                    let what = format!("{dims:?} {op:?} les {les} force {field} {uniform}");
-                    // against f64 arithmetic on f64 storage of the same state
-                    let (f64_pops, _) = two_sweeps(
+                    let want = two_sweeps::<f32, F32Lanes>(
                         dims,
                         kind::BULK,
+                        41,
+                        op,
+                        les,
+                        field,
+                        uniform,
+                        Simd::Portable,
+                        &state,
+                    );
+                    let what = format!("{dims:?} {op:?} les {les} force {field} {uniform}");
+                    // against f64 arithmetic on f64 storage of the same state
+                    let (f64_pops, _) = two_sweeps::<f64, F64Lanes>(
+                        dims,
+                        kind::BULK,
+                        23,
                         op,
                         les,
                         field,
@@ -924,7 +886,17 @@ mod tests {
                     // populations O(1e-2), two steps: a few f32 ulps of O(1) sums
                     assert!(worst < 1e-6, "{what}: f32 vs f64 arithmetic {worst:e}");
                     for &simd in &sets {
-                        let got = two_sweeps_f32(dims, op, les, field, uniform, simd, &state);
+                        let got = two_sweeps::<f32, F32Lanes>(
+                            dims,
+                            kind::BULK,
+                            41,
+                            op,
+                            les,
+                            field,
+                            uniform,
+                            simd,
+                            &state,
+                        );
                         for (k, (a, b)) in got.0.iter().zip(&want.0).enumerate() {
                             assert_eq!(a.to_bits(), b.to_bits(), "{what} {simd:?}: slot {k}");
                         }

@@ -628,16 +628,6 @@ mod x86 {
         }
     }
 
-    /// Lane `l` of an `f32` bundle, through memory.
-    #[inline(always)]
-    fn lane_f32<V: Bundle>(v: V, l: usize) -> f64 {
-        let mut buf = [0.0f32; 16];
-        debug_assert!(V::LANES <= buf.len() && l < V::LANES);
-        // SAFETY: the buffer holds 16 >= LANES values
-        unsafe { v.store(buf.as_mut_ptr()) };
-        buf[l] as f64
-    }
-
     /// Lanes `k < 8` of an AVX2 `f32` mask as two masks of four `f64`.
     #[inline(always)]
     unsafe fn split_mask(m: __m256i) -> (__m256i, __m256i) {
@@ -753,7 +743,7 @@ mod x86 {
         }
         #[inline(always)]
         fn lane(self, l: usize) -> f64 {
-            lane_f32(self, l)
+            lane_of(self, l)
         }
         #[inline(always)]
         unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> F32x8 {
@@ -873,7 +863,7 @@ mod x86 {
         }
         #[inline(always)]
         fn lane(self, l: usize) -> f64 {
-            lane_f32(self, l)
+            lane_of(self, l)
         }
         #[inline(always)]
         unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> F32x16 {

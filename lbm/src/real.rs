@@ -136,8 +136,6 @@ pub enum Arithmetic {
 }
 
 impl Arithmetic {
-    pub const ALL: [Arithmetic; 2] = [Arithmetic::F64, Arithmetic::F32];
-
     /// `f64` or `f32`.
     pub fn name(self) -> &'static str {
         match self {

@@ -268,12 +268,12 @@ impl Stencils {
             .map(|(((nodes, weights), mask), inverse)| {
                 let mut fluid_weight = 0.0;
                 *mask = 0;
-                for_each_support_node::<SUP>(grid, nodes, weights, |i, bit, wx, wyz| {
+                for_each_weighted_node::<SUP, true>(grid, nodes, weights, 1.0, 0, |i, bit, w| {
                     let m = if is_solid(i) { 0.0 } else { 1.0 };
                     if m == 1.0 {
                         *mask |= 1 << bit;
                     }
-                    fluid_weight += m * wx * wyz;
+                    fluid_weight += m * w;
                 });
                 if fluid_weight >= MIN_FLUID_WEIGHT {
                     *inverse = 1.0 / fluid_weight;
@@ -323,7 +323,7 @@ impl Stencils {
             .with_min_len(64)
             .for_each(|((((o, nodes), weights), &mask), &inv)| {
                 let mut acc = [0.0; 3];
-                let visit = |i: usize, wt: f64| {
+                let visit = |i: usize, _bit: u32, wt: f64| {
                     acc[0] += wt * fx[i];
                     acc[1] += wt * fy[i];
                     acc[2] += wt * fz[i];
@@ -498,11 +498,17 @@ const fn fluid_mask_full<const SUP: usize>() -> u64 {
     mask
 }
 
-/// Call `visit(i, w)` for each node `i` of one marker's support in the
-/// order of [`for_each_support_node`], with its interpolation weight
-/// $w = \phi_x\,(\phi_y\phi_z / W_k)\,m$ (`scale` $= 1/W_k$). `ALL_FLUID`
-/// says that `mask` is [`fluid_mask_full`] ($m = 1$, not read); a support
-/// row of consecutive $x$ nodes is addressed from its first node.
+/// Call `visit(i, bit, w)` for each node `i` of one marker's tensor support
+/// (`nodes`, `weights` per axis, `SUP` slots each), with its slot's bit in
+/// the fluid mask and its weight
+/// $w = \phi(s_x - i)\,[\phi(s_y - j)\,\phi(s_z - k)\,\sigma]\,m$, $\sigma$ =
+/// `scale` ($1/W_k$ for interpolation, 1 for the kernel weight itself) and
+/// $m$ the node's fluid share from `mask`. With `ALL_FLUID` the mask is not
+/// read ($m = 1$: the marker's mask is [`fluid_mask_full`], or the caller is
+/// building the mask). A support row of consecutive $x$ nodes is addressed
+/// from its first node. The one loop behind interpolation and the fluid
+/// restriction (spreading runs the same loop a plane at a time,
+/// [`Stencils::spread_plane`]).
 #[inline(always)]
 fn for_each_weighted_node<const SUP: usize, const ALL_FLUID: bool>(
     grid: &Grid,
@@ -510,7 +516,7 @@ fn for_each_weighted_node<const SUP: usize, const ALL_FLUID: bool>(
     weights: &[[f64; MAX_SUPPORT]; 3],
     scale: f64,
     mask: u64,
-    mut visit: impl FnMut(usize, f64),
+    mut visit: impl FnMut(usize, u32, f64),
 ) {
     let x0 = nodes[0][0] as usize;
     let contiguous = (0..SUP).all(|a| nodes[0][a] as usize == x0 + a);
@@ -524,41 +530,13 @@ fn for_each_weighted_node<const SUP: usize, const ALL_FLUID: bool>(
                 } else {
                     row + nodes[0][a] as usize
                 };
+                let bit = slot_bit(a, b, c);
                 let w = weights[0][a] * wyz;
                 if ALL_FLUID {
-                    visit(i, w);
+                    visit(i, bit, w);
                 } else {
-                    visit(i, w * fluid_share(mask, slot_bit(a, b, c)));
+                    visit(i, bit, w * fluid_share(mask, bit));
                 }
-            }
-        }
-    }
-}
-
-/// Call `visit(i, bit, w_x, w_yz)` for each node `i` of one marker's tensor
-/// support (`nodes`, `weights` per axis, `SUP` slots each), with its slot's
-/// bit in the fluid mask and its kernel weight
-/// $w_x\,w_{yz} = \phi(s_x - i)\,[\phi(s_y - j)\,\phi(s_z - k)]$:
-/// the one loop behind interpolation and the fluid restriction (spreading
-/// runs the same loop a plane at a time, [`Stencils::spread_plane`]).
-#[inline(always)]
-fn for_each_support_node<const SUP: usize>(
-    grid: &Grid,
-    nodes: &[[u32; MAX_SUPPORT]; 3],
-    weights: &[[f64; MAX_SUPPORT]; 3],
-    mut visit: impl FnMut(usize, u32, f64, f64),
-) {
-    for c in 0..SUP {
-        for b in 0..SUP {
-            let wyz = weights[1][b] * weights[2][c];
-            let row = grid.dims[0] * (nodes[1][b] as usize + grid.dims[1] * nodes[2][c] as usize);
-            for a in 0..SUP {
-                visit(
-                    row + nodes[0][a] as usize,
-                    slot_bit(a, b, c),
-                    weights[0][a],
-                    wyz,
-                );
             }
         }
     }
@@ -776,7 +754,7 @@ mod tests {
                     }
                     let mut reached = std::collections::BTreeSet::new();
                     for (nodes, weights) in st.nodes.iter().zip(&st.weights) {
-                        for_each_support_node::<4>(&g, nodes, weights, |i, _, _, _| {
+                        for_each_weighted_node::<4, true>(&g, nodes, weights, 1.0, 0, |i, _, _| {
                             reached.insert(i);
                         });
                     }

@@ -119,76 +119,72 @@ pub struct Vortex3dCase {
 impl Vortex3dCase {
     /// Run it with populations stored as `T`.
     pub fn run<T: Storage>(&self) -> Result<Vortex3d, LbmError> {
-        vortex_3d_run::<T>(self)
-    }
-}
-
-fn vortex_3d_run<T: Storage>(c: &Vortex3dCase) -> Result<Vortex3d, LbmError> {
-    let Vortex3dCase {
-        n,
-        reynolds,
-        u0,
-        operator,
-        wale_cw,
-        arithmetic,
-        turnovers,
-        samples,
-    } = *c;
-    let l = n as f64 / (2.0 * PI);
-    let nu = u0 * l / reynolds;
-    let mut cfg = FluidConfig::lattice([n, n, n], nu, operator);
-    cfg.wale_cw = wale_cw;
-    cfg.arithmetic = arithmetic;
-    cfg.fault_check_interval = 50;
-    let mut f = Fluid::<T>::new(&cfg)?;
-    let k = 2.0 * PI / n as f64;
-    f.initialise(|p| {
-        let (x, y, z) = (k * p[0], k * p[1], k * p[2]);
-        let pr = u0 * u0 / 16.0 * ((2.0 * x).cos() + (2.0 * y).cos()) * ((2.0 * z).cos() + 2.0);
-        (
-            1.0 + 3.0 * pr,
-            [
-                u0 * x.sin() * y.cos() * z.cos(),
-                -u0 * x.cos() * y.sin() * z.cos(),
-                0.0,
-            ],
-        )
-    });
-    let steps_requested = (turnovers * l / u0).ceil() as u64;
-    let per_sample = steps_requested.div_ceil(samples as u64).max(1);
-    let mut energy = vec![f.kinetic_energy_lattice()];
-    let m0 = f.total_mass_lattice();
-    let mut failure = None;
-    let mut run = 0;
-    while run < steps_requested {
-        let k = per_sample.min(steps_requested - run);
-        match f.run(k) {
-            Ok(()) => {}
-            Err(LbmError::Fault(e)) => {
-                failure = Some(e.to_string());
-                run = f.time_step();
+        let Vortex3dCase {
+            n,
+            reynolds,
+            u0,
+            operator,
+            wale_cw,
+            arithmetic,
+            turnovers,
+            samples,
+        } = *self;
+        let l = n as f64 / (2.0 * PI);
+        let nu = u0 * l / reynolds;
+        let mut cfg = FluidConfig::lattice([n, n, n], nu, operator);
+        cfg.wale_cw = wale_cw;
+        cfg.arithmetic = arithmetic;
+        cfg.fault_check_interval = 50;
+        let mut f = Fluid::<T>::new(&cfg)?;
+        let k = 2.0 * PI / n as f64;
+        f.initialise(|p| {
+            let (x, y, z) = (k * p[0], k * p[1], k * p[2]);
+            let pr = u0 * u0 / 16.0 * ((2.0 * x).cos() + (2.0 * y).cos()) * ((2.0 * z).cos() + 2.0);
+            (
+                1.0 + 3.0 * pr,
+                [
+                    u0 * x.sin() * y.cos() * z.cos(),
+                    -u0 * x.cos() * y.sin() * z.cos(),
+                    0.0,
+                ],
+            )
+        });
+        let steps_requested = (turnovers * l / u0).ceil() as u64;
+        let per_sample = steps_requested.div_ceil(samples as u64).max(1);
+        let mut energy = vec![f.kinetic_energy_lattice()];
+        let m0 = f.total_mass_lattice();
+        let mut failure = None;
+        let mut run = 0;
+        while run < steps_requested {
+            let k = per_sample.min(steps_requested - run);
+            match f.run(k) {
+                Ok(()) => {}
+                Err(LbmError::Fault(e)) => {
+                    failure = Some(e.to_string());
+                    run = f.time_step();
+                    break;
+                }
+                Err(e) => return Err(e),
+            }
+            run += k;
+            let e = f.kinetic_energy_lattice();
+            energy.push(e);
+            if !e.is_finite() {
+                failure = Some(format!("kinetic energy {e} at step {run}"));
                 break;
             }
-            Err(e) => return Err(e),
         }
-        run += k;
-        let e = f.kinetic_energy_lattice();
-        energy.push(e);
-        if !e.is_finite() {
-            failure = Some(format!("kinetic energy {e} at step {run}"));
-            break;
-        }
+        let survived = failure.is_none();
+        let monotone = energy.windows(2).all(|w| w[1] <= w[0]);
+        Ok(Vortex3d {
+            reynolds,
+            steps_run: run,
+            steps_requested,
+            energy,
+            survived,
+            monotone,
+            mass: (m0, f.total_mass_lattice()),
+            failure,
+        })
     }
-    let survived = failure.is_none();
-    let monotone = energy.windows(2).all(|w| w[1] <= w[0]);
-    Ok(Vortex3d {
-        reynolds,
-        steps_run: run,
-        steps_requested,
-        energy,
-        survived,
-        monotone,
-        mass: (m0, f.total_mass_lattice()),
-        failure,
-    })
 }
