@@ -676,6 +676,24 @@ mod tests {
     use super::*;
     use crate::lanes::{F32Lanes, F64Lanes};
 
+    /// (WALE, force field, uniform force) combinations the sweep tests run.
+    const LES_AND_FORCES: [(bool, bool, bool); 5] = [
+        (false, false, false),
+        (true, false, false),
+        (false, false, true),
+        (true, true, true),
+        (false, true, false),
+    ];
+
+    /// The vector instruction sets this CPU has (AVX2, then AVX-512).
+    fn vector_sets() -> Vec<Simd> {
+        match Simd::detect() {
+            Simd::Avx512 => vec![Simd::Avx2, Simd::Avx512],
+            Simd::Avx2 => vec![Simd::Avx2],
+            Simd::Portable => vec![],
+        }
+    }
+
     /// Populations, previous velocity and force field of a pseudo-random
     /// periodic state.
     fn random_state(n: usize, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
@@ -762,24 +780,14 @@ mod tests {
     #[test]
     fn bulk_bundles_equal_the_per_link_path_in_a_periodic_box() {
         let mut sets = vec![Simd::Portable];
-        match Simd::detect() {
-            Simd::Avx512 => sets.extend([Simd::Avx2, Simd::Avx512]),
-            Simd::Avx2 => sets.push(Simd::Avx2),
-            Simd::Portable => {}
-        }
+        sets.extend(vector_sets());
         // row lengths: tails after the bundles (19), one bundle wrapping at
         // both ends (8), bundles wrapping at either end (16)
         for dims in [[19, 4, 3], [8, 3, 3], [16, 3, 4]] {
             let n = dims[0] * dims[1] * dims[2];
             let state = random_state(n, dims[0] as u64);
             for op in Operator::ALL {
-                for (les, field, uniform) in [
-                    (false, false, false),
-                    (true, false, false),
-                    (false, false, true),
-                    (true, true, true),
-                    (false, true, false),
-                ] {
+                for (les, field, uniform) in LES_AND_FORCES {
                     let want = two_sweeps::<f64, F64Lanes>(
                         dims,
                         kind::EDGE,
@@ -822,12 +830,7 @@ mod tests {
     /// the result is within `f32` round-off of the `f64` arithmetic.
     #[test]
     fn f32_arithmetic_is_the_same_on_every_instruction_set() {
-        let mut sets = vec![];
-        match Simd::detect() {
-            Simd::Avx512 => sets.extend([Simd::Avx2, Simd::Avx512]),
-            Simd::Avx2 => sets.push(Simd::Avx2),
-            Simd::Portable => {}
-        }
+        let sets = vector_sets();
         // rows: one partial bundle wrapping at both ends (8, 12), one full
         // 16-bundle wrapping at both ends (16), bundles and tails (19, 35),
         // two 16-bundles wrapping at either end (32)
@@ -842,13 +845,7 @@ mod tests {
             let n = dims[0] * dims[1] * dims[2];
             let state = random_state(n, 100 + dims[0] as u64);
             for op in Operator::ALL {
-                for (les, field, uniform) in [
-                    (false, false, false),
-                    (true, false, false),
-                    (false, false, true),
-                    (true, true, true),
-                    (false, true, false),
-                ] {
+                for (les, field, uniform) in LES_AND_FORCES {
                     let want = two_sweeps::<f32, F32Lanes>(
                         dims,
                         kind::BULK,
