@@ -252,3 +252,18 @@ fn fluid_only_case_refuses_solid_sections() {
         "{e}"
     );
 }
+
+#[test]
+fn stabilization_fraction_out_of_range_is_named() {
+    let text = include_str!("../cases/dogbone_pull.toml");
+    let text = edit(
+        text,
+        "load_steps = 4",
+        Some("load_steps = 4\nstabilization_energy_fraction = 0.5"),
+    );
+    let e = errors(&text);
+    let err = &e.errors[0];
+    assert_eq!(err.key, "solver.stabilization_energy_fraction", "{e}");
+    assert_eq!(err.value, "0.5");
+    assert!(err.problem.contains("[0, 0.1]"), "{e}");
+}

@@ -23,12 +23,17 @@ pub enum StepFailure {
     },
     /// The residual stayed above tolerance after the allowed iterations.
     #[error(
-        "Newton did not converge in {iterations} iterations (residual {residual:.3e} N, tolerance {tolerance:.3e} N)"
+        "Newton did not converge in {iterations} iterations (residual {residual:.3e} N, tolerance {tolerance:.3e} N; largest at node {node}, ({x:.4e}, {y:.4e}, {z:.4e}) m)"
     )]
     NotConverged {
         iterations: usize,
         residual: f64,
         tolerance: f64,
+        /// Node with the largest residual component and its current position [m].
+        node: usize,
+        x: f64,
+        y: f64,
+        z: f64,
     },
     /// A NaN or infinite value appeared in the residual.
     #[error("non-finite residual at degree of freedom {dof} (node {node})")]
@@ -36,6 +41,20 @@ pub enum StepFailure {
     /// The sparse factorization failed (singular or indefinite tangent).
     #[error("sparse factorization failed: {reason}")]
     Factorization { reason: String },
+    /// Viscous stabilization carried the solve past the load factor where
+    /// plain Newton stopped, but no static equilibrium was found at the full
+    /// load afterwards: there may be none (a load beyond a limit point).
+    #[error(
+        "no static equilibrium found with stabilization: plain Newton stopped at load factor {stalled_at:.4} ({first_cause}); the stabilized solve reached load factor {reached:.4} with {relaxation_steps} relaxation steps at full load, last residual {residual:.3e} N (tolerance {tolerance:.3e} N)"
+    )]
+    NoEquilibriumAfterStabilization {
+        stalled_at: f64,
+        first_cause: Box<StepFailure>,
+        reached: f64,
+        relaxation_steps: usize,
+        residual: f64,
+        tolerance: f64,
+    },
 }
 
 /// Errors of mesh generation, model set-up and solution.

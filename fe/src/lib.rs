@@ -106,4 +106,6 @@ pub use model::{Constraint, Load, Model, Part};
 pub use results::{Solution, SolveStats};
 pub use solver::linear::LinearSolverKind;
 pub use solver::ordering::FillOrdering;
-pub use solver::statics::{AugmentedLagrangian, StaticSettings, StaticSolver, solve_static};
+pub use solver::statics::{
+    AugmentedLagrangian, Stabilization, StaticSettings, StaticSolver, solve_static,
+};

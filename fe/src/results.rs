@@ -55,6 +55,16 @@ pub struct SolveStats {
     pub last_increment_residuals: Vec<f64>,
     /// (load factor, Newton iterations) per converged increment.
     pub history: Vec<(f64, usize)>,
+    /// Load factor where plain Newton stopped and viscous stabilization
+    /// took over (see [`crate::solver::statics::Stabilization`]); `None` if
+    /// it was not needed.
+    pub stabilized_from: Option<f64>,
+    /// Final damping coefficient c [Pa] (0 if not stabilized).
+    pub stabilization_coefficient: f64,
+    /// Energy dissipated by the damping [J]; compare with `strain_energy`.
+    pub stabilization_dissipation: f64,
+    /// Pseudo-time steps at full load before plain Newton converged.
+    pub relaxation_steps: usize,
 }
 
 /// Nodal and element results.

@@ -45,7 +45,21 @@ fn crushing_a_block_through_itself_stops_before_the_faces_meet() {
                 "step {load_step} lambda {load_factor}"
             );
             // squeezed towards zero thickness the solve either inverts an
-            // element or stalls; both are reported with their numbers
+            // element or stalls; both are reported with their numbers, and
+            // the stabilization that takes over finds no equilibrium either
+            let cause = match cause {
+                StepFailure::NoEquilibriumAfterStabilization {
+                    stalled_at,
+                    first_cause,
+                    reached,
+                    ..
+                } => {
+                    assert_eq!(stalled_at, load_factor);
+                    assert!(reached >= stalled_at && reached < 2.0 / 3.0, "{reached}");
+                    *first_cause
+                }
+                other => other,
+            };
             match cause {
                 StepFailure::InvertedElement {
                     element, jacobian, ..

@@ -376,6 +376,16 @@ pub struct StructuralSolver {
     /// Explicit: mass-scaling factor (1 = none).
     #[serde(default = "one_f")]
     pub mass_scaling: f64,
+    /// Static: viscous stabilization where Newton stalls at an instability
+    /// (a buckling or creasing wall), as the energy an increment dissipates
+    /// over the strain energy; 0 turns it off (the solve then stops there).
+    /// The returned state is always a verified static equilibrium.
+    #[serde(default = "default_stabilization_energy_fraction")]
+    pub stabilization_energy_fraction: f64,
+}
+
+fn default_stabilization_energy_fraction() -> f64 {
+    2e-4
 }
 
 fn default_load_steps() -> i64 {

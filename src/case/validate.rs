@@ -988,6 +988,14 @@ fn solver(s: &StructuralSolver, ck: &mut Checker) {
         "relative residual norm",
     );
     ck.range(
+        "solver.stabilization_energy_fraction",
+        s.stabilization_energy_fraction,
+        0.0,
+        0.1,
+        "",
+        "dissipated over strain energy per increment (0 = no stabilization)",
+    );
+    ck.range(
         "solver.mass_scaling",
         s.mass_scaling,
         1.0,

@@ -196,6 +196,33 @@ fn solve(
     d.run(settings).map_err(fail("structural solve"))
 }
 
+/// The stabilization figures of a solve that needed it (none otherwise):
+/// the load factor where plain Newton stalled and the dissipated energy as
+/// a % of the strain energy; also said on the terminal.
+fn stabilization_figures(
+    prefix: &str,
+    stats: &fe::results::SolveStats,
+    opts: &RunOptions,
+    figures: &mut Vec<(String, f64)>,
+) {
+    let Some(from) = stats.stabilized_from else {
+        return;
+    };
+    let pct = 100.0 * stats.stabilization_dissipation / stats.strain_energy.max(f64::MIN_POSITIVE);
+    if !opts.quiet && !opts.json {
+        eprintln!(
+            "myocardium: {}Newton stalled at load factor {from:.4} (a local instability of the wall); viscous stabilization carried it to a verified equilibrium at full load, dissipating {pct:.2} % of the strain energy",
+            if prefix.is_empty() {
+                ""
+            } else {
+                "blocked solve: "
+            }
+        );
+    }
+    figures.push((format!("{prefix}stabilized_from_load_factor"), from));
+    figures.push((format!("{prefix}stabilization_dissipation_pct"), pct));
+}
+
 /// Run a myocardium case.
 pub fn run(
     case: &Case,
@@ -232,6 +259,7 @@ pub fn run(
     figures.push(("cavity_volume_initial_ml".into(), r.cavity_volume0_m3 * 1e6));
     figures.push(("cavity_volume_final_ml".into(), r.cavity_volume_m3 * 1e6));
     figures.push(("dlvv_pct".into(), r.dlvv_percent));
+    stabilization_figures("", &r.solution.stats, opts, &mut figures);
     let mut dlvp = r.dlvp_mmhg;
     let mut newton = r.solution.stats.newton_iterations;
     if mode == CavityMode::NoLoadAndBlocked {
@@ -250,6 +278,7 @@ pub fn run(
         dlvp = rb.dlvp_mmhg;
         newton += rb.solution.stats.newton_iterations;
         figures.push(("blocked_dlvv_pct".into(), rb.dlvv_percent));
+        stabilization_figures("blocked_", &rb.solution.stats, opts, &mut figures);
     }
     figures.push(("dlvp_mmhg".into(), dlvp));
     for p in &r.rotations {

@@ -315,6 +315,11 @@ pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
         settings.initial_increment = 1.0 / s.load_steps as f64;
         settings.max_newton_iterations = s.max_newton_iterations as usize;
         settings.residual_tolerance = s.residual_tolerance;
+        settings.stabilization =
+            (s.stabilization_energy_fraction > 0.0).then(|| fe::Stabilization {
+                dissipated_energy_fraction: s.stabilization_energy_fraction,
+                ..Default::default()
+            });
     }
     if super::myocardium::applies(c) {
         return super::myocardium::run(case, opts, settings);

@@ -19,12 +19,17 @@
 //! the state is restored and $\Delta\lambda$ halved; when $\Delta\lambda$ falls below
 //! `min_increment` the solve stops with [`FeError::StaticSolveFailed`], naming
 //! the step, the load factor and the cause (with the element id and position
-//! for an inversion). Converged increments in few iterations grow $\Delta\lambda$.
+//! for an inversion), unless [`Stabilization`] is set (the default): then
+//! the increments go on with a pseudo-viscous term that carries the solve
+//! past the instability, and the state at full load is relaxed until plain
+//! Newton converges (a verified static equilibrium). Converged increments in
+//! few iterations grow $\Delta\lambda$.
 
 use std::time::Instant;
 
 use crate::assembly::global::{self, Extras, Pattern};
 use crate::cavity::CavityWork;
+use crate::element::hex8;
 use crate::error::{FeError, StepFailure, check_range};
 use crate::model::Model;
 use crate::results::{self, Solution, SolveStats};
@@ -57,6 +62,47 @@ pub struct StaticSettings {
     /// until $\max_e|\bar J_e - 1| \le$ `volume_tolerance`. Lets a moderate penalty
     /// K (good Newton convergence) reach the incompressible limit.
     pub augmented_lagrangian: Option<AugmentedLagrangian>,
+    /// Viscous stabilization used only where plain Newton stops (see
+    /// [`Stabilization`]); `None` stops there with the error.
+    pub stabilization: Option<Stabilization>,
+}
+
+/// Pseudo-viscous stabilization of a quasi-static solve past a local
+/// instability (a buckle or crease of the wall, where the tangent turns
+/// singular and load-controlled Newton stalls), after Abaqus/Standard's
+/// automatic stabilization.
+///
+/// Once the increment has been cut below `min_increment`, every later
+/// increment solves
+/// $$ \mathbf R(\mathbf x) + \frac{c}{\Delta\lambda}\,\mathbf V\,(\mathbf x - \mathbf x_n) = 0, $$
+/// with $\mathbf V$ the nodal volumes [m^3] (a unit-density lumped mass),
+/// $\mathbf x_n$ the previous increment's state and $c$ [Pa] chosen so
+/// that an increment like the last plain one would dissipate
+/// `dissipated_energy_fraction` of the strain energy $W$:
+/// $c = f\,W\,\Delta\lambda_{last} / \sum_a V_a|\Delta\mathbf x_a|^2_{last}$.
+/// If the stabilized increments stall too, $c$ is raised tenfold (at most
+/// three times). At full load the damping is relaxed (pseudo-time steps
+/// doubling in length) until plain Newton converges from the state reached:
+/// the returned state is a true static equilibrium, the damping only
+/// chose the path to it. The dissipated energy is reported in
+/// [`SolveStats::stabilization_dissipation`]; where no equilibrium exists
+/// (a load beyond a limit point) the solve fails with
+/// [`StepFailure::NoEquilibriumAfterStabilization`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stabilization {
+    /// Dissipation per increment over strain energy that sets $c$, in (0, 1).
+    pub dissipated_energy_fraction: f64,
+    /// Pseudo-time steps at full load before giving up, in [1, 1000].
+    pub max_relaxation_steps: usize,
+}
+
+impl Default for Stabilization {
+    fn default() -> Self {
+        Self {
+            dissipated_energy_fraction: 2e-4,
+            max_relaxation_steps: 40,
+        }
+    }
 }
 
 /// Settings of the Uzawa loop.
@@ -81,6 +127,7 @@ impl Default for StaticSettings {
             ordering: FillOrdering::NestedDissection,
             factor_reuse: Some(FactorReuse::default()),
             augmented_lagrangian: None,
+            stabilization: Some(Stabilization::default()),
         }
     }
 }
@@ -161,6 +208,26 @@ impl StaticSettings {
             false,
             "in (0, 1)",
         )?;
+        if let Some(st) = self.stabilization {
+            check_range(
+                "stabilization.dissipated_energy_fraction",
+                st.dissipated_energy_fraction,
+                0.0,
+                1.0,
+                false,
+                false,
+                "in (0, 1)",
+            )?;
+            check_range(
+                "stabilization.max_relaxation_steps",
+                st.max_relaxation_steps as f64,
+                1.0,
+                1000.0,
+                true,
+                true,
+                "in [1, 1000]",
+            )?;
+        }
         check_range(
             "energy_tolerance",
             self.energy_tolerance,
@@ -200,6 +267,24 @@ pub struct StaticSolver {
     force_floor: f64,
     multipliers: Vec<f64>,
     jbar: Vec<f64>,
+    /// Nodal volumes [m^3] (row sums of the unit-density consistent mass).
+    node_volume: Vec<f64>,
+    /// Stabilization stiffness per dof, c V_a / dlambda [N/m], and the
+    /// state it damps against; used when `damped` is passed to Newton.
+    damping: Vec<f64>,
+    anchor: Vec<[f64; 3]>,
+}
+
+/// Where the stabilization stands during one solve.
+struct StabilizedRun {
+    /// Damping coefficient c [Pa].
+    coefficient: f64,
+    /// Load factor and cause where plain Newton stopped.
+    stalled_at: f64,
+    first_cause: StepFailure,
+    /// Increment to restart from after raising c.
+    restart_increment: f64,
+    raises: usize,
 }
 
 /// Solves `model` from the reference configuration (convenience wrapper
@@ -279,6 +364,9 @@ impl StaticSolver {
             n_pressure_faces: model.pressure_faces.len(),
             multipliers: vec![0.0; model.mesh.elements.len()],
             jbar: vec![0.0; model.mesh.elements.len()],
+            node_volume: node_volumes(model),
+            damping: Vec::new(),
+            anchor: Vec::new(),
             force_floor: 1e-6
                 * model
                     .materials
@@ -311,6 +399,7 @@ impl StaticSolver {
     pub fn solve(&mut self, model: &Model) -> Result<Solution, FeError> {
         self.check_compatible(model)?;
         let t0 = Instant::now();
+        self.damping.clear();
         let s = self.settings;
         let mut stats = SolveStats::default();
         self.multipliers.iter_mut().for_each(|m| *m = 0.0);
@@ -323,17 +412,30 @@ impl StaticSolver {
         let mut dl = s.initial_increment;
         let mut step = 0usize;
         let mut energy = 0.0;
+        // (increment, sum_a V_a |dx_a|^2) of the last converged plain increment
+        let mut last_plain: Option<(f64, f64)> = None;
+        let mut stab: Option<StabilizedRun> = None;
         while lambda < 1.0 - 1e-12 {
             step += 1;
             let dl_now = dl.min(1.0 - lambda);
             let target = lambda + dl_now;
             x_saved.copy_from_slice(&x);
-            match self.newton(model, &mut x, &mut x_trial, target, &mut stats) {
+            if let Some(st) = &stab {
+                self.set_damping(st.coefficient / dl_now, &x_saved);
+            }
+            let damped = stab.is_some();
+            match self.newton(model, &mut x, &mut x_trial, target, damped, &mut stats) {
                 Ok((iters, e)) => {
                     energy = e;
                     lambda = target;
                     stats.load_steps += 1;
                     stats.history.push((lambda, iters));
+                    let moved = self.volume_weighted_motion(&x, &x_saved);
+                    if damped {
+                        stats.stabilization_dissipation += self.damping_work(&x);
+                    } else {
+                        last_plain = Some((dl_now, moved));
+                    }
                     if iters <= 5 {
                         dl = (dl_now * 1.5).min(s.max_increment);
                     } else {
@@ -345,12 +447,123 @@ impl StaticSolver {
                     stats.cutbacks += 1;
                     dl = 0.5 * dl_now;
                     if dl < s.min_increment {
-                        return Err(FeError::StaticSolveFailed {
+                        let fail = |cause| FeError::StaticSolveFailed {
                             load_step: step,
                             load_factor: lambda,
                             increment: dl_now,
                             cause,
-                        });
+                        };
+                        let Some(settings) = s.stabilization else {
+                            return Err(fail(cause));
+                        };
+                        match stab.as_mut() {
+                            None => {
+                                // engage: c from the last plain increment
+                                let Some((dl_last, moved)) = last_plain else {
+                                    return Err(fail(cause));
+                                };
+                                if moved <= 0.0 || energy <= 0.0 {
+                                    return Err(fail(cause));
+                                }
+                                let coefficient =
+                                    settings.dissipated_energy_fraction * energy * dl_last / moved;
+                                stats.stabilized_from = Some(lambda);
+                                stats.stabilization_coefficient = coefficient;
+                                stab = Some(StabilizedRun {
+                                    coefficient,
+                                    stalled_at: lambda,
+                                    first_cause: cause,
+                                    restart_increment: dl_last,
+                                    raises: 0,
+                                });
+                                dl = dl_last;
+                            }
+                            Some(st) if st.raises < 3 => {
+                                st.coefficient *= 10.0;
+                                st.raises += 1;
+                                stats.stabilization_coefficient = st.coefficient;
+                                dl = st.restart_increment;
+                            }
+                            Some(st) => {
+                                let (residual, tolerance) = residual_of(&cause);
+                                return Err(FeError::StaticSolveFailed {
+                                    load_step: step,
+                                    load_factor: st.stalled_at,
+                                    increment: dl_now,
+                                    cause: StepFailure::NoEquilibriumAfterStabilization {
+                                        stalled_at: st.stalled_at,
+                                        first_cause: Box::new(st.first_cause.clone()),
+                                        reached: lambda,
+                                        relaxation_steps: 0,
+                                        residual,
+                                        tolerance,
+                                    },
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(st) = stab {
+            // relax the damping at full load until plain Newton converges
+            let mut tau = dl.min(1.0);
+            let mut relaxation = 0usize;
+            let max_steps = s.stabilization.map_or(0, |z| z.max_relaxation_steps);
+            loop {
+                // plain Newton after 0, 1, 2, 4, 8, ... relaxation steps
+                if relaxation == 0 || relaxation.is_power_of_two() || relaxation == max_steps {
+                    x_saved.copy_from_slice(&x);
+                    step += 1;
+                    // a state close enough to converge does so quickly: the
+                    // attempts before the last are cut short
+                    let full = self.settings.max_newton_iterations;
+                    if relaxation < max_steps {
+                        self.settings.max_newton_iterations = full.min(10);
+                    }
+                    let plain = self.newton(model, &mut x, &mut x_trial, 1.0, false, &mut stats);
+                    self.settings.max_newton_iterations = full;
+                    match plain {
+                        Ok((iters, e)) => {
+                            energy = e;
+                            stats.history.push((1.0, iters));
+                            break;
+                        }
+                        Err(cause) => {
+                            x.copy_from_slice(&x_saved);
+                            if relaxation >= max_steps {
+                                let (residual, tolerance) = residual_of(&cause);
+                                return Err(FeError::StaticSolveFailed {
+                                    load_step: step,
+                                    load_factor: st.stalled_at,
+                                    increment: 0.0,
+                                    cause: StepFailure::NoEquilibriumAfterStabilization {
+                                        stalled_at: st.stalled_at,
+                                        first_cause: Box::new(st.first_cause),
+                                        reached: lambda,
+                                        relaxation_steps: relaxation,
+                                        residual,
+                                        tolerance,
+                                    },
+                                });
+                            }
+                        }
+                    }
+                }
+                relaxation += 1;
+                stats.relaxation_steps = relaxation;
+                x_saved.copy_from_slice(&x);
+                self.set_damping(st.coefficient / tau, &x_saved);
+                step += 1;
+                match self.newton(model, &mut x, &mut x_trial, 1.0, true, &mut stats) {
+                    Ok((iters, _)) => {
+                        stats.history.push((1.0, iters));
+                        stats.stabilization_dissipation += self.damping_work(&x);
+                        tau *= 2.0;
+                    }
+                    Err(_) => {
+                        x.copy_from_slice(&x_saved);
+                        tau *= 0.25;
                     }
                 }
             }
@@ -368,7 +581,7 @@ impl StaticSolver {
                 }
                 stats.augmented_updates += 1;
                 step += 1;
-                match self.newton(model, &mut x, &mut x_trial, 1.0, &mut stats) {
+                match self.newton(model, &mut x, &mut x_trial, 1.0, false, &mut stats) {
                     Ok((iters, e)) => {
                         energy = e;
                         stats.history.push((1.0, iters));
@@ -412,6 +625,7 @@ impl StaticSolver {
         x: &mut [[f64; 3]],
         x_trial: &mut [[f64; 3]],
         lambda: f64,
+        damped: bool,
         stats: &mut SolveStats,
     ) -> Result<(usize, f64), StepFailure> {
         let s = self.settings;
@@ -444,6 +658,9 @@ impl StaticSolver {
             )?;
             if let Some(w) = self.cavity.as_mut() {
                 w.add::<true>(model, &self.pat, x, &mut self.values, &mut self.residual);
+            }
+            if damped {
+                self.add_damping(x, true);
             }
             stats.assembly_seconds += ta.elapsed().as_secs_f64();
             stats.assemblies += 1;
@@ -539,6 +756,9 @@ impl StaticSolver {
                 if let (Ok(_), Some(w)) = (&r, self.cavity.as_mut()) {
                     w.add::<false>(model, &self.pat, x_trial, &mut [], &mut self.trial_residual);
                 }
+                if damped && r.is_ok() {
+                    self.add_trial_damping(x_trial);
+                }
                 stats.assembly_seconds += ta.elapsed().as_secs_f64();
                 match r {
                     // the step that carries the prescribed motion is taken whole
@@ -567,10 +787,8 @@ impl StaticSolver {
                 }
             }
             let Some(alpha) = accepted else {
-                return Err(last_inversion.unwrap_or(StepFailure::NotConverged {
-                    iterations: iter + 1,
-                    residual: rnorm,
-                    tolerance: s.residual_tolerance * scale,
+                return Err(last_inversion.unwrap_or_else(|| {
+                    not_converged(iter + 1, &self.residual, x, s.residual_tolerance * scale)
                 }));
             };
             for (n, xn) in x.iter_mut().enumerate() {
@@ -602,11 +820,124 @@ impl StaticSolver {
                 return Ok((iter + 1, tot.strain_energy));
             }
         }
-        Err(StepFailure::NotConverged {
-            iterations: s.max_newton_iterations,
-            residual: rnorm_last,
-            tolerance: s.residual_tolerance * scale,
-        })
+        Err(not_converged(
+            s.max_newton_iterations,
+            &self.residual,
+            x,
+            s.residual_tolerance * scale,
+        ))
+    }
+}
+
+impl StaticSolver {
+    /// Sets the stabilization stiffness c V_a / dlambda [N/m] on every free
+    /// dof and the state it damps against.
+    fn set_damping(&mut self, c_over_dl: f64, anchor: &[[f64; 3]]) {
+        self.damping.clear();
+        self.damping.extend(
+            self.node_volume
+                .iter()
+                .enumerate()
+                .flat_map(|(a, v)| (0..3).map(move |i| (3 * a + i, c_over_dl * v)))
+                .map(|(d, k)| if self.pat.constrained[d] { 0.0 } else { k }),
+        );
+        self.anchor.clear();
+        self.anchor.extend_from_slice(anchor);
+    }
+
+    /// Adds the damping force k (x - x_n) to the residual and, with
+    /// `tangent`, k to the diagonal.
+    fn add_damping(&mut self, x: &[[f64; 3]], tangent: bool) {
+        for (d, &k) in self.damping.iter().enumerate() {
+            if k != 0.0 {
+                self.residual[d] += k * (x[d / 3][d % 3] - self.anchor[d / 3][d % 3]);
+                if tangent {
+                    self.values[self.pat.diag[d] as usize] += k;
+                }
+            }
+        }
+    }
+
+    fn add_trial_damping(&mut self, x: &[[f64; 3]]) {
+        for (d, &k) in self.damping.iter().enumerate() {
+            self.trial_residual[d] += k * (x[d / 3][d % 3] - self.anchor[d / 3][d % 3]);
+        }
+    }
+
+    /// Energy dissipated by the damping over the step from the anchor to
+    /// `x`: sum_d k_d (x_d - x_n,d)^2 [J].
+    fn damping_work(&self, x: &[[f64; 3]]) -> f64 {
+        self.damping
+            .iter()
+            .enumerate()
+            .map(|(d, &k)| k * (x[d / 3][d % 3] - self.anchor[d / 3][d % 3]).powi(2))
+            .sum()
+    }
+
+    /// sum_a V_a |x_a - y_a|^2 over the free dofs [m^5].
+    fn volume_weighted_motion(&self, x: &[[f64; 3]], y: &[[f64; 3]]) -> f64 {
+        let mut m = 0.0;
+        for (a, v) in self.node_volume.iter().enumerate() {
+            for i in 0..3 {
+                if !self.pat.constrained[3 * a + i] {
+                    m += v * (x[a][i] - y[a][i]).powi(2);
+                }
+            }
+        }
+        m
+    }
+}
+
+/// Nodal volumes of the reference mesh [m^3]: $V_a = \int N_a\,dV$.
+fn node_volumes(model: &Model) -> Vec<f64> {
+    let mesh = &model.mesh;
+    let mut v = vec![0.0; mesh.nodes.len()];
+    for (e, el) in mesh.elements.iter().enumerate() {
+        let x = mesh.element_coords(e, &mesh.nodes);
+        for &xi in &hex8::QP_XI {
+            let (_, det) = hex8::gradients(&x, xi);
+            let n = hex8::shape(xi);
+            for a in 0..8 {
+                v[el[a]] += n[a] * det;
+            }
+        }
+    }
+    v
+}
+
+/// The failure of a Newton solve that ran out of iterations: the residual
+/// norm of the last assembled residual `r` and where its largest component sits.
+fn not_converged(iterations: usize, r: &[f64], x: &[[f64; 3]], tolerance: f64) -> StepFailure {
+    let worst = r
+        .iter()
+        .enumerate()
+        .fold(
+            (0, 0.0f64),
+            |b, (d, v)| if v.abs() > b.1 { (d, v.abs()) } else { b },
+        )
+        .0;
+    let node = worst / 3;
+    StepFailure::NotConverged {
+        iterations,
+        residual: norm(r),
+        tolerance,
+        node,
+        x: x[node][0],
+        y: x[node][1],
+        z: x[node][2],
+    }
+}
+
+/// Residual and tolerance [N] of a failed Newton solve (NaN if it failed
+/// otherwise, e.g. by inversion).
+fn residual_of(cause: &StepFailure) -> (f64, f64) {
+    match cause {
+        StepFailure::NotConverged {
+            residual,
+            tolerance,
+            ..
+        } => (*residual, *tolerance),
+        _ => (f64::NAN, f64::NAN),
     }
 }
 

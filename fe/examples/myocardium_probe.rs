@@ -1,0 +1,140 @@
+//! Diagnosis aid: solves seed 1's optimized or endo + mid design (no load)
+//! at a given activation on a given mesh and prints the solver history and
+//! the state's worst spots: the smallest element dilatation, the smallest
+//! principal stretch, and the sharpest fold of the endocardium (the largest
+//! angle between the normals of two endocardial facets sharing an edge).
+//! Usage: myocardium_probe optimized|endo_mid NC NL NT ACTIVATION [STRAIN]
+use fe::StaticSettings;
+use fe::myocardium::{CavityMode, LvMesh, presets};
+use std::collections::HashMap;
+
+fn main() {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    let n = |i: usize, d: usize| a.get(i).map_or(d, |v| v.parse().expect("integer"));
+    let mesh = LvMesh {
+        circumferential: n(1, 24),
+        longitudinal: n(2, 10),
+        transmural: n(3, 3),
+    };
+    let act: f64 = a.get(4).map_or(1.0, |v| v.parse().expect("number"));
+    let s: f64 = a.get(5).map_or(0.3116, |v| v.parse().expect("number"));
+    let mut design = match a.first().map(String::as_str) {
+        Some("endo_mid") => presets::seed1_endo_mid(mesh, s, CavityMode::NoLoad),
+        _ => presets::seed1_optimized(mesh, s, CavityMode::NoLoad),
+    };
+    design.activation = act;
+    let built = design.build().expect("build");
+    let mut solver = fe::StaticSolver::new(&built.model, StaticSettings::default()).unwrap();
+    let sol = match solver.solve(&built.model) {
+        Ok(s) => s,
+        Err(e) => {
+            println!("failed: {e}");
+            std::process::exit(1);
+        }
+    };
+    let st = sol.stats.clone();
+    println!(
+        "steps {} cutbacks {} newton {} wall {:.1} s",
+        st.load_steps, st.cutbacks, st.newton_iterations, st.total_seconds
+    );
+    println!("history {:?}", st.history);
+    println!(
+        "stabilized from {:?}, c {:.3e} Pa, dissipated {:.3e} J of strain energy {:.3e} J ({:.2} %), relaxation steps {}",
+        st.stabilized_from,
+        st.stabilization_coefficient,
+        st.stabilization_dissipation,
+        st.strain_energy,
+        100.0 * st.stabilization_dissipation / st.strain_energy.max(1e-300),
+        st.relaxation_steps
+    );
+    let (je, jmin) = sol
+        .mean_dilatation
+        .iter()
+        .enumerate()
+        .fold((0, f64::MAX), |b, (e, &j)| if j < b.1 { (e, j) } else { b });
+    let (se, smin) = sol
+        .principal_stretches
+        .iter()
+        .enumerate()
+        .fold(
+            (0, f64::MAX),
+            |b, (e, p)| if p[2] < b.1 { (e, p[2]) } else { b },
+        );
+    println!("min Jbar {jmin:.4} (element {je}); min stretch {smin:.4} (element {se})");
+    let mut by_stretch: Vec<(f64, usize)> = sol
+        .principal_stretches
+        .iter()
+        .enumerate()
+        .map(|(e, p)| (p[2], e))
+        .collect();
+    by_stretch.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let m = &built.model.mesh;
+    for (l, e) in by_stretch.iter().take(6) {
+        let el = &m.elements[*e];
+        let c: [f64; 3] = std::array::from_fn(|i| {
+            el.iter().map(|&p| m.nodes[p][i]).sum::<f64>() / el.len() as f64
+        });
+        let sets: Vec<&String> = sol
+            .element_sets
+            .iter()
+            .filter(|(_, v)| v.contains(e))
+            .map(|(k, _)| k)
+            .collect();
+        println!(
+            "stretch {l:.3} J {:.3} at element {e}: ref z {:.1} mm, r {:.1} mm, azimuth {:.0} deg, sets {sets:?}",
+            sol.mean_dilatation[*e],
+            1e3 * c[2],
+            1e3 * (c[0] * c[0] + c[1] * c[1]).sqrt(),
+            c[1].atan2(c[0]).to_degrees()
+        );
+    }
+    let faces = built.model.mesh.surface_set("endo").unwrap();
+    let x = &sol.position;
+    let normal = |f: &[usize; 4]| {
+        let d1: [f64; 3] = std::array::from_fn(|i| x[f[2]][i] - x[f[0]][i]);
+        let d2: [f64; 3] = std::array::from_fn(|i| x[f[3]][i] - x[f[1]][i]);
+        let c = [
+            d1[1] * d2[2] - d1[2] * d2[1],
+            d1[2] * d2[0] - d1[0] * d2[2],
+            d1[0] * d2[1] - d1[1] * d2[0],
+        ];
+        let l = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt().max(1e-300);
+        [c[0] / l, c[1] / l, c[2] / l]
+    };
+    let mut edges: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
+    for (k, f) in faces.iter().enumerate() {
+        for e in 0..4 {
+            let (p, q) = (f[e], f[(e + 1) % 4]);
+            if p != q {
+                edges.entry((p.min(q), p.max(q))).or_default().push(k);
+            }
+        }
+    }
+    let mut folds: Vec<(f64, usize)> = edges
+        .values()
+        .filter(|v| v.len() == 2)
+        .map(|v| {
+            let (a, b) = (normal(&faces[v[0]]), normal(&faces[v[1]]));
+            let c = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).clamp(-1.0, 1.0);
+            (c.acos().to_degrees(), v[0])
+        })
+        .collect();
+    folds.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (ang, k) in folds.iter().take(5) {
+        let f = &faces[*k];
+        let c: [f64; 3] = std::array::from_fn(|i| f.iter().map(|&p| x[p][i]).sum::<f64>() / 4.0);
+        let r0: [f64; 3] = std::array::from_fn(|i| {
+            f.iter().map(|&p| built.model.mesh.nodes[p][i]).sum::<f64>() / 4.0
+        });
+        println!(
+            "fold {ang:.1} deg at facet {k}: now ({:.1}, {:.1}, {:.1}) mm, ref z {:.1} mm, azimuth {:.0} deg",
+            1e3 * c[0],
+            1e3 * c[1],
+            1e3 * c[2],
+            1e3 * r0[2],
+            r0[1].atan2(r0[0]).to_degrees()
+        );
+    }
+    let res = built.evaluate(sol);
+    println!("dLVV {:.2} %", res.dlvv_percent);
+}
