@@ -39,6 +39,12 @@ fn seed1_control_case_runs_both_cavity_modes_and_writes_output() {
         rot.abs() < 1e-6 && sd < 1e-6,
         "axisymmetric design: no rotation"
     );
+    // the self-penetration check of the endocardium is reported, for both solves
+    assert_eq!(v["endocardial_penetration_pairs"].as_f64(), Some(0.0));
+    assert_eq!(
+        v["blocked_endocardial_penetration_max_mm"].as_f64(),
+        Some(0.0)
+    );
     let dir = tmp.path().join("runs/seed1_control");
     for f in [
         "snap_000000.h5",

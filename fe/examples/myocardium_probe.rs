@@ -4,6 +4,7 @@
 //! principal stretch, and the sharpest fold of the endocardium (the largest
 //! angle between the normals of two endocardial facets sharing an edge).
 //! Usage: myocardium_probe optimized|endo_mid NC NL NT ACTIVATION [STRAIN]
+//! (blocked cavity, K = 2.4 MPa, with PROBE_BLOCKED set; else no load)
 use fe::StaticSettings;
 use fe::myocardium::{CavityMode, LvMesh, presets};
 use std::collections::HashMap;
@@ -18,9 +19,16 @@ fn main() {
     };
     let act: f64 = a.get(4).map_or(1.0, |v| v.parse().expect("number"));
     let s: f64 = a.get(5).map_or(0.3116, |v| v.parse().expect("number"));
+    let cavity = if std::env::var("PROBE_BLOCKED").is_ok() {
+        CavityMode::Blocked {
+            bulk_modulus_pa: 2.4e6,
+        }
+    } else {
+        CavityMode::NoLoad
+    };
     let mut design = match a.first().map(String::as_str) {
-        Some("endo_mid") => presets::seed1_endo_mid(mesh, s, CavityMode::NoLoad),
-        _ => presets::seed1_optimized(mesh, s, CavityMode::NoLoad),
+        Some("endo_mid") => presets::seed1_endo_mid(mesh, s, cavity),
+        _ => presets::seed1_optimized(mesh, s, cavity),
     };
     design.activation = act;
     let built = design.build().expect("build");
@@ -136,5 +144,12 @@ fn main() {
         );
     }
     let res = built.evaluate(sol);
-    println!("dLVV {:.2} %", res.dlvv_percent);
+    println!(
+        "endocardial self-penetration: {:?}",
+        res.endocardial_penetration
+    );
+    println!(
+        "dLVV {:.3} %, dLVP {:.2} mmHg, rotation {:.3} +- {:.3} deg",
+        res.dlvv_percent, res.dlvp_mmhg, res.rotations[0].mean_deg, res.rotations[0].sd_deg
+    );
 }

@@ -94,6 +94,7 @@ pub mod material;
 pub mod mesh;
 pub mod model;
 pub mod myocardium;
+pub mod penetration;
 pub mod restraint;
 pub mod results;
 pub mod solver;

@@ -156,6 +156,9 @@ pub struct MyocardiumResult {
     /// Cavity pressure [mmHg] (blocked or prescribed; 0 in no-load).
     pub dlvp_mmhg: f64,
     pub rotations: Vec<PlaneRotation>,
+    /// Where the endocardium has passed through itself (the model has no
+    /// contact; see [`crate::penetration`]): none for a physical result.
+    pub endocardial_penetration: crate::penetration::Penetration,
     pub solution: Solution,
 }
 
@@ -426,6 +429,10 @@ impl BuiltMyocardium {
             rotations: self
                 .markers
                 .plane_rotations(&self.model.mesh, &sol.position),
+            endocardial_penetration: crate::penetration::surface_self_penetration(
+                faces,
+                &sol.position,
+            ),
             solution: sol,
         }
     }

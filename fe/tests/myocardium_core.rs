@@ -357,3 +357,42 @@ fn cavity_volume_scales_with_the_cube() {
     let v = cavity::volume(faces, &x, 0.0);
     assert!((v / b.cavity_volume0_m3 - 1.331).abs() < 1e-12);
 }
+
+/// The model has no contact, so the values table is only physical where the
+/// endocardium does not pass through itself: the shipped optimized and
+/// endo + mid designs on the case mesh and the optimized design on the
+/// coarser CI mesh (whose folds near the apex are the sharpest, 162 deg
+/// between neighbouring facets) keep it open. The undeformed LV has none.
+/// (That the check finds a real overlap is tested in `fe::penetration`.)
+#[test]
+fn the_shipped_designs_keep_the_endocardium_from_passing_through_itself() {
+    use fe::myocardium::presets::{self, CASE_MESH, CI_MESH};
+    use fe::penetration::surface_self_penetration;
+    let s = 0.3116;
+    let opt = presets::seed1_optimized(CASE_MESH, s, CavityMode::NoLoad);
+    let built = opt.build().unwrap();
+    let endo = built.model.mesh.surface_set("endo").unwrap();
+    assert_eq!(
+        surface_self_penetration(endo, &built.model.mesh.nodes).pairs,
+        0
+    );
+    for d in [
+        Myocardium {
+            mesh: CI_MESH,
+            ..opt.clone()
+        },
+        opt,
+        presets::seed1_endo_mid(CASE_MESH, s, CavityMode::NoLoad),
+    ] {
+        let (_, r) = d.run(&StaticSettings::default()).unwrap();
+        println!(
+            "dLVV {:.2} %, {:?}",
+            r.dlvv_percent, r.endocardial_penetration
+        );
+        assert_eq!(
+            r.endocardial_penetration.pairs, 0,
+            "{:?}",
+            r.endocardial_penetration
+        );
+    }
+}

@@ -7,6 +7,11 @@
 //! then Newton steps by conjugate gradients preconditioned with that factor
 //! (see [`fe::solver::linear::FactorReuse`]). Wall and CPU times are both
 //! reported: on a shared machine the CPU time is the steadier figure.
+//!
+//! Then seed 1's optimized design as shipped (`cases/seed1_optimized.toml`:
+//! the case mesh, 27 actuator sub-points per Gauss octant): its no-load
+//! solve (dLVV, rotation) and its blocked solve (dLVP), wall and CPU time on
+//! 1 and 2 threads, with the figures the solves give.
 
 use std::time::Instant;
 
@@ -17,7 +22,7 @@ use fe::{StaticSettings, StaticSolver};
 pub fn benches() -> Vec<Bench> {
     vec![Bench {
         name: "fe",
-        description: "LV (Ecoflex, 99,840 Q1/P0 hexahedra, 2 kPa endocardial pressure, base fixed): assembly, Cholesky factorization, Newton iterations, total static solve (wall and CPU); explicit step cost per element; 1 vs 2 threads",
+        description: "LV (Ecoflex, 99,840 Q1/P0 hexahedra, 2 kPa endocardial pressure, base fixed): assembly, Cholesky factorization, Newton iterations, total static solve (wall and CPU); explicit step cost per element; 1 vs 2 threads. Seed 1's optimized design as shipped (cases/seed1_optimized.toml): no-load and blocked solves, wall and CPU, 1 vs 2 threads",
         run,
     }]
 }
@@ -145,6 +150,82 @@ fn run() -> anyhow::Result<Vec<Figure>> {
             )
             .with_note("central difference, internal force with bulk viscosity, lumped mass"),
         );
+    }
+    figs.extend(optimized_design()?);
+    Ok(figs)
+}
+
+/// The shipped optimized design: no-load and blocked solves on 2 and 1
+/// threads.
+fn optimized_design() -> anyhow::Result<Vec<Figure>> {
+    use fe::myocardium::{CavityMode, Myocardium};
+    let text = include_str!("../../cases/seed1_optimized.toml");
+    let case = crate::case::Case::from_toml(text, "cases/seed1_optimized.toml")
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (design, _) =
+        crate::run::myocardium::design(&case.file).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let k = case
+        .file
+        .cavity
+        .as_ref()
+        .and_then(|c| c.bulk_modulus_mpa)
+        .unwrap_or(2.4)
+        * 1e6;
+    let mut figs = Vec::new();
+    for threads in [2usize, 1] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        let t = format!("{threads}threads");
+        for (mode, cavity) in [
+            ("noload", CavityMode::NoLoad),
+            ("blocked", CavityMode::Blocked { bulk_modulus_pa: k }),
+        ] {
+            let d = Myocardium {
+                cavity,
+                ..design.clone()
+            };
+            let cpu0 = cpu_seconds();
+            let t0 = Instant::now();
+            let (built, r) = pool.install(|| d.run(&StaticSettings::default()))?;
+            let wall = t0.elapsed().as_secs_f64();
+            let cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| b - a);
+            let st = &r.solution.stats;
+            if threads == 2 {
+                let result = match mode {
+                    "noload" => {
+                        Figure::new("optimized_dlvv_pct", r.dlvv_percent, "%").with_note(format!(
+                            "sub-apical rotation {:.2} +- {:.2} deg; {} hexahedra, {} actuators",
+                            r.rotations[0].mean_deg,
+                            r.rotations[0].sd_deg,
+                            built.model.mesh.elements.len(),
+                            built.actuators.len()
+                        ))
+                    }
+                    _ => Figure::new("optimized_dlvp_mmhg", r.dlvp_mmhg, "mmHg"),
+                };
+                figs.push(result);
+            }
+            figs.push(
+                Figure::new(format!("optimized_{mode}_solve_{t}_s"), wall, "s").with_note(format!(
+                    "wall, set-up included; {} load steps, {} cut-backs, {} Newton iterations{}",
+                    st.load_steps,
+                    st.cutbacks,
+                    st.newton_iterations,
+                    match st.stabilized_from {
+                        Some(l) => format!(", stabilized from load factor {l:.3}"),
+                        None => String::new(),
+                    }
+                )),
+            );
+            if let Some(c) = cpu {
+                figs.push(Figure::new(
+                    format!("optimized_{mode}_solve_{t}_cpu_s"),
+                    c,
+                    "s",
+                ));
+            }
+        }
     }
     Ok(figs)
 }

@@ -223,6 +223,41 @@ fn stabilization_figures(
     figures.push((format!("{prefix}stabilization_dissipation_pct"), pct));
 }
 
+/// The endocardium's self-penetration (the model has no contact): the
+/// number of penetrating node-facet pairs and the deepest [mm], with a
+/// warning on the terminal when there is any.
+fn penetration_figures(
+    prefix: &str,
+    p: &fe::penetration::Penetration,
+    opts: &RunOptions,
+    figures: &mut Vec<(String, f64)>,
+) {
+    if p.pairs > 0 && !opts.quiet {
+        let at = p.deepest_at_m;
+        eprintln!(
+            "warning: {}the endocardium passes through itself ({} node-facet pairs, deepest {:.3} mm at ({:.1}, {:.1}, {:.1}) mm): the model has no contact, so the collapse of the cavity there is not physical",
+            if prefix.is_empty() {
+                ""
+            } else {
+                "blocked solve: "
+            },
+            p.pairs,
+            p.max_depth_m / MM,
+            at[0] / MM,
+            at[1] / MM,
+            at[2] / MM
+        );
+    }
+    figures.push((
+        format!("{prefix}endocardial_penetration_pairs"),
+        p.pairs as f64,
+    ));
+    figures.push((
+        format!("{prefix}endocardial_penetration_max_mm"),
+        p.max_depth_m / MM,
+    ));
+}
+
 /// Run a myocardium case.
 pub fn run(
     case: &Case,
@@ -260,6 +295,7 @@ pub fn run(
     figures.push(("cavity_volume_final_ml".into(), r.cavity_volume_m3 * 1e6));
     figures.push(("dlvv_pct".into(), r.dlvv_percent));
     stabilization_figures("", &r.solution.stats, opts, &mut figures);
+    penetration_figures("", &r.endocardial_penetration, opts, &mut figures);
     let mut dlvp = r.dlvp_mmhg;
     let mut newton = r.solution.stats.newton_iterations;
     if mode == CavityMode::NoLoadAndBlocked {
@@ -279,6 +315,7 @@ pub fn run(
         newton += rb.solution.stats.newton_iterations;
         figures.push(("blocked_dlvv_pct".into(), rb.dlvv_percent));
         stabilization_figures("blocked_", &rb.solution.stats, opts, &mut figures);
+        penetration_figures("blocked_", &rb.endocardial_penetration, opts, &mut figures);
     }
     figures.push(("dlvp_mmhg".into(), dlvp));
     for p in &r.rotations {

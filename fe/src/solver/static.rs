@@ -82,7 +82,8 @@ pub struct StaticSettings {
 /// $c = f\,W\,\Delta\lambda_{last} / \sum_a V_a|\Delta\mathbf x_a|^2_{last}$.
 /// If the stabilized increments stall too, $c$ is raised tenfold (at most
 /// three times). At full load the damping is relaxed (pseudo-time steps
-/// doubling in length) until plain Newton converges from the state reached:
+/// doubling in length) until plain Newton converges from the state reached
+/// (the tolerance relative to the largest force scale of the increments):
 /// the returned state is a true static equilibrium, the damping only
 /// chose the path to it. The dissipated energy is reported in
 /// [`SolveStats::stabilization_dissipation`]; where no equilibrium exists
@@ -273,6 +274,11 @@ pub struct StaticSolver {
     /// state it damps against; used when `damped` is passed to Newton.
     damping: Vec<f64>,
     anchor: Vec<[f64; 3]>,
+    /// Largest force scale of the increments so far [N], and the floor put
+    /// on an increment's scale (0 except when relaxing at full load, whose
+    /// start is already near equilibrium: its own residual is no scale).
+    load_scale: f64,
+    min_scale: f64,
 }
 
 /// Where the stabilization stands during one solve.
@@ -367,6 +373,8 @@ impl StaticSolver {
             node_volume: node_volumes(model),
             damping: Vec::new(),
             anchor: Vec::new(),
+            load_scale: 0.0,
+            min_scale: 0.0,
             force_floor: 1e-6
                 * model
                     .materials
@@ -400,6 +408,8 @@ impl StaticSolver {
         self.check_compatible(model)?;
         let t0 = Instant::now();
         self.damping.clear();
+        self.load_scale = 0.0;
+        self.min_scale = 0.0;
         let s = self.settings;
         let mut stats = SolveStats::default();
         self.multipliers.iter_mut().for_each(|m| *m = 0.0);
@@ -521,7 +531,10 @@ impl StaticSolver {
                     if relaxation < max_steps {
                         self.settings.max_newton_iterations = full.min(10);
                     }
+                    // the tolerance is relative to the load's force scale
+                    self.min_scale = self.load_scale;
                     let plain = self.newton(model, &mut x, &mut x_trial, 1.0, false, &mut stats);
+                    self.min_scale = 0.0;
                     self.settings.max_newton_iterations = full;
                     match plain {
                         Ok((iters, e)) => {
@@ -676,7 +689,11 @@ impl StaticSolver {
                 });
             }
             if iter == 0 {
-                scale = rnorm.max(tot.external_norm).max(self.force_floor);
+                scale = rnorm
+                    .max(tot.external_norm)
+                    .max(self.force_floor)
+                    .max(self.min_scale);
+                self.load_scale = self.load_scale.max(scale);
             }
             if !lifting && rnorm <= s.residual_tolerance * scale {
                 return Ok((iter, tot.strain_energy));
