@@ -32,7 +32,11 @@ fn main() {
     };
     design.activation = act;
     let built = design.build().expect("build");
-    let mut solver = fe::StaticSolver::new(&built.model, StaticSettings::default()).unwrap();
+    let mut settings = StaticSettings::default();
+    if std::env::var("PROBE_LU").is_ok() {
+        settings.linear_solver = fe::solver::linear::LinearSolverKind::Lu;
+    }
+    let mut solver = fe::StaticSolver::new(&built.model, settings).unwrap();
     let sol = match solver.solve(&built.model) {
         Ok(s) => s,
         Err(e) => {
@@ -46,6 +50,18 @@ fn main() {
         st.load_steps, st.cutbacks, st.newton_iterations, st.total_seconds
     );
     println!("history {:?}", st.history);
+    println!(
+        "factorizations: {} Cholesky, {} LU, {} LBLt ({:.2} s numeric); {} CG solves with an earlier factor, {} CG iterations ({:.2} s); assembly {:.2} s over {} tangents",
+        st.cholesky_factorizations,
+        st.lu_factorizations,
+        st.indefinite_factorizations,
+        st.numeric_factor_seconds,
+        st.reused_factor_solves,
+        st.cg_iterations,
+        st.cg_seconds,
+        st.assembly_seconds,
+        st.assemblies
+    );
     println!(
         "stabilized from {:?}, c {:.3e} Pa, dissipated {:.3e} J of strain energy {:.3e} J ({:.2} %), relaxation steps {}",
         st.stabilized_from,

@@ -31,6 +31,9 @@ pub struct SolveStats {
     /// Numeric factorizations by kind (a failed Cholesky falls back to LU).
     pub cholesky_factorizations: usize,
     pub lu_factorizations: usize,
+    /// Symmetric indefinite (Bunch-Kaufman LBL^T) factorizations, used
+    /// where Cholesky found the tangent not positive definite.
+    pub indefinite_factorizations: usize,
     /// Wall time of the fill-reducing ordering and symbolic factorization,
     /// done once per solver [s] (included in `factorization_seconds`).
     pub symbolic_seconds: f64,

@@ -34,8 +34,10 @@ use crate::solver::ordering::{self, FillOrdering, NodeGraph};
 pub enum LinearSolverKind {
     /// Cholesky when the tangent is symmetric (no follower pressure, or
     /// follower pressure only on surfaces whose boundary is fully fixed,
-    /// see [`crate::element::quad4`]); LU otherwise. Falls back to LU if
-    /// Cholesky finds the matrix not positive definite.
+    /// see [`crate::element::quad4`]); LU otherwise. Where Cholesky finds
+    /// the matrix not positive definite, Bunch-Kaufman LBL^T on the same
+    /// symbolic factor (kept if its solve's relative residual is below
+    /// 1e-10), else LU.
     Auto,
     /// Sparse Cholesky of the lower triangle (the tangent must be symmetric
     /// positive definite; the upper triangle is ignored).
@@ -170,12 +172,36 @@ struct CholeskyWork {
     cg: [Vec<f64>; 5],
     symbolic: SymbolicCholesky<u32>,
     factor: Vec<f64>,
+    /// Bunch-Kaufman LBL^T extras (a symmetric indefinite tangent): the
+    /// block-diagonal subdiagonal and the intranode pivoting permutation.
+    subdiag: Vec<f64>,
+    pivot_forward: Vec<u32>,
+    pivot_inverse: Vec<u32>,
     stack: MemBuffer,
     /// (right-hand sides, threads) the workspace was sized for.
     stack_key: (usize, usize),
 }
 
 impl CholeskyWork {
+    /// True if `x` (column-major, as many columns as `b`, which `cg[4]`
+    /// holds) solves the symmetric tangent `values` to a relative residual
+    /// of 1e-10 per column.
+    fn solved_accurately(&mut self, pat: &Pattern, values: &[f64], x: &[f64]) -> bool {
+        let n = pat.n;
+        let op = self
+            .operator
+            .get_or_insert_with(|| Gathered::symmetric(pat));
+        op.gather(values);
+        let [y, _, _, _, b] = &mut self.cg;
+        y.resize(n, 0.0);
+        x.chunks(n).zip(b.chunks(n)).all(|(xj, bj)| {
+            op.symmetric_product(xj, y);
+            let r2: f64 = y.iter().zip(bj).map(|(a, c)| (c - a) * (c - a)).sum();
+            let b2: f64 = bj.iter().map(|c| c * c).sum();
+            r2.is_finite() && r2 <= 1e-20 * b2
+        })
+    }
+
     /// Preconditioned conjugate gradients on the current tangent `values`
     /// with the stored factor, column by column of `rhs`. Returns the total
     /// iterations, or `None` (with `rhs` unchanged) if a column did not
@@ -280,8 +306,8 @@ pub struct LinearSolver {
     pub cg_seconds: f64,
     /// True when `Auto` chose Cholesky for this model.
     pub symmetric: bool,
-    /// Numeric factorizations done so far: (Cholesky, LU).
-    pub factorizations: (usize, usize),
+    /// Numeric factorizations done so far: (Cholesky, LU, LBL^T).
+    pub factorizations: (usize, usize, usize),
     /// Cholesky attempts that found the tangent not positive definite.
     pub cholesky_failures: usize,
     /// Wall time of orderings and symbolic analyses [s].
@@ -314,7 +340,7 @@ impl LinearSolver {
             lu: None,
             kind,
             symmetric,
-            factorizations: (0, 0),
+            factorizations: (0, 0, 0),
             cholesky_failures: 0,
             symbolic_seconds: 0.0,
             factor_entries: 0,
@@ -377,6 +403,9 @@ impl LinearSolver {
                 operator: None,
                 factor_valid: false,
                 cg: Default::default(),
+                subdiag: vec![0.0; self.n],
+                pivot_forward: vec![0; self.n],
+                pivot_inverse: vec![0; self.n],
                 symbolic,
                 factor,
                 stack: MemBuffer::new(StackReq::EMPTY),
@@ -424,6 +453,9 @@ impl LinearSolver {
                 let req = w
                     .symbolic
                     .factorize_numeric_llt_scratch::<f64>(par, Default::default())
+                    .or(w
+                        .symbolic
+                        .factorize_numeric_intranode_lblt_scratch::<f64>(par, Default::default()))
                     .or(w.symbolic.solve_in_place_scratch::<f64>(key.0, par));
                 w.stack = MemBuffer::try_new(req).map_err(|e| StepFailure::Factorization {
                     reason: format!("Cholesky workspace: {e:?}"),
@@ -487,9 +519,37 @@ impl LinearSolver {
                         });
                     }
                     // Auto: this tangent is not positive definite (a Newton
-                    // iterate far from equilibrium, or near a limit point):
-                    // LU for this iteration only
+                    // iterate far from equilibrium, near a limit point, or a
+                    // pressure load stiffer than the wall): the symmetric
+                    // indefinite LBL^T on the same symbolic factor, about a
+                    // tenth of an LU; LU if its solve is not accurate
                     self.cholesky_failures += 1;
+                    w.cg[4].clear();
+                    w.cg[4].extend_from_slice(rhs);
+                    let a = w.lower.gather(values);
+                    let f = w.symbolic.factorize_numeric_intranode_lblt::<f64>(
+                        &mut w.factor,
+                        &mut w.subdiag,
+                        &mut w.pivot_forward,
+                        &mut w.pivot_inverse,
+                        a,
+                        Side::Lower,
+                        par,
+                        MemStack::new(&mut w.stack),
+                        Default::default(),
+                    );
+                    f.solve_in_place_with_conj(
+                        Conj::No,
+                        MatMut::from_column_major_slice_mut(rhs, n, ncols),
+                        par,
+                        MemStack::new(&mut w.stack),
+                    );
+                    if w.solved_accurately(pat, values, rhs) {
+                        self.factorizations.2 += 1;
+                        self.factor_seconds += t0.elapsed().as_secs_f64();
+                        return Ok(());
+                    }
+                    rhs.copy_from_slice(&w.cg[4]);
                 }
             }
         }
@@ -591,6 +651,29 @@ mod tests {
             3.0 * x[1] + 6.0 * x[2],
         ];
         s.solve(&pat, &vals, &mut b).unwrap();
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-13, "{b:?}");
+        }
+    }
+
+    #[test]
+    fn symmetric_indefinite_tangent_is_solved_by_lblt_not_lu() {
+        // K = [[1, 2, 0], [2, 1, 1], [0, 1, -3]]: symmetric, eigenvalues of both signs
+        let col_ptr = vec![0u32, 2, 5, 7];
+        let row_idx = vec![0u32, 1, 0, 1, 2, 1, 2];
+        let vals = vec![1.0, 2.0, 2.0, 1.0, 1.0, 1.0, -3.0];
+        let pat = Pattern::from_csc_for_tests(3, col_ptr, row_idx);
+        let mut s =
+            LinearSolver::new(&pat, LinearSolverKind::Auto, true, FillOrdering::Amd, None).unwrap();
+        let x = [1.0, -2.0, 3.0];
+        let mut b = vec![
+            x[0] + 2.0 * x[1],
+            2.0 * x[0] + x[1] + x[2],
+            x[1] - 3.0 * x[2],
+        ];
+        s.solve(&pat, &vals, &mut b).unwrap();
+        assert_eq!(s.factorizations, (0, 0, 1), "Cholesky fails, LBL^T is kept");
+        assert_eq!(s.cholesky_failures, 1);
         for i in 0..3 {
             assert!((b[i] - x[i]).abs() < 1e-13, "{b:?}");
         }

@@ -616,6 +616,7 @@ impl StaticSolver {
         stats.strain_energy = energy;
         stats.cholesky_factorizations = self.lin.factorizations.0;
         stats.lu_factorizations = self.lin.factorizations.1;
+        stats.indefinite_factorizations = self.lin.factorizations.2;
         stats.symbolic_seconds = self.lin.symbolic_seconds;
         stats.factor_entries = self.lin.factor_entries;
         stats.factor_flops = self.lin.factor_flops;
