@@ -15,6 +15,8 @@
 //! Facets are oriented as the cavity's ([`crate::cavity`]: normals into the
 //! cavity), so "behind" is inside the wall.
 
+use nalgebra::Vector3;
+
 /// Result of [`surface_self_penetration`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Penetration {
@@ -27,74 +29,59 @@ pub struct Penetration {
     pub deepest_at_m: [f64; 3],
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn unit(a: [f64; 3]) -> [f64; 3] {
-    let l = dot(a, a).sqrt().max(f64::MIN_POSITIVE);
-    [a[0] / l, a[1] / l, a[2] / l]
-}
-
 /// Self-penetration of the quadrilateral facets `faces` at positions `x`
 /// (see the module doc). O(nodes x facets): meant for the endocardium of a
 /// structural mesh, a few thousand facets.
 pub fn surface_self_penetration(faces: &[[usize; 4]], x: &[[f64; 3]]) -> Penetration {
-    let facet_normal = |f: &[usize; 4]| unit(cross(sub(x[f[2]], x[f[0]]), sub(x[f[3]], x[f[1]])));
-    let mut node_normal = vec![[0.0f64; 3]; x.len()];
+    let at = |p: usize| Vector3::from(x[p]);
+    // per facet: twice its area vector (the diagonals' cross product), its
+    // unit normal (none without area) and its longest edge
+    let facets: Vec<(Vector3<f64>, Option<Vector3<f64>>, f64)> = faces
+        .iter()
+        .map(|f| {
+            let area2 = (at(f[2]) - at(f[0])).cross(&(at(f[3]) - at(f[1])));
+            let size = (0..4)
+                .map(|k| (at(f[k]) - at(f[(k + 1) % 4])).norm())
+                .fold(0.0f64, f64::max);
+            (area2, area2.try_normalize(0.0), size)
+        })
+        .collect();
+    // area-weighted node normals
+    let mut node_normal = vec![Vector3::zeros(); x.len()];
     let mut on_surface = vec![false; x.len()];
-    for f in faces {
-        // area-weighted: the unnormalized diagonal cross product is twice the area vector
-        let n = cross(sub(x[f[2]], x[f[0]]), sub(x[f[3]], x[f[1]]));
+    for (f, (area2, _, _)) in faces.iter().zip(&facets) {
         for &p in f {
             on_surface[p] = true;
-            for i in 0..3 {
-                node_normal[p][i] += n[i];
-            }
+            node_normal[p] += area2;
         }
     }
     let mut out = Penetration::default();
     for p in (0..x.len()).filter(|&p| on_surface[p]) {
-        let np = unit(node_normal[p]);
-        for f in faces {
-            if f.contains(&p) || dot(np, facet_normal(f)) >= -0.5 {
+        // (a node or facet without area has no direction: never counted)
+        let Some(np) = node_normal[p].try_normalize(0.0) else {
+            continue;
+        };
+        let xp = at(p);
+        for (f, (_, normal, size)) in faces.iter().zip(&facets) {
+            let facing = normal.is_some_and(|n| np.dot(&n) < -0.5);
+            if f.contains(&p) || !facing {
                 continue;
             }
-            let size = (0..4)
-                .map(|k| {
-                    dot(
-                        sub(x[f[k]], x[f[(k + 1) % 4]]),
-                        sub(x[f[k]], x[f[(k + 1) % 4]]),
-                    )
-                })
-                .fold(0.0f64, f64::max)
-                .sqrt();
             for [a, b, c] in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
-                let (xa, xb, xc) = (x[a], x[b], x[c]);
-                let nt = cross(sub(xb, xa), sub(xc, xa));
-                let area2 = dot(nt, nt);
-                if area2 <= 0.0 {
+                let (e1, e2) = (at(b) - at(a), at(c) - at(a));
+                let nt = e1.cross(&e2);
+                let nt2 = nt.norm_squared();
+                if nt2 <= 0.0 {
                     continue;
                 }
-                let n = unit(nt);
-                let g = dot(sub(x[p], xa), n);
-                if g >= 0.0 || -g >= size {
+                let g = (xp - at(a)).dot(&nt) / nt2.sqrt();
+                if g >= 0.0 || -g >= *size {
                     continue;
                 }
-                // barycentric coordinates of the projection
-                let q = sub(sub(x[p], xa), [g * n[0], g * n[1], g * n[2]]);
-                let (e1, e2) = (sub(xb, xa), sub(xc, xa));
-                let v = dot(cross(e1, q), nt) / area2;
-                let u = dot(cross(q, e2), nt) / area2;
+                // barycentric coordinates of the projection onto the triangle
+                let q = xp - at(a) - nt * (g / nt2.sqrt());
+                let v = e1.cross(&q).dot(&nt) / nt2;
+                let u = q.cross(&e2).dot(&nt) / nt2;
                 if u >= 0.0 && v >= 0.0 && u + v <= 1.0 {
                     out.pairs += 1;
                     if -g > out.max_depth_m {

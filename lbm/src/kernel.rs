@@ -788,29 +788,14 @@ mod tests {
             let state = random_state(n, dims[0] as u64);
             for op in Operator::ALL {
                 for (les, field, uniform) in LES_AND_FORCES {
-                    let want = two_sweeps::<f64, F64Lanes>(
-                        dims,
-                        kind::EDGE,
-                        23,
-                        op,
-                        les,
-                        field,
-                        uniform,
-                        Simd::Portable,
-                        &state,
-                    );
+                    let sweep = |cells, simd| {
+                        two_sweeps::<f64, F64Lanes>(
+                            dims, cells, 23, op, les, field, uniform, simd, &state,
+                        )
+                    };
+                    let want = sweep(kind::EDGE, Simd::Portable);
                     for &simd in &sets {
-                        let got = two_sweeps::<f64, F64Lanes>(
-                            dims,
-                            kind::BULK,
-                            23,
-                            op,
-                            les,
-                            field,
-                            uniform,
-                            simd,
-                            &state,
-                        );
+                        let got = sweep(kind::BULK, simd);
                         let what =
                             format!("{dims:?} {op:?} les {les} force {field} {uniform} {simd:?}");
                         for (k, (a, b)) in got.0.iter().zip(&want.0).enumerate() {
@@ -846,17 +831,20 @@ mod tests {
             let state = random_state(n, 100 + dims[0] as u64);
             for op in Operator::ALL {
                 for (les, field, uniform) in LES_AND_FORCES {
-                    let want = two_sweeps::<f32, F32Lanes>(
-                        dims,
-                        kind::BULK,
-                        41,
-                        op,
-                        les,
-                        field,
-                        uniform,
-                        Simd::Portable,
-                        &state,
-                    );
+                    let sweep = |simd| {
+                        two_sweeps::<f32, F32Lanes>(
+                            dims,
+                            kind::BULK,
+                            41,
+                            op,
+                            les,
+                            field,
+                            uniform,
+                            simd,
+                            &state,
+                        )
+                    };
+                    let want = sweep(Simd::Portable);
                     let what = format!("{dims:?} {op:?} les {les} force {field} {uniform}");
                     // against f64 arithmetic on f64 storage of the same state
                     let (f64_pops, _) = two_sweeps::<f64, F64Lanes>(
@@ -883,17 +871,7 @@ mod tests {
                     // populations O(1e-2), two steps: a few f32 ulps of O(1) sums
                     assert!(worst < 1e-6, "{what}: f32 vs f64 arithmetic {worst:e}");
                     for &simd in &sets {
-                        let got = two_sweeps::<f32, F32Lanes>(
-                            dims,
-                            kind::BULK,
-                            41,
-                            op,
-                            les,
-                            field,
-                            uniform,
-                            simd,
-                            &state,
-                        );
+                        let got = sweep(simd);
                         for (k, (a, b)) in got.0.iter().zip(&want.0).enumerate() {
                             assert_eq!(a.to_bits(), b.to_bits(), "{what} {simd:?}: slot {k}");
                         }

@@ -159,18 +159,10 @@ fn run() -> anyhow::Result<Vec<Figure>> {
 /// threads.
 fn optimized_design() -> anyhow::Result<Vec<Figure>> {
     use fe::myocardium::{CavityMode, Myocardium};
-    let text = include_str!("../../cases/seed1_optimized.toml");
-    let case = crate::case::Case::from_toml(text, "cases/seed1_optimized.toml")
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let (design, _) =
-        crate::run::myocardium::design(&case.file).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let k = case
-        .file
-        .cavity
-        .as_ref()
-        .and_then(|c| c.bulk_modulus_mpa)
-        .unwrap_or(2.4)
-        * 1e6;
+    let (design, k) = crate::run::myocardium::shipped_design(
+        include_str!("../../cases/seed1_optimized.toml"),
+        "cases/seed1_optimized.toml",
+    )?;
     let mut figs = Vec::new();
     for threads in [2usize, 1] {
         let pool = rayon::ThreadPoolBuilder::new()

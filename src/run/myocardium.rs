@@ -168,13 +168,27 @@ pub fn design(c: &CaseFile) -> Result<(Myocardium, CavityMode), RunError> {
     Ok((d, mode))
 }
 
-fn fe_cavity(c: &CaseFile, mode: CavityMode) -> FeCavity {
-    let k = c
-        .cavity
+/// Bulk modulus [Pa] of a case's blocked cavity fluid (2.4 MPa, seed 1's,
+/// unless `cavity.bulk_modulus_mpa` sets it).
+pub fn cavity_bulk_modulus_pa(c: &CaseFile) -> f64 {
+    c.cavity
         .as_ref()
         .and_then(|c| c.bulk_modulus_mpa)
         .unwrap_or(2.4)
-        * 1e6;
+        * 1e6
+}
+
+/// The design of a shipped case file's `text` (named `path` in errors) and
+/// its cavity fluid's bulk modulus [Pa]: what the benchmarks and validation
+/// problems run.
+pub fn shipped_design(text: &str, path: &str) -> anyhow::Result<(Myocardium, f64)> {
+    let case = crate::case::Case::from_toml(text, path).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (design, _) = design(&case.file).map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok((design, cavity_bulk_modulus_pa(&case.file)))
+}
+
+fn fe_cavity(c: &CaseFile, mode: CavityMode) -> FeCavity {
+    let k = cavity_bulk_modulus_pa(c);
     match mode {
         CavityMode::NoLoad | CavityMode::NoLoadAndBlocked => FeCavity::NoLoad,
         CavityMode::Blocked => FeCavity::Blocked { bulk_modulus_pa: k },
@@ -301,12 +315,7 @@ pub fn run(
     if mode == CavityMode::NoLoadAndBlocked {
         let blocked = Myocardium {
             cavity: FeCavity::Blocked {
-                bulk_modulus_pa: c
-                    .cavity
-                    .as_ref()
-                    .and_then(|c| c.bulk_modulus_mpa)
-                    .unwrap_or(2.4)
-                    * 1e6,
+                bulk_modulus_pa: cavity_bulk_modulus_pa(c),
             },
             ..d.clone()
         };

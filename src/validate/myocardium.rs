@@ -176,17 +176,8 @@ fn myocardium_convergence(level: Level) -> anyhow::Result<Vec<Check>> {
     let settings = StaticSettings::default();
     let mut checks = Vec::new();
     for (name, text) in DESIGNS {
-        let case = crate::case::Case::from_toml(text, &format!("cases/seed1_{name}.toml"))
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
-        let (design, _) =
-            crate::run::myocardium::design(&case.file).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let k = case
-            .file
-            .cavity
-            .as_ref()
-            .and_then(|c| c.bulk_modulus_mpa)
-            .unwrap_or(2.4)
-            * 1e6;
+        let (design, k) =
+            crate::run::myocardium::shipped_design(text, &format!("cases/seed1_{name}.toml"))?;
         let run = |mesh, subsamples| {
             run_level(&design, Resolution { mesh, subsamples }, k, &settings)
                 .map_err(|e| anyhow::anyhow!("{name} {} m={subsamples}: {e}", mesh_name(&mesh)))

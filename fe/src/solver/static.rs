@@ -268,17 +268,30 @@ pub struct StaticSolver {
     force_floor: f64,
     multipliers: Vec<f64>,
     jbar: Vec<f64>,
-    /// Nodal volumes [m^3] (row sums of the unit-density consistent mass).
-    node_volume: Vec<f64>,
-    /// Stabilization stiffness per dof, c V_a / dlambda [N/m], and the
-    /// state it damps against; used when `damped` is passed to Newton.
-    damping: Vec<f64>,
-    anchor: Vec<[f64; 3]>,
-    /// Largest force scale of the increments so far [N], and the floor put
-    /// on an increment's scale (0 except when relaxing at full load, whose
-    /// start is already near equilibrium: its own residual is no scale).
+    /// Nodal volume [m^3] (row sums of the unit-density consistent mass)
+    /// of each dof's node, 0 on constrained dofs: the V of the damping.
+    dof_volume: Vec<f64>,
+    /// Largest force scale of the increments so far [N].
     load_scale: f64,
+}
+
+/// The pseudo-viscous term of a stabilized Newton solve: the force
+/// `rate` V (x - `anchor`) on the free dofs, `rate` = c / dlambda [Pa].
+#[derive(Clone, Copy)]
+struct Damping<'a> {
+    rate: f64,
+    anchor: &'a [[f64; 3]],
+}
+
+/// How one Newton solve runs.
+#[derive(Clone, Copy)]
+struct NewtonMode<'a> {
+    max_iterations: usize,
+    /// Floor on the force scale of the convergence test [N]: 0, except
+    /// when relaxing at full load, whose start is already near equilibrium
+    /// (its own residual is no scale).
     min_scale: f64,
+    damping: Option<Damping<'a>>,
 }
 
 /// Where the stabilization stands during one solve.
@@ -291,6 +304,41 @@ struct StabilizedRun {
     /// Increment to restart from after raising c.
     restart_increment: f64,
     raises: usize,
+}
+
+impl StabilizedRun {
+    /// The failure of a stabilized solve that found no equilibrium, having
+    /// reached load factor `reached`; `cause` is its last Newton failure.
+    fn no_equilibrium(
+        &self,
+        load_step: usize,
+        increment: f64,
+        reached: f64,
+        relaxation_steps: usize,
+        cause: &StepFailure,
+    ) -> FeError {
+        let (residual, tolerance) = match cause {
+            StepFailure::NotConverged {
+                residual,
+                tolerance,
+                ..
+            } => (*residual, *tolerance),
+            _ => (f64::NAN, f64::NAN),
+        };
+        FeError::StaticSolveFailed {
+            load_step,
+            load_factor: self.stalled_at,
+            increment,
+            cause: StepFailure::NoEquilibriumAfterStabilization {
+                stalled_at: self.stalled_at,
+                first_cause: Box::new(self.first_cause.clone()),
+                reached,
+                relaxation_steps,
+                residual,
+                tolerance,
+            },
+        }
+    }
 }
 
 /// Solves `model` from the reference configuration (convenience wrapper
@@ -349,6 +397,7 @@ impl StaticSolver {
         })?;
         let n = pat.n;
         let cavity = CavityWork::new(model, &pat);
+        let dof_volume = dof_volumes(model, &pat.constrained);
         Ok(Self {
             rhs2: if cavity.is_some() {
                 vec![0.0; 2 * n]
@@ -370,11 +419,8 @@ impl StaticSolver {
             n_pressure_faces: model.pressure_faces.len(),
             multipliers: vec![0.0; model.mesh.elements.len()],
             jbar: vec![0.0; model.mesh.elements.len()],
-            node_volume: node_volumes(model),
-            damping: Vec::new(),
-            anchor: Vec::new(),
+            dof_volume,
             load_scale: 0.0,
-            min_scale: 0.0,
             force_floor: 1e-6
                 * model
                     .materials
@@ -407,9 +453,7 @@ impl StaticSolver {
     pub fn solve(&mut self, model: &Model) -> Result<Solution, FeError> {
         self.check_compatible(model)?;
         let t0 = Instant::now();
-        self.damping.clear();
         self.load_scale = 0.0;
-        self.min_scale = 0.0;
         let s = self.settings;
         let mut stats = SolveStats::default();
         self.multipliers.iter_mut().for_each(|m| *m = 0.0);
@@ -430,21 +474,24 @@ impl StaticSolver {
             let dl_now = dl.min(1.0 - lambda);
             let target = lambda + dl_now;
             x_saved.copy_from_slice(&x);
-            if let Some(st) = &stab {
-                self.set_damping(st.coefficient / dl_now, &x_saved);
-            }
-            let damped = stab.is_some();
-            match self.newton(model, &mut x, &mut x_trial, target, damped, &mut stats) {
+            let damping = stab.as_ref().map(|st| Damping {
+                rate: st.coefficient / dl_now,
+                anchor: &x_saved,
+            });
+            let mode = NewtonMode {
+                damping,
+                ..self.plain()
+            };
+            match self.newton(model, &mut x, &mut x_trial, target, mode, &mut stats) {
                 Ok((iters, e)) => {
                     energy = e;
                     lambda = target;
                     stats.load_steps += 1;
                     stats.history.push((lambda, iters));
-                    let moved = self.volume_weighted_motion(&x, &x_saved);
-                    if damped {
-                        stats.stabilization_dissipation += self.damping_work(&x);
-                    } else {
-                        last_plain = Some((dl_now, moved));
+                    let moved = volume_weighted_motion(&self.dof_volume, &x, &x_saved);
+                    match damping {
+                        Some(d) => stats.stabilization_dissipation += d.rate * moved,
+                        None => last_plain = Some((dl_now, moved)),
                     }
                     if iters <= 5 {
                         dl = (dl_now * 1.5).min(s.max_increment);
@@ -495,20 +542,7 @@ impl StaticSolver {
                                 dl = st.restart_increment;
                             }
                             Some(st) => {
-                                let (residual, tolerance) = residual_of(&cause);
-                                return Err(FeError::StaticSolveFailed {
-                                    load_step: step,
-                                    load_factor: st.stalled_at,
-                                    increment: dl_now,
-                                    cause: StepFailure::NoEquilibriumAfterStabilization {
-                                        stalled_at: st.stalled_at,
-                                        first_cause: Box::new(st.first_cause.clone()),
-                                        reached: lambda,
-                                        relaxation_steps: 0,
-                                        residual,
-                                        tolerance,
-                                    },
-                                });
+                                return Err(st.no_equilibrium(step, dl_now, lambda, 0, &cause));
                             }
                         }
                     }
@@ -525,18 +559,19 @@ impl StaticSolver {
                 if relaxation == 0 || relaxation.is_power_of_two() || relaxation == max_steps {
                     x_saved.copy_from_slice(&x);
                     step += 1;
-                    // a state close enough to converge does so quickly: the
-                    // attempts before the last are cut short
-                    let full = self.settings.max_newton_iterations;
-                    if relaxation < max_steps {
-                        self.settings.max_newton_iterations = full.min(10);
-                    }
-                    // the tolerance is relative to the load's force scale
-                    self.min_scale = self.load_scale;
-                    let plain = self.newton(model, &mut x, &mut x_trial, 1.0, false, &mut stats);
-                    self.min_scale = 0.0;
-                    self.settings.max_newton_iterations = full;
-                    match plain {
+                    let probe = NewtonMode {
+                        // a state close enough to converge does so quickly:
+                        // the attempts before the last are cut short
+                        max_iterations: if relaxation < max_steps {
+                            s.max_newton_iterations.min(10)
+                        } else {
+                            s.max_newton_iterations
+                        },
+                        // the tolerance is relative to the load's force scale
+                        min_scale: self.load_scale,
+                        damping: None,
+                    };
+                    match self.newton(model, &mut x, &mut x_trial, 1.0, probe, &mut stats) {
                         Ok((iters, e)) => {
                             energy = e;
                             stats.history.push((1.0, iters));
@@ -545,20 +580,9 @@ impl StaticSolver {
                         Err(cause) => {
                             x.copy_from_slice(&x_saved);
                             if relaxation >= max_steps {
-                                let (residual, tolerance) = residual_of(&cause);
-                                return Err(FeError::StaticSolveFailed {
-                                    load_step: step,
-                                    load_factor: st.stalled_at,
-                                    increment: 0.0,
-                                    cause: StepFailure::NoEquilibriumAfterStabilization {
-                                        stalled_at: st.stalled_at,
-                                        first_cause: Box::new(st.first_cause),
-                                        reached: lambda,
-                                        relaxation_steps: relaxation,
-                                        residual,
-                                        tolerance,
-                                    },
-                                });
+                                return Err(
+                                    st.no_equilibrium(step, 0.0, lambda, relaxation, &cause)
+                                );
                             }
                         }
                     }
@@ -566,12 +590,20 @@ impl StaticSolver {
                 relaxation += 1;
                 stats.relaxation_steps = relaxation;
                 x_saved.copy_from_slice(&x);
-                self.set_damping(st.coefficient / tau, &x_saved);
+                let damping = Damping {
+                    rate: st.coefficient / tau,
+                    anchor: &x_saved,
+                };
+                let mode = NewtonMode {
+                    damping: Some(damping),
+                    ..self.plain()
+                };
                 step += 1;
-                match self.newton(model, &mut x, &mut x_trial, 1.0, true, &mut stats) {
+                match self.newton(model, &mut x, &mut x_trial, 1.0, mode, &mut stats) {
                     Ok((iters, _)) => {
                         stats.history.push((1.0, iters));
-                        stats.stabilization_dissipation += self.damping_work(&x);
+                        stats.stabilization_dissipation +=
+                            damping.rate * volume_weighted_motion(&self.dof_volume, &x, &x_saved);
                         tau *= 2.0;
                     }
                     Err(_) => {
@@ -594,7 +626,7 @@ impl StaticSolver {
                 }
                 stats.augmented_updates += 1;
                 step += 1;
-                match self.newton(model, &mut x, &mut x_trial, 1.0, false, &mut stats) {
+                match self.newton(model, &mut x, &mut x_trial, 1.0, self.plain(), &mut stats) {
                     Ok((iters, e)) => {
                         energy = e;
                         stats.history.push((1.0, iters));
@@ -639,7 +671,7 @@ impl StaticSolver {
         x: &mut [[f64; 3]],
         x_trial: &mut [[f64; 3]],
         lambda: f64,
-        damped: bool,
+        mode: NewtonMode,
         stats: &mut SolveStats,
     ) -> Result<(usize, f64), StepFailure> {
         let s = self.settings;
@@ -647,7 +679,7 @@ impl StaticSolver {
         let mut e0 = 0.0f64;
         let mut rnorm_last = f64::INFINITY;
         let mut rnorm_before;
-        for iter in 0..s.max_newton_iterations {
+        for iter in 0..mode.max_iterations {
             // prescribed dofs still short of their targets at this load factor
             let mut lifting = false;
             for &(d, u) in &model.prescribed {
@@ -673,8 +705,13 @@ impl StaticSolver {
             if let Some(w) = self.cavity.as_mut() {
                 w.add::<true>(model, &self.pat, x, &mut self.values, &mut self.residual);
             }
-            if damped {
-                self.add_damping(x, true);
+            if let Some(d) = mode.damping {
+                add_damping_force(&self.dof_volume, d, x, &mut self.residual);
+                for (dof, &v) in self.dof_volume.iter().enumerate() {
+                    if v != 0.0 {
+                        self.values[self.pat.diag[dof] as usize] += d.rate * v;
+                    }
+                }
             }
             stats.assembly_seconds += ta.elapsed().as_secs_f64();
             stats.assemblies += 1;
@@ -693,7 +730,7 @@ impl StaticSolver {
                 scale = rnorm
                     .max(tot.external_norm)
                     .max(self.force_floor)
-                    .max(self.min_scale);
+                    .max(mode.min_scale);
                 self.load_scale = self.load_scale.max(scale);
             }
             if !lifting && rnorm <= s.residual_tolerance * scale {
@@ -774,8 +811,8 @@ impl StaticSolver {
                 if let (Ok(_), Some(w)) = (&r, self.cavity.as_mut()) {
                     w.add::<false>(model, &self.pat, x_trial, &mut [], &mut self.trial_residual);
                 }
-                if damped && r.is_ok() {
-                    self.add_trial_damping(x_trial);
+                if let (Ok(_), Some(d)) = (&r, mode.damping) {
+                    add_damping_force(&self.dof_volume, d, x_trial, &mut self.trial_residual);
                 }
                 stats.assembly_seconds += ta.elapsed().as_secs_f64();
                 match r {
@@ -839,7 +876,7 @@ impl StaticSolver {
             }
         }
         Err(not_converged(
-            s.max_newton_iterations,
+            mode.max_iterations,
             &self.residual,
             x,
             s.residual_tolerance * scale,
@@ -848,66 +885,38 @@ impl StaticSolver {
 }
 
 impl StaticSolver {
-    /// Sets the stabilization stiffness c V_a / dlambda [N/m] on every free
-    /// dof and the state it damps against.
-    fn set_damping(&mut self, c_over_dl: f64, anchor: &[[f64; 3]]) {
-        self.damping.clear();
-        self.damping.extend(
-            self.node_volume
-                .iter()
-                .enumerate()
-                .flat_map(|(a, v)| (0..3).map(move |i| (3 * a + i, c_over_dl * v)))
-                .map(|(d, k)| if self.pat.constrained[d] { 0.0 } else { k }),
-        );
-        self.anchor.clear();
-        self.anchor.extend_from_slice(anchor);
-    }
-
-    /// Adds the damping force k (x - x_n) to the residual and, with
-    /// `tangent`, k to the diagonal.
-    fn add_damping(&mut self, x: &[[f64; 3]], tangent: bool) {
-        for (d, &k) in self.damping.iter().enumerate() {
-            if k != 0.0 {
-                self.residual[d] += k * (x[d / 3][d % 3] - self.anchor[d / 3][d % 3]);
-                if tangent {
-                    self.values[self.pat.diag[d] as usize] += k;
-                }
-            }
+    /// Newton as the settings say: no damping, no floor on the force scale.
+    fn plain(&self) -> NewtonMode<'static> {
+        NewtonMode {
+            max_iterations: self.settings.max_newton_iterations,
+            min_scale: 0.0,
+            damping: None,
         }
-    }
-
-    fn add_trial_damping(&mut self, x: &[[f64; 3]]) {
-        for (d, &k) in self.damping.iter().enumerate() {
-            self.trial_residual[d] += k * (x[d / 3][d % 3] - self.anchor[d / 3][d % 3]);
-        }
-    }
-
-    /// Energy dissipated by the damping over the step from the anchor to
-    /// `x`: sum_d k_d (x_d - x_n,d)^2 [J].
-    fn damping_work(&self, x: &[[f64; 3]]) -> f64 {
-        self.damping
-            .iter()
-            .enumerate()
-            .map(|(d, &k)| k * (x[d / 3][d % 3] - self.anchor[d / 3][d % 3]).powi(2))
-            .sum()
-    }
-
-    /// sum_a V_a |x_a - y_a|^2 over the free dofs [m^5].
-    fn volume_weighted_motion(&self, x: &[[f64; 3]], y: &[[f64; 3]]) -> f64 {
-        let mut m = 0.0;
-        for (a, v) in self.node_volume.iter().enumerate() {
-            for i in 0..3 {
-                if !self.pat.constrained[3 * a + i] {
-                    m += v * (x[a][i] - y[a][i]).powi(2);
-                }
-            }
-        }
-        m
     }
 }
 
-/// Nodal volumes of the reference mesh [m^3]: $V_a = \int N_a\,dV$.
-fn node_volumes(model: &Model) -> Vec<f64> {
+/// r += rate V (x - x_n) on the free dofs (`dof_volume` 0 elsewhere).
+fn add_damping_force(dof_volume: &[f64], d: Damping, x: &[[f64; 3]], r: &mut [f64]) {
+    for (dof, &v) in dof_volume.iter().enumerate() {
+        if v != 0.0 {
+            r[dof] += d.rate * v * (x[dof / 3][dof % 3] - d.anchor[dof / 3][dof % 3]);
+        }
+    }
+}
+
+/// sum_d V_d (x_d - y_d)^2 over the free dofs [m^5]; times the damping
+/// rate it is the energy the damping dissipates over the step from y to x.
+fn volume_weighted_motion(dof_volume: &[f64], x: &[[f64; 3]], y: &[[f64; 3]]) -> f64 {
+    dof_volume
+        .iter()
+        .enumerate()
+        .map(|(dof, &v)| v * (x[dof / 3][dof % 3] - y[dof / 3][dof % 3]).powi(2))
+        .sum()
+}
+
+/// Per dof, the nodal volume of its node in the reference mesh [m^3],
+/// $V_a = \int N_a\,dV$, and 0 on the `constrained` dofs.
+fn dof_volumes(model: &Model, constrained: &[bool]) -> Vec<f64> {
     let mesh = &model.mesh;
     let mut v = vec![0.0; mesh.nodes.len()];
     for (e, el) in mesh.elements.iter().enumerate() {
@@ -920,7 +929,9 @@ fn node_volumes(model: &Model) -> Vec<f64> {
             }
         }
     }
-    v
+    (0..3 * v.len())
+        .map(|d| if constrained[d] { 0.0 } else { v[d / 3] })
+        .collect()
 }
 
 /// The failure of a Newton solve that ran out of iterations: the residual
@@ -943,19 +954,6 @@ fn not_converged(iterations: usize, r: &[f64], x: &[[f64; 3]], tolerance: f64) -
         x: x[node][0],
         y: x[node][1],
         z: x[node][2],
-    }
-}
-
-/// Residual and tolerance [N] of a failed Newton solve (NaN if it failed
-/// otherwise, e.g. by inversion).
-fn residual_of(cause: &StepFailure) -> (f64, f64) {
-    match cause {
-        StepFailure::NotConverged {
-            residual,
-            tolerance,
-            ..
-        } => (*residual, *tolerance),
-        _ => (f64::NAN, f64::NAN),
     }
 }
 
