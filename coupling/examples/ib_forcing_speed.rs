@@ -135,6 +135,35 @@ fn main() {
         "apply (even, odd parity): cpu {:.2} {:.2} ms, wall {:.2} {:.2} ms",
         stage[0].0, stage[1].0, stage[0].1, stage[1].1
     );
+    // a later sub-iteration of a coupling step: same fluid state, the
+    // predicted velocity reused (the same bits as a fresh read)
+    let field_bits = |fluid: &mut Fluid<f32>, wall: &ImmersedWall| {
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        hash(
+            &mut h,
+            fluid.force_field_lattice_mut().unwrap().iter().copied(),
+        );
+        hash(
+            &mut h,
+            wall.forcing.marker_force_n.iter().flatten().copied(),
+        );
+        h
+    };
+    wall.apply(&mut fluid, &vertices, &velocity, None).unwrap();
+    let fresh = field_bits(&mut fluid, &wall);
+    let reused = time(repeats, || {
+        wall.fluid_unchanged();
+        wall.apply(&mut fluid, &vertices, &velocity, None).unwrap();
+    });
+    assert_eq!(
+        fresh,
+        field_bits(&mut fluid, &wall),
+        "reuse changed the bits"
+    );
+    println!(
+        "apply, fluid unchanged:  cpu {:.2} ms, wall {:.2} ms (same bits as a fresh read)",
+        reused.0, reused.1
+    );
     // the parts, on the same markers
     let positions = wall.markers.position_m.clone();
     let mut st = Stencils::with_capacity(Kernel::Peskin4, nm);
@@ -171,15 +200,19 @@ fn main() {
     let distinct: usize = (0..dims[2]).map(|z| st.plane_support(z).len()).sum();
     println!("{distinct} distinct support nodes (gather sink {sink:e})");
     let n = grid.nodes();
-    let mut u = vec![0.0; 3 * n];
-    fluid.velocity_field_m_s(&mut u);
+    let mut blocks = vec![0.0; 3 * n];
+    fluid.velocity_field_m_s(&mut blocks);
+    let mut u: Vec<[f64; 3]> = (0..n)
+        .map(|c| [blocks[c], blocks[n + c], blocks[2 * n + c]])
+        .collect();
     let mut f = vec![0.0; 3 * n];
     let mut uk = vec![[0.0; 3]; nm];
     let interpolate = time(repeats, || st.interpolate(&grid, &u, &mut uk));
     let forces: Vec<[f64; 3]> = uk.iter().map(|v| v.map(|x| 1e-9 * x)).collect();
     let spread = time(repeats, || {
-        st.spread_add_pair(&grid, &forces, [1.0, 1e-3], &mut f, &mut u)
+        st.spread_add_nodes(&grid, &forces, 1e-3, &mut u)
     });
+    let spread_blocks = time(repeats, || st.spread_add(&grid, &forces, 1.0, &mut f));
     let mut df = DirectForcing::new(3, nm).unwrap();
     let area = wall.markers.area_m2.clone();
     let target = vec![[0.01, 0.0, -0.02]; nm];
@@ -187,14 +220,16 @@ fn main() {
         df.apply(&grid, &st, &area, &target, 1e-8, 1.0, &mut u, &mut f)
             .unwrap();
     });
-    let visits = (nm * 64 * 7) as f64;
+    // 4 interpolations, 3 spreadings into the velocity, 1 into the force field
+    let visits = (nm * 64 * 8) as f64;
     for (name, (c, w)) in [
         ("stencils update", update),
         ("restrict to fluid", restrict),
         ("gather, cell index", gather_cell),
         ("gather, cell position", gather_at),
         ("interpolate (1 of 4)", interpolate),
-        ("spread pair (1 of 3)", spread),
+        ("spread (1 of 3)", spread),
+        ("spread, 3 blocks (1)", spread_blocks),
         ("direct forcing (3 it.)", forcing),
     ] {
         println!("{name:24} cpu {c:7.2} ms  wall {w:7.2} ms");
@@ -205,6 +240,6 @@ fn main() {
         visits
     );
     hash(&mut checksum, f.iter().copied());
-    hash(&mut checksum, u.iter().copied());
+    hash(&mut checksum, u.iter().flatten().copied());
     println!("checksum {checksum:016x}");
 }

@@ -66,8 +66,9 @@ impl DirectForcing {
         self.iterations
     }
 
-    /// Run the iterations. `velocity_m_s` (3 blocks) enters as the
-    /// unforced prediction and leaves corrected (only at stencil nodes);
+    /// Run the iterations. `velocity_m_s` (one `[x, y, z]` per node)
+    /// enters as the unforced prediction and leaves corrected (only at
+    /// stencil nodes);
     /// the force density [N/m³] times `force_field_scale` (e.g. the
     /// conversion to lattice units) is added to `force_field` (3 blocks).
     /// `area_m2` are the marker areas, `wall_velocity_m_s` the target
@@ -81,14 +82,14 @@ impl DirectForcing {
         wall_velocity_m_s: &[[f64; 3]],
         beta_m3_s_kg: f64,
         force_field_scale: f64,
-        velocity_m_s: &mut [f64],
+        velocity_m_s: &mut [[f64; 3]],
         force_field: &mut [f64],
     ) -> Result<ForcingReport, CouplingError> {
         positive("ib.beta_m3_s_kg", beta_m3_s_kg)?;
         let nm = stencils.len();
         length("marker areas", area_m2.len(), nm)?;
         length("wall velocities", wall_velocity_m_s.len(), nm)?;
-        length("velocity field", velocity_m_s.len(), 3 * grid.nodes())?;
+        length("velocity field", velocity_m_s.len(), grid.nodes())?;
         length("force field", force_field.len(), 3 * grid.nodes())?;
         self.marker_velocity.resize(nm, [0.0; 3]);
         self.delta_force.resize(nm, [0.0; 3]);
@@ -129,18 +130,15 @@ impl DirectForcing {
                 slip_before = rms;
             }
             if m == self.iterations {
+                // the force density of all iterations at once: spread from
+                // the summed marker forces
+                stencils.spread_add(grid, &self.marker_force_n, force_field_scale, force_field);
                 return Ok(ForcingReport {
                     slip_before_m_s: slip_before,
                     slip_after_m_s: rms,
                 });
             }
-            stencils.spread_add_pair(
-                grid,
-                &self.delta_force,
-                [force_field_scale, beta_m3_s_kg],
-                force_field,
-                velocity_m_s,
-            );
+            stencils.spread_add_nodes(grid, &self.delta_force, beta_m3_s_kg, velocity_m_s);
         }
         unreachable!("the loop returns at m == iterations")
     }
@@ -168,7 +166,7 @@ mod tests {
         let mut previous = f64::INFINITY;
         for iterations in [1, 3, 6, 12] {
             let mut df = DirectForcing::new(iterations, markers.len()).unwrap();
-            let mut u = vec![0.0; 3 * g.nodes()];
+            let mut u = vec![[0.0; 3]; g.nodes()];
             let mut f = vec![0.0; 3 * g.nodes()];
             let r = df
                 .apply(&g, &st, &markers.area_m2, &wall, beta, 1.0, &mut u, &mut f)

@@ -299,9 +299,12 @@ impl Stencils {
         &self.support[z * self.plane_len..][..count]
     }
 
-    /// $\mathbf U_k$ from a 3-block field (same units as the field), in
-    /// parallel over markers.
-    pub fn interpolate(&self, grid: &Grid, field: &[f64], out: &mut [[f64; 3]]) {
+    /// $\mathbf U_k$ from a vector field with one `[x, y, z]` per node
+    /// (same units as the field), in parallel over markers. The
+    /// interleaved layout puts a support row's four nodes, all three
+    /// components, in two cache lines, where three blocks would need three
+    /// to six.
+    pub fn interpolate(&self, grid: &Grid, field: &[[f64; 3]], out: &mut [[f64; 3]]) {
         match self.kernel {
             Kernel::Peskin4 => self.interpolate_with::<4>(grid, field, out),
             Kernel::Roma3 => self.interpolate_with::<3>(grid, field, out),
@@ -309,10 +312,13 @@ impl Stencils {
     }
 
     /// [`Stencils::interpolate`] for a kernel of `SUP` nodes per axis.
-    fn interpolate_with<const SUP: usize>(&self, grid: &Grid, field: &[f64], out: &mut [[f64; 3]]) {
-        let n = grid.nodes();
-        let (fx, rest) = field[..3 * n].split_at(n);
-        let (fy, fz) = rest.split_at(n);
+    fn interpolate_with<const SUP: usize>(
+        &self,
+        grid: &Grid,
+        field: &[[f64; 3]],
+        out: &mut [[f64; 3]],
+    ) {
+        let field = &field[..grid.nodes()];
         let len = self.len();
         out[..len]
             .par_iter_mut()
@@ -324,9 +330,10 @@ impl Stencils {
             .for_each(|((((o, nodes), weights), &mask), &inv)| {
                 let mut acc = [0.0; 3];
                 let visit = |i: usize, _bit: u32, wt: f64| {
-                    acc[0] += wt * fx[i];
-                    acc[1] += wt * fy[i];
-                    acc[2] += wt * fz[i];
+                    let u = &field[i];
+                    acc[0] += wt * u[0];
+                    acc[1] += wt * u[1];
+                    acc[2] += wt * u[2];
                 };
                 // a kernel on fluid nodes only has m = 1 everywhere, and
                 // w m = w exactly: the same sum without reading the mask
@@ -340,83 +347,63 @@ impl Stencils {
     }
 
     /// Add $\mathbf f = \sum_k \mathbf F_k \delta_h$ [N/m³] for marker forces
-    /// `forces_n` [N] into a 3-block field, scaled by `scale` (e.g. a unit
-    /// conversion, or $\Delta t/\rho$ to move a velocity field).
+    /// `forces_n` [N], times `scale` (e.g. a unit conversion), into a
+    /// 3-block field (the fluid's force field). In parallel over $z$
+    /// planes, in the serial order per node (see [`Stencils`]).
     pub fn spread_add(&self, grid: &Grid, forces_n: &[[f64; 3]], scale: f64, field: &mut [f64]) {
-        self.spread_add_pair(grid, forces_n, [scale, 0.0], field, &mut []);
+        self.spread_planes(grid, forces_n, scale, grid.planes_mut(field));
     }
 
-    /// [`Stencils::spread_add`] into two fields in one pass over the
-    /// stencils: `first` scaled by `scales[0]`, `second` (if not empty) by
-    /// `scales[1]` (the direct forcing moves the force field and the
-    /// velocity estimate together). In parallel over $z$ planes, in the
-    /// serial order per node (see [`Stencils`]).
-    pub fn spread_add_pair(
+    /// [`Stencils::spread_add`] into a field with one `[x, y, z]` per node
+    /// (e.g. $\Delta t/\rho$ times the force density, to move a velocity
+    /// field read by [`Stencils::interpolate`]).
+    pub fn spread_add_nodes(
         &self,
         grid: &Grid,
         forces_n: &[[f64; 3]],
-        scales: [f64; 2],
-        first: &mut [f64],
-        second: &mut [f64],
+        scale: f64,
+        field: &mut [[f64; 3]],
+    ) {
+        let planes = field[..grid.nodes()].par_chunks_mut(grid.plane_len());
+        self.spread_planes(grid, forces_n, scale, planes);
+    }
+
+    /// The spreading over the planes of either layout.
+    fn spread_planes<P: PlaneAdd>(
+        &self,
+        grid: &Grid,
+        forces_n: &[[f64; 3]],
+        scale: f64,
+        planes: impl IndexedParallelIterator<Item = P>,
     ) {
         assert_eq!(self.plane_len, grid.plane_len(), "stencils of another grid");
         assert!(forces_n.len() >= self.len(), "one force per marker");
-        match self.kernel {
-            Kernel::Peskin4 => self.spread_planes::<4>(grid, forces_n, scales, first, second),
-            Kernel::Roma3 => self.spread_planes::<3>(grid, forces_n, scales, first, second),
-        }
-    }
-
-    /// [`Stencils::spread_add_pair`] for a kernel of `SUP` nodes per axis:
-    /// the $z$ planes in parallel.
-    fn spread_planes<const SUP: usize>(
-        &self,
-        grid: &Grid,
-        forces_n: &[[f64; 3]],
-        scales: [f64; 2],
-        first: &mut [f64],
-        second: &mut [f64],
-    ) {
-        if second.is_empty() {
-            grid.planes_mut(first).enumerate().for_each(|(z, f)| {
-                let none: [&mut [f64]; 3] = [&mut [], &mut [], &mut []];
-                self.spread_plane::<SUP, false>(grid, z, forces_n, scales, f, none)
+        planes
+            .enumerate()
+            .for_each(|(z, mut plane)| match self.kernel {
+                Kernel::Peskin4 => self.spread_plane::<4, P>(grid, z, forces_n, scale, &mut plane),
+                Kernel::Roma3 => self.spread_plane::<3, P>(grid, z, forces_n, scale, &mut plane),
             });
-        } else {
-            grid.planes_mut(first)
-                .zip(grid.planes_mut(second))
-                .enumerate()
-                .for_each(|(z, (f, s))| {
-                    self.spread_plane::<SUP, true>(grid, z, forces_n, scales, f, s)
-                });
-        }
     }
 
-    /// The spreading into $z$ plane `z` (that plane's slices of the blocks
-    /// of the two fields; `second` only if `BOTH`): the markers reaching it
-    /// in increasing order, each over its support nodes in the plane.
-    fn spread_plane<const SUP: usize, const BOTH: bool>(
+    /// The spreading into $z$ plane `z`: the markers reaching it in
+    /// increasing order, each over its support nodes in the plane.
+    fn spread_plane<const SUP: usize, P: PlaneAdd>(
         &self,
         grid: &Grid,
         z: usize,
         forces_n: &[[f64; 3]],
-        scales: [f64; 2],
-        first: [&mut [f64]; 3],
-        second: [&mut [f64]; 3],
+        scale: f64,
+        plane: &mut P,
     ) {
         let nx = grid.dims[0];
         let inv_h3 = 1.0 / grid.cell_volume_m3();
-        // every block cut to the plane's length, so that one bound per
-        // row covers all of them
         let pl = self.plane_len;
-        let [f0, f1, f2] = first.map(|b| &mut b[..pl]);
-        let [s0, s1, s2] = second.map(|b| if BOTH { &mut b[..pl] } else { b });
+        plane.cut(pl);
         for &e in &self.plane_markers[self.plane_start[z]..self.plane_start[z + 1]] {
             let (k, c) = (e as usize / MAX_SUPPORT, e as usize % MAX_SUPPORT);
             let (nodes, weights, mask) = (&self.nodes[k], &self.weights[k], self.fluid_mask[k]);
-            let fk = forces_n[k].map(|v| v * inv_h3 * self.inverse_fluid_weight[k]);
-            let g1 = fk.map(|v| v * scales[0]);
-            let g2 = fk.map(|v| v * scales[1]);
+            let g = forces_n[k].map(|v| v * inv_h3 * self.inverse_fluid_weight[k] * scale);
             let x0 = nodes[0][0] as usize;
             let contiguous = (0..SUP).all(|a| nodes[0][a] as usize == x0 + a);
             let all_fluid = mask == fluid_mask_full::<SUP>();
@@ -435,29 +422,72 @@ impl Stencils {
                 if contiguous {
                     // the row's nodes are consecutive: whole-row array
                     // operations, node by node the same arithmetic
-                    let i = row + x0;
-                    assert!(i + SUP <= pl, "a support row inside the plane");
-                    add_row(&mut f0[i..i + SUP], &wt, g1[0]);
-                    add_row(&mut f1[i..i + SUP], &wt, g1[1]);
-                    add_row(&mut f2[i..i + SUP], &wt, g1[2]);
-                    if BOTH {
-                        add_row(&mut s0[i..i + SUP], &wt, g2[0]);
-                        add_row(&mut s1[i..i + SUP], &wt, g2[1]);
-                        add_row(&mut s2[i..i + SUP], &wt, g2[2]);
-                    }
+                    plane.add_row(row + x0, &wt, g);
                 } else {
                     for a in 0..SUP {
-                        let i = row + nodes[0][a] as usize;
-                        f0[i] += wt[a] * g1[0];
-                        f1[i] += wt[a] * g1[1];
-                        f2[i] += wt[a] * g1[2];
-                        if BOTH {
-                            s0[i] += wt[a] * g2[0];
-                            s1[i] += wt[a] * g2[1];
-                            s2[i] += wt[a] * g2[2];
-                        }
+                        plane.add(row + nodes[0][a] as usize, wt[a], g);
                     }
                 }
+            }
+        }
+    }
+}
+
+/// One $z$ plane of a vector field as the spreading adds to it: the
+/// plane's slices of three blocks, or its run of `[x, y, z]` nodes.
+trait PlaneAdd: Send {
+    /// Cut to the plane's `len` nodes (so that one bound per row covers
+    /// every component).
+    fn cut(&mut self, len: usize);
+    /// Node `i` gains `w g`.
+    fn add(&mut self, i: usize, w: f64, g: [f64; 3]);
+    /// The `SUP` consecutive nodes from `i` gain `w[a] g`.
+    fn add_row<const SUP: usize>(&mut self, i: usize, w: &[f64; SUP], g: [f64; 3]);
+}
+
+impl PlaneAdd for [&mut [f64]; 3] {
+    fn cut(&mut self, len: usize) {
+        for b in self.iter_mut() {
+            let block = std::mem::take(b);
+            *b = &mut block[..len];
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, i: usize, w: f64, g: [f64; 3]) {
+        for (b, g) in self.iter_mut().zip(g) {
+            b[i] += w * g;
+        }
+    }
+
+    #[inline(always)]
+    fn add_row<const SUP: usize>(&mut self, i: usize, w: &[f64; SUP], g: [f64; 3]) {
+        for (b, g) in self.iter_mut().zip(g) {
+            add_row(&mut b[i..i + SUP], w, g);
+        }
+    }
+}
+
+impl PlaneAdd for &mut [[f64; 3]] {
+    fn cut(&mut self, len: usize) {
+        let plane = std::mem::take(self);
+        *self = &mut plane[..len];
+    }
+
+    #[inline(always)]
+    fn add(&mut self, i: usize, w: f64, g: [f64; 3]) {
+        let node = &mut self[i];
+        for c in 0..3 {
+            node[c] += w * g[c];
+        }
+    }
+
+    #[inline(always)]
+    fn add_row<const SUP: usize>(&mut self, i: usize, w: &[f64; SUP], g: [f64; 3]) {
+        let row: &mut [[f64; 3]; SUP] = (&mut self[i..i + SUP]).try_into().expect("SUP nodes");
+        for a in 0..SUP {
+            for c in 0..3 {
+                row[a][c] += w[a] * g[c];
             }
         }
     }
@@ -579,11 +609,11 @@ mod tests {
     /// transposes: the grid power equals the marker power.
     fn assert_transpose(g: &Grid, st: &Stencils, forces: &[[f64; 3]], f: &[f64], seed: &mut u64) {
         let n = g.nodes();
-        let u: Vec<f64> = (0..3 * n).map(|_| lcg(seed) - 0.5).collect();
+        let u: Vec<[f64; 3]> = (0..n).map(|_| [0, 1, 2].map(|_| lcg(seed) - 0.5)).collect();
         let mut uk = vec![[0.0; 3]; forces.len()];
         st.interpolate(g, &u, &mut uk);
         let grid_power: f64 =
-            f.iter().zip(&u).map(|(a, b)| a * b).sum::<f64>() * g.cell_volume_m3();
+            (0..3 * n).map(|j| f[j] * u[j % n][j / n]).sum::<f64>() * g.cell_volume_m3();
         let marker_power: f64 = forces
             .iter()
             .zip(&uk)
@@ -619,16 +649,12 @@ mod tests {
     fn interpolation_is_exact_for_linear_fields() {
         for kernel in [Kernel::Peskin4, Kernel::Roma3] {
             let (g, pts, st) = setup(kernel, [false; 3]);
-            let n = g.nodes();
-            let mut u = vec![0.0; 3 * n];
+            let mut u = vec![[0.0; 3]; g.nodes()];
             for k in 0..g.dims[2] {
                 for j in 0..g.dims[1] {
                     for i in 0..g.dims[0] {
                         let x = g.position_m([i, j, k]);
-                        let c = g.index([i, j, k]);
-                        u[c] = 1.0 + 2.0 * x[0];
-                        u[n + c] = x[1] - 3.0 * x[2];
-                        u[2 * n + c] = 0.5;
+                        u[g.index([i, j, k])] = [1.0 + 2.0 * x[0], x[1] - 3.0 * x[2], 0.5];
                     }
                 }
             }
@@ -679,8 +705,8 @@ mod tests {
             assert_transpose(&g, &st, &forces, &f, &mut seed);
             // uniform velocity in the fluid, garbage in the solid
             let mut uk = vec![[0.0; 3]; pts.len()];
-            let u: Vec<f64> = (0..3 * n)
-                .map(|j| if is_solid(j % n) { 1e3 } else { 0.7 })
+            let u: Vec<[f64; 3]> = (0..n)
+                .map(|j| [if is_solid(j) { 1e3 } else { 0.7 }; 3])
                 .collect();
             st.interpolate(&g, &u, &mut uk);
             for (k, v) in uk.iter().enumerate().filter(|(k, _)| st.is_active(*k)) {
@@ -734,7 +760,9 @@ mod tests {
                 })
                 .collect();
             let forces = random_forces(pts.len(), &mut seed);
-            let u: Vec<f64> = (0..3 * n).map(|_| lcg(&mut seed) - 0.5).collect();
+            let u: Vec<[f64; 3]> = (0..n)
+                .map(|_| [0, 1, 2].map(|_| lcg(&mut seed) - 0.5))
+                .collect();
             let run = |threads: usize| {
                 let pool = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
@@ -761,7 +789,8 @@ mod tests {
                     assert_eq!(reached, distinct);
                     let mut f = vec![0.0; 3 * n];
                     let mut v = u.clone();
-                    st.spread_add_pair(&g, &forces, [0.5, 2.0], &mut f, &mut v);
+                    st.spread_add(&g, &forces, 0.5, &mut f);
+                    st.spread_add_nodes(&g, &forces, 2.0, &mut v);
                     let mut uk = vec![[0.0; 3]; pts.len()];
                     st.interpolate(&g, &v, &mut uk);
                     (f, v, uk)

@@ -60,8 +60,18 @@ pub struct ImmersedWall {
     pub forcing: DirectForcing,
     /// Marker target velocities [m/s].
     marker_velocity: Vec<[f64; 3]>,
-    /// Velocity scratch (3 blocks) [m/s], valid only at stencil nodes.
-    velocity: Vec<f64>,
+    /// Velocity scratch [m/s], valid only at stencil nodes.
+    velocity: Vec<[f64; 3]>,
+    /// The predicted velocity $\mathbf u^*$ [m/s] read at each node, valid
+    /// where `predicted_stamp` equals `predicted_generation`: a node's
+    /// value is read from the fluid once per fluid state, however many
+    /// forcing stages run on that state (see [`ImmersedWall::fluid_unchanged`]).
+    predicted: Vec<[f64; 3]>,
+    predicted_stamp: Vec<u32>,
+    predicted_generation: u32,
+    /// Whether the next stage may reuse `predicted` (set by
+    /// [`ImmersedWall::fluid_unchanged`], cleared by every stage).
+    reuse_predicted: bool,
     /// Whether the fluid's force field is zero outside the stencils'
     /// support: the last forcing stage ran to its end without a
     /// background field. The next one then clears only that support.
@@ -92,7 +102,11 @@ impl ImmersedWall {
             grid,
             triangles: triangles.to_vec(),
             marker_velocity: vec![[0.0; 3]; markers.len()],
-            velocity: vec![0.0; 3 * grid.nodes()],
+            velocity: vec![[0.0; 3]; grid.nodes()],
+            predicted: vec![[0.0; 3]; grid.nodes()],
+            predicted_stamp: vec![0; grid.nodes()],
+            predicted_generation: 0,
+            reuse_predicted: false,
             force_only_on_support: false,
             markers,
             stencils,
@@ -105,6 +119,20 @@ impl ImmersedWall {
     /// The stencils of the last forcing stage.
     pub fn stencils(&self) -> &Stencils {
         &self.stencils
+    }
+
+    /// Declare that the fluid has not changed since the last forcing stage
+    /// (no step, no change of its populations, cell kinds or background
+    /// force): the next [`ImmersedWall::apply`] then reads the predicted
+    /// velocity from the fluid only at support nodes the last stage did not
+    /// read, and takes the others' from that stage. The values, and so the
+    /// result, are the same bits as a fresh read: the force field at the
+    /// support is cleared (or set to the background) before every read.
+    /// The coupling iteration calls this before each sub-iteration after
+    /// the first, whose walls differ but whose fluid state is the step's
+    /// start.
+    pub fn fluid_unchanged(&mut self) {
+        self.reuse_predicted = true;
     }
 
     /// The forcing stage for a wall at `vertices_m` moving at
@@ -126,6 +154,8 @@ impl ImmersedWall {
         background: Option<&[f64]>,
     ) -> Result<ForcingReport, CouplingError> {
         let t0 = Instant::now();
+        // taken first: a stage that fails leaves no reuse behind
+        let reuse_predicted = std::mem::take(&mut self.reuse_predicted);
         let units = *fluid.units();
         let n = self.grid.nodes();
         if fluid.cells() != n {
@@ -183,20 +213,33 @@ impl ImmersedWall {
             .stencils
             .restrict_to_fluid(&self.grid, |c| solid.is_solid(c));
         // the predicted velocity at each distinct support node, in
-        // parallel over z planes (each plane's nodes are its own)
+        // parallel over z planes (each plane's nodes are its own); read
+        // from the fluid once per fluid state
+        if !reuse_predicted {
+            self.predicted_generation = self.predicted_generation.wrapping_add(1);
+            if self.predicted_generation == 0 {
+                self.predicted_stamp.iter_mut().for_each(|s| *s = 0);
+                self.predicted_generation = 1;
+            }
+        }
+        let generation = self.predicted_generation;
         let vs = units.velocity_m_s();
         let (stencils, pl, nx) = (&self.stencils, self.grid.plane_len(), self.grid.dims[0]);
-        self.grid
-            .planes_mut(&mut self.velocity)
+        self.velocity
+            .par_chunks_mut(pl)
+            .zip(self.predicted.par_chunks_mut(pl))
+            .zip(self.predicted_stamp.par_chunks_mut(pl))
             .enumerate()
-            .for_each(|(z, [vx, vy, vz])| {
+            .for_each(|(z, ((velocity, known), stamp))| {
                 for &i in stencils.plane_support(z) {
                     let i = i as usize;
-                    let ijk = [i % nx, i / nx, z];
-                    let u = stencil_velocity_lattice(solid, z * pl + i, ijk);
-                    vx[i] = u[0] * vs;
-                    vy[i] = u[1] * vs;
-                    vz[i] = u[2] * vs;
+                    if stamp[i] != generation {
+                        let ijk = [i % nx, i / nx, z];
+                        let u = stencil_velocity_lattice(solid, z * pl + i, ijk);
+                        known[i] = u.map(|v| v * vs);
+                        stamp[i] = generation;
+                    }
+                    velocity[i] = known[i];
                 }
             });
         let beta = units.dt_s / (2.0 * units.density_kg_m3);

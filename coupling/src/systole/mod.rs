@@ -610,6 +610,7 @@ impl<T: Storage> Systole<T> {
                 areas: &self.surface_areas,
                 normals: &self.normals,
                 exterior_pressure_pa: self.exterior_pressure_pa,
+                passes: 0,
             };
             let mut structure = ExplicitStructure {
                 structure: &mut self.structure,

@@ -29,6 +29,9 @@ pub(super) struct FluidSide<'a, T: Storage> {
     /// Pressure the fictitious exterior is held at [Pa]: the wall's
     /// traction is the immersed-boundary jump minus $p_{ext}\,\mathbf n_c$.
     pub exterior_pressure_pa: f64,
+    /// Forcing stages run in this step: after the first, the fluid is
+    /// still the step's start state ([`ImmersedWall::fluid_unchanged`]).
+    pub passes: usize,
 }
 
 impl<T: Storage> FluidSolver for FluidSide<'_, T> {
@@ -36,7 +39,9 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
         self.x_start.len()
     }
 
-    fn begin_step(&mut self) {}
+    fn begin_step(&mut self) {
+        self.passes = 0;
+    }
 
     fn wall_traction(
         &mut self,
@@ -45,6 +50,10 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
         traction_pa: &mut [[f64; 3]],
     ) -> Result<(), CouplingError> {
         advanced_positions(self.x_mid, self.x_start, wall_velocity_m_s, 0.5 * dt_s);
+        if self.passes > 0 {
+            self.wall.fluid_unchanged();
+        }
+        self.passes += 1;
         self.wall
             .apply(self.fluid, self.x_mid, wall_velocity_m_s, None)?;
         self.wall.vertex_loads_n(self.loads);
