@@ -135,6 +135,7 @@ pub fn postprocess(model: &Model, x: &[[f64; 3]], lambda: f64) -> Solution {
             pressure_multiplier: 0.0,
             velocity: None,
             active_strain: None,
+            reference_points: None,
         };
         let fa_scaled: [[[f64; 3]; 3]; NQP];
         let inp = if let Some(all) = &model.active_strain {

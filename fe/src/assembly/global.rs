@@ -11,7 +11,7 @@
 
 use rayon::prelude::*;
 
-use crate::assembly::local::{self, ElementInput};
+use crate::assembly::local::{self, ElementInput, ReferencePoint};
 use crate::element::hex8::{self, QP_XI};
 use crate::element::quad4;
 use crate::error::StepFailure;
@@ -234,6 +234,7 @@ pub fn assemble<const TANGENT: bool>(
             multipliers: None,
             velocity: None,
             lift: None,
+            reference_points: None,
         },
         values,
         residual,
@@ -260,6 +261,10 @@ pub struct Extras<'a> {
     /// the Newton step that moves the prescribed nodes by $\Delta\mathbf u_c$ and
     /// the free ones consistently with the tangent at the current state.
     pub lift: Option<&'a [f64]>,
+    /// The elements' reference Gauss-point data ([`local::reference_points`],
+    /// one entry per element), if the caller keeps them (the explicit
+    /// solver); `None` computes them per evaluation.
+    pub reference_points: Option<&'a [[ReferencePoint; hex8::NQP]]>,
 }
 
 /// [`assemble`] with multipliers, velocities, and the external force
@@ -306,6 +311,7 @@ pub fn assemble_with<const TANGENT: bool>(
                     pressure_multiplier: ex.multipliers.map_or(0.0, |m| m[e]),
                     velocity: None,
                     active_strain: None,
+                    reference_points: ex.reference_points.map(|r| &r[e]),
                 };
                 let fa_scaled: [[[f64; 3]; 3]; hex8::NQP];
                 let inp = if let Some(all) = &model.active_strain {

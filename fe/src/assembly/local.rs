@@ -51,6 +51,53 @@ pub struct ElementInput<'a> {
     pub active_strain: Option<&'a [[[f64; 3]; 3]; NQP]>,
     /// Embedded actuator per Gauss point (active strain), if any.
     pub active: Option<&'a [ActivePoint; NQP]>,
+    /// The element's [`ReferencePoint`]s computed once for the mesh
+    /// ([`reference_points`]); `None` computes them from `reference` and
+    /// `frames` (the same bits).
+    pub reference_points: Option<&'a [ReferencePoint; NQP]>,
+}
+
+/// What a Gauss point needs of the reference configuration, fixed for a
+/// mesh: the local-frame gradients $\mathbf G_a = \mathbf R^T\nabla_X N_a$
+/// [1/m] and the volume $w\,dV$ [m³] (Gauss weight 1).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ReferencePoint {
+    pub local_gradients: [[f64; 3]; 8],
+    pub volume_m3: f64,
+}
+
+/// The [`ReferencePoint`]s of one element with `reference` node
+/// coordinates [m] and local `frames` (see [`ElementInput::frames`]): the
+/// arithmetic [`evaluate`] does without them, so caching them changes no
+/// result. An explicit solver evaluates every element every step; this
+/// saves it the reference Jacobian and the rotation per Gauss point.
+pub fn reference_points(
+    reference: &[[f64; 3]; 8],
+    frames: &[[[f64; 3]; 3]; NQP],
+) -> [ReferencePoint; NQP] {
+    std::array::from_fn(|q| reference_point(reference, &frames[q], QP_XI[q]).1)
+}
+
+/// The global reference gradients $\nabla_X N_a$ and the
+/// [`ReferencePoint`] at natural coordinates `xi` with local frame `r`.
+#[inline]
+fn reference_point(
+    reference: &[[f64; 3]; 8],
+    r: &[[f64; 3]; 3],
+    xi: [f64; 3],
+) -> ([[f64; 3]; 8], ReferencePoint) {
+    let (g0, det0) = hex8::gradients(reference, xi);
+    let mut gl = [[0.0f64; 3]; 8];
+    for a in 0..8 {
+        for c in 0..3 {
+            gl[a][c] = r[c][0] * g0[a][0] + r[c][1] * g0[a][1] + r[c][2] * g0[a][2];
+        }
+    }
+    let point = ReferencePoint {
+        local_gradients: gl,
+        volume_m3: det0,
+    };
+    (g0, point)
 }
 
 /// Pull-back of the elastic response through an active deformation
@@ -145,25 +192,35 @@ pub fn evaluate<const TANGENT: bool>(
     let mut dv = [[0.0f64; 3]; 8];
     let mut pts = points;
     for q in 0..NQP {
-        let (g0, det0) = hex8::gradients(inp.reference, QP_XI[q]);
-        let wdv = det0; // Gauss weight 1
-        let r = &inp.frames[q];
-        // local gradients G_a = R^T g0_a
-        let mut gl = [[0.0f64; 3]; 8];
-        for a in 0..8 {
-            for c in 0..3 {
-                gl[a][c] = r[c][0] * g0[a][0] + r[c][1] * g0[a][1] + r[c][2] * g0[a][2];
+        // local gradients G_a = R^T g0_a and w dV
+        let (rp, g0) = match inp.reference_points {
+            Some(all) => (all[q], None),
+            None => {
+                let (g0, rp) = reference_point(inp.reference, &inp.frames[q], QP_XI[q]);
+                (rp, Some(g0))
             }
-        }
-        // F (spatial x local) and global F
+        };
+        let (gl, wdv) = (rp.local_gradients, rp.volume_m3);
+        // F (spatial x local)
         let mut f = [[0.0f64; 3]; 3];
-        let mut fg = [[0.0f64; 3]; 3];
         for a in 0..8 {
             let x = inp.current[a];
             for i in 0..3 {
                 for c in 0..3 {
                     f[i][c] += x[i] * gl[a][c];
-                    fg[i][c] += x[i] * g0[a][c];
+                }
+            }
+        }
+        // global F, for the point states only
+        let mut fg = [[0.0f64; 3]; 3];
+        if pts.is_some() {
+            let g0 = g0.unwrap_or_else(|| hex8::gradients(inp.reference, QP_XI[q]).0);
+            for a in 0..8 {
+                let x = inp.current[a];
+                for i in 0..3 {
+                    for c in 0..3 {
+                        fg[i][c] += x[i] * g0[a][c];
+                    }
                 }
             }
         }
@@ -494,11 +551,26 @@ mod tests {
             pressure_multiplier: 0.0,
             velocity: None,
             active: None,
+            reference_points: None,
         };
         let mut f = [0.0; 24];
         let mut k = [[0.0; 24]; 24];
-        let out = evaluate::<true>(&inp, &mut f, &mut k, None);
+        let mut states = [PointState::default(); NQP];
+        let out = evaluate::<true>(&inp, &mut f, &mut k, Some(&mut states));
         assert!(out.min_j > 0.0);
+        // the reference data cached per mesh give the same bits
+        let cached = reference_points(&x0, &fr);
+        let (mut fc, mut kc) = ([0.0; 24], [[0.0; 24]; 24]);
+        let mut states_c = [PointState::default(); NQP];
+        let with_cache = ElementInput {
+            reference_points: Some(&cached),
+            ..inp
+        };
+        let out_c = evaluate::<true>(&with_cache, &mut fc, &mut kc, Some(&mut states_c));
+        assert_eq!((f, k, out.energy), (fc, kc, out_c.energy));
+        for (a, b) in states.iter().zip(&states_c) {
+            assert_eq!((a.f, a.cauchy), (b.f, b.cauchy));
+        }
         let h = 1e-7;
         let mut kscale = 0.0f64;
         for r in &k {

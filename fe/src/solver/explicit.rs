@@ -28,7 +28,8 @@
 //! created in [`ExplicitDynamics::new`].
 
 use crate::assembly::global::{self, Extras, Pattern};
-use crate::element::hex8::{self, FACES, QP_XI};
+use crate::assembly::local::{self, ReferencePoint};
+use crate::element::hex8::{self, FACES, NQP, QP_XI};
 use crate::element::quad4;
 use crate::error::{FeError, StepFailure, check_range};
 use crate::model::Model;
@@ -132,6 +133,9 @@ pub struct ExplicitDynamics {
     surface_v: Vec<[f64; 3]>,
     /// Per-element density scale (mass scaling), for the stable step.
     density_scale: Vec<f64>,
+    /// The elements' reference Gauss-point data, computed once (the
+    /// reference mesh does not change; every step evaluates every element).
+    reference_points: Vec<[ReferencePoint; NQP]>,
     lambda: f64,
     pub time_s: f64,
     pub steps: usize,
@@ -251,6 +255,9 @@ impl ExplicitDynamics {
         let nc = coupling_nodes.len();
         let n = pat.n;
         let x = mesh.nodes.clone();
+        let reference_points = (0..mesh.elements.len())
+            .map(|e| local::reference_points(&mesh.element_coords(e, &mesh.nodes), &mesh.frames[e]))
+            .collect();
         let mut s = Self {
             settings,
             pat,
@@ -269,6 +276,7 @@ impl ExplicitDynamics {
             surface_x: vec![[0.0; 3]; nc],
             surface_v: vec![[0.0; 3]; nc],
             density_scale,
+            reference_points,
             lambda: 0.0,
             time_s: 0.0,
             steps: 0,
@@ -321,6 +329,7 @@ impl ExplicitDynamics {
             multipliers: None,
             velocity: Some((&self.v, self.settings.bulk_viscosity)),
             lift: None,
+            reference_points: Some(&self.reference_points),
         };
         let tot = global::assemble_with::<false>(
             &self.model,
