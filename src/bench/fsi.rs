@@ -71,6 +71,17 @@ fn run() -> anyhow::Result<Vec<Figure>> {
         ));
         figs.push(
             Figure::new(
+                format!("{label}_fe_steps_per_pass"),
+                sys.structure.steps as f64 / sys.steps.max(1) as f64,
+                "1",
+            )
+            .with_note(format!(
+                "{} hexahedra; explicit steps per structure pass",
+                sys.structure.model.mesh.elements.len()
+            )),
+        );
+        figs.push(
+            Figure::new(
                 format!("{label}_projected_run_min"),
                 per_step * total as f64 / 60.0 + build_s / 60.0,
                 "min",
