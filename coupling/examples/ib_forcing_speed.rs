@@ -164,6 +164,22 @@ fn main() {
         "apply, fluid unchanged:  cpu {:.2} ms, wall {:.2} ms (same bits as a fresh read)",
         reused.0, reused.1
     );
+    // as the systolic run forces: without measuring the slip left
+    wall.forcing.measure_final_slip = false;
+    let quick = time(repeats, || {
+        wall.fluid_unchanged();
+        wall.apply(&mut fluid, &vertices, &velocity, None).unwrap();
+    });
+    assert_eq!(
+        fresh,
+        field_bits(&mut fluid, &wall),
+        "the final slip changed the bits"
+    );
+    wall.forcing.measure_final_slip = true;
+    println!(
+        "  and no final slip:     cpu {:.2} ms, wall {:.2} ms (same bits)",
+        quick.0, quick.1
+    );
     // the parts, on the same markers
     let positions = wall.markers.position_m.clone();
     let mut st = Stencils::with_capacity(Kernel::Peskin4, nm);

@@ -33,6 +33,11 @@ pub struct DirectForcing {
     delta_force: Vec<[f64; 3]>,
     /// Force on the fluid per marker, summed over the iterations [N].
     pub marker_force_n: Vec<[f64; 3]>,
+    /// Whether [`DirectForcing::apply`] interpolates once more after the
+    /// last iteration to measure the slip left ([`ForcingReport::slip_after_m_s`]).
+    /// That interpolation changes no force; a caller that does not read
+    /// the slip (the systolic run) saves one of the $M + 1$.
+    pub measure_final_slip: bool,
 }
 
 /// What a forcing pass achieved.
@@ -40,8 +45,9 @@ pub struct DirectForcing {
 pub struct ForcingReport {
     /// RMS slip $|\mathbf U^b - \mathbf U|$ [m/s] before the first iteration.
     pub slip_before_m_s: f64,
-    /// RMS slip after the last iteration.
-    pub slip_after_m_s: f64,
+    /// RMS slip after the last iteration (`None` unless
+    /// [`DirectForcing::measure_final_slip`]).
+    pub slip_after_m_s: Option<f64>,
 }
 
 impl DirectForcing {
@@ -59,6 +65,7 @@ impl DirectForcing {
             marker_velocity: vec![[0.0; 3]; markers],
             delta_force: vec![[0.0; 3]; markers],
             marker_force_n: vec![[0.0; 3]; markers],
+            measure_final_slip: true,
         })
     }
 
@@ -66,9 +73,10 @@ impl DirectForcing {
         self.iterations
     }
 
-    /// Run the iterations. `velocity_m_s` (one `[x, y, z]` per node)
-    /// enters as the unforced prediction and leaves corrected (only at
-    /// stencil nodes);
+    /// Run the iterations. `velocity_m_s` (one `[x, y, z]` per node) is
+    /// scratch: it enters as the unforced prediction and leaves corrected
+    /// at stencil nodes (by all $M$ iterations if
+    /// [`DirectForcing::measure_final_slip`], else by the first $M - 1$);
     /// the force density [N/m³] times `force_field_scale` (e.g. the
     /// conversion to lattice units) is added to `force_field` (3 blocks).
     /// `area_m2` are the marker areas, `wall_velocity_m_s` the target
@@ -98,49 +106,70 @@ impl DirectForcing {
             *f = [0.0; 3];
         }
         let h = grid.dx_m;
+        let m_last = self.iterations - 1;
         let mut slip_before = 0.0;
-        for m in 0..=self.iterations {
+        for m in 0..self.iterations {
             stencils.interpolate(grid, velocity_m_s, &mut self.marker_velocity);
             let mut slip2 = 0.0;
             let mut active = 0usize;
             for k in 0..nm {
                 let mut d = [0.0; 3];
-                if !stencils.is_active(k) {
-                    self.delta_force[k] = d;
-                    continue;
-                }
-                active += 1;
-                for a in 0..3 {
-                    let s = wall_velocity_m_s[k][a] - self.marker_velocity[k][a];
-                    slip2 += s * s;
-                    d[a] = s / beta_m3_s_kg * area_m2[k] * h;
-                    self.marker_force_n[k][a] += if m < self.iterations { d[a] } else { 0.0 };
+                if stencils.is_active(k) {
+                    active += 1;
+                    for a in 0..3 {
+                        let s = wall_velocity_m_s[k][a] - self.marker_velocity[k][a];
+                        slip2 += s * s;
+                        d[a] = s / beta_m3_s_kg * area_m2[k] * h;
+                        self.marker_force_n[k][a] += d[a];
+                    }
                 }
                 self.delta_force[k] = d;
             }
-            let rms = (slip2 / active.max(1) as f64).sqrt();
-            if !rms.is_finite() {
-                return Err(CouplingError::NotFinite {
-                    name: "immersed-boundary slip",
-                    index: m,
-                    value: rms,
-                });
-            }
+            let rms = finite_slip(slip2, active, m)?;
             if m == 0 {
                 slip_before = rms;
             }
-            if m == self.iterations {
-                // the force density of all iterations at once: spread from
-                // the summed marker forces
-                stencils.spread_add(grid, &self.marker_force_n, force_field_scale, force_field);
-                return Ok(ForcingReport {
-                    slip_before_m_s: slip_before,
-                    slip_after_m_s: rms,
-                });
+            // the velocity moved by this iteration's force, for the next
+            // interpolation (none after the last unless the slip is measured)
+            if m < m_last || self.measure_final_slip {
+                stencils.spread_add_nodes(grid, &self.delta_force, beta_m3_s_kg, velocity_m_s);
             }
-            stencils.spread_add_nodes(grid, &self.delta_force, beta_m3_s_kg, velocity_m_s);
         }
-        unreachable!("the loop returns at m == iterations")
+        let slip_after = if self.measure_final_slip {
+            stencils.interpolate(grid, velocity_m_s, &mut self.marker_velocity);
+            let (mut slip2, mut active) = (0.0, 0usize);
+            for k in (0..nm).filter(|&k| stencils.is_active(k)) {
+                active += 1;
+                for (w, u) in wall_velocity_m_s[k].iter().zip(&self.marker_velocity[k]) {
+                    slip2 += (w - u) * (w - u);
+                }
+            }
+            Some(finite_slip(slip2, active, self.iterations)?)
+        } else {
+            None
+        };
+        // the force density of all iterations at once: spread from the
+        // summed marker forces
+        stencils.spread_add(grid, &self.marker_force_n, force_field_scale, force_field);
+        Ok(ForcingReport {
+            slip_before_m_s: slip_before,
+            slip_after_m_s: slip_after,
+        })
+    }
+}
+
+/// RMS slip [m/s] from its squared sum over `active` markers, or the
+/// error that names iteration `m` if it is not finite.
+fn finite_slip(slip2: f64, active: usize, m: usize) -> Result<f64, CouplingError> {
+    let rms = (slip2 / active.max(1) as f64).sqrt();
+    if rms.is_finite() {
+        Ok(rms)
+    } else {
+        Err(CouplingError::NotFinite {
+            name: "immersed-boundary slip",
+            index: m,
+            value: rms,
+        })
     }
 }
 
@@ -171,9 +200,30 @@ mod tests {
             let r = df
                 .apply(&g, &st, &markers.area_m2, &wall, beta, 1.0, &mut u, &mut f)
                 .unwrap();
-            assert!(r.slip_after_m_s < r.slip_before_m_s);
-            assert!(r.slip_after_m_s < previous, "{iterations}: {r:?}");
-            previous = r.slip_after_m_s;
+            let after = r.slip_after_m_s.expect("measured by default");
+            assert!(after < r.slip_before_m_s);
+            assert!(after < previous, "{iterations}: {r:?}");
+            previous = after;
+            // without the final slip: the same force, bit for bit
+            let mut quick = DirectForcing::new(iterations, markers.len()).unwrap();
+            quick.measure_final_slip = false;
+            let (mut u2, mut f2) = (vec![[0.0; 3]; g.nodes()], vec![0.0; 3 * g.nodes()]);
+            let r2 = quick
+                .apply(
+                    &g,
+                    &st,
+                    &markers.area_m2,
+                    &wall,
+                    beta,
+                    1.0,
+                    &mut u2,
+                    &mut f2,
+                )
+                .unwrap();
+            assert_eq!(r2.slip_after_m_s, None);
+            assert_eq!(r2.slip_before_m_s, r.slip_before_m_s);
+            assert_eq!(f2, f);
+            assert_eq!(quick.marker_force_n, df.marker_force_n);
             let n = g.nodes();
             for a in 0..3 {
                 let grid_sum: f64 = f[a * n..(a + 1) * n].iter().sum::<f64>() * g.cell_volume_m3();

@@ -406,7 +406,9 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
             .map(|t| (t / tawss_analytic - 1.0).abs())
             .fold(0.0, f64::max),
         osi_mean: osi.iter().sum::<f64>() / osi.len() as f64,
-        slip_relative: report.map_or(f64::NAN, |r| r.slip_after_m_s / u_peak),
+        slip_relative: report
+            .and_then(|r| r.slip_after_m_s)
+            .map_or(f64::NAN, |s| s / u_peak),
         wall_time_s: t0.elapsed().as_secs_f64(),
     })
 }

@@ -395,7 +395,7 @@ impl<T: Storage> Systole<T> {
         let z_cap = setup.z_cap_m;
         fluid.initialise(|x| (if x[2] > z_cap { rho_ao } else { 1.0 }, [0.0; 3]));
         let grid = layout.grid;
-        let wall = ImmersedWall::new(
+        let mut wall = ImmersedWall::new(
             grid,
             &surface_x,
             &triangles,
@@ -403,6 +403,9 @@ impl<T: Storage> Systole<T> {
             setup.kernel,
             setup.forcing_iterations,
         )?;
+        // the run does not report the slip left after the forcing: one
+        // interpolation and one spreading less per stage, the same forces
+        wall.forcing.measure_final_slip = false;
         let coupling = CouplingStep::new(surface_nodes.len(), setup.coupling)?;
         let outlet = Outlet::new([0.0, 0.0, setup.z_cap_m], [0.0, 0.0, 1.0], setup.outlet)?;
         let (ri, hi, zc) = (setup.cavity_radius_m, setup.cavity_depth_m, setup.z_cap_m);
