@@ -80,17 +80,38 @@ impl Kernel {
     /// The support of a point at grid coordinate `s` along one axis: the
     /// first node index and the weights $\phi(s - j)$ of the
     /// [`Kernel::support`] consecutive nodes $j$ (unused entries are zero).
+    ///
+    /// All the weights of a support share one square root. Peskin 4-point,
+    /// with $d = s - \lfloor s\rfloor \in [0, 1)$ and
+    /// $q = \sqrt{1 + 4d - 4d^2}$ (the radicand of each of the four nodes,
+    /// at distances $1 + d$, $d$, $1 - d$, $2 - d$):
+    /// $\tfrac18(3 - 2d - q,\ 3 - 2d + q,\ 1 + 2d + q,\ 1 + 2d - q)$.
+    /// Roma 3-point, with $d = s - \operatorname{round}(s) \in [-\tfrac12, \tfrac12]$
+    /// and $q = \sqrt{1 - 3d^2}$: $(\tfrac16(2 - 3d - q),\ \tfrac13(1 + q),\ \tfrac16(2 + 3d - q))$.
     #[inline]
     pub fn weights(self, s: f64) -> (i64, [f64; MAX_SUPPORT]) {
-        let first = match self {
-            Kernel::Peskin4 => s.floor() as i64 - 1,
-            Kernel::Roma3 => s.round() as i64 - 1,
-        };
-        let mut w = [0.0; MAX_SUPPORT];
-        for (m, wm) in w.iter_mut().enumerate().take(self.support()) {
-            *wm = self.phi(s - (first + m as i64) as f64);
+        match self {
+            Kernel::Peskin4 => {
+                let base = s.floor();
+                let d = s - base;
+                let q = (1.0 + 4.0 * d * (1.0 - d)).sqrt();
+                let (a, b) = (3.0 - 2.0 * d, 1.0 + 2.0 * d);
+                let w = [a - q, a + q, b + q, b - q].map(|v| 0.125 * v);
+                (base as i64 - 1, w)
+            }
+            Kernel::Roma3 => {
+                let centre = s.round();
+                let d = s - centre;
+                let q = (1.0 - 3.0 * d * d).max(0.0).sqrt();
+                let w = [
+                    (2.0 - 3.0 * d - q) / 6.0,
+                    (1.0 + q) / 3.0,
+                    (2.0 + 3.0 * d - q) / 6.0,
+                    0.0,
+                ];
+                (centre as i64 - 1, w)
+            }
         }
-        (first, w)
     }
 }
 
@@ -115,6 +136,28 @@ mod tests {
                 assert!((sum - 1.0).abs() < 1e-13, "{kernel:?} s={s} sum={sum}");
                 assert!(moment.abs() < 1e-13, "{kernel:?} s={s} moment={moment}");
                 assert!((sq - square_sum).abs() < 1e-13, "{kernel:?} s={s} sq={sq}");
+            }
+        }
+    }
+
+    /// The one-root weights are the kernel's values at the support nodes.
+    #[test]
+    fn weights_are_the_kernel_at_the_support_nodes() {
+        for kernel in [Kernel::Peskin4, Kernel::Roma3] {
+            for s in shifts().chain([0.0, 0.5, -0.5, 1.5, 2.0 - 1e-12]) {
+                let (first, w) = kernel.weights(s);
+                for (m, &wm) in w.iter().enumerate() {
+                    let exact = if m < kernel.support() {
+                        kernel.phi(s - (first + m as i64) as f64)
+                    } else {
+                        0.0
+                    };
+                    assert!(
+                        (wm - exact).abs() < 1e-15,
+                        "{kernel:?} s={s} node {m}: {wm} vs {exact}"
+                    );
+                    assert!(wm > -1e-15, "{kernel:?} s={s} node {m}: {wm}");
+                }
             }
         }
     }
