@@ -125,3 +125,42 @@ fn checkpoint_replays_and_the_first_substep_feels_the_new_traction() {
         "a larger compressive traction must speed the face down: {a} vs {b}"
     );
 }
+
+/// An interval a little longer than the stable step is one step (not a
+/// full step and a sliver); a longer one splits into equal steps no longer
+/// than (1 + stretch) stable steps.
+#[test]
+fn intervals_split_into_equal_steps_within_the_stretch() {
+    let mut ex = ExplicitDynamics::new(
+        clamped_cube(),
+        ExplicitSettings {
+            coupling_surface: Some("z_max".into()),
+            dt_update_interval: 1_000_000,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let dt = ex.dt_s;
+    let t = vec![[0.0, 0.0, -10.0]; ex.coupling_nodes().len()];
+    for (interval, steps) in [(1.03 * dt, 1), (1.06 * dt, 2), (2.5 * dt, 3), (0.4 * dt, 1)] {
+        let before = (ex.steps, ex.time_s);
+        ex.advance(interval, &t).unwrap();
+        assert_eq!(
+            ex.steps - before.0,
+            steps,
+            "interval {} stable steps",
+            interval / dt
+        );
+        assert!((ex.time_s - before.1 - interval).abs() < 1e-12 * interval);
+    }
+    assert!(
+        ExplicitDynamics::new(
+            clamped_cube(),
+            ExplicitSettings {
+                interval_stretch: 0.5,
+                ..Default::default()
+            }
+        )
+        .is_err()
+    );
+}

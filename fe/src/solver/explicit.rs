@@ -48,6 +48,14 @@ pub struct ExplicitSettings {
     pub mass_damping_per_s: f64,
     /// Steps between stable-step re-estimates.
     pub dt_update_interval: usize,
+    /// How far a step may exceed the stable step (safety included) so that
+    /// an [`ExplicitDynamics::advance`] interval splits into equal steps:
+    /// an interval of $n$ steps is $\lceil \Delta t_{int} / ((1 + s)\,\Delta t_{stable}) \rceil$
+    /// equal steps. An interval slightly longer than the stable step (a
+    /// mass-scaled model deforming) then takes one step, not a full step
+    /// and a sliver that costs as much. With safety 0.8 and $s = 0.05$ a
+    /// step uses at most 0.84 of the estimated critical step. In [0, 0.25].
+    pub interval_stretch: f64,
     /// Surface set exchanged with the fluid (None: no coupling surface).
     pub coupling_surface: Option<String>,
 }
@@ -60,6 +68,7 @@ impl Default for ExplicitSettings {
             bulk_viscosity: [0.06, 1.2],
             mass_damping_per_s: 0.0,
             dt_update_interval: 50,
+            interval_stretch: 0.05,
             coupling_surface: None,
         }
     }
@@ -192,6 +201,15 @@ impl ExplicitDynamics {
             true,
             false,
             "finite and >= 0",
+        )?;
+        check_range(
+            "interval_stretch",
+            settings.interval_stretch,
+            0.0,
+            0.25,
+            true,
+            true,
+            "in [0, 0.25]",
         )?;
         check_range(
             "dt_update_interval",
@@ -475,7 +493,12 @@ impl ExplicitDynamics {
         self.coupling_force.copy_from_slice(tractions);
         let t_end = self.time_s + interval;
         while self.time_s < t_end - 1e-15 * t_end.abs().max(1e-300) {
-            let dt = self.dt_s.min(t_end - self.time_s);
+            // equal steps over what is left (the stable step may have been
+            // re-estimated by the last one)
+            let longest = self.dt_s * (1.0 + self.settings.interval_stretch);
+            let left = t_end - self.time_s;
+            let steps = (left / longest).ceil().max(1.0);
+            let dt = left / steps;
             self.step(dt).map_err(|cause| FeError::ExplicitFailed {
                 step: self.steps,
                 time: self.time_s,
