@@ -82,6 +82,14 @@ fn run() -> anyhow::Result<Vec<Figure>> {
         );
         figs.push(
             Figure::new(
+                format!("{label}_fe_stable_dt_ratio"),
+                sys.structure.dt_s / sys.dt_s(),
+                "1",
+            )
+            .with_note("the FE's stable step over the coupling step, at the end (below 1: two steps per pass)"),
+        );
+        figs.push(
+            Figure::new(
                 format!("{label}_projected_run_min"),
                 per_step * total as f64 / 60.0 + build_s / 60.0,
                 "min",
