@@ -944,20 +944,33 @@ impl<T: Storage> Fluid<T> {
 
     // ----- fields in SI -------------------------------------------------------
 
-    /// Velocity [m/s] (x, y, z blocks of n); zero in solid nodes.
+    /// Velocity [m/s] (x, y, z blocks of n); zero in solid nodes. In
+    /// parallel over z planes (each cell's value is its own: the same bits
+    /// on any number of threads).
     pub fn velocity_field_m_s(&self, out: &mut [f64]) {
         let s = self.units.velocity_m_s();
         let n = self.n;
-        for c in 0..n {
-            let u = if self.is_solid(c) {
-                [0.0; 3]
-            } else {
-                self.density_velocity_lattice(c).1
-            };
-            for a in 0..3 {
-                out[a * n + c] = u[a] * s;
-            }
-        }
+        let [nx, ny, _] = self.dims;
+        let plane = nx * ny;
+        let (ox, rest) = out[..3 * n].split_at_mut(n);
+        let (oy, oz) = rest.split_at_mut(n);
+        ox.par_chunks_mut(plane)
+            .zip(oy.par_chunks_mut(plane))
+            .zip(oz.par_chunks_mut(plane))
+            .enumerate()
+            .for_each(|(z, ((ox, oy), oz))| {
+                for i in 0..plane {
+                    let c = z * plane + i;
+                    let u = if self.is_solid(c) {
+                        [0.0; 3]
+                    } else {
+                        self.density_velocity_lattice_at(c, [i % nx, i / nx, z]).1
+                    };
+                    ox[i] = u[0] * s;
+                    oy[i] = u[1] * s;
+                    oz[i] = u[2] * s;
+                }
+            });
     }
 
     /// Pressure relative to the reference [Pa], $p = c_s^2(\rho - 1)$ scaled.

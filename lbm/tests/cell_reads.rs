@@ -2,7 +2,8 @@
 //! [`Fluid::density_velocity_lattice_at`], gives the bits of
 //! [`Fluid::density_velocity_lattice`] on every cell at both parities of
 //! the AA pattern: interior and face cells, next to moving solid walls, with
-//! a force field, on periodic and closed axes.
+//! a force field, on periodic and closed axes; and so does the whole
+//! velocity field, [`Fluid::velocity_field_m_s`].
 
 use lbm::{Fluid, FluidConfig, Operator};
 
@@ -49,6 +50,26 @@ fn check<T: lbm::real::Storage>(periodic: [bool; 3]) {
                     u0[a].to_bits(),
                     u1[a].to_bits(),
                     "{} step {step} cell {ijk:?}",
+                    T::NAME
+                );
+            }
+        }
+        // the whole velocity field (read in parallel over planes): the
+        // cell reads, scaled, zero at solid cells
+        let mut field = vec![f64::NAN; 3 * n];
+        fluid.velocity_field_m_s(&mut field);
+        let scale = fluid.units().velocity_m_s();
+        for c in 0..n {
+            let u = if fluid.is_solid(c) {
+                [0.0; 3]
+            } else {
+                fluid.density_velocity_lattice(c).1
+            };
+            for a in 0..3 {
+                assert_eq!(
+                    field[a * n + c].to_bits(),
+                    (u[a] * scale).to_bits(),
+                    "{} step {step}",
                     T::NAME
                 );
             }
