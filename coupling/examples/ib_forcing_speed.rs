@@ -62,6 +62,12 @@ fn hash(h: &mut u64, values: impl Iterator<Item = f64>) {
     }
 }
 
+/// [`hash`] of the force field and the marker forces a stage left.
+fn hash_forcing(h: &mut u64, fluid: &mut Fluid<f32>, wall: &ImmersedWall) {
+    hash(h, fluid.force_field_lattice_mut().unwrap().iter().copied());
+    hash(h, wall.forcing.marker_force_n.iter().flatten().copied());
+}
+
 fn main() {
     let repeats: usize = std::env::args()
         .nth(1)
@@ -121,12 +127,7 @@ fn main() {
         *s = time(repeats, || {
             wall.apply(&mut fluid, &vertices, &velocity, None).unwrap();
         });
-        let f = fluid.force_field_lattice_mut().unwrap();
-        hash(&mut checksum, f.iter().copied());
-        hash(
-            &mut checksum,
-            wall.forcing.marker_force_n.iter().flatten().copied(),
-        );
+        hash_forcing(&mut checksum, &mut fluid, &wall);
         if parity == 0 {
             fluid.step().unwrap();
         }
@@ -136,50 +137,32 @@ fn main() {
         stage[0].0, stage[1].0, stage[0].1, stage[1].1
     );
     // a later sub-iteration of a coupling step: same fluid state, the
-    // predicted velocity reused (the same bits as a fresh read)
+    // predicted velocity reused; then also as the systolic run forces,
+    // without measuring the slip left. Both give the bits of a fresh read.
     let field_bits = |fluid: &mut Fluid<f32>, wall: &ImmersedWall| {
         let mut h = 0xcbf2_9ce4_8422_2325u64;
-        hash(
-            &mut h,
-            fluid.force_field_lattice_mut().unwrap().iter().copied(),
-        );
-        hash(
-            &mut h,
-            wall.forcing.marker_force_n.iter().flatten().copied(),
-        );
+        hash_forcing(&mut h, fluid, wall);
         h
     };
     wall.apply(&mut fluid, &vertices, &velocity, None).unwrap();
     let fresh = field_bits(&mut fluid, &wall);
-    let reused = time(repeats, || {
-        wall.fluid_unchanged();
-        wall.apply(&mut fluid, &vertices, &velocity, None).unwrap();
-    });
-    assert_eq!(
-        fresh,
-        field_bits(&mut fluid, &wall),
-        "reuse changed the bits"
-    );
-    println!(
-        "apply, fluid unchanged:  cpu {:.2} ms, wall {:.2} ms (same bits as a fresh read)",
-        reused.0, reused.1
-    );
-    // as the systolic run forces: without measuring the slip left
-    wall.forcing.measure_final_slip = false;
-    let quick = time(repeats, || {
-        wall.fluid_unchanged();
-        wall.apply(&mut fluid, &vertices, &velocity, None).unwrap();
-    });
-    assert_eq!(
-        fresh,
-        field_bits(&mut fluid, &wall),
-        "the final slip changed the bits"
-    );
+    for (final_slip, label) in [
+        (true, "apply, fluid unchanged: "),
+        (false, "  and no final slip:    "),
+    ] {
+        wall.forcing.measure_final_slip = final_slip;
+        let (cpu, wall_ms) = time(repeats, || {
+            wall.fluid_unchanged();
+            wall.apply(&mut fluid, &vertices, &velocity, None).unwrap();
+        });
+        assert_eq!(
+            fresh,
+            field_bits(&mut fluid, &wall),
+            "{label} changed the bits"
+        );
+        println!("{label} cpu {cpu:.2} ms, wall {wall_ms:.2} ms (same bits as a fresh read)");
+    }
     wall.forcing.measure_final_slip = true;
-    println!(
-        "  and no final slip:     cpu {:.2} ms, wall {:.2} ms (same bits)",
-        quick.0, quick.1
-    );
     // the parts, on the same markers
     let positions = wall.markers.position_m.clone();
     let mut st = Stencils::with_capacity(Kernel::Peskin4, nm);

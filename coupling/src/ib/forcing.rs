@@ -106,9 +106,12 @@ impl DirectForcing {
             *f = [0.0; 3];
         }
         let h = grid.dx_m;
-        let m_last = self.iterations - 1;
-        let mut slip_before = 0.0;
-        for m in 0..self.iterations {
+        // the iterations, then (if asked) one pass that only measures the
+        // slip they left
+        let passes = self.iterations + usize::from(self.measure_final_slip);
+        let (mut slip_before, mut slip_after) = (0.0, None);
+        for m in 0..passes {
+            let forcing = m < self.iterations;
             stencils.interpolate(grid, velocity_m_s, &mut self.marker_velocity);
             let mut slip2 = 0.0;
             let mut active = 0usize;
@@ -120,55 +123,40 @@ impl DirectForcing {
                         let s = wall_velocity_m_s[k][a] - self.marker_velocity[k][a];
                         slip2 += s * s;
                         d[a] = s / beta_m3_s_kg * area_m2[k] * h;
-                        self.marker_force_n[k][a] += d[a];
                     }
                 }
-                self.delta_force[k] = d;
+                if forcing {
+                    for (f, dv) in self.marker_force_n[k].iter_mut().zip(d) {
+                        *f += dv;
+                    }
+                    self.delta_force[k] = d;
+                }
             }
-            let rms = finite_slip(slip2, active, m)?;
+            let rms = (slip2 / active.max(1) as f64).sqrt();
+            if !rms.is_finite() {
+                return Err(CouplingError::NotFinite {
+                    name: "immersed-boundary slip",
+                    index: m,
+                    value: rms,
+                });
+            }
             if m == 0 {
                 slip_before = rms;
             }
-            // the velocity moved by this iteration's force, for the next
-            // interpolation (none after the last unless the slip is measured)
-            if m < m_last || self.measure_final_slip {
+            if !forcing {
+                slip_after = Some(rms);
+            } else if m + 1 < passes {
+                // the velocity moved by this iteration's force, for the
+                // next pass's interpolation
                 stencils.spread_add_nodes(grid, &self.delta_force, beta_m3_s_kg, velocity_m_s);
             }
         }
-        let slip_after = if self.measure_final_slip {
-            stencils.interpolate(grid, velocity_m_s, &mut self.marker_velocity);
-            let (mut slip2, mut active) = (0.0, 0usize);
-            for k in (0..nm).filter(|&k| stencils.is_active(k)) {
-                active += 1;
-                for (w, u) in wall_velocity_m_s[k].iter().zip(&self.marker_velocity[k]) {
-                    slip2 += (w - u) * (w - u);
-                }
-            }
-            Some(finite_slip(slip2, active, self.iterations)?)
-        } else {
-            None
-        };
         // the force density of all iterations at once: spread from the
         // summed marker forces
         stencils.spread_add(grid, &self.marker_force_n, force_field_scale, force_field);
         Ok(ForcingReport {
             slip_before_m_s: slip_before,
             slip_after_m_s: slip_after,
-        })
-    }
-}
-
-/// RMS slip [m/s] from its squared sum over `active` markers, or the
-/// error that names iteration `m` if it is not finite.
-fn finite_slip(slip2: f64, active: usize, m: usize) -> Result<f64, CouplingError> {
-    let rms = (slip2 / active.max(1) as f64).sqrt();
-    if rms.is_finite() {
-        Ok(rms)
-    } else {
-        Err(CouplingError::NotFinite {
-            name: "immersed-boundary slip",
-            index: m,
-            value: rms,
         })
     }
 }

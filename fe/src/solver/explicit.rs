@@ -233,14 +233,16 @@ impl ExplicitDynamics {
                 }
             }
         }
+        let reference_points: Vec<[ReferencePoint; NQP]> = (0..ne)
+            .map(|e| local::reference_points(&mesh.element_coords(e, &mesh.nodes), &mesh.frames[e]))
+            .collect();
         let mut mass = vec![0.0; nn];
         let mut added = 0.0;
         let mut total = 0.0;
         for (e, el) in mesh.elements.iter().enumerate() {
-            let x = mesh.element_coords(e, &mesh.nodes);
             let rho = model.material_of(e).density;
-            for &xi in &QP_XI {
-                let (_, det) = hex8::gradients(&x, xi);
+            for (point, &xi) in reference_points[e].iter().zip(&QP_XI) {
+                let det = point.volume_m3;
                 let n = hex8::shape(xi);
                 for a in 0..8 {
                     let m = rho * n[a] * det;
@@ -273,9 +275,6 @@ impl ExplicitDynamics {
         let nc = coupling_nodes.len();
         let n = pat.n;
         let x = mesh.nodes.clone();
-        let reference_points = (0..mesh.elements.len())
-            .map(|e| local::reference_points(&mesh.element_coords(e, &mesh.nodes), &mesh.frames[e]))
-            .collect();
         let mut s = Self {
             settings,
             pat,

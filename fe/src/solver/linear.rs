@@ -152,6 +152,18 @@ impl Gathered {
             });
     }
 
+    /// The symmetric operator of `slot` (built on first use, see
+    /// [`Gathered::symmetric`]) holding the values of `assembled`.
+    fn symmetric_of<'a>(
+        slot: &'a mut Option<Gathered>,
+        pat: &Pattern,
+        assembled: &[f64],
+    ) -> &'a Gathered {
+        let op = slot.get_or_insert_with(|| Gathered::symmetric(pat));
+        op.gather(assembled);
+        op
+    }
+
     fn gather(&mut self, assembled: &[f64]) -> SparseColMatRef<'_, u32, f64> {
         for (v, &s) in self.values.iter_mut().zip(&self.source) {
             *v = assembled[s as usize];
@@ -188,10 +200,7 @@ impl CholeskyWork {
     /// of 1e-10 per column.
     fn solved_accurately(&mut self, pat: &Pattern, values: &[f64], x: &[f64]) -> bool {
         let n = pat.n;
-        let op = self
-            .operator
-            .get_or_insert_with(|| Gathered::symmetric(pat));
-        op.gather(values);
+        let op = Gathered::symmetric_of(&mut self.operator, pat, values);
         let [y, _, _, _, b] = &mut self.cg;
         y.resize(n, 0.0);
         x.chunks(n).zip(b.chunks(n)).all(|(xj, bj)| {
@@ -216,10 +225,7 @@ impl CholeskyWork {
         par: Par,
     ) -> Option<usize> {
         let n = pat.n;
-        let op = self
-            .operator
-            .get_or_insert_with(|| Gathered::symmetric(pat));
-        op.gather(values);
+        let op = Gathered::symmetric_of(&mut self.operator, pat, values);
         let [r, z, p, q, saved] = &mut self.cg;
         for v in [&mut *r, &mut *z, &mut *p, &mut *q] {
             v.resize(n, 0.0);
