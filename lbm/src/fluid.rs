@@ -20,6 +20,7 @@ use crate::error::{Fault, InputError, LbmError};
 use crate::geometry::Shape;
 use crate::kernel::{MAX_OBSTACLES, ObstacleMomentum, Simd, Sweep, kind};
 use crate::lattice::{C, CF, CS2, OPP, Q, W};
+use crate::memory::field_vec;
 use crate::real::{Arithmetic, Storage};
 use crate::units::LatticeUnits;
 use crate::wale::{self, derivative};
@@ -187,19 +188,22 @@ impl<T: Storage> Fluid<T> {
             cw_delta_sq: cfg.wale_cw.map(|c| c * c),
             units: cfg.units,
             origin_m: cfg.origin_m,
-            pops: vec![T::default(); Q * n],
-            kind: vec![kind::BULK; n],
+            pops: field_vec(Q * n, T::default()),
+            kind: field_vec(n, kind::BULK),
             obstacle: vec![0; n],
             obstacles: 1,
             wall_velocity: [[0.0; 3]; MAX_OBSTACLES],
             velocity: if les {
-                [vec![T::default(); 3 * n], vec![T::default(); 3 * n]]
+                [
+                    field_vec(3 * n, T::default()),
+                    field_vec(3 * n, T::default()),
+                ]
             } else {
                 [Vec::new(), Vec::new()]
             },
             current_velocity: 0,
             force_field: if cfg.force_field {
-                vec![0.0; 3 * n]
+                field_vec(3 * n, 0.0)
             } else {
                 Vec::new()
             },

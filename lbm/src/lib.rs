@@ -25,6 +25,7 @@ pub mod geometry;
 pub mod kernel;
 pub mod lanes;
 pub mod lattice;
+pub mod memory;
 pub mod problems;
 pub mod real;
 pub mod sparse;

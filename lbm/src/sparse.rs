@@ -50,6 +50,7 @@ use crate::fluid::Fluid;
 use crate::kernel::{MAX_OBSTACLES, ObstacleMomentum, Simd, each_direction, kind};
 use crate::lanes::Bundle;
 use crate::lattice::{C, CF, OPP, Q, W};
+use crate::memory::field_vec;
 use crate::real::Storage;
 use crate::wale::{relaxation_rate, relaxation_rate_wale};
 use rayon::prelude::*;
@@ -240,7 +241,7 @@ impl<T: Storage> SparseFluid<T> {
                 0
             };
         }
-        let mut pops = vec![T::default(); Q * nf];
+        let mut pops = field_vec(Q * nf, T::default());
         for (k, &c) in cell.iter().enumerate() {
             for i in 0..Q {
                 pops[i * nf + k] = fluid.pops[i * n + c as usize];
@@ -249,7 +250,7 @@ impl<T: Storage> SparseFluid<T> {
         let les = fluid.cw_delta_sq.is_some();
         let velocity = if les {
             fluid.velocity.each_ref().map(|v| {
-                let mut out = vec![T::default(); 3 * nf];
+                let mut out = field_vec(3 * nf, T::default());
                 for (k, &c) in cell.iter().enumerate() {
                     for a in 0..3 {
                         out[a * nf + k] = v[a * n + c as usize];

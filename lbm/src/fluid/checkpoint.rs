@@ -33,8 +33,7 @@ const COPY_CHUNK: usize = 1 << 16;
 /// resizes `dst` if the lengths differ.
 fn copy_parallel<T: Storage>(dst: &mut Vec<T>, src: &[T]) {
     if dst.len() != src.len() {
-        dst.clear();
-        dst.resize(src.len(), T::default());
+        *dst = crate::memory::field_vec(src.len(), T::default());
     }
     dst.par_chunks_mut(COPY_CHUNK)
         .zip(src.par_chunks(COPY_CHUNK))
