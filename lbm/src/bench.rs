@@ -43,10 +43,10 @@ pub fn bytes_per_update(storage_bytes: usize, les: bool) -> usize {
 /// Best bandwidth [B/s] of `a = c a + b` over `repeats` passes on two arrays
 /// of `len` f64, on the current rayon pool.
 pub fn stream_bandwidth(len: usize, repeats: usize) -> f64 {
-    // allocated as the lattice fields are (huge pages), so that the fraction
-    // compares like with like
-    let mut a = crate::memory::field_vec(len, 1.0f64);
-    let b = crate::memory::field_vec(len, 0.5f64);
+    // allocated as the lattice fields are (aligned, huge pages), so that
+    // the fraction compares like with like
+    let mut a = crate::memory::Field::new(len, 1.0f64);
+    let b = crate::memory::Field::new(len, 0.5f64);
     let c = 0.999;
     let chunk = 1 << 16;
     let mut best = f64::INFINITY;

@@ -20,7 +20,7 @@ use crate::error::{Fault, InputError, LbmError};
 use crate::geometry::Shape;
 use crate::kernel::{MAX_OBSTACLES, ObstacleMomentum, Simd, Sweep, kind};
 use crate::lattice::{C, CF, CS2, OPP, Q, W};
-use crate::memory::field_vec;
+use crate::memory::{Field, field_vec};
 use crate::real::{Arithmetic, Storage};
 use crate::units::LatticeUnits;
 use crate::wale::{self, derivative};
@@ -90,14 +90,14 @@ pub struct Fluid<T: Storage> {
     pub(crate) cw_delta_sq: Option<f64>,
     pub(crate) units: LatticeUnits,
     origin_m: [f64; 3],
-    pub(crate) pops: Vec<T>,
+    pub(crate) pops: Field<T>,
     pub(crate) kind: Vec<u8>,
     pub(crate) obstacle: Vec<u8>,
     obstacles: usize,
     pub(crate) wall_velocity: [[f64; 3]; MAX_OBSTACLES],
-    pub(crate) velocity: [Vec<T>; 2],
+    pub(crate) velocity: [Field<T>; 2],
     pub(crate) current_velocity: usize,
-    pub(crate) force_field: Vec<f64>,
+    pub(crate) force_field: Field<f64>,
     pub(crate) uniform_force: [f64; 3],
     pub(crate) open: Vec<OpenBoundary>,
     /// Obstacles whose walls keep their analytic shape (interpolated bounce-back).
@@ -188,24 +188,24 @@ impl<T: Storage> Fluid<T> {
             cw_delta_sq: cfg.wale_cw.map(|c| c * c),
             units: cfg.units,
             origin_m: cfg.origin_m,
-            pops: field_vec(Q * n, T::default()),
+            pops: Field::new(Q * n, T::default()),
             kind: field_vec(n, kind::BULK),
             obstacle: vec![0; n],
             obstacles: 1,
             wall_velocity: [[0.0; 3]; MAX_OBSTACLES],
             velocity: if les {
                 [
-                    field_vec(3 * n, T::default()),
-                    field_vec(3 * n, T::default()),
+                    Field::new(3 * n, T::default()),
+                    Field::new(3 * n, T::default()),
                 ]
             } else {
-                [Vec::new(), Vec::new()]
+                [Field::default(), Field::default()]
             },
             current_velocity: 0,
             force_field: if cfg.force_field {
-                field_vec(3 * n, 0.0)
+                Field::new(3 * n, 0.0)
             } else {
-                Vec::new()
+                Field::default()
             },
             uniform_force: [0.0; 3],
             open: Vec::new(),
@@ -701,7 +701,7 @@ impl<T: Storage> Fluid<T> {
     /// immersed-boundary spreading; `None` unless the config asked for it.
     /// Multiply a force density [N/m³] by `1 / units().force_density_n_m3()`.
     pub fn force_field_lattice_mut(&mut self) -> Option<&mut [f64]> {
-        (!self.force_field.is_empty()).then_some(self.force_field.as_mut_slice())
+        (!self.force_field.is_empty()).then_some(&mut self.force_field[..])
     }
 
     // ----- the step ---------------------------------------------------------

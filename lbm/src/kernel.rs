@@ -572,7 +572,7 @@ impl Simd {
 /// step's (`velocity[current]`, read for the gradients) and the other one
 /// (written by this sweep); both null when `les` is off.
 pub(crate) fn velocity_buffers<T>(
-    velocity: &mut [Vec<T>; 2],
+    velocity: &mut [crate::memory::Field<T>; 2],
     current: usize,
     les: bool,
 ) -> (*const T, *mut T) {

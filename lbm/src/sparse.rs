@@ -50,7 +50,7 @@ use crate::fluid::Fluid;
 use crate::kernel::{MAX_OBSTACLES, ObstacleMomentum, Simd, each_direction, kind};
 use crate::lanes::Bundle;
 use crate::lattice::{C, CF, OPP, Q, W};
-use crate::memory::field_vec;
+use crate::memory::Field;
 use crate::real::Storage;
 use crate::wale::{relaxation_rate, relaxation_rate_wale};
 use rayon::prelude::*;
@@ -97,8 +97,8 @@ pub struct SparseFluid<T: Storage> {
     /// Sorted by direction, then cell.
     walls: Vec<WallLink>,
     wall_velocity: [[f64; 3]; MAX_OBSTACLES],
-    pops: Vec<T>,
-    velocity: [Vec<T>; 2],
+    pops: Field<T>,
+    velocity: [Field<T>; 2],
     current_velocity: usize,
     time_step: u64,
     obstacle_force: ObstacleMomentum,
@@ -241,7 +241,7 @@ impl<T: Storage> SparseFluid<T> {
                 0
             };
         }
-        let mut pops = field_vec(Q * nf, T::default());
+        let mut pops = Field::new(Q * nf, T::default());
         for (k, &c) in cell.iter().enumerate() {
             for i in 0..Q {
                 pops[i * nf + k] = fluid.pops[i * n + c as usize];
@@ -250,7 +250,7 @@ impl<T: Storage> SparseFluid<T> {
         let les = fluid.cw_delta_sq.is_some();
         let velocity = if les {
             fluid.velocity.each_ref().map(|v| {
-                let mut out = field_vec(3 * nf, T::default());
+                let mut out = Field::new(3 * nf, T::default());
                 for (k, &c) in cell.iter().enumerate() {
                     for a in 0..3 {
                         out[a * nf + k] = v[a * n + c as usize];
@@ -259,7 +259,7 @@ impl<T: Storage> SparseFluid<T> {
                 out
             })
         } else {
-            [Vec::new(), Vec::new()]
+            [Field::default(), Field::default()]
         };
         Ok(SparseFluid {
             dims,

@@ -39,7 +39,7 @@ use lbm::real::Storage;
 /// Everything of a [`Systole`] that a step changes (see the module doc).
 #[derive(Debug, serde::Serialize, serde::Deserialize)]
 #[serde(bound = "T: Storage")]
-pub struct SystoleRestart<T> {
+pub struct SystoleRestart<T: Storage> {
     fluid: FluidCheckpoint<T>,
     structure: ExplicitCheckpoint,
     coupling: CouplingStep,
@@ -74,7 +74,7 @@ pub struct SystoleRestart<T> {
     outflow_integral_m3: f64,
 }
 
-impl<T> SystoleRestart<T> {
+impl<T: Storage> SystoleRestart<T> {
     /// Simulated time of the state [s].
     pub fn time_s(&self) -> f64 {
         self.time_s

@@ -22,30 +22,15 @@ use crate::collision;
 use crate::error::InputError;
 use crate::kernel::{ObstacleMomentum, kind};
 use crate::lattice::{C, Q};
+use crate::memory::Field;
 use crate::real::Storage;
-use rayon::prelude::*;
-
-/// Values per task of a parallel copy (256 KiB of `f32`).
-const COPY_CHUNK: usize = 1 << 16;
-
-/// `dst = src`, in parallel chunks (the population array is tens of MB and
-/// is copied at every save and every coupling sub-iteration's restore);
-/// resizes `dst` if the lengths differ.
-fn copy_parallel<T: Storage>(dst: &mut Vec<T>, src: &[T]) {
-    if dst.len() != src.len() {
-        *dst = crate::memory::field_vec(src.len(), T::default());
-    }
-    dst.par_chunks_mut(COPY_CHUNK)
-        .zip(src.par_chunks(COPY_CHUNK))
-        .for_each(|(d, s)| d.copy_from_slice(s));
-}
 
 /// A saved fluid state; reuse one for many saves (no allocation after the first).
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 #[serde(bound = "T: Storage")]
-pub struct FluidCheckpoint<T> {
-    pops: Vec<T>,
-    velocity: [Vec<T>; 2],
+pub struct FluidCheckpoint<T: Storage> {
+    pops: Field<T>,
+    velocity: [Field<T>; 2],
     current_velocity: usize,
     time_step: u64,
     obstacle_force: ObstacleMomentum,
@@ -65,9 +50,9 @@ impl<T: Storage> Fluid<T> {
 
     /// Copy the state into `into`, reusing its buffers.
     pub fn save_checkpoint(&self, into: &mut FluidCheckpoint<T>) {
-        copy_parallel(&mut into.pops, &self.pops);
-        copy_parallel(&mut into.velocity[0], &self.velocity[0]);
-        copy_parallel(&mut into.velocity[1], &self.velocity[1]);
+        into.pops.copy_from_parallel(&self.pops);
+        into.velocity[0].copy_from_parallel(&self.velocity[0]);
+        into.velocity[1].copy_from_parallel(&self.velocity[1]);
         into.current_velocity = self.current_velocity;
         into.time_step = self.time_step;
         into.obstacle_force = self.obstacle_force;
@@ -102,9 +87,9 @@ impl<T: Storage> Fluid<T> {
                 ),
             });
         }
-        copy_parallel(&mut self.pops, &from.pops);
-        copy_parallel(&mut self.velocity[0], &from.velocity[0]);
-        copy_parallel(&mut self.velocity[1], &from.velocity[1]);
+        self.pops.copy_from_parallel(&from.pops);
+        self.velocity[0].copy_from_parallel(&from.velocity[0]);
+        self.velocity[1].copy_from_parallel(&from.velocity[1]);
         self.current_velocity = from.current_velocity;
         self.time_step = from.time_step;
         self.obstacle_force = from.obstacle_force;
