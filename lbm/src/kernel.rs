@@ -628,24 +628,6 @@ fn sweep_with<T: Storage, L: Lanes, R: Relaxation>(
     }
 }
 
-/// Rows of one y-tile of [`row_in_tiles`].
-pub const WALE_TILE_ROWS: usize = 16;
-
-/// The `task`-th row (`y + ny z`) of the sweep with WALE: the rows go in
-/// tiles of [`WALE_TILE_ROWS`] in y that run through all z, so that the
-/// previous velocity the gradient reads at z - 1, z and z + 1 stays in the
-/// L2 cache. In plain row order those three planes are 3 x 3 x 512 KiB at
-/// 256^3 in f64, more than the 2 MiB L2 of this machine's cores, and the
-/// gradient read them from L3. Every row is visited once in either order.
-#[inline(always)]
-pub fn row_in_tiles(task: usize, ny: usize, nz: usize) -> usize {
-    let tile = WALE_TILE_ROWS * nz;
-    let y0 = task / tile * WALE_TILE_ROWS;
-    let height = WALE_TILE_ROWS.min(ny - y0);
-    let within = task % tile;
-    (y0 + within % height) + ny * (within / height)
-}
-
 fn sweep_rows<
     T: Storage,
     L: Lanes,
@@ -658,18 +640,12 @@ fn sweep_rows<
     op: R,
     simd: Simd,
 ) -> ObstacleMomentum {
-    let [_, ny, nz] = s.dims;
-    let rows = ny * nz;
+    let rows = s.dims[1] * s.dims[2];
     let zero = || [[0.0; 3]; MAX_OBSTACLES];
     (0..rows)
         .into_par_iter()
         .with_min_len(4)
-        .fold(zero, |mut acc, task| {
-            let row = if LES {
-                row_in_tiles(task, ny, nz)
-            } else {
-                task
-            };
+        .fold(zero, |mut acc, row| {
             // SAFETY: each row is visited once, so rows are disjoint per
             // call, and `simd` was detected on this CPU.
             unsafe {
@@ -708,17 +684,6 @@ mod tests {
         (true, true, true),
         (false, true, false),
     ];
-
-    #[test]
-    fn wale_tiles_visit_every_row_once() {
-        for (ny, nz) in [(1, 1), (5, 3), (16, 4), (17, 2), (40, 7), (88, 119)] {
-            let mut seen = vec![0u8; ny * nz];
-            for task in 0..ny * nz {
-                seen[row_in_tiles(task, ny, nz)] += 1;
-            }
-            assert!(seen.iter().all(|&v| v == 1), "ny {ny} nz {nz}");
-        }
-    }
 
     /// The vector instruction sets this CPU has (AVX2, then AVX-512).
     fn vector_sets() -> Vec<Simd> {
