@@ -20,7 +20,7 @@ use crate::error::{Fault, InputError, LbmError};
 use crate::geometry::Shape;
 use crate::kernel::{MAX_OBSTACLES, ObstacleMomentum, Simd, Sweep, kind};
 use crate::lattice::{C, CF, CS2, OPP, Q, W};
-use crate::memory::{Field, field_vec};
+use crate::memory::Field;
 use crate::real::{Arithmetic, Storage};
 use crate::units::LatticeUnits;
 use crate::wale::{self, derivative};
@@ -189,7 +189,7 @@ impl<T: Storage> Fluid<T> {
             units: cfg.units,
             origin_m: cfg.origin_m,
             pops: Field::new(Q * n, T::default()),
-            kind: field_vec(n, kind::BULK),
+            kind: vec![kind::BULK; n],
             obstacle: vec![0; n],
             obstacles: 1,
             wall_velocity: [[0.0; 3]; MAX_OBSTACLES],

@@ -23,11 +23,13 @@
 //!
 //! Measured on the 2-core benchmark machine (`examples/sweep_rate`, 256^3
 //! periodic, TRT f64): huge pages 89 -> 104 MLUPS (2 threads, THP switched
-//! in /sys with one binary); line alignment on top, 1 thread 44-57 -> 56-67,
-//! 2 threads 80-102 -> 114-126 (a noisy day: three interleaved runs each).
+//! in /sys with one binary); line alignment on top, two interleaved rounds
+//! of the binaries before and after: 1 thread 50.5 / 55.5 -> 70.1 / 72.2,
+//! 2 threads 86.6 / 96.0 -> 110.2 / 138.9 (a noisy day on a shared host).
 
 use rayon::prelude::*;
 use std::alloc::{Layout, alloc, dealloc};
+use std::mem::MaybeUninit;
 use std::ops::{Deref, DerefMut};
 use std::ptr::NonNull;
 
@@ -37,33 +39,6 @@ pub const HUGE_PAGE_BYTES: usize = 2 << 20;
 
 /// Alignment of fields shorter than [`HUGE_PAGE_BYTES`].
 pub const LINE_BYTES: usize = 64;
-
-/// A vector of `len` copies of `value` for the flag fields (read 8 flags at
-/// a time, unaligned), advised to huge pages when it is at least
-/// [`HUGE_PAGE_BYTES`] long. For fields the sweep loads by register, use
-/// [`Field`].
-pub fn field_vec<T: Copy + Send + Sync>(len: usize, value: T) -> Vec<T> {
-    let bytes = len.saturating_mul(std::mem::size_of::<T>());
-    if bytes < HUGE_PAGE_BYTES {
-        return vec![value; len];
-    }
-    let mut v: Vec<T> = Vec::with_capacity(len);
-    advise_huge_pages(v.as_mut_ptr().cast(), bytes);
-    fill_parallel(v.spare_capacity_mut(), value);
-    // SAFETY: the `len` slots of the capacity were all written above.
-    unsafe { v.set_len(len) };
-    v
-}
-
-/// Write `value` into every slot, in parallel on the current rayon pool (the
-/// first touch, which places the pages).
-fn fill_parallel<T: Copy + Send + Sync>(slots: &mut [std::mem::MaybeUninit<T>], value: T) {
-    slots.par_chunks_mut(1 << 16).for_each(|chunk| {
-        for slot in chunk {
-            slot.write(value);
-        }
-    });
-}
 
 /// A fixed-length, zero-copy-indexable field of `Copy` values whose first
 /// element starts on a 2 MiB boundary (a 64-byte line when small), backed by
@@ -94,12 +69,14 @@ impl<T> Field<T> {
     }
 }
 
+/// Values per task of a parallel fill or copy (512 KiB of `f64`).
+const CHUNK: usize = 1 << 16;
+
 impl<T: Copy + Send + Sync> Field<T> {
-    /// `len` copies of `value`, filled in parallel on the current rayon pool.
-    ///
-    /// # Panics
-    /// If the size overflows `isize` or the allocation fails (as `vec!`).
-    pub fn new(len: usize, value: T) -> Self {
+    /// A field of `len` values, each chunk of [`CHUNK`] slots starting at
+    /// offset `at` written by `init(at, slots)` in parallel on the current
+    /// rayon pool. That write is the first touch, which places the pages.
+    fn first_touch(len: usize, init: impl Fn(usize, &mut [MaybeUninit<T>]) + Sync) -> Self {
         let Some(layout) = Self::layout(len) else {
             return Field {
                 ptr: NonNull::dangling(),
@@ -115,31 +92,41 @@ impl<T: Copy + Send + Sync> Field<T> {
             advise_huge_pages(raw.cast(), layout.size());
         }
         // SAFETY: the allocation holds `len` values of T, not yet initialised.
-        let slots =
-            unsafe { std::slice::from_raw_parts_mut(raw.cast::<std::mem::MaybeUninit<T>>(), len) };
-        fill_parallel(slots, value);
+        let slots = unsafe { std::slice::from_raw_parts_mut(raw.cast::<MaybeUninit<T>>(), len) };
+        slots
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(k, chunk)| init(k * CHUNK, chunk));
         Field { ptr, len }
     }
 
-    /// A field holding a copy of `values`.
-    pub fn from_slice(values: &[T]) -> Self
-    where
-        T: Default,
-    {
-        let mut f = Field::new(values.len(), T::default());
-        f.copy_from_parallel(values);
-        f
+    /// `len` copies of `value`.
+    ///
+    /// # Panics
+    /// If the size overflows `isize` or the allocation fails (as `vec!`).
+    pub fn new(len: usize, value: T) -> Self {
+        Self::first_touch(len, |_, chunk| {
+            for slot in chunk {
+                slot.write(value);
+            }
+        })
+    }
+
+    /// A field holding a copy of `values` (copied once, as the first touch).
+    pub fn from_slice(values: &[T]) -> Self {
+        Self::first_touch(values.len(), |at, chunk| {
+            for (slot, &v) in chunk.iter_mut().zip(&values[at..]) {
+                slot.write(v);
+            }
+        })
     }
 
     /// `self = values`, in parallel chunks; reallocates if the lengths differ.
-    pub fn copy_from_parallel(&mut self, values: &[T])
-    where
-        T: Default,
-    {
+    pub fn copy_from_parallel(&mut self, values: &[T]) {
         if self.len != values.len() {
-            *self = Field::new(values.len(), T::default());
+            *self = Field::from_slice(values);
+            return;
         }
-        const CHUNK: usize = 1 << 16;
         self.par_chunks_mut(CHUNK)
             .zip(values.par_chunks(CHUNK))
             .for_each(|(d, s)| d.copy_from_slice(s));
@@ -181,7 +168,7 @@ impl<T> Default for Field<T> {
     }
 }
 
-impl<T: Copy + Send + Sync + Default> Clone for Field<T> {
+impl<T: Copy + Send + Sync> Clone for Field<T> {
     fn clone(&self) -> Self {
         Field::from_slice(self)
     }
@@ -207,7 +194,7 @@ impl<T: serde::Serialize> serde::Serialize for Field<T> {
 
 impl<'de, T> serde::Deserialize<'de> for Field<T>
 where
-    T: serde::Deserialize<'de> + Copy + Send + Sync + Default,
+    T: serde::Deserialize<'de> + Copy + Send + Sync,
 {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let v = Vec::<T>::deserialize(d)?;
@@ -239,18 +226,6 @@ mod tests {
     use super::*;
 
     const LENGTHS: [usize; 5] = [0, 1, 1000, HUGE_PAGE_BYTES / 8 + 3, 3 * HUGE_PAGE_BYTES / 8];
-
-    #[test]
-    fn vectors_hold_their_value_above_and_below_the_huge_page_size() {
-        for len in LENGTHS {
-            let v = field_vec(len, 1.25f64);
-            assert_eq!(v.len(), len);
-            assert!(v.iter().all(|&x| x == 1.25));
-        }
-        let b = field_vec(HUGE_PAGE_BYTES + 17, 7u8);
-        assert_eq!(b.len(), HUGE_PAGE_BYTES + 17);
-        assert!(b.iter().all(|&x| x == 7));
-    }
 
     #[test]
     fn fields_are_aligned_hold_their_values_and_copy() {
