@@ -107,6 +107,8 @@ pub struct Fluid<T: Storage> {
     /// two-step average.
     link_momentum: ObstacleMomentum,
     pub(crate) ready: bool,
+    /// [`Fluid::geometry_label`].
+    geometry_label: u64,
     pub(crate) time_step: u64,
     obstacle_force: ObstacleMomentum,
     fault_check_interval: u64,
@@ -125,6 +127,12 @@ fn check_arithmetic<T: Storage>(a: Arithmetic) -> Result<(), InputError> {
         });
     }
     Ok(())
+}
+
+/// A fresh [`Fluid::geometry_label`].
+fn new_geometry_label() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 fn index(dims: [usize; 3], p: [usize; 3]) -> usize {
@@ -213,6 +221,7 @@ impl<T: Storage> Fluid<T> {
             walls: InterpolatedWalls::default(),
             link_momentum: [[0.0; 3]; MAX_OBSTACLES],
             ready: false,
+            geometry_label: new_geometry_label(),
             time_step: 0,
             obstacle_force: [[0.0; 3]; MAX_OBSTACLES],
             fault_check_interval: cfg.fault_check_interval,
@@ -276,6 +285,23 @@ impl<T: Storage> Fluid<T> {
     pub fn is_solid(&self, c: usize) -> bool {
         self.kind[c] == kind::SOLID
     }
+
+    /// A label of the current solid/fluid layout of the cells: a new one
+    /// whenever a cell may have turned solid or fluid (whenever the
+    /// geometry must be finalized again), never shared by two fluids of the
+    /// process. While it stays the same, so do the answers of
+    /// [`Fluid::is_solid`], and a reader may keep what it derived from them.
+    pub fn geometry_label(&self) -> u64 {
+        self.geometry_label
+    }
+
+    /// Every change of cell kinds: the geometry is finalized again before
+    /// the next step, under a new [`Fluid::geometry_label`].
+    pub(crate) fn geometry_changed(&mut self) {
+        self.ready = false;
+        self.geometry_label = new_geometry_label();
+    }
+
     pub fn fluid_cells(&self) -> usize {
         self.kind.iter().filter(|&&k| k != kind::SOLID).count()
     }
@@ -297,7 +323,7 @@ impl<T: Storage> Fluid<T> {
         let c = self.cell_index(ijk);
         self.kind[c] = kind::SOLID;
         self.obstacle[c] = id as u8;
-        self.ready = false;
+        self.geometry_changed();
         Ok(())
     }
 
@@ -319,7 +345,7 @@ impl<T: Storage> Fluid<T> {
                 }
             }
         }
-        self.ready = false;
+        self.geometry_changed();
     }
 
     /// Add a solid obstacle with a (rigid) wall velocity [m/s]; returns its
@@ -348,7 +374,7 @@ impl<T: Storage> Fluid<T> {
             }
         }
         self.set_wall_velocity(id, wall_velocity_m_s)?;
-        self.ready = false;
+        self.geometry_changed();
         Ok(id)
     }
 
@@ -441,7 +467,7 @@ impl<T: Storage> Fluid<T> {
             kind: kind_,
             nodes,
         });
-        self.ready = false;
+        self.geometry_changed();
         Ok(self.open.len() - 1)
     }
 

@@ -115,3 +115,45 @@ fn a_valve_plane_closes_and_reopens_between_even_steps() {
         "reopened {reopened} vs {open_flux}"
     );
 }
+
+/// The geometry label changes with every change of cell kinds (a solid
+/// node, a valve plane closing or opening, a restore to other kinds), and
+/// only then: steps, forces and a restore to the same kinds keep it.
+#[test]
+fn the_geometry_label_follows_the_solid_cells() {
+    let mut f = channel(Operator::Trt);
+    let other = channel(Operator::Trt);
+    assert_ne!(
+        f.geometry_label(),
+        other.geometry_label(),
+        "labels are unique"
+    );
+    let start = f.geometry_label();
+    f.run(2).unwrap();
+    f.force_field_lattice_mut().unwrap()[0] = 1e-6;
+    assert_eq!(
+        f.geometry_label(),
+        start,
+        "a step or a force is no geometry change"
+    );
+    let cp = f.checkpoint();
+    let valve: Vec<usize> = (1..11).map(|j| f.cell_index([15, j, 4])).collect();
+    f.set_cells_solid(&valve, true, 0).unwrap();
+    let closed = f.geometry_label();
+    assert_ne!(closed, start);
+    f.run(2).unwrap();
+    assert_eq!(f.geometry_label(), closed);
+    f.set_cells_solid(&valve, false, 0).unwrap();
+    assert_ne!(f.geometry_label(), closed);
+    let reopened = f.geometry_label();
+    // finalized again, the kinds equal the checkpoint's: a restore keeps them
+    f.run(2).unwrap();
+    f.restore_checkpoint(&cp).unwrap();
+    assert_eq!(f.geometry_label(), reopened);
+    f.set_solid([3, 3, 3], 0).unwrap();
+    let with_node = f.geometry_label();
+    assert_ne!(with_node, reopened);
+    // back to kinds without that node
+    f.restore_checkpoint(&cp).unwrap();
+    assert_ne!(f.geometry_label(), with_node);
+}

@@ -100,7 +100,7 @@ impl<T: Storage> Fluid<T> {
         if self.kind != from.kind || self.obstacle != from.obstacle {
             self.kind.copy_from_slice(&from.kind);
             self.obstacle.copy_from_slice(&from.obstacle);
-            self.ready = false;
+            self.geometry_changed();
         } else {
             self.ready = from.ready;
         }
@@ -143,7 +143,7 @@ impl<T: Storage> Fluid<T> {
                 self.kind[c] = kind::SOLID;
                 self.obstacle[c] = id as u8;
             }
-            self.ready = false;
+            self.geometry_changed();
             return Ok(());
         }
         // densities first, from the neighbours that are fluid now
@@ -179,7 +179,7 @@ impl<T: Storage> Fluid<T> {
             self.kind[c] = kind::BULK;
             self.obstacle[c] = 0;
         }
-        self.ready = false;
+        self.geometry_changed();
         Ok(())
     }
 }
