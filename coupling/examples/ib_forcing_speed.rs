@@ -10,7 +10,8 @@
 //! (interpolations and spreadings), and a checksum of the bits of the force
 //! field and marker forces to compare versions for bit-identity.
 //!
-//! `cargo run --release -p coupling --example ib_forcing_speed -- [repeats]`
+//! `cargo run --release -p coupling --example ib_forcing_speed -- [repeats] [h_mm]`
+//! (`h_mm` 0.8 by default; 1.6 for the coarse case's size).
 
 use coupling::Grid;
 use coupling::delta::Kernel;
@@ -73,8 +74,14 @@ fn main() {
         .nth(1)
         .map(|a| a.parse().expect("repeats"))
         .unwrap_or(20);
-    let dims = [88, 88, 119];
-    let h = 0.8e-3;
+    // the lattice spacing [mm]: 0.8 (the paper's case, default) or 1.6
+    // (the coarse case: a quarter of the markers, an eighth of the nodes)
+    let h_mm: f64 = std::env::args()
+        .nth(2)
+        .map(|a| a.parse().expect("lattice spacing [mm]"))
+        .unwrap_or(0.8);
+    let h = 1e-3 * h_mm;
+    let dims = [88.0, 88.0, 119.0].map(|n: f64| (n * 0.8 / h_mm).round() as usize);
     let dt = 2.0e-5;
     let nu = 3.5e-6;
     let mut cfg = FluidConfig::lattice(dims, nu * dt / (h * h), Operator::Trt);
@@ -90,7 +97,7 @@ fn main() {
     cfg.force_field = true;
     let mut fluid: Fluid<f32> = Fluid::new(&cfg).unwrap();
     fluid.close_non_periodic_faces();
-    for z in 0..13 {
+    for z in 0..(13.0 * 0.8 / h_mm).round() as usize {
         for y in 0..dims[1] {
             for x in 0..dims[0] {
                 fluid.set_solid([x, y, z], 0).unwrap();
@@ -166,9 +173,28 @@ fn main() {
     // the parts, on the same markers
     let positions = wall.markers.position_m.clone();
     let mut st = Stencils::with_capacity(Kernel::Peskin4, nm);
-    let update = time(repeats, || st.update(&grid, &positions).unwrap());
+    // every support moves (the wall shifted by +-h/2 in turn), then none
+    let shifted: [Vec<[f64; 3]>; 2] = [0.5, -0.5].map(|f| {
+        positions
+            .iter()
+            .map(|p| [p[0] + f * grid.dx_m, p[1], p[2]])
+            .collect()
+    });
+    let mut turn = 0;
+    let update = time(repeats, || {
+        turn ^= 1;
+        st.update(&grid, &shifted[turn]).unwrap()
+    });
+    st.update(&grid, &positions).unwrap();
+    let update_kept = time(repeats, || st.update(&grid, &positions).unwrap());
     let restrict = time(repeats, || {
         st.restrict_to_fluid(&grid, |c| fluid.is_solid(c));
+    });
+    // the same geometry and supports as the last call: masks kept
+    let label = Some(fluid.geometry_label());
+    st.restrict_to_fluid_of(&grid, label, |c| fluid.is_solid(c));
+    let restrict_kept = time(repeats, || {
+        st.restrict_to_fluid_of(&grid, label, |c| fluid.is_solid(c));
     });
     // the read of the predicted velocity at the distinct support nodes
     // (serial; odd parity, the fluid stepped once since the even stage)
@@ -223,7 +249,9 @@ fn main() {
     let visits = (nm * 64 * 8) as f64;
     for (name, (c, w)) in [
         ("stencils update", update),
+        ("update, none moved", update_kept),
         ("restrict to fluid", restrict),
+        ("restrict, masks kept", restrict_kept),
         ("gather, cell index", gather_cell),
         ("gather, cell position", gather_at),
         ("interpolate (1 of 4)", interpolate),

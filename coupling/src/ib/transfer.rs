@@ -28,6 +28,7 @@
 use crate::delta::{Kernel, MAX_SUPPORT};
 use crate::error::CouplingError;
 use crate::grid::Grid;
+use lbm::kernel::Simd;
 use rayon::prelude::*;
 
 /// The smallest fluid share $W_k$ of a kernel for its marker to take part in
@@ -35,6 +36,10 @@ use rayon::prelude::*;
 /// 1/4 the renormalized kernel would put more than 4 times the free-space
 /// force density on the few fluid nodes left.
 pub const MIN_FLUID_WEIGHT: f64 = 0.25;
+
+/// The fewest markers a parallel task over markers takes: a marker costs
+/// about 0.1-1 us, a task about 1 us of scheduling.
+const MARKERS_PER_TASK: usize = 512;
 
 /// Every support slot fluid: $m = 1$ on all $4^3$ nodes.
 const ALL_FLUID: u64 = u64::MAX;
@@ -73,8 +78,15 @@ pub struct Stencils {
     /// $a + 4(b + 4c)$ for slot $(a, b, c)$; all ones until
     /// [`Stencils::restrict_to_fluid`].
     fluid_mask: Vec<u64>,
+    /// Per marker, the first support node (x, y, z) and the fluid mask
+    /// read there at the last restriction, and the fluid geometry it was
+    /// read from ([`Stencils::restrict_to_fluid_of`]).
+    mask_cache: Vec<([u32; 3], u64)>,
+    mask_geometry: Option<u64>,
     /// Nodes per $z$ plane, $n_x n_y$.
     plane_len: usize,
+    /// Grid dimensions of the last plane index.
+    indexed_dims: [usize; 3],
     /// Markers reaching each $z$ plane: `plane_markers[plane_start[z]..plane_start[z + 1]]`,
     /// each entry `MAX_SUPPORT * k + c` (marker `k`, its z slot `c`), in increasing `k`.
     plane_start: Vec<usize>,
@@ -116,9 +128,17 @@ impl Stencils {
     /// Recompute the stencils for marker positions [m]. A marker whose
     /// support leaves a non-periodic axis, or a non-finite position, is an
     /// error (the lowest such marker is reported). Reuses the buffers
-    /// (allocates only if the marker count or the grid grew).
+    /// (allocates only if the marker count or the grid grew), and the
+    /// index of markers and support nodes per plane if no support moved to
+    /// other nodes (sub-iterations of one step move the wall by about
+    /// $10^{-3} h$).
     pub fn update(&mut self, grid: &Grid, positions_m: &[[f64; 3]]) -> Result<(), CouplingError> {
         let nm = positions_m.len();
+        // the plane index below depends on the support nodes only: kept if
+        // no support moved to other nodes
+        let mut moved = nm != self.nodes.len()
+            || self.indexed_dims != grid.dims
+            || self.plane_start.len() != grid.dims[2] + 1;
         self.nodes.resize(nm, [[0; MAX_SUPPORT]; 3]);
         self.weights.resize(nm, [[0.0; MAX_SUPPORT]; 3]);
         self.inverse_fluid_weight.clear();
@@ -127,13 +147,14 @@ impl Stencils {
         self.fluid_mask.resize(nm, ALL_FLUID);
         let kernel = self.kernel;
         let support = kernel.support();
+        let any_moved = std::sync::atomic::AtomicBool::new(false);
         let bad = self
             .nodes
             .par_iter_mut()
             .zip(self.weights.par_iter_mut())
             .zip(positions_m.par_iter())
             .enumerate()
-            .with_min_len(64)
+            .with_min_len(MARKERS_PER_TASK)
             .find_map_first(|(k, ((nodes, weights), &x))| {
                 let s = grid.grid_coordinates(x);
                 for a in 0..3 {
@@ -148,7 +169,12 @@ impl Stencils {
                     weights[a] = w;
                     for (m, node) in nodes[a][..support].iter_mut().enumerate() {
                         match grid.wrap(a, first + m as i64) {
-                            Some(i) => *node = i as u32,
+                            Some(i) => {
+                                if *node != i as u32 {
+                                    *node = i as u32;
+                                    any_moved.store(true, std::sync::atomic::Ordering::Relaxed);
+                                }
+                            }
                             None => {
                                 return Some(CouplingError::MarkerOutsideGrid {
                                     marker: k,
@@ -162,9 +188,14 @@ impl Stencils {
                 None
             });
         if let Some(e) = bad {
+            // the nodes are partly overwritten: index them next time
+            self.plane_start.clear();
             return Err(e);
         }
-        self.index_planes(grid);
+        moved |= any_moved.into_inner();
+        if moved {
+            self.index_planes(grid);
+        }
         Ok(())
     }
 
@@ -176,6 +207,7 @@ impl Stencils {
         let pl = grid.plane_len();
         let sup = self.kernel.support();
         self.plane_len = pl;
+        self.indexed_dims = grid.dims;
         self.plane_start.clear();
         self.plane_start.resize(nz + 1, 0);
         for nd in &self.nodes {
@@ -247,16 +279,42 @@ impl Stencils {
         grid: &Grid,
         is_solid: impl Fn(usize) -> bool + Sync,
     ) -> usize {
+        self.restrict_to_fluid_of(grid, None, is_solid)
+    }
+
+    /// [`Stencils::restrict_to_fluid`] for a fluid whose solid cells are
+    /// labelled by `geometry` (a counter that changes whenever a cell may
+    /// have turned solid or fluid, `lbm::Fluid::geometry_generation`). A
+    /// marker whose support starts at the same node as at the last
+    /// restriction with the same label keeps its fluid mask without reading
+    /// the fluid again; its $W_k$ is recomputed from the current weights.
+    /// The result is the same bits as [`Stencils::restrict_to_fluid`].
+    pub fn restrict_to_fluid_of(
+        &mut self,
+        grid: &Grid,
+        geometry: Option<u64>,
+        is_solid: impl Fn(usize) -> bool + Sync,
+    ) -> usize {
+        let keep = geometry.is_some()
+            && geometry == self.mask_geometry
+            && self.mask_cache.len() == self.len();
+        if self.mask_cache.len() != self.len() {
+            self.mask_cache.clear();
+            self.mask_cache.resize(self.len(), ([u32::MAX; 3], 0));
+        }
+        self.mask_geometry = geometry;
         match self.kernel {
-            Kernel::Peskin4 => self.restrict_with::<4>(grid, is_solid),
-            Kernel::Roma3 => self.restrict_with::<3>(grid, is_solid),
+            Kernel::Peskin4 => self.restrict_with::<4>(grid, keep, is_solid),
+            Kernel::Roma3 => self.restrict_with::<3>(grid, keep, is_solid),
         }
     }
 
-    /// [`Stencils::restrict_to_fluid`] for a kernel of `SUP` nodes per axis.
+    /// [`Stencils::restrict_to_fluid_of`] for a kernel of `SUP` nodes per
+    /// axis; `keep`: the masks of supports that did not move are valid.
     fn restrict_with<const SUP: usize>(
         &mut self,
         grid: &Grid,
+        keep: bool,
         is_solid: impl Fn(usize) -> bool + Sync,
     ) -> usize {
         self.nodes
@@ -264,17 +322,17 @@ impl Stencils {
             .zip(self.weights.par_iter())
             .zip(self.fluid_mask.par_iter_mut())
             .zip(self.inverse_fluid_weight.par_iter_mut())
-            .with_min_len(64)
-            .map(|(((nodes, weights), mask), inverse)| {
-                let mut fluid_weight = 0.0;
-                *mask = 0;
-                for_each_weighted_node::<SUP, true>(grid, nodes, weights, 1.0, 0, |i, bit, w| {
-                    let m = if is_solid(i) { 0.0 } else { 1.0 };
-                    if m == 1.0 {
-                        *mask |= 1 << bit;
-                    }
-                    fluid_weight += m * w;
-                });
+            .zip(self.mask_cache.par_iter_mut())
+            .with_min_len(MARKERS_PER_TASK)
+            .map(|((((nodes, weights), mask), inverse), cache)| {
+                let here = [nodes[0][0], nodes[1][0], nodes[2][0]];
+                if keep && cache.0 == here {
+                    *mask = cache.1;
+                } else {
+                    *mask = fluid_mask_at::<SUP>(grid, nodes, &is_solid);
+                    *cache = (here, *mask);
+                }
+                let fluid_weight = masked_kernel_weight::<SUP>(weights, *mask);
                 if fluid_weight >= MIN_FLUID_WEIGHT {
                     *inverse = 1.0 / fluid_weight;
                     0
@@ -306,13 +364,14 @@ impl Stencils {
     /// to six.
     pub fn interpolate(&self, grid: &Grid, field: &[[f64; 3]], out: &mut [[f64; 3]]) {
         match self.kernel {
-            Kernel::Peskin4 => self.interpolate_with::<4>(grid, field, out),
-            Kernel::Roma3 => self.interpolate_with::<3>(grid, field, out),
+            Kernel::Peskin4 => self.interpolate_with::<4, 12>(grid, field, out),
+            Kernel::Roma3 => self.interpolate_with::<3, 9>(grid, field, out),
         }
     }
 
-    /// [`Stencils::interpolate`] for a kernel of `SUP` nodes per axis.
-    fn interpolate_with<const SUP: usize>(
+    /// [`Stencils::interpolate`] for a kernel of `SUP` nodes per axis
+    /// (`W` = 3 `SUP` values in a support row).
+    fn interpolate_with<const SUP: usize, const W: usize>(
         &self,
         grid: &Grid,
         field: &[[f64; 3]],
@@ -320,14 +379,32 @@ impl Stencils {
     ) {
         let field = &field[..grid.nodes()];
         let len = self.len();
+        let simd = Simd::detect();
         out[..len]
             .par_iter_mut()
             .zip(self.nodes.par_iter())
             .zip(self.weights.par_iter())
             .zip(self.fluid_mask.par_iter())
             .zip(self.inverse_fluid_weight.par_iter())
-            .with_min_len(64)
+            .with_min_len(MARKERS_PER_TASK)
             .for_each(|((((o, nodes), weights), &mask), &inv)| {
+                // a kernel on fluid nodes only has m = 1 everywhere: its
+                // rows of consecutive nodes take the factored sum
+                if mask == fluid_mask_full::<SUP>() && rows_are_contiguous::<SUP>(nodes) {
+                    *o = match simd {
+                        // SAFETY: the instruction set was detected on this CPU
+                        #[cfg(target_arch = "x86_64")]
+                        Simd::Avx512 => unsafe {
+                            interpolate_rows_avx512::<SUP, W>(grid, nodes, weights, inv, field)
+                        },
+                        #[cfg(target_arch = "x86_64")]
+                        Simd::Avx2 => unsafe {
+                            interpolate_rows_avx2::<SUP, W>(grid, nodes, weights, inv, field)
+                        },
+                        _ => interpolate_rows::<SUP, W>(grid, nodes, weights, inv, field),
+                    };
+                    return;
+                }
                 let mut acc = [0.0; 3];
                 let visit = |i: usize, _bit: u32, wt: f64| {
                     let u = &field[i];
@@ -335,13 +412,7 @@ impl Stencils {
                     acc[1] += wt * u[1];
                     acc[2] += wt * u[2];
                 };
-                // a kernel on fluid nodes only has m = 1 everywhere, and
-                // w m = w exactly: the same sum without reading the mask
-                if mask == fluid_mask_full::<SUP>() {
-                    for_each_weighted_node::<SUP, true>(grid, nodes, weights, inv, mask, visit);
-                } else {
-                    for_each_weighted_node::<SUP, false>(grid, nodes, weights, inv, mask, visit);
-                }
+                for_each_weighted_node::<SUP, false>(grid, nodes, weights, inv, mask, visit);
                 *o = acc;
             });
     }
@@ -381,14 +452,16 @@ impl Stencils {
         planes
             .enumerate()
             .for_each(|(z, mut plane)| match self.kernel {
-                Kernel::Peskin4 => self.spread_plane::<4, P>(grid, z, forces_n, scale, &mut plane),
-                Kernel::Roma3 => self.spread_plane::<3, P>(grid, z, forces_n, scale, &mut plane),
+                Kernel::Peskin4 => {
+                    self.spread_plane::<4, 12, P>(grid, z, forces_n, scale, &mut plane)
+                }
+                Kernel::Roma3 => self.spread_plane::<3, 9, P>(grid, z, forces_n, scale, &mut plane),
             });
     }
 
     /// The spreading into $z$ plane `z`: the markers reaching it in
     /// increasing order, each over its support nodes in the plane.
-    fn spread_plane<const SUP: usize, P: PlaneAdd>(
+    fn spread_plane<const SUP: usize, const W: usize, P: PlaneAdd>(
         &self,
         grid: &Grid,
         z: usize,
@@ -405,8 +478,22 @@ impl Stencils {
             let (nodes, weights, mask) = (&self.nodes[k], &self.weights[k], self.fluid_mask[k]);
             let g = forces_n[k].map(|v| v * inv_h3 * self.inverse_fluid_weight[k] * scale);
             let x0 = nodes[0][0] as usize;
-            let contiguous = (0..SUP).all(|a| nodes[0][a] as usize == x0 + a);
+            let contiguous = rows_are_contiguous::<SUP>(nodes);
             let all_fluid = mask == fluid_mask_full::<SUP>();
+            if all_fluid && contiguous {
+                // factored: row b gains phi_y(b) phi_z(c) (phi_x(a) g)
+                let mut v = [0.0; W];
+                for a in 0..SUP {
+                    for i in 0..3 {
+                        v[3 * a + i] = weights[0][a] * g[i];
+                    }
+                }
+                for b in 0..SUP {
+                    let s = weights[1][b] * weights[2][c];
+                    plane.add_scaled_row::<SUP, W>(nx * nodes[1][b] as usize + x0, s, &v);
+                }
+                continue;
+            }
             for b in 0..SUP {
                 let wyz = weights[1][b] * weights[2][c];
                 let row = nx * nodes[1][b] as usize;
@@ -443,6 +530,9 @@ trait PlaneAdd: Send {
     fn add(&mut self, i: usize, w: f64, g: [f64; 3]);
     /// The `SUP` consecutive nodes from `i` gain `w[a] g`.
     fn add_row<const SUP: usize>(&mut self, i: usize, w: &[f64; SUP], g: [f64; 3]);
+    /// The `SUP` consecutive nodes from `i` gain `s v[a]`, `v` flattened
+    /// node by node (`W` = 3 `SUP`).
+    fn add_scaled_row<const SUP: usize, const W: usize>(&mut self, i: usize, s: f64, v: &[f64; W]);
 }
 
 impl PlaneAdd for [&mut [f64]; 3] {
@@ -464,6 +554,16 @@ impl PlaneAdd for [&mut [f64]; 3] {
     fn add_row<const SUP: usize>(&mut self, i: usize, w: &[f64; SUP], g: [f64; 3]) {
         for (b, g) in self.iter_mut().zip(g) {
             add_row(&mut b[i..i + SUP], w, g);
+        }
+    }
+
+    #[inline(always)]
+    fn add_scaled_row<const SUP: usize, const W: usize>(&mut self, i: usize, s: f64, v: &[f64; W]) {
+        for (k, b) in self.iter_mut().enumerate() {
+            let row: &mut [f64; SUP] = (&mut b[i..i + SUP]).try_into().expect("SUP nodes");
+            for a in 0..SUP {
+                row[a] += s * v[3 * a + k];
+            }
         }
     }
 }
@@ -491,6 +591,16 @@ impl PlaneAdd for &mut [[f64; 3]] {
             }
         }
     }
+    #[inline(always)]
+    fn add_scaled_row<const SUP: usize, const W: usize>(&mut self, i: usize, s: f64, v: &[f64; W]) {
+        let row: &mut [f64; W] = self[i..i + SUP]
+            .as_flattened_mut()
+            .try_into()
+            .expect("SUP nodes");
+        for (r, v) in row.iter_mut().zip(v) {
+            *r += s * v;
+        }
+    }
 }
 
 /// `row[a] += w[a] g` for the `SUP` consecutive nodes of a support row.
@@ -506,6 +616,130 @@ fn add_row<const SUP: usize>(row: &mut [f64], w: &[f64; SUP], g: f64) {
 #[inline(always)]
 fn fluid_share(mask: u64, bit: u32) -> f64 {
     ((mask >> bit) & 1) as f64
+}
+
+/// Whether the `SUP` x nodes of a support are consecutive (the support
+/// does not wrap around a periodic x axis), so that each support row is
+/// one run of memory.
+#[inline(always)]
+fn rows_are_contiguous<const SUP: usize>(nodes: &[[u32; MAX_SUPPORT]; 3]) -> bool {
+    let x0 = nodes[0][0];
+    (1..SUP).all(|a| nodes[0][a] == x0 + a as u32)
+}
+
+/// $\mathbf U_k$ of a marker whose support is all fluid and whose rows are
+/// consecutive, in factored form: with $s_{bc} = \phi_y(b)\,\phi_z(c)/W_k$,
+/// $$U_k^i = \sum_a \phi_x(a) \sum_{b,c} s_{bc}\,u^i(x_0 + a, y_b, z_c).$$
+/// The inner sum runs over the 16 rows, each row's `W` = 3 `SUP` values
+/// (`SUP` nodes, three components) at once: one multiply-add per value
+/// and no per-node weight, which the compiler keeps in vector registers.
+#[inline(always)]
+fn interpolate_rows<const SUP: usize, const W: usize>(
+    grid: &Grid,
+    nodes: &[[u32; MAX_SUPPORT]; 3],
+    weights: &[[f64; MAX_SUPPORT]; 3],
+    scale: f64,
+    field: &[[f64; 3]],
+) -> [f64; 3] {
+    debug_assert_eq!(W, 3 * SUP);
+    let x0 = nodes[0][0] as usize;
+    let mut acc = [0.0; W];
+    for c in 0..SUP {
+        for b in 0..SUP {
+            let s = weights[1][b] * weights[2][c] * scale;
+            let row =
+                x0 + grid.dims[0] * (nodes[1][b] as usize + grid.dims[1] * nodes[2][c] as usize);
+            let values: &[f64; W] = field[row..row + SUP]
+                .as_flattened()
+                .try_into()
+                .expect("a support row of SUP nodes");
+            for (a, v) in acc.iter_mut().zip(values) {
+                *a += s * v;
+            }
+        }
+    }
+    let mut u = [0.0; 3];
+    for a in 0..SUP {
+        for (i, ui) in u.iter_mut().enumerate() {
+            *ui += weights[0][a] * acc[3 * a + i];
+        }
+    }
+    u
+}
+
+/// [`interpolate_rows`] compiled for AVX-512 (no fused multiply-add:
+/// the same bits as the portable build).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn interpolate_rows_avx512<const SUP: usize, const W: usize>(
+    grid: &Grid,
+    nodes: &[[u32; MAX_SUPPORT]; 3],
+    weights: &[[f64; MAX_SUPPORT]; 3],
+    scale: f64,
+    field: &[[f64; 3]],
+) -> [f64; 3] {
+    interpolate_rows::<SUP, W>(grid, nodes, weights, scale, field)
+}
+
+/// [`interpolate_rows`] compiled for AVX2 (the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn interpolate_rows_avx2<const SUP: usize, const W: usize>(
+    grid: &Grid,
+    nodes: &[[u32; MAX_SUPPORT]; 3],
+    weights: &[[f64; MAX_SUPPORT]; 3],
+    scale: f64,
+    field: &[[f64; 3]],
+) -> [f64; 3] {
+    interpolate_rows::<SUP, W>(grid, nodes, weights, scale, field)
+}
+
+/// The fluid mask of a support (bit [`slot_bit`] set where `is_solid` is
+/// false).
+#[inline(always)]
+fn fluid_mask_at<const SUP: usize>(
+    grid: &Grid,
+    nodes: &[[u32; MAX_SUPPORT]; 3],
+    is_solid: &impl Fn(usize) -> bool,
+) -> u64 {
+    let mut mask = 0;
+    for c in 0..SUP {
+        for b in 0..SUP {
+            let row = grid.dims[0] * (nodes[1][b] as usize + grid.dims[1] * nodes[2][c] as usize);
+            for (a, &x) in nodes[0][..SUP].iter().enumerate() {
+                if !is_solid(row + x as usize) {
+                    mask |= 1 << slot_bit(a, b, c);
+                }
+            }
+        }
+    }
+    mask
+}
+
+/// $W_k = \sum_c \phi_z(c) \sum_b \phi_y(b) \sum_a m_{abc}\,\phi_x(a)$, the
+/// kernel's weight on its fluid nodes (`mask`), in nested sums (short
+/// chains of additions).
+#[inline(always)]
+fn masked_kernel_weight<const SUP: usize>(weights: &[[f64; MAX_SUPPORT]; 3], mask: u64) -> f64 {
+    if mask == fluid_mask_full::<SUP>() {
+        // every m = 1: each row's sum is the same, and 1 w = w exactly
+        let wb: f64 = weights[0][..SUP].iter().sum();
+        let wc: f64 = weights[1][..SUP].iter().map(|&wy| wy * wb).sum();
+        return weights[2][..SUP].iter().map(|&wz| wz * wc).sum();
+    }
+    let mut w = 0.0;
+    for c in 0..SUP {
+        let mut wc = 0.0;
+        for b in 0..SUP {
+            let mut wb = 0.0;
+            for (a, &wx) in weights[0][..SUP].iter().enumerate() {
+                wb += fluid_share(mask, slot_bit(a, b, c)) * wx;
+            }
+            wc += weights[1][b] * wb;
+        }
+        w += weights[2][c] * wc;
+    }
+    w
 }
 
 /// The fluid mask of a marker whose `SUP`$^3$ support nodes are all fluid.
@@ -799,6 +1033,71 @@ mod tests {
             let (a, b) = (run(1), run(3));
             assert!(a.0.iter().any(|&x| x != 0.0));
             assert!(a.0 == b.0 && a.1 == b.1 && a.2 == b.2, "{dims:?}");
+        }
+    }
+
+    /// Spread forces and interpolated values of stencils, for comparing
+    /// two stencils bit for bit.
+    fn transfer_bits(g: &Grid, st: &Stencils, forces: &[[f64; 3]]) -> (Vec<u64>, Vec<u64>) {
+        let mut f = vec![0.0; 3 * g.nodes()];
+        st.spread_add(g, forces, 1.0, &mut f);
+        let u: Vec<[f64; 3]> = (0..g.nodes())
+            .map(|i| [0, 1, 2].map(|a| ((i * 7 + a * 3) % 11) as f64 - 5.0))
+            .collect();
+        let mut uk = vec![[0.0; 3]; forces.len()];
+        st.interpolate(g, &u, &mut uk);
+        (
+            f.iter().map(|v| v.to_bits()).collect(),
+            uk.iter().flatten().map(|v| v.to_bits()).collect(),
+        )
+    }
+
+    /// The plane index kept when no support moved, and the fluid masks kept
+    /// for supports that stayed on the same nodes of the same geometry, give
+    /// the same bits as stencils built afresh; a moved support or a new
+    /// geometry label is read again.
+    #[test]
+    fn kept_plane_index_and_masks_equal_fresh_stencils() {
+        for kernel in [Kernel::Peskin4, Kernel::Roma3] {
+            let (g, pts, mut st) = setup(kernel, [false; 3]);
+            let mut seed = 3;
+            let forces = random_forces(pts.len(), &mut seed);
+            let z_of = |i: usize| g.origin_m[2] + g.dx_m * (i / (g.dims[0] * g.dims[1])) as f64;
+            let solid_low = |i: usize| z_of(i) < g.origin_m[2] + 3.6e-3;
+            let solid_high = |i: usize| z_of(i) < g.origin_m[2] + 4.6e-3;
+            st.restrict_to_fluid_of(&g, Some(1), solid_low);
+            // small moves: most supports stay, some cross a node
+            for (step, shift) in [0.0, 0.2e-3, 0.45e-3, 0.45e-3].into_iter().enumerate() {
+                let moved: Vec<[f64; 3]> = pts
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| [p[0] + shift * (k % 3) as f64, p[1], p[2] + 0.5 * shift])
+                    .collect();
+                st.update(&g, &moved).unwrap();
+                let mut fresh = Stencils::with_capacity(kernel, moved.len());
+                fresh.update(&g, &moved).unwrap();
+                // the geometry changes at the third step
+                let (label, solid): (u64, &(dyn Fn(usize) -> bool + Sync)) = if step < 2 {
+                    (1, &solid_low)
+                } else {
+                    (2, &solid_high)
+                };
+                let inactive = st.restrict_to_fluid_of(&g, Some(label), solid);
+                assert_eq!(
+                    inactive,
+                    fresh.restrict_to_fluid(&g, solid),
+                    "{kernel:?} {step}"
+                );
+                assert_eq!(st.fluid_mask, fresh.fluid_mask, "{kernel:?} {step}");
+                assert_eq!(
+                    transfer_bits(&g, &st, &forces),
+                    transfer_bits(&g, &fresh, &forces),
+                    "{kernel:?} step {step}"
+                );
+                for z in 0..g.dims[2] {
+                    assert_eq!(st.plane_support(z), fresh.plane_support(z));
+                }
+            }
         }
     }
 }

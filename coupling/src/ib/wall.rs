@@ -209,9 +209,11 @@ impl ImmersedWall {
         self.force_only_on_support = false;
         self.stencils.update(&self.grid, &self.markers.position_m)?;
         let solid = &*fluid;
-        self.inactive_markers = self
-            .stencils
-            .restrict_to_fluid(&self.grid, |c| solid.is_solid(c));
+        self.inactive_markers =
+            self.stencils
+                .restrict_to_fluid_of(&self.grid, Some(solid.geometry_label()), |c| {
+                    solid.is_solid(c)
+                });
         // the predicted velocity at each distinct support node, in
         // parallel over z planes (each plane's nodes are its own); read
         // from the fluid once per fluid state
