@@ -100,6 +100,8 @@ pub struct Fluid<T: Storage> {
     pub(crate) force_field: Field<f64>,
     pub(crate) uniform_force: [f64; 3],
     pub(crate) open: Vec<OpenBoundary>,
+    /// New populations of the open-boundary nodes (scratch of a step).
+    open_scratch: Vec<[f64; Q]>,
     /// Obstacles whose walls keep their analytic shape (interpolated bounce-back).
     pub(crate) curved: Vec<(usize, Shape)>,
     walls: InterpolatedWalls,
@@ -217,6 +219,7 @@ impl<T: Storage> Fluid<T> {
             },
             uniform_force: [0.0; 3],
             open: Vec::new(),
+            open_scratch: Vec::new(),
             curved: Vec::new(),
             walls: InterpolatedWalls::default(),
             link_momentum: [[0.0; 3]; MAX_OBSTACLES],
@@ -908,27 +911,62 @@ impl<T: Storage> Fluid<T> {
     }
 
     fn apply_open_boundaries(&mut self) {
-        for k in 0..self.open.len() {
-            for m in 0..self.open[k].nodes.len() {
-                let (b, f) = self.open[k].nodes[m];
-                let force = self.force_lattice(f);
-                let pf = self.populations(f);
-                let (rho_f, u_f) = collision::moments(&pf, force);
-                let (rho_b, u_b) = match &self.open[k].kind {
-                    OpenKind::Velocity { profile, scale } => (rho_f, profile[m].map(|v| v * scale)),
-                    OpenKind::Pressure { pressure } => (1.0 + pressure / CS2, u_f),
-                };
-                let mut eq_f = [0.0; Q];
-                let mut eq_b = [0.0; Q];
-                collision::equilibrium(rho_f, u_f, &mut eq_f);
-                collision::equilibrium(rho_b, u_b, &mut eq_b);
-                let mut fb = [0.0; Q];
-                for i in 0..Q {
-                    fb[i] = eq_b[i] + pf[i] - eq_f[i];
-                }
-                self.set_populations(b, &fb);
+        let total: usize = self.open.iter().map(|b| b.nodes.len()).sum();
+        if total == 0 {
+            return;
+        }
+        // all reads first (in parallel), then all writes: a boundary node's
+        // new populations depend on its inward neighbour's pre-collision
+        // state, which another node's write touches only where that
+        // neighbour is a boundary node itself (a corner of two open faces);
+        // there every node reads the state before any write, whatever the
+        // order of the boundaries
+        let mut fb = std::mem::take(&mut self.open_scratch);
+        fb.resize(total, [0.0; Q]);
+        {
+            let this = &*self;
+            let mut rest = &mut fb[..];
+            for b in &this.open {
+                let (mine, tail) = rest.split_at_mut(b.nodes.len());
+                rest = tail;
+                mine.par_iter_mut()
+                    .zip(b.nodes.par_iter())
+                    .enumerate()
+                    .with_min_len(256)
+                    .for_each(|(m, (out, &(_, f)))| *out = this.open_node_populations(b, m, f));
             }
         }
+        let mut k = 0;
+        for bi in 0..self.open.len() {
+            for m in 0..self.open[bi].nodes.len() {
+                let b = self.open[bi].nodes[m].0;
+                self.set_populations(b, &fb[k]);
+                k += 1;
+            }
+        }
+        self.open_scratch = fb;
+    }
+
+    /// Non-equilibrium extrapolation at node `m` of open boundary `b`
+    /// (inward neighbour `f`): the boundary node's pre-collision
+    /// populations $f^{eq}(\rho_b, \mathbf u_b) + f_f - f^{eq}(\rho_f, \mathbf u_f)$.
+    fn open_node_populations(&self, b: &OpenBoundary, m: usize, f: usize) -> [f64; Q] {
+        let force = self.force_lattice(f);
+        let pf = self.populations(f);
+        let (rho_f, u_f) = collision::moments(&pf, force);
+        let (rho_b, u_b) = match &b.kind {
+            OpenKind::Velocity { profile, scale } => (rho_f, profile[m].map(|v| v * scale)),
+            OpenKind::Pressure { pressure } => (1.0 + pressure / CS2, u_f),
+        };
+        let mut eq_f = [0.0; Q];
+        let mut eq_b = [0.0; Q];
+        collision::equilibrium(rho_f, u_f, &mut eq_f);
+        collision::equilibrium(rho_b, u_b, &mut eq_b);
+        let mut fb = [0.0; Q];
+        for i in 0..Q {
+            fb[i] = eq_b[i] + pf[i] - eq_f[i];
+        }
+        fb
     }
 
     /// Local $\tau = 3(\nu + \nu_t) + 1/2$ as the next step will use it.
