@@ -28,7 +28,6 @@
 use crate::delta::{Kernel, MAX_SUPPORT};
 use crate::error::CouplingError;
 use crate::grid::Grid;
-use lbm::kernel::Simd;
 use rayon::prelude::*;
 
 /// The smallest fluid share $W_k$ of a kernel for its marker to take part in
@@ -329,7 +328,7 @@ impl Stencils {
                 if keep && cache.0 == here {
                     *mask = cache.1;
                 } else {
-                    *mask = fluid_mask_at::<SUP>(grid, nodes, &is_solid);
+                    *mask = fluid_mask_at::<SUP>(grid, nodes, weights, &is_solid);
                     *cache = (here, *mask);
                 }
                 let fluid_weight = masked_kernel_weight::<SUP>(weights, *mask);
@@ -379,7 +378,6 @@ impl Stencils {
     ) {
         let field = &field[..grid.nodes()];
         let len = self.len();
-        let simd = Simd::detect();
         out[..len]
             .par_iter_mut()
             .zip(self.nodes.par_iter())
@@ -391,18 +389,7 @@ impl Stencils {
                 // a kernel on fluid nodes only has m = 1 everywhere: its
                 // rows of consecutive nodes take the factored sum
                 if mask == fluid_mask_full::<SUP>() && rows_are_contiguous::<SUP>(nodes) {
-                    *o = match simd {
-                        // SAFETY: the instruction set was detected on this CPU
-                        #[cfg(target_arch = "x86_64")]
-                        Simd::Avx512 => unsafe {
-                            interpolate_rows_avx512::<SUP, W>(grid, nodes, weights, inv, field)
-                        },
-                        #[cfg(target_arch = "x86_64")]
-                        Simd::Avx2 => unsafe {
-                            interpolate_rows_avx2::<SUP, W>(grid, nodes, weights, inv, field)
-                        },
-                        _ => interpolate_rows::<SUP, W>(grid, nodes, weights, inv, field),
-                    };
+                    *o = interpolate_rows::<SUP, W>(grid, nodes, weights, inv, field);
                     return;
                 }
                 let mut acc = [0.0; 3];
@@ -412,7 +399,7 @@ impl Stencils {
                     acc[1] += wt * u[1];
                     acc[2] += wt * u[2];
                 };
-                for_each_weighted_node::<SUP, false>(grid, nodes, weights, inv, mask, visit);
+                for_each_weighted_node::<SUP>(grid, nodes, weights, inv, mask, visit);
                 *o = acc;
             });
     }
@@ -632,7 +619,8 @@ fn rows_are_contiguous<const SUP: usize>(nodes: &[[u32; MAX_SUPPORT]; 3]) -> boo
 /// $$U_k^i = \sum_a \phi_x(a) \sum_{b,c} s_{bc}\,u^i(x_0 + a, y_b, z_c).$$
 /// The inner sum runs over the 16 rows, each row's `W` = 3 `SUP` values
 /// (`SUP` nodes, three components) at once: one multiply-add per value
-/// and no per-node weight, which the compiler keeps in vector registers.
+/// and no per-node weight. (An AVX-512 build of it was no faster: the
+/// loads wait on the caches, not the arithmetic.)
 #[inline(always)]
 fn interpolate_rows<const SUP: usize, const W: usize>(
     grid: &Grid,
@@ -667,52 +655,21 @@ fn interpolate_rows<const SUP: usize, const W: usize>(
     u
 }
 
-/// [`interpolate_rows`] compiled for AVX-512 (no fused multiply-add:
-/// the same bits as the portable build).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn interpolate_rows_avx512<const SUP: usize, const W: usize>(
-    grid: &Grid,
-    nodes: &[[u32; MAX_SUPPORT]; 3],
-    weights: &[[f64; MAX_SUPPORT]; 3],
-    scale: f64,
-    field: &[[f64; 3]],
-) -> [f64; 3] {
-    interpolate_rows::<SUP, W>(grid, nodes, weights, scale, field)
-}
-
-/// [`interpolate_rows`] compiled for AVX2 (the same bits).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn interpolate_rows_avx2<const SUP: usize, const W: usize>(
-    grid: &Grid,
-    nodes: &[[u32; MAX_SUPPORT]; 3],
-    weights: &[[f64; MAX_SUPPORT]; 3],
-    scale: f64,
-    field: &[[f64; 3]],
-) -> [f64; 3] {
-    interpolate_rows::<SUP, W>(grid, nodes, weights, scale, field)
-}
-
 /// The fluid mask of a support (bit [`slot_bit`] set where `is_solid` is
 /// false).
 #[inline(always)]
 fn fluid_mask_at<const SUP: usize>(
     grid: &Grid,
     nodes: &[[u32; MAX_SUPPORT]; 3],
+    weights: &[[f64; MAX_SUPPORT]; 3],
     is_solid: &impl Fn(usize) -> bool,
 ) -> u64 {
     let mut mask = 0;
-    for c in 0..SUP {
-        for b in 0..SUP {
-            let row = grid.dims[0] * (nodes[1][b] as usize + grid.dims[1] * nodes[2][c] as usize);
-            for (a, &x) in nodes[0][..SUP].iter().enumerate() {
-                if !is_solid(row + x as usize) {
-                    mask |= 1 << slot_bit(a, b, c);
-                }
-            }
+    for_each_weighted_node::<SUP>(grid, nodes, weights, 1.0, ALL_FLUID, |i, bit, _| {
+        if !is_solid(i) {
+            mask |= 1 << bit;
         }
-    }
+    });
     mask
 }
 
@@ -766,15 +723,13 @@ const fn fluid_mask_full<const SUP: usize>() -> u64 {
 /// (`nodes`, `weights` per axis, `SUP` slots each), with its slot's bit in
 /// the fluid mask and its weight
 /// $w = \phi(s_x - i)\,[\phi(s_y - j)\,\phi(s_z - k)\,\sigma]\,m$, $\sigma$ =
-/// `scale` ($1/W_k$ for interpolation, 1 for the kernel weight itself) and
-/// $m$ the node's fluid share from `mask`. With `ALL_FLUID` the mask is not
-/// read ($m = 1$: the marker's mask is [`fluid_mask_full`], or the caller is
-/// building the mask). A support row of consecutive $x$ nodes is addressed
-/// from its first node. The one loop behind interpolation and the fluid
-/// restriction (spreading runs the same loop a plane at a time,
-/// [`Stencils::spread_plane`]).
+/// `scale` ($1/W_k$ for interpolation) and $m$ the node's fluid share from
+/// `mask`. A support row of consecutive $x$ nodes is addressed from its
+/// first node. The one loop over a support's nodes behind the general
+/// interpolation and the reading of the fluid mask (spreading runs the same
+/// loop a plane at a time, [`Stencils::spread_plane`]).
 #[inline(always)]
-fn for_each_weighted_node<const SUP: usize, const ALL_FLUID: bool>(
+fn for_each_weighted_node<const SUP: usize>(
     grid: &Grid,
     nodes: &[[u32; MAX_SUPPORT]; 3],
     weights: &[[f64; MAX_SUPPORT]; 3],
@@ -783,7 +738,7 @@ fn for_each_weighted_node<const SUP: usize, const ALL_FLUID: bool>(
     mut visit: impl FnMut(usize, u32, f64),
 ) {
     let x0 = nodes[0][0] as usize;
-    let contiguous = (0..SUP).all(|a| nodes[0][a] as usize == x0 + a);
+    let contiguous = rows_are_contiguous::<SUP>(nodes);
     for c in 0..SUP {
         for b in 0..SUP {
             let wyz = weights[1][b] * weights[2][c] * scale;
@@ -795,12 +750,7 @@ fn for_each_weighted_node<const SUP: usize, const ALL_FLUID: bool>(
                     row + nodes[0][a] as usize
                 };
                 let bit = slot_bit(a, b, c);
-                let w = weights[0][a] * wyz;
-                if ALL_FLUID {
-                    visit(i, bit, w);
-                } else {
-                    visit(i, bit, w * fluid_share(mask, bit));
-                }
+                visit(i, bit, weights[0][a] * wyz * fluid_share(mask, bit));
             }
         }
     }
@@ -1016,9 +966,16 @@ mod tests {
                     }
                     let mut reached = std::collections::BTreeSet::new();
                     for (nodes, weights) in st.nodes.iter().zip(&st.weights) {
-                        for_each_weighted_node::<4, true>(&g, nodes, weights, 1.0, 0, |i, _, _| {
-                            reached.insert(i);
-                        });
+                        for_each_weighted_node::<4>(
+                            &g,
+                            nodes,
+                            weights,
+                            1.0,
+                            ALL_FLUID,
+                            |i, _, _| {
+                                reached.insert(i);
+                            },
+                        );
                     }
                     assert_eq!(reached, distinct);
                     let mut f = vec![0.0; 3 * n];
