@@ -34,8 +34,14 @@
 //!   of a periodic row (the one lane that wraps around is moved in or out
 //!   alone);
 //! - solid cells are skipped;
-//! - every other fluid cell goes through [`Sweep::cell`], with per-link wall
-//!   checks.
+//! - runs of the other fluid cells (next to a solid node, or on a
+//!   non-periodic face) go through [`Sweep::wall_chunk`], the per-link path,
+//!   in bundles of `f64` lanes (8 per AVX-512 register, 4 per AVX2 register,
+//!   one on the portable path): vector loads and stores as in the bulk, with
+//!   the links to solid nodes bounced lane by lane and the WALE gradient
+//!   one-sided where a neighbour is missing (lane blends). Its bits are those
+//!   of a scalar loop over the cells (the tests keep that loop as the
+//!   reference).
 //!
 //! Both paths call the same [`collide`]. The bundle is an AVX-512 or AVX2
 //! register, or a single `f64` on the portable path ([`crate::lanes`]); in
@@ -48,10 +54,15 @@ use crate::collision::{Bgk, Operator, RecursiveRegularized, Relaxation, Trt, col
 #[cfg(doc)]
 use crate::lanes::F32Lanes;
 use crate::lanes::{Bundle, Lanes};
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::{F64x4, F64x8};
 use crate::lattice::{C, CF, OPP, Q, W};
 use crate::real::{Num, Storage};
-use crate::wale::{derivative, relaxation_rate, relaxation_rate_wale};
+#[cfg(test)]
+use crate::wale::derivative;
+use crate::wale::{relaxation_rate, relaxation_rate_wale};
 use rayon::prelude::*;
+use std::mem::MaybeUninit;
 
 /// Cell kinds in the flag field.
 pub mod kind {
@@ -104,6 +115,21 @@ fn wrap(v: isize, n: usize) -> usize {
     }
 }
 
+/// The population streaming into a fluid cell along `i` from a solid node
+/// moving at `uw`, given the cell's own post-collision population `out` in
+/// the opposite direction: half-way bounce-back with Ladd's moving-wall term.
+#[inline(always)]
+fn bounce_in(out: f64, i: usize, uw: [f64; 3]) -> f64 {
+    out + 6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2])
+}
+
+/// The population bounced back into the cell by a solid node moving at
+/// `uw` that the post-collision population `f` along `i` runs into.
+#[inline(always)]
+fn bounce_out(f: f64, i: usize, uw: [f64; 3]) -> f64 {
+    f - 6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2])
+}
+
 /// Row offset of direction i in the 3 x 3 table of (dy, dz) row bases.
 const fn row_slot(i: usize) -> usize {
     ((C[i][1] + 1) + 3 * (C[i][2] + 1)) as usize
@@ -118,8 +144,9 @@ macro_rules! each_direction {
 pub(crate) use each_direction;
 
 impl<T: Storage> Sweep<T> {
-    /// Update one x-row `(y, z)` with bundles `V`; momentum exchanged with
-    /// walls is added to `acc`.
+    /// Update one x-row `(y, z)`: bulk cells in bundles `V`, the others in
+    /// bundles `E` of `f64` lanes ([`Sweep::wall_chunk`]); momentum
+    /// exchanged with walls is added to `acc`.
     ///
     /// # Safety
     /// The pointers must be valid for the sizes in `self`, and no other
@@ -127,6 +154,7 @@ impl<T: Storage> Sweep<T> {
     #[inline(always)]
     pub unsafe fn row<
         V: Bundle,
+        E: Bundle,
         R: Relaxation,
         const ODD: bool,
         const LES: bool,
@@ -168,8 +196,13 @@ impl<T: Storage> Sweep<T> {
             } else if unsafe { *self.kind.add(row0 + x) } == kind::SOLID {
                 x += unsafe { self.run_of(row0 + x, room, kind::SOLID) };
             } else {
-                unsafe { self.cell::<R, ODD, LES, FORCE>(op, &bases, x, [x, y, z], acc) };
-                x += 1;
+                // a run of cells with per-link checks, as one bundle of `E`
+                let k = unsafe { self.run_of(row0 + x, room.min(E::LANES), kind::EDGE) };
+                debug_assert!(k > 0);
+                unsafe {
+                    self.wall_chunk::<E, R, ODD, LES, FORCE>(op, &bases, (x, k), [y, z], acc)
+                };
+                x += k;
             }
         }
     }
@@ -199,6 +232,7 @@ impl<T: Storage> Sweep<T> {
         most
     }
 
+    #[cfg(test)]
     #[inline(always)]
     fn force_at<N: Num>(&self, get: impl Fn(usize) -> N) -> [N; 3] {
         let mut f = [N::splat(0.0); 3];
@@ -378,6 +412,7 @@ impl<T: Storage> Sweep<T> {
         }
     }
 
+    #[cfg(test)]
     #[inline(always)]
     fn neighbour(&self, bases: &[usize; 9], x: usize, i: usize) -> usize {
         bases[row_slot(i)] + wrap(x as isize + C[i][0] as isize, self.dims[0])
@@ -385,6 +420,7 @@ impl<T: Storage> Sweep<T> {
 
     /// Whether the neighbour of `ijk` one step along `axis` in `sign` is a
     /// usable fluid node for a finite difference.
+    #[cfg(test)]
     #[inline(always)]
     fn gradient_neighbour(&self, ijk: [usize; 3], axis: usize, sign: isize) -> Option<usize> {
         let mut p = ijk;
@@ -398,7 +434,267 @@ impl<T: Storage> Sweep<T> {
         (unsafe { *self.kind.add(c) } != kind::SOLID).then_some(c)
     }
 
-    /// One fluid cell with per-link wall checks.
+    /// The cells `x0 - 1 ..= x0 + k` of the row at `base` (wrapped in x)
+    /// that are solid, as bits: bit `l + 1` for cell `x0 + l`. The lanes of
+    /// a bundle whose neighbour at x shift `s` is solid are then
+    /// `(bits >> (1 + s)) & lanes`. Sixteen kind bytes per compare where the
+    /// cells do not wrap (`k <= 14`).
+    #[inline(always)]
+    unsafe fn solid_cells_around(&self, base: usize, (x0, k): (usize, usize)) -> u32 {
+        let nx = self.dims[0];
+        #[cfg(target_arch = "x86_64")]
+        if x0 >= 1 && x0 + k < nx && base + x0 + 15 <= self.n && k <= 14 {
+            use std::arch::x86_64::*;
+            // SAFETY: the 16 bytes from base + x0 - 1 lie in the kind array
+            // (checked); SSE2 is part of x86_64
+            let zero = unsafe {
+                let v = _mm_loadu_si128(self.kind.add(base + x0 - 1).cast());
+                _mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8(kind::SOLID as i8))) as u32
+            };
+            return zero & ((1u32 << (k + 2)) - 1);
+        }
+        let mut bits = 0u32;
+        for l in 0..k + 2 {
+            let x = wrap(x0 as isize + l as isize - 1, nx);
+            if unsafe { *self.kind.add(base + x) } == kind::SOLID {
+                bits |= 1 << l;
+            }
+        }
+        bits
+    }
+
+    /// `k` consecutive cells from `x0` of the row `(y, z)` that are neither
+    /// bulk nor solid, in one bundle `E` of `f64` lanes: the per-link path.
+    ///
+    /// Each lane does what [`Sweep::cell`] does for its cell, with the same
+    /// operations in the same order, so the bits are those of the scalar
+    /// path: the odd step's links to solid nodes are bounced lane by lane
+    /// (the vector loads and stores of those links are replaced, or write
+    /// back the value that was there), and the WALE gradient is one-sided
+    /// where a neighbour is missing ([`derivative`], as lane blends). The
+    /// momentum given to the walls is summed cell by cell, reads before
+    /// writes, as in [`Sweep::cell`].
+    ///
+    /// # Safety
+    /// As [`Sweep::row`]; the cells must be fluid, `1 <= k <= E::LANES`.
+    #[inline(always)]
+    unsafe fn wall_chunk<
+        E: Bundle,
+        R: Relaxation,
+        const ODD: bool,
+        const LES: bool,
+        const FORCE: bool,
+    >(
+        &self,
+        op: &R,
+        bases: &[usize; 9],
+        (x0, k): (usize, usize),
+        [y, z]: [usize; 2],
+        acc: &mut ObstacleMomentum,
+    ) {
+        let (n, nx) = (self.n, self.dims[0]);
+        let here = bases[4] + x0;
+        let lanes = (1u32 << k) - 1;
+        // solid[d]: lanes whose neighbour x + c_d is solid (odd step only)
+        // around[r]: solid cells around the bundle in neighbour row r
+        let mut around = [0u32; 9];
+        if ODD || LES {
+            for (r, a) in around.iter_mut().enumerate() {
+                // the even step's gradient needs the axis rows only
+                if ODD || matches!(r, 1 | 3 | 4 | 5 | 7) {
+                    *a = unsafe { self.solid_cells_around(bases[r], (x0, k)) };
+                }
+            }
+        }
+        let solid_at = |d: usize| (around[row_slot(d)] >> (1 + C[d][0])) & lanes;
+        let mut solid = [0u32; Q];
+        if ODD {
+            for (d, m) in solid.iter_mut().enumerate().skip(1) {
+                *m = solid_at(d);
+            }
+        }
+        // bounced links: the momentum term and the obstacle of each, per
+        // direction and lane (written before read, at the bits of `solid`:
+        // left uninitialised), and per lane the directions bounced in the
+        // reads and the writes, for the sum in the scalar order after the
+        // writes
+        debug_assert!(E::LANES <= 8);
+        let mut p_in = [[MaybeUninit::<(f64, u8)>::uninit(); 8]; Q];
+        let mut p_out = [[MaybeUninit::<(f64, u8)>::uninit(); 8]; Q];
+        let mut read_dirs = [0u32; 8];
+        let mut write_dirs = [0u32; 8];
+        let mut f = [E::splat(0.0); Q];
+        each_direction!(i {
+            f[i] = if ODD {
+                let j = OPP[i];
+                let base = j * n + bases[row_slot(j)];
+                let v = unsafe { self.load_row::<E, T, true>(self.pops, base, (x0, k), C[j][0]) };
+                if solid[j] == 0 {
+                    v
+                } else {
+                    let mut bounce = [0.0f64; 8];
+                    let mut bounced = solid[j];
+                    while bounced != 0 {
+                        let l = bounced.trailing_zeros() as usize;
+                        bounced &= bounced - 1;
+                        let m = bases[row_slot(j)] + wrap((x0 + l) as isize + C[j][0] as isize, nx);
+                        let o = unsafe { *self.obstacle.add(m) };
+                        let out = unsafe { *self.pops.add(i * n + here + l) }.to_f64();
+                        let inn = bounce_in(out, i, self.wall_velocity[o as usize]);
+                        p_in[i][l].write((out + inn + 2.0 * W[i], o));
+                        read_dirs[l] |= 1 << i;
+                        bounce[l] = inn;
+                    }
+                    // SAFETY: 8 >= LANES values
+                    v.blend(unsafe { E::load(bounce.as_ptr()) }, solid[j])
+                }
+            } else {
+                unsafe { self.load_row::<E, T, true>(self.pops, i * n + bases[4], (x0, k), 0) }
+            };
+        });
+        let force = if FORCE {
+            let uf = self.uniform_force;
+            let mut force = [E::splat(uf[0]), E::splat(uf[1]), E::splat(uf[2])];
+            if !self.force_field.is_null() {
+                for (a, fa) in force.iter_mut().enumerate() {
+                    let at = a * n + bases[4];
+                    *fa +=
+                        unsafe { self.load_row::<E, f64, true>(self.force_field, at, (x0, k), 0) };
+                }
+            }
+            Some(force)
+        } else {
+            None
+        };
+        let omega = if LES {
+            // per axis: (neighbour row, x shift) of the minus and plus
+            // neighbours, and whether the row's own y or z lies on a
+            // non-periodic face
+            let [ny, nz] = [self.dims[1], self.dims[2]];
+            let axes = [
+                ((4, -1), (4, 1), false, false),
+                (
+                    (3, 0),
+                    (5, 0),
+                    y == 0 && !self.periodic[1],
+                    y + 1 == ny && !self.periodic[1],
+                ),
+                (
+                    (1, 0),
+                    (7, 0),
+                    z == 0 && !self.periodic[2],
+                    z + 1 == nz && !self.periodic[2],
+                ),
+            ];
+            let mut g = [[E::splat(0.0); 3]; 3];
+            for (b, &((rm, sm), (rp, sp), face_m, face_p)) in axes.iter().enumerate() {
+                let (bm, bp) = (bases[rm], bases[rp]);
+                // lanes whose minus / plus neighbour is missing
+                let side = |r: usize, s: i32, face: bool| {
+                    if face {
+                        lanes
+                    } else {
+                        (around[r] >> (1 + s)) & lanes
+                    }
+                };
+                let mut miss_m = side(rm, sm, face_m);
+                let mut miss_p = side(rp, sp, face_p);
+                if b == 0 && !self.periodic[0] {
+                    if x0 == 0 {
+                        miss_m |= 1;
+                    }
+                    if x0 + k == nx {
+                        miss_p |= 1 << (k - 1);
+                    }
+                }
+                for (a, row) in g.iter_mut().enumerate() {
+                    let c: E = unsafe {
+                        self.load_row::<E, T, true>(self.u_prev, a * n + bases[4], (x0, k), 0)
+                    };
+                    let um: E = unsafe {
+                        self.load_row::<E, T, true>(self.u_prev, a * n + bm, (x0, k), sm)
+                    };
+                    let up: E = unsafe {
+                        self.load_row::<E, T, true>(self.u_prev, a * n + bp, (x0, k), sp)
+                    };
+                    // derivative(): central, one-sided, or zero
+                    let central = E::splat(0.5) * (up - um);
+                    row[b] = central
+                        .blend(up - c, miss_m)
+                        .blend(c - um, miss_p)
+                        .blend(E::splat(0.0), miss_m & miss_p);
+                }
+            }
+            self.omega_wale(&g)
+        } else {
+            self.omega_molecular()
+        };
+        let (_, u) = collide(op, &mut f, force, omega);
+        each_direction!(i {
+            if ODD {
+                let base = i * n + bases[row_slot(i)];
+                if solid[i] == 0 {
+                    unsafe { self.store_row::<E, true>(base, (x0, k), C[i][0], f[i]) };
+                } else {
+                    // a bounced lane's neighbour slot is its own to write: it
+                    // keeps its value, and the bounce goes to the lane's own slot
+                    let mut fi = [0.0f64; 8];
+                    // SAFETY: 8 >= LANES values
+                    unsafe { f[i].store(fi.as_mut_ptr()) };
+                    let mut kept = fi;
+                    let mut bounced = solid[i];
+                    while bounced != 0 {
+                        let l = bounced.trailing_zeros() as usize;
+                        bounced &= bounced - 1;
+                        let m = bases[row_slot(i)] + wrap((x0 + l) as isize + C[i][0] as isize, nx);
+                        kept[l] = unsafe { *self.pops.add(i * n + m) }.to_f64();
+                        let o = unsafe { *self.obstacle.add(m) };
+                        let inn = bounce_out(fi[l], i, self.wall_velocity[o as usize]);
+                        p_out[i][l].write((fi[l] + inn + 2.0 * W[i], o));
+                        write_dirs[l] |= 1 << i;
+                        unsafe { *self.pops.add(OPP[i] * n + here + l) = T::from_f64(inn) };
+                    }
+                    let v = unsafe { E::load(kept.as_ptr()) };
+                    unsafe { self.store_row::<E, true>(base, (x0, k), C[i][0], v) };
+                }
+            } else {
+                unsafe { self.store_row::<E, true>(OPP[i] * n + bases[4], (x0, k), 0, f[i]) };
+            }
+        });
+        if ODD {
+            for l in 0..k {
+                let mut dirs = read_dirs[l];
+                while dirs != 0 {
+                    let i = dirs.trailing_zeros() as usize;
+                    dirs &= dirs - 1;
+                    // SAFETY: written in the reads with this bit
+                    let (p, o) = unsafe { p_in[i][l].assume_init() };
+                    for a in 0..3 {
+                        acc[o as usize][a] += p * CF[OPP[i]][a];
+                    }
+                }
+                let mut dirs = write_dirs[l];
+                while dirs != 0 {
+                    let i = dirs.trailing_zeros() as usize;
+                    dirs &= dirs - 1;
+                    // SAFETY: written in the writes with this bit
+                    let (p, o) = unsafe { p_out[i][l].assume_init() };
+                    for a in 0..3 {
+                        acc[o as usize][a] += p * CF[i][a];
+                    }
+                }
+            }
+        }
+        if LES {
+            for (a, &ua) in u.iter().enumerate() {
+                unsafe { ua.store_n(self.u_next.add(a * n + here), k) };
+            }
+        }
+    }
+
+    /// One fluid cell with per-link wall checks: the scalar reference of
+    /// [`Sweep::wall_chunk`] (tests).
+    #[cfg(test)]
     #[inline(always)]
     unsafe fn cell<R: Relaxation, const ODD: bool, const LES: bool, const FORCE: bool>(
         &self,
@@ -419,8 +715,7 @@ impl<T: Storage> Sweep<T> {
                     let o = unsafe { *self.obstacle.add(m) } as usize;
                     let uw = self.wall_velocity[o];
                     let out = unsafe { *self.pops.add(i * n + here) }.to_f64();
-                    let inn =
-                        out + 6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]);
+                    let inn = bounce_in(out, i, uw);
                     let p = out + inn + 2.0 * W[i];
                     for a in 0..3 {
                         acc[o][a] += p * CF[j][a];
@@ -456,8 +751,7 @@ impl<T: Storage> Sweep<T> {
                 if unsafe { *self.kind.add(m) } == kind::SOLID {
                     let o = unsafe { *self.obstacle.add(m) } as usize;
                     let uw = self.wall_velocity[o];
-                    let inn = f[i]
-                        - 6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]);
+                    let inn = bounce_out(f[i], i, uw);
                     let p = f[i] + inn + 2.0 * W[i];
                     for a in 0..3 {
                         acc[o][a] += p * CF[i][a];
@@ -488,6 +782,7 @@ impl<T: Storage> Sweep<T> {
 unsafe fn row_avx2<
     T: Storage,
     V: Bundle,
+    E: Bundle,
     R: Relaxation,
     const ODD: bool,
     const LES: bool,
@@ -498,7 +793,7 @@ unsafe fn row_avx2<
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<V, R, ODD, LES, FORCE>(op, row, acc) }
+    unsafe { s.row::<V, E, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
 /// The row update compiled for AVX-512, with bundles `V` of
@@ -511,6 +806,7 @@ unsafe fn row_avx2<
 unsafe fn row_avx512<
     T: Storage,
     V: Bundle,
+    E: Bundle,
     R: Relaxation,
     const ODD: bool,
     const LES: bool,
@@ -521,7 +817,7 @@ unsafe fn row_avx512<
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<V, R, ODD, LES, FORCE>(op, row, acc) }
+    unsafe { s.row::<V, E, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
 /// The row update of the portable path (single-cell bundles, `f64` or `f32`).
@@ -531,6 +827,7 @@ unsafe fn row_avx512<
 unsafe fn row_portable<
     T: Storage,
     V: Bundle,
+    E: Bundle,
     R: Relaxation,
     const ODD: bool,
     const LES: bool,
@@ -541,7 +838,7 @@ unsafe fn row_portable<
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<V, R, ODD, LES, FORCE>(op, row, acc) }
+    unsafe { s.row::<V, E, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
 /// Instruction set the sweep uses.
@@ -652,11 +949,15 @@ fn sweep_rows<
                 match simd {
                     #[cfg(target_arch = "x86_64")]
                     Simd::Avx512 => {
-                        row_avx512::<T, L::Avx512, R, ODD, LES, FORCE>(s, &op, row, &mut acc)
+                        row_avx512::<T, L::Avx512, F64x8, R, ODD, LES, FORCE>(s, &op, row, &mut acc)
                     }
                     #[cfg(target_arch = "x86_64")]
-                    Simd::Avx2 => row_avx2::<T, L::Avx2, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
-                    _ => row_portable::<T, L::Portable, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
+                    Simd::Avx2 => {
+                        row_avx2::<T, L::Avx2, F64x4, R, ODD, LES, FORCE>(s, &op, row, &mut acc)
+                    }
+                    _ => row_portable::<T, L::Portable, f64, R, ODD, LES, FORCE>(
+                        s, &op, row, &mut acc,
+                    ),
                 }
             }
             acc
@@ -878,6 +1179,206 @@ mod tests {
                         if les {
                             for (k, (a, b)) in got.1.iter().zip(&want.1).enumerate() {
                                 assert_eq!(a.to_bits(), b.to_bits(), "{what} {simd:?}: u {k}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The scalar per-link path over every fluid cell, rows in order: the
+    /// reference of the bundled wall path.
+    fn reference_rows<
+        T: Storage,
+        R: Relaxation,
+        const ODD: bool,
+        const LES: bool,
+        const FORCE: bool,
+    >(
+        s: &Sweep<T>,
+        op: &R,
+    ) -> ObstacleMomentum {
+        let [nx, ny, nz] = s.dims;
+        let mut acc = [[0.0; 3]; MAX_OBSTACLES];
+        for row in 0..ny * nz {
+            let (y, z) = (row % ny, row / ny);
+            let mut bases = [0usize; 9];
+            for dz in -1..=1isize {
+                for dy in -1..=1isize {
+                    let yy = wrap(y as isize + dy, ny);
+                    let zz = wrap(z as isize + dz, nz);
+                    bases[((dy + 1) + 3 * (dz + 1)) as usize] = nx * (yy + ny * zz);
+                }
+            }
+            for x in 0..nx {
+                if unsafe { *s.kind.add(bases[4] + x) } != kind::SOLID {
+                    unsafe { s.cell::<R, ODD, LES, FORCE>(op, &bases, x, [x, y, z], &mut acc) };
+                }
+            }
+        }
+        acc
+    }
+
+    fn reference_sweep<T: Storage>(
+        s: &Sweep<T>,
+        op: Operator,
+        odd: bool,
+        les: bool,
+        force: bool,
+    ) -> ObstacleMomentum {
+        fn with<T: Storage, R: Relaxation>(
+            s: &Sweep<T>,
+            op: &R,
+            odd: bool,
+            les: bool,
+            force: bool,
+        ) -> ObstacleMomentum {
+            match (odd, les, force) {
+                (false, false, false) => reference_rows::<T, R, false, false, false>(s, op),
+                (false, false, true) => reference_rows::<T, R, false, false, true>(s, op),
+                (false, true, false) => reference_rows::<T, R, false, true, false>(s, op),
+                (false, true, true) => reference_rows::<T, R, false, true, true>(s, op),
+                (true, false, false) => reference_rows::<T, R, true, false, false>(s, op),
+                (true, false, true) => reference_rows::<T, R, true, false, true>(s, op),
+                (true, true, false) => reference_rows::<T, R, true, true, false>(s, op),
+                (true, true, true) => reference_rows::<T, R, true, true, true>(s, op),
+            }
+        }
+        match op {
+            Operator::Bgk => with(s, &Bgk, odd, les, force),
+            Operator::Trt => with(s, &Trt::default(), odd, les, force),
+            Operator::RecursiveRegularized => with(s, &RecursiveRegularized, odd, les, force),
+        }
+    }
+
+    /// Cells next to walls and on non-periodic faces, in bundles of `f64`
+    /// lanes on every instruction set, against the scalar per-link path:
+    /// the same populations and WALE velocities bit for bit, and the same
+    /// wall momentum to round-off (summed per row in other groupings), with
+    /// solid cells of four obstacles moving at their own velocities, faces
+    /// open or periodic, rows that end in solid cells or wrap.
+    #[test]
+    fn wall_bundles_equal_the_scalar_per_link_path() {
+        let mut sets = vec![Simd::Portable];
+        sets.extend(vector_sets());
+        let cases: [([usize; 3], [bool; 3]); 4] = [
+            ([19, 5, 4], [false, true, false]),
+            ([8, 4, 3], [true, false, true]),
+            ([16, 3, 5], [false, false, false]),
+            ([21, 4, 4], [true, true, true]),
+        ];
+        for (dims, periodic) in cases {
+            let [nx, ny, nz] = dims;
+            let n = nx * ny * nz;
+            let state = random_state(n, 7 + nx as u64);
+            let mut h = 0x2545f4914f6cdd1du64 ^ n as u64;
+            let mut next = move || {
+                h ^= h << 13;
+                h ^= h >> 7;
+                h ^= h << 17;
+                h
+            };
+            // a plate over two thirds of a z plane (long runs of wall cells
+            // above and below it) and one cell in 40 solid, in four obstacles
+            let solid: Vec<bool> = (0..n)
+                .map(|c| (c / (nx * ny) == nz / 2 && c % nx < 2 * nx / 3) | (next() % 40 == 0))
+                .collect();
+            let obstacle: Vec<u8> = (0..n).map(|_| (next() % 4) as u8).collect();
+            let at = |x: isize, y: isize, z: isize| {
+                let w = |v: isize, d: usize| v.rem_euclid(d as isize) as usize;
+                w(x, nx) + nx * (w(y, ny) + ny * w(z, nz))
+            };
+            let kinds: Vec<u8> = (0..n)
+                .map(|c| {
+                    if solid[c] {
+                        return kind::SOLID;
+                    }
+                    let p = [c % nx, (c / nx) % ny, c / (nx * ny)];
+                    let on_face =
+                        (0..3).any(|a| !periodic[a] && (p[a] == 0 || p[a] + 1 == dims[a]));
+                    let walled = C.iter().any(|d| {
+                        solid[at(
+                            p[0] as isize + d[0] as isize,
+                            p[1] as isize + d[1] as isize,
+                            p[2] as isize + d[2] as isize,
+                        )]
+                    });
+                    if on_face || walled {
+                        kind::EDGE
+                    } else {
+                        kind::BULK
+                    }
+                })
+                .collect();
+            assert!(kinds.contains(&kind::BULK), "{dims:?}: some bulk cells");
+            let mut wall_velocity = [[0.0; 3]; MAX_OBSTACLES];
+            for (o, w) in wall_velocity.iter_mut().enumerate().take(4) {
+                *w = [0.01 * o as f64, -0.02 + 0.005 * o as f64, 0.015];
+            }
+            for op in Operator::ALL {
+                for (les, field, uniform) in LES_AND_FORCES {
+                    let run = |simd: Option<Simd>| {
+                        let mut pops = state.0.clone();
+                        let u_prev = state.1.clone();
+                        let mut u_next = vec![0.0f64; 3 * n];
+                        let mut momentum = Vec::new();
+                        for odd in [false, true] {
+                            let s = Sweep {
+                                pops: pops.as_mut_ptr(),
+                                n,
+                                dims,
+                                periodic,
+                                kind: kinds.as_ptr(),
+                                obstacle: obstacle.as_ptr(),
+                                wall_velocity,
+                                force_field: if field {
+                                    state.2.as_ptr()
+                                } else {
+                                    std::ptr::null()
+                                },
+                                uniform_force: if uniform {
+                                    [2e-5, -1e-5, 3e-5]
+                                } else {
+                                    [0.0; 3]
+                                },
+                                u_prev: u_prev.as_ptr(),
+                                u_next: u_next.as_mut_ptr(),
+                                nu: 0.01,
+                                cw_delta_sq: if les { 0.1 } else { 0.0 },
+                            };
+                            let force = field || uniform;
+                            momentum.push(match simd {
+                                Some(simd) => sweep::<f64, F64Lanes>(&s, op, odd, les, simd),
+                                None => reference_sweep(&s, op, odd, les, force),
+                            });
+                        }
+                        (pops, u_next, momentum)
+                    };
+                    let want = run(None);
+                    assert!(
+                        want.2[1].iter().flatten().any(|&v| v != 0.0),
+                        "the odd step exchanges momentum with the walls"
+                    );
+                    for &simd in &sets {
+                        let got = run(Some(simd));
+                        let what = format!(
+                            "{dims:?} {periodic:?} {op:?} les {les} force {field} {uniform} {simd:?}"
+                        );
+                        for (k, (a, b)) in got.0.iter().zip(&want.0).enumerate() {
+                            assert_eq!(a.to_bits(), b.to_bits(), "{what}: slot {k}");
+                        }
+                        if les {
+                            for (k, (a, b)) in got.1.iter().zip(&want.1).enumerate() {
+                                assert_eq!(a.to_bits(), b.to_bits(), "{what}: u {k}");
+                            }
+                        }
+                        for (g, w) in got.2.iter().zip(&want.2) {
+                            for (a, b) in g.iter().flatten().zip(w.iter().flatten()) {
+                                assert!(
+                                    (a - b).abs() <= 1e-13 * (1.0 + b.abs()),
+                                    "{what}: momentum {a} vs {b}"
+                                );
                             }
                         }
                     }

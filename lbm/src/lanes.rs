@@ -65,6 +65,8 @@ pub trait Bundle: Num + Send + Sync + 'static {
     fn shift_down(self, e: f64) -> Self;
     /// Lane `l < LANES`.
     fn lane(self, l: usize) -> f64;
+    /// Lane `l` of `other` where bit `l` of `mask` is set, else of `self`.
+    fn blend(self, other: Self, mask: u32) -> Self;
     /// Lane `l` from `base[idx[l]]`, widened to `f64` (the sparse layout's
     /// neighbour reads).
     ///
@@ -114,6 +116,10 @@ impl Bundle for f64 {
     #[inline(always)]
     fn lane(self, _: usize) -> f64 {
         self
+    }
+    #[inline(always)]
+    fn blend(self, other: f64, mask: u32) -> f64 {
+        if mask & 1 != 0 { other } else { self }
     }
     #[inline(always)]
     unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> f64 {
@@ -201,6 +207,10 @@ impl Bundle for f32 {
     #[inline(always)]
     fn lane(self, _: usize) -> f64 {
         self as f64
+    }
+    #[inline(always)]
+    fn blend(self, other: f32, mask: u32) -> f32 {
+        if mask & 1 != 0 { other } else { self }
     }
     #[inline(always)]
     unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> f32 {
@@ -477,6 +487,17 @@ mod x86 {
             lane_of(self, l)
         }
         #[inline(always)]
+        fn blend(self, other: F64x4, mask: u32) -> F64x4 {
+            unsafe {
+                let bits = _mm256_setr_epi64x(1, 2, 4, 8);
+                let on = _mm256_cmpeq_epi64(
+                    _mm256_and_si256(_mm256_set1_epi64x(mask as i64), bits),
+                    bits,
+                );
+                F64x4(_mm256_blendv_pd(self.0, other.0, _mm256_castsi256_pd(on)))
+            }
+        }
+        #[inline(always)]
         unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> F64x4 {
             unsafe {
                 let i = _mm_loadu_si128(idx.cast());
@@ -575,6 +596,10 @@ mod x86 {
         #[inline(always)]
         fn lane(self, l: usize) -> f64 {
             lane_of(self, l)
+        }
+        #[inline(always)]
+        fn blend(self, other: F64x8, mask: u32) -> F64x8 {
+            unsafe { F64x8(_mm512_mask_blend_pd(mask as u8, self.0, other.0)) }
         }
         #[inline(always)]
         unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> F64x8 {
@@ -746,6 +771,17 @@ mod x86 {
             lane_of(self, l)
         }
         #[inline(always)]
+        fn blend(self, other: F32x8, mask: u32) -> F32x8 {
+            unsafe {
+                let bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+                let on = _mm256_cmpeq_epi32(
+                    _mm256_and_si256(_mm256_set1_epi32(mask as i32), bits),
+                    bits,
+                );
+                F32x8(_mm256_blendv_ps(self.0, other.0, _mm256_castsi256_ps(on)))
+            }
+        }
+        #[inline(always)]
         unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> F32x8 {
             unsafe { gather_f32(base, idx) }
         }
@@ -864,6 +900,10 @@ mod x86 {
         #[inline(always)]
         fn lane(self, l: usize) -> f64 {
             lane_of(self, l)
+        }
+        #[inline(always)]
+        fn blend(self, other: F32x16, mask: u32) -> F32x16 {
+            unsafe { F32x16(_mm512_mask_blend_ps(mask as u16, self.0, other.0)) }
         }
         #[inline(always)]
         unsafe fn gather<T: Storage>(base: *const T, idx: *const i32) -> F32x16 {
