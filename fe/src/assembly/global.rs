@@ -31,6 +31,11 @@ pub struct Pattern {
     face_offsets: Vec<[u32; 16]>,
     /// Element ids per color.
     pub colors: Vec<Vec<u32>>,
+    /// Per node, its (element, local node) pairs in color order: the order
+    /// in which the colored scatter adds the elements' forces to it
+    /// (`incidence[incidence_ptr[n]..incidence_ptr[n + 1]]`).
+    incidence_ptr: Vec<u32>,
+    incidence: Vec<(u32, u8)>,
     /// Constrained flag per dof.
     pub constrained: Vec<bool>,
     /// Body-force nodal loads at lambda = 1 [N].
@@ -120,6 +125,21 @@ impl Pattern {
             color[e] = c as u32;
             colors[c].push(e as u32);
         }
+        let mut per_node: Vec<Vec<(u32, u8)>> = vec![Vec::new(); nn];
+        for c in &colors {
+            for &e in c {
+                for (a, &node) in mesh.elements[e as usize].iter().enumerate() {
+                    per_node[node].push((e, a as u8));
+                }
+            }
+        }
+        let mut incidence_ptr = Vec::with_capacity(nn + 1);
+        incidence_ptr.push(0u32);
+        let mut incidence = Vec::with_capacity(8 * mesh.elements.len());
+        for l in &per_node {
+            incidence.extend_from_slice(l);
+            incidence_ptr.push(incidence.len() as u32);
+        }
         let mut constrained = vec![false; n];
         for &(d, _) in &model.prescribed {
             constrained[d] = true;
@@ -149,6 +169,8 @@ impl Pattern {
             elem_offsets,
             face_offsets,
             colors,
+            incidence_ptr,
+            incidence,
             constrained,
             body_load,
         }
@@ -174,6 +196,8 @@ impl Pattern {
             elem_offsets: Vec::new(),
             face_offsets: Vec::new(),
             colors: Vec::new(),
+            incidence_ptr: vec![0; n / 3 + 1],
+            incidence: Vec::new(),
             constrained: vec![false; n],
             body_load: vec![0.0; n],
         }
@@ -239,6 +263,7 @@ pub fn assemble<const TANGENT: bool>(
         values,
         residual,
         None,
+        None,
     )
 }
 
@@ -269,6 +294,9 @@ pub struct Extras<'a> {
 
 /// [`assemble`] with multipliers, velocities, and the external force
 /// (pressure + body force, before constraints) written to `external` if given.
+/// With `element_forces` (scratch, one entry per element; residual only) the
+/// elements are evaluated in one parallel pass and gathered per node, with
+/// the same bits as the colored scatter.
 pub fn assemble_with<const TANGENT: bool>(
     model: &Model,
     pat: &Pattern,
@@ -276,6 +304,7 @@ pub fn assemble_with<const TANGENT: bool>(
     values: &mut [f64],
     residual: &mut [f64],
     mut external: Option<&mut [f64]>,
+    element_forces: Option<&mut Vec<[f64; 24]>>,
 ) -> Result<AssemblyTotals, StepFailure> {
     let (x, lambda) = (ex.x, ex.lambda);
     debug_assert!(ex.lift.is_none_or(|l| l.len() == pat.n));
@@ -291,104 +320,160 @@ pub fn assemble_with<const TANGENT: bool>(
     let vp = SyncPtr(values.as_mut_ptr());
     let mut energy = 0.0;
     let mut worst: Option<(usize, f64)> = None;
-    for color in &pat.colors {
-        let (e_sum, bad) = color
-            .par_iter()
-            .with_min_len(64)
-            .map(|&e| {
-                let e = e as usize;
-                let el = &mesh.elements[e];
-                let x0 = mesh.element_coords(e, &mesh.nodes);
-                let xc = mesh.element_coords(e, x);
-                let active = model.active_at(e, lambda);
-                let inp = ElementInput {
-                    reference: &x0,
-                    current: &xc,
-                    frames: &mesh.frames[e],
-                    material: model.material_of(e),
-                    active_tension: lambda * model.active_tension[e],
-                    active: active.as_ref(),
-                    pressure_multiplier: ex.multipliers.map_or(0.0, |m| m[e]),
-                    velocity: None,
-                    active_strain: None,
-                    reference_points: ex.reference_points.map(|r| &r[e]),
-                };
-                let fa_scaled: [[[f64; 3]; 3]; hex8::NQP];
-                let inp = if let Some(all) = &model.active_strain {
-                    fa_scaled = std::array::from_fn(|q| {
-                        std::array::from_fn(|i| {
-                            std::array::from_fn(|j| {
-                                let id = if i == j { 1.0 } else { 0.0 };
-                                id + lambda * (all[e][q][i][j] - id)
-                            })
-                        })
-                    });
-                    ElementInput {
-                        active_strain: Some(&fa_scaled),
-                        ..inp
+    // one element's internal force (and tangent): the element inputs at
+    // the current state, then the local evaluation
+    let element = |e: usize, f: &mut [f64; 24], k: &mut [[f64; 24]; 24]| {
+        let x0 = mesh.element_coords(e, &mesh.nodes);
+        let xc = mesh.element_coords(e, x);
+        let active = model.active_at(e, lambda);
+        let inp = ElementInput {
+            reference: &x0,
+            current: &xc,
+            frames: &mesh.frames[e],
+            material: model.material_of(e),
+            active_tension: lambda * model.active_tension[e],
+            active: active.as_ref(),
+            pressure_multiplier: ex.multipliers.map_or(0.0, |m| m[e]),
+            velocity: None,
+            active_strain: None,
+            reference_points: ex.reference_points.map(|r| &r[e]),
+        };
+        let fa_scaled: [[[f64; 3]; 3]; hex8::NQP];
+        let inp = if let Some(all) = &model.active_strain {
+            fa_scaled = std::array::from_fn(|q| {
+                std::array::from_fn(|i| {
+                    std::array::from_fn(|j| {
+                        let id = if i == j { 1.0 } else { 0.0 };
+                        id + lambda * (all[e][q][i][j] - id)
+                    })
+                })
+            });
+            ElementInput {
+                active_strain: Some(&fa_scaled),
+                ..inp
+            }
+        } else {
+            inp
+        };
+        let vel;
+        let inp = if let Some((v, b)) = ex.velocity {
+            vel = mesh.element_coords(e, v);
+            ElementInput {
+                velocity: Some((&vel, b)),
+                ..inp
+            }
+        } else {
+            inp
+        };
+        local::evaluate::<TANGENT>(&inp, f, k, None)
+    };
+    let lowest_bad = |a: (f64, Option<(usize, f64)>), b: (f64, Option<(usize, f64)>)| {
+        let bad = match (a.1, b.1) {
+            (Some(p), Some(q)) => Some(if p.0 <= q.0 { p } else { q }),
+            (p, q) => p.or(q),
+        };
+        (a.0 + b.0, bad)
+    };
+    match element_forces {
+        Some(forces) if !TANGENT => {
+            // every element in one parallel pass into its own slot, then
+            // each node gathers its elements' forces in color order: the
+            // sums of the colored scatter, bit for bit, with one parallel
+            // region instead of one per color (their start-up cost was a
+            // sixth of an explicit step of the 1,792-element LV)
+            forces.resize(mesh.elements.len(), [0.0; 24]);
+            let (e_sum, bad) = forces
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(64)
+                .map(|(e, f)| {
+                    let mut k = [[0.0; 24]; 24];
+                    let out = element(e, f, &mut k);
+                    if out.min_j.is_nan() || out.min_j <= 0.0 || !out.energy.is_finite() {
+                        (0.0, Some((e, out.min_j)))
+                    } else {
+                        (out.energy, None)
                     }
-                } else {
-                    inp
-                };
-                let vel;
-                let inp = if let Some((v, b)) = ex.velocity {
-                    vel = mesh.element_coords(e, v);
-                    ElementInput {
-                        velocity: Some((&vel, b)),
-                        ..inp
-                    }
-                } else {
-                    inp
-                };
-                let mut f = [0.0; 24];
-                let mut k = [[0.0; 24]; 24];
-                let out = local::evaluate::<TANGENT>(&inp, &mut f, &mut k, None);
-                if out.min_j.is_nan() || out.min_j <= 0.0 || !out.energy.is_finite() {
-                    return (0.0, Some((e, out.min_j)));
-                }
-                // SAFETY: elements of one color share no node, so no two
-                // threads write the same residual or matrix entry.
-                unsafe {
-                    let r = &rp;
-                    for a in 0..8 {
-                        for i in 0..3 {
-                            *r.0.add(3 * el[a] + i) += f[3 * a + i];
+                })
+                .reduce(|| (0.0, None), lowest_bad);
+            energy += e_sum;
+            worst = bad;
+            if worst.is_none() {
+                let forces = &*forces;
+                residual
+                    .par_chunks_mut(3)
+                    .enumerate()
+                    .with_min_len(64)
+                    .for_each(|(node, r)| {
+                        let (a, b) = (pat.incidence_ptr[node], pat.incidence_ptr[node + 1]);
+                        for &(e, l) in &pat.incidence[a as usize..b as usize] {
+                            let fe = &forces[e as usize];
+                            for i in 0..3 {
+                                r[i] += fe[3 * l as usize + i];
+                            }
                         }
-                    }
-                    if TANGENT {
-                        let v = &vp;
-                        let offs = &pat.elem_offsets[e];
-                        for b in 0..8 {
-                            for c in 0..3 {
-                                let base = pat.col_ptr[3 * el[b] + c] as usize;
-                                for a in 0..8 {
-                                    let p = base + offs[8 * a + b] as usize;
-                                    for rr in 0..3 {
-                                        *v.0.add(p + rr) += k[3 * a + rr][3 * b + c];
+                    });
+            }
+        }
+        _ => {
+            for color in &pat.colors {
+                let (e_sum, bad) = color
+                    .par_iter()
+                    .with_min_len(64)
+                    .map(|&e| {
+                        let e = e as usize;
+                        let el = &mesh.elements[e];
+                        let mut f = [0.0; 24];
+                        let mut k = [[0.0; 24]; 24];
+                        let out = element(e, &mut f, &mut k);
+                        if out.min_j.is_nan() || out.min_j <= 0.0 || !out.energy.is_finite() {
+                            return (0.0, Some((e, out.min_j)));
+                        }
+                        // SAFETY: elements of one color share no node, so no two
+                        // threads write the same residual or matrix entry.
+                        unsafe {
+                            let r = &rp;
+                            for a in 0..8 {
+                                for i in 0..3 {
+                                    *r.0.add(3 * el[a] + i) += f[3 * a + i];
+                                }
+                            }
+                            if TANGENT {
+                                let v = &vp;
+                                let offs = &pat.elem_offsets[e];
+                                for b in 0..8 {
+                                    for c in 0..3 {
+                                        let base = pat.col_ptr[3 * el[b] + c] as usize;
+                                        for a in 0..8 {
+                                            let p = base + offs[8 * a + b] as usize;
+                                            for rr in 0..3 {
+                                                *v.0.add(p + rr) += k[3 * a + rr][3 * b + c];
+                                            }
+                                        }
                                     }
                                 }
                             }
                         }
-                    }
+                        (out.energy, None)
+                    })
+                    .reduce(
+                        || (0.0, None),
+                        |a, b| {
+                            let bad = match (a.1, b.1) {
+                                (Some(p), Some(q)) => Some(if p.0 <= q.0 { p } else { q }),
+                                (p, q) => p.or(q),
+                            };
+                            (a.0 + b.0, bad)
+                        },
+                    );
+                energy += e_sum;
+                if let Some(b) = bad {
+                    worst = Some(match worst {
+                        Some(w) if w.0 <= b.0 => w,
+                        _ => b,
+                    });
                 }
-                (out.energy, None)
-            })
-            .reduce(
-                || (0.0, None),
-                |a, b| {
-                    let bad = match (a.1, b.1) {
-                        (Some(p), Some(q)) => Some(if p.0 <= q.0 { p } else { q }),
-                        (p, q) => p.or(q),
-                    };
-                    (a.0 + b.0, bad)
-                },
-            );
-        energy += e_sum;
-        if let Some(b) = bad {
-            worst = Some(match worst {
-                Some(w) if w.0 <= b.0 => w,
-                _ => b,
-            });
+            }
         }
     }
     if let Some((e, j)) = worst {
@@ -591,5 +676,82 @@ mod tests {
         assemble::<true>(&model, &pat, &x, 1.0, &mut v, &mut r).unwrap();
         let a = asymmetry(&pat, &v);
         assert!(a < 1e-12, "asymmetry {a}");
+    }
+
+    /// The one-pass assembly (per-element slots, gathered per node in
+    /// color order) gives the residual and the external force of the
+    /// colored scatter bit for bit, and the same first inverted element.
+    #[test]
+    fn one_pass_element_forces_equal_the_colored_scatter() {
+        let mesh = EllipsoidSpec::land2015(12, 6, 2).build().unwrap();
+        let mat = MaterialSpec::NeoHookeanAbaqus {
+            c10_pa: 5e3,
+            d1_per_pa: 1e-5,
+            density_kg_m3: 1e3,
+        };
+        let model = Model::new(
+            mesh,
+            vec![Part {
+                element_set: "all".into(),
+                material: mat,
+            }],
+            vec![Load::Pressure {
+                surface: "endo".into(),
+                pressure_pa: 2e3,
+            }],
+            vec![Constraint::fixed("base")],
+        )
+        .unwrap();
+        let pat = Pattern::new(&model);
+        assert!(pat.colors.len() > 1);
+        let deform = |p: &[f64; 3], s: f64| {
+            [
+                p[0] * (1.0 + 0.05 * s) + 1e-4 * p[2].sin(),
+                p[1] * (1.0 - 0.02 * s) + 2e-4,
+                p[2] * (1.0 + 0.02 * s) + 0.1 * s * p[0] * p[1] / 1e-2,
+            ]
+        };
+        let x: Vec<[f64; 3]> = model.mesh.nodes.iter().map(|p| deform(p, 1.0)).collect();
+        let v: Vec<[f64; 3]> = model.mesh.nodes.iter().map(|p| deform(p, 0.3)).collect();
+        let ex = Extras {
+            x: &x,
+            lambda: 0.7,
+            multipliers: None,
+            velocity: Some((&v, [0.06, 1.2])),
+            lift: None,
+            reference_points: None,
+        };
+        let run = |scratch: Option<&mut Vec<[f64; 24]>>| {
+            let (mut r, mut e) = (vec![0.0; pat.n], vec![0.0; pat.n]);
+            assemble_with::<false>(&model, &pat, &ex, &mut [], &mut r, Some(&mut e), scratch)
+                .unwrap();
+            (r, e)
+        };
+        let colored = run(None);
+        let mut scratch = Vec::new();
+        let one_pass = run(Some(&mut scratch));
+        assert_eq!(scratch.len(), model.mesh.elements.len());
+        for (a, b) in one_pass.0.iter().zip(&colored.0) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+        assert_eq!(one_pass.1, colored.1);
+        // an inverted element is found by both, the lowest id first
+        let mut bad = x.clone();
+        for &n in &model.mesh.elements[5] {
+            bad[n] = [0.0; 3];
+        }
+        for &n in &model.mesh.elements[40] {
+            bad[n] = [1.0, 0.0, 0.0];
+        }
+        let ex = Extras { x: &bad, ..ex };
+        let fail = |scratch: Option<&mut Vec<[f64; 24]>>| {
+            let mut r = vec![0.0; pat.n];
+            match assemble_with::<false>(&model, &pat, &ex, &mut [], &mut r, None, scratch) {
+                Err(StepFailure::InvertedElement { element, .. }) => element,
+                other => panic!("{other:?}"),
+            }
+        };
+        let first = fail(None);
+        assert_eq!(fail(Some(&mut scratch)), first);
     }
 }

@@ -468,7 +468,7 @@ pub fn evaluate<const TANGENT: bool>(
 
 /// Mixes the actuator phase of Gauss point `ap` into the matrix response
 /// `resp` (see the module docs) and returns $J_a$.
-#[inline]
+#[inline(always)]
 fn mix_active_point(
     ap: &ActivePoint,
     c: &[f64; 6],

@@ -31,7 +31,7 @@ pub struct Guccione {
 }
 
 impl Guccione {
-    #[inline]
+    #[inline(always)]
     pub(crate) fn bar_response(&self, cbar: &Voigt, tangent: bool) -> (f64, Voigt, Tangent) {
         // Voigt order 11(ff) 22(ss) 33(nn) 12(fs) 23(sn) 13(fn)
         let b = [self.b_f, self.b_t, self.b_t, self.b_fs, self.b_t, self.b_fs];

@@ -192,7 +192,7 @@ pub struct IsoResponse {
 
 impl IsoLaw {
     /// $\Psi_{iso}$, $\bar{\mathbf S}$ and (if `tangent`) $\bar{\mathbb C}$ at $\bar{\mathbf C}$.
-    #[inline]
+    #[inline(always)]
     fn bar_response(&self, cbar: &Voigt, tangent: bool) -> (f64, Voigt, Tangent) {
         match self {
             IsoLaw::NeoHookean(m) => m.bar_response(cbar, tangent),
@@ -202,7 +202,9 @@ impl IsoLaw {
 
     /// $\Psi_{iso}$, $\mathbf S_{iso}$, $\mathbb C_{iso}$ at the right Cauchy-Green tensor `c`
     /// (Voigt, tensor components) with $J = \det\mathbf F$ = `j` > 0.
-    #[inline]
+    // always inlined: with a constant `tangent` = false the 6 x 6 tangent
+    // is never built or copied (it was a tenth of an explicit FE step)
+    #[inline(always)]
     pub fn isochoric_response(&self, c: &Voigt, j: f64, tangent: bool) -> IsoResponse {
         let j23 = j.powf(-2.0 / 3.0);
         let cbar: Voigt = std::array::from_fn(|i| j23 * c[i]);

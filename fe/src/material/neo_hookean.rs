@@ -16,7 +16,7 @@ pub struct NeoHookean {
 }
 
 impl NeoHookean {
-    #[inline]
+    #[inline(always)]
     pub(crate) fn bar_response(&self, cbar: &Voigt, _tangent: bool) -> (f64, Voigt, Tangent) {
         let psi = self.c10 * (cbar[0] + cbar[1] + cbar[2] - 3.0);
         let t = 2.0 * self.c10;

@@ -132,6 +132,8 @@ pub struct ExplicitDynamics {
     residual: Vec<f64>,
     external: Vec<f64>,
     external_prev: Vec<f64>,
+    /// Per-element internal forces (scratch of the assembly).
+    element_forces: Vec<[f64; 24]>,
     coupling_nodes: Vec<usize>,
     coupling_faces: Vec<[usize; 4]>,
     /// Position of each face node in `coupling_nodes`.
@@ -285,6 +287,7 @@ impl ExplicitDynamics {
             residual: vec![0.0; n],
             external: vec![0.0; n],
             external_prev: vec![0.0; n],
+            element_forces: Vec::new(),
             coupling_nodes,
             coupling_faces,
             coupling_face_local,
@@ -355,6 +358,7 @@ impl ExplicitDynamics {
             &mut [],
             &mut self.residual,
             Some(&mut self.external),
+            Some(&mut self.element_forces),
         )?;
         self.strain_energy = tot.strain_energy;
         // coupling tractions -> nodal forces with the current lumped areas

@@ -702,6 +702,7 @@ impl StaticSolver {
                 &mut self.values,
                 &mut self.residual,
                 None,
+                None,
             )?;
             if let Some(w) = self.cavity.as_mut() {
                 w.add::<true>(model, &self.pat, x, &mut self.values, &mut self.residual);
@@ -809,6 +810,7 @@ impl StaticSolver {
                     &mut [],
                     &mut self.trial_residual,
                     None,
+                    None,
                 );
                 if let (Ok(_), Some(w)) = (&r, self.cavity.as_mut()) {
                     w.add::<false>(model, &self.pat, x_trial, &mut [], &mut self.trial_residual);
@@ -873,6 +875,7 @@ impl StaticSolver {
                     },
                     &mut [],
                     &mut self.trial_residual,
+                    None,
                     None,
                 )?;
                 return Ok((iter + 1, tot.strain_energy));
