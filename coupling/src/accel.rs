@@ -61,10 +61,19 @@ impl Aitken {
         })
     }
 
-    /// Forget the history (call at the start of each coupling step).
+    /// Forget the residual history (call at the start of each coupling
+    /// step). The first relaxation of the new step is the last one of the
+    /// step before, limited to $(0, \omega_0]$ (Küttler and Wall 2008;
+    /// $\omega_0$ where it falls outside): the dominant added-mass mode
+    /// changes little from one step to the next, so its Aitken estimate
+    /// carries over. Measured on the coarse systolic case: the last factor
+    /// of a step stays at 0.21-0.24 against $\omega_0 = 0.3$, and carrying it
+    /// took the coupling passes from 2.41 to 2.27 per step over the run.
     pub fn start_step(&mut self) {
         self.has_previous = false;
-        self.omega = self.omega0;
+        if !(self.omega > 0.0 && self.omega <= self.omega0) {
+            self.omega = self.omega0;
+        }
     }
 
     /// The last relaxation factor.
@@ -386,6 +395,30 @@ mod tests {
             eprintln!("density ratio {ratio}: IQN-ILS {k:?}");
             assert!(k.is_some_and(|k| k <= 10), "ratio {ratio}: {k:?}");
         }
+    }
+
+    /// One dominant added-mass mode (eigenvalues -2.9 .. -3.1: the best
+    /// relaxation is about 1/4): the second step starts from the first's
+    /// last factor and needs fewer passes; a last factor above omega_0 is not
+    /// carried.
+    #[test]
+    fn aitken_carries_its_last_factor_into_the_next_step() {
+        let p = Linear::new(10, 2.9, 3.1);
+        let mut aitken = Aitken::new(10, 0.5).unwrap();
+        let first = solve(&p, |x, xt| aitken.update(x, xt).unwrap()).unwrap();
+        let last = aitken.omega();
+        assert!((last - 0.25).abs() < 0.02, "last factor {last}");
+        aitken.start_step();
+        assert_eq!(aitken.omega(), last);
+        let second = solve(&p, |x, xt| aitken.update(x, xt).unwrap()).unwrap();
+        eprintln!("Aitken, one dominant mode: {first} then {second} iterations");
+        assert!(second < first, "{first} then {second}");
+        // a mild problem (eigenvalue -0.2: best factor 1/1.2 > omega_0)
+        let mild = Linear::new(10, 0.19, 0.21);
+        solve(&mild, |x, xt| aitken.update(x, xt).unwrap()).unwrap();
+        assert!(aitken.omega() > 0.5, "{}", aitken.omega());
+        aitken.start_step();
+        assert_eq!(aitken.omega(), 0.5);
     }
 
     #[test]
