@@ -319,6 +319,31 @@ impl<T: Storage> Sweep<T> {
         }
     }
 
+    /// The body force of the bundle's cells (uniform plus the per-cell
+    /// field), `None` without `FORCE`.
+    ///
+    /// # Safety
+    /// As [`Sweep::load_row`] on the row at `row0`.
+    #[inline(always)]
+    unsafe fn bundle_force<V: Bundle, const FORCE: bool, const EDGE: bool>(
+        &self,
+        row0: usize,
+        cells: (usize, usize),
+    ) -> Option<[V; 3]> {
+        if !FORCE {
+            return None;
+        }
+        let uf = self.uniform_force;
+        let mut force = [V::splat(uf[0]), V::splat(uf[1]), V::splat(uf[2])];
+        if !self.force_field.is_null() {
+            for (a, fa) in force.iter_mut().enumerate() {
+                let at = a * self.n + row0;
+                *fa += unsafe { self.load_row::<V, f64, EDGE>(self.force_field, at, cells, 0) };
+            }
+        }
+        Some(force)
+    }
+
     /// One bundle of `k` bulk cells starting at `x0` of the row; `EDGE` if it
     /// is partial (`k < LANES`) or touches either end of the row (x is then
     /// periodic).
@@ -353,20 +378,7 @@ impl<T: Storage> Sweep<T> {
                 unsafe { self.load_row::<V, T, EDGE>(self.pops, i * n + bases[4], (x0, k), 0) }
             };
         });
-        let force = if FORCE {
-            let uf = self.uniform_force;
-            let mut force = [V::splat(uf[0]), V::splat(uf[1]), V::splat(uf[2])];
-            if !self.force_field.is_null() {
-                for (a, fa) in force.iter_mut().enumerate() {
-                    let at = a * n + bases[4];
-                    *fa +=
-                        unsafe { self.load_row::<V, f64, EDGE>(self.force_field, at, (x0, k), 0) };
-                }
-            }
-            Some(force)
-        } else {
-            None
-        };
+        let force = unsafe { self.bundle_force::<V, FORCE, EDGE>(bases[4], (x0, k)) };
         let omega = if LES {
             // neighbours along x, y, z: (row base, x shift) of minus and plus
             let nb = [
@@ -412,7 +424,6 @@ impl<T: Storage> Sweep<T> {
         }
     }
 
-    #[cfg(test)]
     #[inline(always)]
     fn neighbour(&self, bases: &[usize; 9], x: usize, i: usize) -> usize {
         bases[row_slot(i)] + wrap(x as isize + C[i][0] as isize, self.dims[0])
@@ -537,7 +548,7 @@ impl<T: Storage> Sweep<T> {
                     while bounced != 0 {
                         let l = bounced.trailing_zeros() as usize;
                         bounced &= bounced - 1;
-                        let m = bases[row_slot(j)] + wrap((x0 + l) as isize + C[j][0] as isize, nx);
+                        let m = self.neighbour(bases, x0 + l, j);
                         let o = unsafe { *self.obstacle.add(m) };
                         let out = unsafe { *self.pops.add(i * n + here + l) }.to_f64();
                         let inn = bounce_in(out, i, self.wall_velocity[o as usize]);
@@ -552,20 +563,7 @@ impl<T: Storage> Sweep<T> {
                 unsafe { self.load_row::<E, T, true>(self.pops, i * n + bases[4], (x0, k), 0) }
             };
         });
-        let force = if FORCE {
-            let uf = self.uniform_force;
-            let mut force = [E::splat(uf[0]), E::splat(uf[1]), E::splat(uf[2])];
-            if !self.force_field.is_null() {
-                for (a, fa) in force.iter_mut().enumerate() {
-                    let at = a * n + bases[4];
-                    *fa +=
-                        unsafe { self.load_row::<E, f64, true>(self.force_field, at, (x0, k), 0) };
-                }
-            }
-            Some(force)
-        } else {
-            None
-        };
+        let force = unsafe { self.bundle_force::<E, FORCE, true>(bases[4], (x0, k)) };
         let omega = if LES {
             // per axis: (neighbour row, x shift) of the minus and plus
             // neighbours, and whether the row's own y or z lies on a
@@ -646,7 +644,7 @@ impl<T: Storage> Sweep<T> {
                     while bounced != 0 {
                         let l = bounced.trailing_zeros() as usize;
                         bounced &= bounced - 1;
-                        let m = bases[row_slot(i)] + wrap((x0 + l) as isize + C[i][0] as isize, nx);
+                        let m = self.neighbour(bases, x0 + l, i);
                         kept[l] = unsafe { *self.pops.add(i * n + m) }.to_f64();
                         let o = unsafe { *self.obstacle.add(m) };
                         let inn = bounce_out(fi[l], i, self.wall_velocity[o as usize]);

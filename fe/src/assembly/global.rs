@@ -456,16 +456,7 @@ pub fn assemble_with<const TANGENT: bool>(
                         }
                         (out.energy, None)
                     })
-                    .reduce(
-                        || (0.0, None),
-                        |a, b| {
-                            let bad = match (a.1, b.1) {
-                                (Some(p), Some(q)) => Some(if p.0 <= q.0 { p } else { q }),
-                                (p, q) => p.or(q),
-                            };
-                            (a.0 + b.0, bad)
-                        },
-                    );
+                    .reduce(|| (0.0, None), lowest_bad);
                 energy += e_sum;
                 if let Some(b) = bad {
                     worst = Some(match worst {
@@ -630,15 +621,15 @@ mod tests {
             / kmax
     }
 
-    #[test]
-    fn pressure_tangent_symmetric_when_surface_boundary_fixed() {
+    /// A coarse Land 2015 LV, neo-Hookean, 2 kPa on the endocardium, fixed base.
+    fn pressurised_lv() -> Model {
         let mesh = EllipsoidSpec::land2015(12, 6, 2).build().unwrap();
         let mat = MaterialSpec::NeoHookeanAbaqus {
             c10_pa: 5e3,
             d1_per_pa: 1e-5,
             density_kg_m3: 1e3,
         };
-        let model = Model::new(
+        Model::new(
             mesh,
             vec![Part {
                 element_set: "all".into(),
@@ -650,7 +641,12 @@ mod tests {
             }],
             vec![Constraint::fixed("base")],
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    #[test]
+    fn pressure_tangent_symmetric_when_surface_boundary_fixed() {
+        let model = pressurised_lv();
         let pat = Pattern::new(&model);
         // a deformed, non-symmetric state
         let x: Vec<[f64; 3]> = model
@@ -683,25 +679,7 @@ mod tests {
     /// colored scatter bit for bit, and the same first inverted element.
     #[test]
     fn one_pass_element_forces_equal_the_colored_scatter() {
-        let mesh = EllipsoidSpec::land2015(12, 6, 2).build().unwrap();
-        let mat = MaterialSpec::NeoHookeanAbaqus {
-            c10_pa: 5e3,
-            d1_per_pa: 1e-5,
-            density_kg_m3: 1e3,
-        };
-        let model = Model::new(
-            mesh,
-            vec![Part {
-                element_set: "all".into(),
-                material: mat,
-            }],
-            vec![Load::Pressure {
-                surface: "endo".into(),
-                pressure_pa: 2e3,
-            }],
-            vec![Constraint::fixed("base")],
-        )
-        .unwrap();
+        let model = pressurised_lv();
         let pat = Pattern::new(&model);
         assert!(pat.colors.len() > 1);
         let deform = |p: &[f64; 3], s: f64| {
