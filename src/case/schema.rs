@@ -590,6 +590,11 @@ pub struct Coupling {
     pub kernel: DeltaKernel,
     #[serde(default = "default_multi_direct")]
     pub multi_direct_iterations: i64,
+    /// Start each step's multi-direct forcing from the last step's marker
+    /// forces (projected on the surface mesh) instead of zero: one
+    /// iteration then leaves the slip of three from zero (default true).
+    #[serde(default = "default_true")]
+    pub forcing_warm_start: bool,
     #[serde(default)]
     pub acceleration: Acceleration,
     #[serde(default = "default_coupling_tol")]
@@ -611,7 +616,10 @@ pub enum ExteriorPressure {
 }
 
 fn default_multi_direct() -> i64 {
-    3
+    1
+}
+fn default_true() -> bool {
+    true
 }
 fn default_coupling_tol() -> f64 {
     1e-4

@@ -122,6 +122,7 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
             DeltaKernel::Roma3 => Kernel::Roma3,
         },
         forcing_iterations: cp.multi_direct_iterations.max(1) as usize,
+        forcing_warm_start: cp.forcing_warm_start,
         coupling: CouplingSettings {
             acceleration,
             tolerance: cp.interface_tolerance,

@@ -147,6 +147,7 @@ fn moving_wall_mass_problem(level: Level) -> anyhow::Result<Vec<Check>> {
     let setups: Vec<moving_wall_mass::ContractionSetup> = if level == Level::Full {
         vec![
             moving_wall_mass::ContractionSetup::quick(),
+            moving_wall_mass::ContractionSetup::quick_warm_started(),
             moving_wall_mass::ContractionSetup {
                 radius_cells: 18.0,
                 contraction_steps: 900,
@@ -154,22 +155,31 @@ fn moving_wall_mass_problem(level: Level) -> anyhow::Result<Vec<Check>> {
             },
         ]
     } else {
-        vec![moving_wall_mass::ContractionSetup::quick()]
+        vec![
+            moving_wall_mass::ContractionSetup::quick(),
+            moving_wall_mass::ContractionSetup::quick_warm_started(),
+        ]
     };
     let mut out = Vec::new();
     for s in setups {
         let r = moving_wall_mass::run(s)?;
         out.push(
             Check::new(
-                format!("ejected_volume_a{}h_ml", s.radius_cells),
+                format!(
+                    "ejected_volume_a{}h{}_ml",
+                    s.radius_cells,
+                    if s.warm_start { "_warm_started" } else { "" }
+                ),
                 "mL",
                 r.ejected_volume_m3 * 1e6,
                 r.displaced_volume_m3 * 1e6,
                 Tolerance::Relative { rel: 0.01 },
             )
             .with_note(format!(
-                "a = {} h, {} steps, {} markers, EDV {:.2} mL, peak outflow speed {:.4} (lattice)",
+                "a = {} h, {} forcing iteration(s){}, {} steps, {} markers, EDV {:.2} mL, peak outflow speed {:.4} (lattice)",
                 s.radius_cells,
+                s.forcing_iterations,
+                if s.warm_start { " warm-started" } else { "" },
                 r.steps,
                 r.markers,
                 r.initial_volume_m3 * 1e6,

@@ -151,6 +151,40 @@ impl MarkerSet {
             }
         }
     }
+
+    /// The lumped $L^2$ projection of marker forces $\mathbf F_k$ [N] on
+    /// piecewise-linear tractions of the surface mesh: vertex tractions
+    /// $\mathbf t_v = \sum_k \lambda_{k,v}\mathbf F_k / \sum_k \lambda_{k,v} A_k$ [Pa],
+    /// then $\mathbf F'_k = A_k \sum_v \lambda_{k,v}\,\mathbf t_v$. It keeps the
+    /// total force ($\sum_k \mathbf F'_k = \sum_k \mathbf F_k$) and the part of
+    /// the forces the surface mesh resolves, and drops the variation between
+    /// markers of one triangle. `vertex_load` and `vertex_area` are scratch
+    /// of one entry per vertex.
+    pub fn project_on_vertex_tractions(
+        &self,
+        triangles: &[[usize; 3]],
+        forces_n: &[[f64; 3]],
+        vertex_load: &mut [[f64; 3]],
+        vertex_area: &mut [f64],
+        out: &mut [[f64; 3]],
+    ) {
+        self.to_vertices(triangles, forces_n, vertex_load);
+        vertex_area.iter_mut().for_each(|a| *a = 0.0);
+        for k in 0..self.len() {
+            let tri = triangles[self.triangle[k]];
+            for i in 0..3 {
+                vertex_area[tri[i]] += self.barycentric[k][i] * self.area_m2[k];
+            }
+        }
+        for (t, &a) in vertex_load.iter_mut().zip(vertex_area.iter()) {
+            let inv = if a > 0.0 { 1.0 / a } else { 0.0 };
+            *t = t.map(|x| x * inv);
+        }
+        self.from_vertices(triangles, vertex_load, out);
+        for (o, &a) in out.iter_mut().zip(&self.area_m2) {
+            *o = o.map(|x| x * a);
+        }
+    }
 }
 
 #[inline]
@@ -191,6 +225,66 @@ mod tests {
         for p in &set.position_m {
             assert!(norm(*p) <= 0.02 + 1e-12);
         }
+    }
+
+    /// The projection on vertex tractions keeps a uniform traction and the
+    /// total force of any marker forces, and removes a pattern that
+    /// alternates between the markers of each triangle.
+    #[test]
+    fn projection_on_vertex_tractions_keeps_what_the_mesh_resolves() {
+        let (v, t) = uv_sphere([0.0; 3], 0.01, 6, 10);
+        let set = MarkerSet::from_surface(&v, &t, 1e-3).unwrap();
+        let (mut load, mut area) = (vec![[0.0; 3]; v.len()], vec![0.0; v.len()]);
+        let mut out = vec![[0.0; 3]; set.len()];
+        let traction = [120.0, -35.0, 8.0];
+        let uniform: Vec<[f64; 3]> = set
+            .area_m2
+            .iter()
+            .map(|&a| traction.map(|x| x * a))
+            .collect();
+        set.project_on_vertex_tractions(&t, &uniform, &mut load, &mut area, &mut out);
+        for (o, u) in out.iter().zip(&uniform) {
+            for a in 0..3 {
+                assert!((o[a] - u[a]).abs() <= 1e-12 * traction[a].abs().max(1.0) * 1e-2);
+            }
+        }
+        let any: Vec<[f64; 3]> = (0..set.len())
+            .map(|k| {
+                [
+                    (k as f64 * 0.7).cos(),
+                    1.0 + (k % 3) as f64,
+                    -(k as f64 * 0.11).sin(),
+                ]
+            })
+            .map(|f| f.map(|x| x * 1e-3))
+            .collect();
+        set.project_on_vertex_tractions(&t, &any, &mut load, &mut area, &mut out);
+        for a in 0..3 {
+            let before: f64 = any.iter().map(|f| f[a]).sum();
+            let after: f64 = out.iter().map(|f| f[a]).sum();
+            assert!((before - after).abs() < 1e-12, "{before} {after}");
+        }
+        // + and - on alternate markers of each triangle (an even count
+        // per triangle), a pattern at the marker scale
+        let mut first = vec![usize::MAX; t.len()];
+        let alternating: Vec<[f64; 3]> = (0..set.len())
+            .map(|k| {
+                let tri = set.triangle[k];
+                if first[tri] == usize::MAX {
+                    first[tri] = k;
+                }
+                let sign = if (k - first[tri]) % 2 == 0 { 1.0 } else { -1.0 };
+                [0.0, 0.0, sign * set.area_m2[k]]
+            })
+            .collect();
+        set.project_on_vertex_tractions(&t, &alternating, &mut load, &mut area, &mut out);
+        let norm = |f: &[[f64; 3]]| f.iter().map(|x| x[2] * x[2]).sum::<f64>().sqrt();
+        assert!(
+            norm(&out) < 0.2 * norm(&alternating),
+            "{} of {}",
+            norm(&out),
+            norm(&alternating)
+        );
     }
 
     #[test]

@@ -9,7 +9,9 @@
 //!    forces) at the stencil nodes;
 //! 3. multi-direct forcing with $\beta = \Delta t/(2\rho)$ (Guo forcing puts
 //!    half of the step's force in the reported velocity, so the velocity
-//!    at the markers after the step's forcing is $\mathbf u^* + \beta\mathbf f$);
+//!    at the markers after the step's forcing is $\mathbf u^* + \beta\mathbf f$),
+//!    from zero or, warm-started, from the last step's forces
+//!    ([`ImmersedWall::carry_forces`]);
 //! 4. write the force density into the fluid's force field (lattice units).
 //!
 //! The fluid step itself is the caller's ([`lbm::Fluid::step`]), so the
@@ -76,6 +78,9 @@ pub struct ImmersedWall {
     /// support: the last forcing stage ran to its end without a
     /// background field. The next one then clears only that support.
     force_only_on_support: bool,
+    /// Per-vertex scratch of [`ImmersedWall::carry_forces`].
+    vertex_load: Vec<[f64; 3]>,
+    vertex_area: Vec<f64>,
     /// Seconds spent in the forcing stage since construction.
     pub ib_time_s: f64,
     /// Markers whose kernel lay almost all in solid cells at the last
@@ -108,6 +113,8 @@ impl ImmersedWall {
             predicted_generation: 0,
             reuse_predicted: false,
             force_only_on_support: false,
+            vertex_load: Vec::new(),
+            vertex_area: Vec::new(),
             markers,
             stencils,
             forcing,
@@ -218,6 +225,7 @@ impl ImmersedWall {
         // parallel over z planes (each plane's nodes are its own); read
         // from the fluid once per fluid state
         if !reuse_predicted {
+            self.carry_forces(vertices_m.len());
             self.predicted_generation = self.predicted_generation.wrapping_add(1);
             if self.predicted_generation == 0 {
                 self.predicted_stamp.iter_mut().for_each(|s| *s = 0);
@@ -261,6 +269,30 @@ impl ImmersedWall {
         Ok(report)
     }
 
+    /// A new fluid state: a warm-started forcing ([`DirectForcing::warm_start`])
+    /// starts its next stages from the last stage's marker forces projected
+    /// on the surface mesh's piecewise-linear tractions
+    /// ([`MarkerSet::project_on_vertex_tractions`]).
+    ///
+    /// Why projected: there are about two markers per $h^2$ and one grid
+    /// node, so part of the marker forces (their variation between markers
+    /// of one triangle) spreads to almost nothing on the grid. The slip
+    /// cannot correct it, and carried from step to step unprojected it
+    /// grows: measured on the coarse systolic case, the marker-force norm
+    /// rose to 1.2, 3.1 and 5.6 N after 500, 1500 and 3000 steps (0.07,
+    /// 0.05 and 0.03 N without the carry), and the vertex loads to 10 times
+    /// theirs. The surface mesh resolves what the structure feels; the
+    /// projection keeps that and the total force.
+    fn carry_forces(&mut self, vertices: usize) {
+        self.vertex_load.resize(vertices, [0.0; 3]);
+        self.vertex_area.resize(vertices, 0.0);
+        let (markers, triangles) = (&self.markers, &self.triangles);
+        let (load, area) = (&mut self.vertex_load, &mut self.vertex_area);
+        self.forcing.next_fluid_state(|forces, out| {
+            markers.project_on_vertex_tractions(triangles, forces, load, area, out)
+        });
+    }
+
     /// Hydrodynamic nodal forces on the surface vertices [N]: the marker
     /// loads $-\mathbf F_k$ distributed with the markers' barycentric
     /// weights (the transpose of the velocity transfer, so the power the
@@ -289,7 +321,90 @@ impl ImmersedWall {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::surface::uv_sphere;
     use lbm::{FluidConfig, Operator};
+
+    /// A sphere moving at a fixed velocity through a fluid at rest, forced
+    /// stage after stage on the same populations, each stage declared a new
+    /// fluid state up to stage `unchanged_from` and the same one after:
+    /// returns the slip after each stage and the marker forces of each.
+    fn sphere_stages(
+        warm_start: bool,
+        iterations: usize,
+        stages: usize,
+        unchanged_from: usize,
+    ) -> (Vec<f64>, Vec<Vec<[f64; 3]>>) {
+        let h = 1e-3;
+        let units = lbm::LatticeUnits::new(&lbm::PhysicalFluid {
+            dx_m: h,
+            time_step: lbm::TimeStep::Seconds(1e-5),
+            density_kg_m3: 1050.0,
+            viscosity_pa_s: 0.0035,
+            velocity_scale_m_s: 0.05,
+        })
+        .unwrap();
+        let cfg = FluidConfig {
+            units,
+            force_field: true,
+            periodic: [true; 3],
+            ..FluidConfig::lattice([24, 24, 24], 0.1, Operator::Trt)
+        };
+        let mut fluid: Fluid<f64> = Fluid::new(&cfg).unwrap();
+        fluid.initialise(|_| (1.0, [0.0; 3]));
+        let grid = Grid::of_fluid(&cfg).unwrap();
+        let (v, t) = uv_sphere([0.0115, 0.0121, 0.0118], 0.006, 12, 24);
+        let mut wall = ImmersedWall::new(grid, &v, &t, h, Kernel::Peskin4, iterations).unwrap();
+        wall.forcing.warm_start = warm_start;
+        let velocity = vec![[0.01, 0.0, -0.02]; v.len()];
+        let (mut slip, mut forces) = (Vec::new(), Vec::new());
+        for stage in 0..stages {
+            if stage >= unchanged_from {
+                wall.fluid_unchanged();
+            }
+            let r = wall.apply(&mut fluid, &v, &velocity, None).unwrap();
+            slip.push(r.slip_after_m_s.unwrap());
+            forces.push(wall.forcing.marker_force_n.clone());
+        }
+        (slip, forces)
+    }
+
+    /// Warm-started, each stage on a new fluid state starts from the last
+    /// one's forces: on an unchanged problem the slip falls stage after
+    /// stage, one iteration per stage reaches the slip of three and then of
+    /// twelve cold iterations, and the forces settle (the projection keeps
+    /// the marker-scale part of the forces, which the grid cannot correct,
+    /// from growing: without it they grow without bound). Stages on one
+    /// fluid state all start from the same forces: the same bits.
+    #[test]
+    fn warm_started_forcing_carries_its_progress_and_settles() {
+        let (cold3, _) = sphere_stages(false, 3, 1, 1);
+        let (cold12, _) = sphere_stages(false, 12, 1, 1);
+        let (warm, forces) = sphere_stages(true, 1, 60, 60);
+        assert!(warm.windows(2).take(20).all(|w| w[1] < w[0]), "{warm:?}");
+        assert!(warm[4] < cold3[0], "{warm:?} {cold3:?}");
+        assert!(warm[40] < cold12[0], "{warm:?} {cold12:?}");
+        let norm = |f: &[[f64; 3]]| f.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+        let change: Vec<[f64; 3]> = forces[59]
+            .iter()
+            .zip(&forces[49])
+            .map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+            .collect();
+        // measured: 1e-10 of the norm (the unprojected carry: 1e-2)
+        assert!(
+            norm(&change) < 1e-6 * norm(&forces[59]),
+            "forces still change: {} of {}",
+            norm(&change),
+            norm(&forces[59])
+        );
+        // the sub-iterations of one coupled step: one fluid state, started
+        // from the forces of the stage before it
+        let (same, same_forces) = sphere_stages(true, 1, 4, 2);
+        assert!(same[1] < same[0]);
+        assert_eq!(same[1], same[2]);
+        assert_eq!(same[1], same[3]);
+        assert_eq!(same_forces[1], same_forces[2]);
+        assert_eq!(same_forces[1], same_forces[3]);
+    }
 
     /// After an odd number of steps a solid node's slots hold the
     /// populations streaming into it: as a "fluid" it would move. The

@@ -44,6 +44,9 @@ pub struct ContractionSetup {
     pub contraction_steps: u64,
     pub operator: Operator,
     pub forcing_iterations: usize,
+    /// Start each step's forcing from the last step's marker forces
+    /// ([`crate::ib::DirectForcing::warm_start`]), as the systolic cases do.
+    pub warm_start: bool,
     pub nu_lattice: f64,
 }
 
@@ -51,14 +54,28 @@ impl ContractionSetup {
     /// CI size: $a = 12h$, 600 contraction steps (about 45 s on a loaded
     /// 2-core machine). Measured shortfall of the ejected volume (leakage
     /// through the diffuse wall, first order in h): 1.17 % at $a = 8h$
-    /// (0.99 % with 10 forcing iterations), 0.75 % at $a = 12h$.
+    /// (0.99 % with 10 forcing iterations), 0.75 % at $a = 12h$ when this
+    /// set-up was made; 0.91 % at $a = 12h$ as of 2026-12-15, and 0.54 %
+    /// with one warm-started iteration ([`ContractionSetup::quick_warm_started`]),
+    /// whose forcing stage costs 0.56 of this one's.
     pub fn quick() -> Self {
         ContractionSetup {
             radius_cells: 12.0,
             contraction_steps: 600,
             operator: Operator::Trt,
             forcing_iterations: 5,
+            warm_start: false,
             nu_lattice: 0.05,
+        }
+    }
+
+    /// [`ContractionSetup::quick`] with the systolic cases' forcing: one
+    /// warm-started iteration per step.
+    pub fn quick_warm_started() -> Self {
+        ContractionSetup {
+            forcing_iterations: 1,
+            warm_start: true,
+            ..ContractionSetup::quick()
         }
     }
 }
@@ -186,6 +203,7 @@ pub fn run(setup: ContractionSetup) -> Result<ContractionResult, CouplingError> 
         Kernel::Peskin4,
         setup.forcing_iterations,
     )?;
+    wall.forcing.warm_start = setup.warm_start;
     let total_steps = setup.contraction_steps + setup.contraction_steps / 2;
     let mut ejected = 0.0;
     let mut peak_u: f64 = 0.0;
@@ -245,6 +263,15 @@ mod tests {
     #[test]
     fn contracting_cavity_ejects_the_displaced_volume_within_one_percent() {
         let r = run(ContractionSetup::quick()).unwrap();
+        eprintln!("{r:?}");
+        assert!(r.relative_error.abs() < 0.01, "{r:?}");
+    }
+
+    /// The same with the systolic cases' forcing (one warm-started
+    /// iteration per step).
+    #[test]
+    fn warm_started_forcing_ejects_the_displaced_volume_within_one_percent() {
+        let r = run(ContractionSetup::quick_warm_started()).unwrap();
         eprintln!("{r:?}");
         assert!(r.relative_error.abs() < 0.01, "{r:?}");
     }

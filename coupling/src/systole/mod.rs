@@ -116,6 +116,9 @@ pub struct SystoleSetup {
     pub fluid: FluidParameters,
     pub kernel: Kernel,
     pub forcing_iterations: usize,
+    /// Start each step's forcing from the last step's marker forces
+    /// ([`crate::ib::DirectForcing::warm_start`]).
+    pub forcing_warm_start: bool,
     pub coupling: CouplingSettings,
     /// Mass-proportional damping of the structure [1/s].
     pub structural_damping_per_s: f64,
@@ -406,6 +409,7 @@ impl<T: Storage> Systole<T> {
         // the run does not report the slip left after the forcing: one
         // interpolation and one spreading less per stage, the same forces
         wall.forcing.measure_final_slip = false;
+        wall.forcing.warm_start = setup.forcing_warm_start;
         let coupling = CouplingStep::new(surface_nodes.len(), setup.coupling)?;
         let outlet = Outlet::new([0.0, 0.0, setup.z_cap_m], [0.0, 0.0, 1.0], setup.outlet)?;
         let (ri, hi, zc) = (setup.cavity_radius_m, setup.cavity_depth_m, setup.z_cap_m);

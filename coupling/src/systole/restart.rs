@@ -20,8 +20,12 @@
 //!   advected between, the TAWSS integrals, the time series and every
 //!   running extreme the summary reports.
 //!
+//! - the markers' forces of the last forcing stage, from which a
+//!   warm-started forcing starts the next step
+//!   ([`crate::ib::DirectForcing::warm_start`]).
+//!
 //! The immersed boundary's force field is not stored: the forcing stage
-//! rebuilds it from zero at the next step, as it does every step.
+//! rebuilds it at the next step, as it does every step.
 //! Serialization (the file format) is the caller's.
 
 use super::{ParticleSnapshot, Systole, SystoleStep, SystoleTimes};
@@ -72,6 +76,7 @@ pub struct SystoleRestart<T: Storage> {
     grid_clearance_min_m: f64,
     z_apex_start_m: f64,
     outflow_integral_m3: f64,
+    marker_force_n: Vec<[f64; 3]>,
 }
 
 impl<T: Storage> SystoleRestart<T> {
@@ -125,6 +130,7 @@ impl<T: Storage> Systole<T> {
             grid_clearance_min_m: self.grid_clearance_min_m,
             z_apex_start_m: self.z_apex_start_m,
             outflow_integral_m3: self.outflow_integral_m3,
+            marker_force_n: self.wall.forcing.marker_force_n.clone(),
         }
     }
 
@@ -156,6 +162,11 @@ impl<T: Storage> Systole<T> {
             "restart tracer states",
             state.tracers.state.len(),
             state.tracers.position_m.len(),
+        )?;
+        length(
+            "restart marker forces",
+            state.marker_force_n.len(),
+            self.wall.markers.len(),
         )?;
         let mut structure_before = ExplicitCheckpoint::default();
         self.structure.save_checkpoint(&mut structure_before);
@@ -198,6 +209,7 @@ impl<T: Storage> Systole<T> {
         self.grid_clearance_min_m = state.grid_clearance_min_m;
         self.z_apex_start_m = state.z_apex_start_m;
         self.outflow_integral_m3 = state.outflow_integral_m3;
+        self.wall.forcing.marker_force_n = state.marker_force_n;
         for (x, &n) in self.surface_x.iter_mut().zip(&self.surface_nodes) {
             *x = self.structure.positions()[n];
         }
