@@ -2,11 +2,13 @@
 //! systolic FSI case at the coarse (1.6 mm) and the paper's (0.8 mm)
 //! resolution.
 //!
-//! A whole run is 15,000 (coarse) or 30,000 (paper) steps. The benchmark
-//! runs the first `steps` steps of each (the isovolumetric phase, which
-//! iterates like the rest: 2 to 3 coupling passes per step) and projects
-//! the whole run from the measured time per step; the figures say so. The
-//! measured coarse run is in the closing note of the coupling issue.
+//! A whole run is 15,000 (coarse) or 30,000 (paper) steps. The coarse
+//! case is run whole (about 3 minutes) and its wall time measured. Of the
+//! paper-size case the benchmark runs the first 60 steps and projects the
+//! whole run from their time per step; the figures say which is which.
+//! The first steps iterate more than the rest (3.2 coupling passes per
+//! step against 1.15 over the whole 0.8 mm run of 2026-12-15), so the
+//! projection is above the run's wall time.
 
 use std::time::Instant;
 
@@ -17,7 +19,7 @@ use coupling::systole::Systole;
 pub fn benches() -> Vec<Bench> {
     vec![Bench {
         name: "fsi",
-        description: "systolic FSI, seed 1 optimized design: ms per coupling step, stage shares (LBM, IB, FE, coupling), projected wall time of the whole run and peak memory, at 1.6 mm (cases/systolic_optimized.toml) and 0.8 mm (cases/systolic_optimized_fine.toml)",
+        description: "systolic FSI, seed 1 optimized design: ms per coupling step, stage shares (LBM, IB, FE, coupling), wall time of the whole run (measured at 1.6 mm, cases/systolic_optimized.toml, about 3 min; projected from the first 60 steps at 0.8 mm, cases/systolic_optimized_fine.toml) and peak memory",
         run,
     }]
 }
@@ -34,8 +36,8 @@ fn run() -> anyhow::Result<Vec<Figure>> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
     let mut figs = Vec::new();
     for (label, file, steps) in [
-        ("coarse", "systolic_optimized.toml", 300u64),
-        ("paper", "systolic_optimized_fine.toml", 60u64),
+        ("coarse", "systolic_optimized.toml", None),
+        ("paper", "systolic_optimized_fine.toml", Some(60u64)),
     ] {
         let case = Case::load(&root.join(file)).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
         let setup = crate::run::fsi::setup(&case).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -43,6 +45,7 @@ fn run() -> anyhow::Result<Vec<Figure>> {
         let mut sys: Systole<f32> = Systole::new(setup)?;
         let build_s = t0.elapsed().as_secs_f64();
         let total = sys.total_steps();
+        let steps = steps.unwrap_or(total).min(total);
         let t1 = Instant::now();
         for _ in 0..steps {
             sys.step()?;
@@ -88,14 +91,21 @@ fn run() -> anyhow::Result<Vec<Figure>> {
             )
             .with_note("the FE's stable step over the coupling step, at the end (below 1: two steps per pass)"),
         );
-        figs.push(
-            Figure::new(
-                format!("{label}_projected_run_min"),
-                per_step * total as f64 / 60.0 + build_s / 60.0,
-                "min",
-            )
-            .with_note("time per step x steps of the whole run, plus set-up"),
-        );
+        if steps == total {
+            figs.push(
+                Figure::new(format!("{label}_run_min"), (wall + build_s) / 60.0, "min")
+                    .with_note("measured: the whole run, set-up included (no output files)"),
+            );
+        } else {
+            figs.push(
+                Figure::new(
+                    format!("{label}_projected_run_min"),
+                    per_step * total as f64 / 60.0 + build_s / 60.0,
+                    "min",
+                )
+                .with_note("projected: time per step of the first steps x steps of the whole run, plus set-up"),
+            );
+        }
         figs.push(Figure::new(format!("{label}_setup_s"), build_s, "s"));
         figs.push(Figure::new(format!("{label}_share_lbm"), share(lbm), "1"));
         figs.push(Figure::new(format!("{label}_share_ib"), share(t.ib_s), "1"));
