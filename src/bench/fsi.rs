@@ -4,22 +4,22 @@
 //!
 //! A whole run is 15,000 (coarse) or 30,000 (paper) steps. The coarse
 //! case is run whole (about 3 minutes) and its wall time measured. Of the
-//! paper-size case the benchmark runs the first 60 steps and projects the
-//! whole run from their time per step; the figures say which is which.
-//! The first steps iterate more than the rest (3.2 coupling passes per
-//! step against 1.15 over the whole 0.8 mm run of 2026-12-15), so the
-//! projection is above the run's wall time.
+//! paper-size case the benchmark takes 100 steps unmeasured, then measures
+//! 500 and projects the whole run from their time per step; the figures
+//! say which is which. The first 100 steps iterate more than the rest (2.75
+//! coupling passes per step, then 1.0-1.06; 1.15 over the whole 0.8 mm run
+//! of 2026-12-15) and would put the projection above the run's wall time.
 
 use std::time::Instant;
 
 use super::{Bench, Figure};
 use crate::case::Case;
-use coupling::systole::Systole;
+use coupling::systole::{Systole, SystoleTimes};
 
 pub fn benches() -> Vec<Bench> {
     vec![Bench {
         name: "fsi",
-        description: "systolic FSI, seed 1 optimized design: ms per coupling step, stage shares (LBM, IB, FE, coupling), wall time of the whole run (measured at 1.6 mm, cases/systolic_optimized.toml, about 3 min; projected from the first 60 steps at 0.8 mm, cases/systolic_optimized_fine.toml) and peak memory",
+        description: "systolic FSI, seed 1 optimized design: ms per coupling step, stage shares (LBM, IB, FE, coupling), wall time of the whole run (measured at 1.6 mm, cases/systolic_optimized.toml, about 3 min; projected from 500 steps after 100 at 0.8 mm, cases/systolic_optimized_fine.toml) and peak memory",
         run,
     }]
 }
@@ -35,9 +35,9 @@ fn peak_memory_bytes() -> Option<f64> {
 fn run() -> anyhow::Result<Vec<Figure>> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
     let mut figs = Vec::new();
-    for (label, file, steps) in [
-        ("coarse", "systolic_optimized.toml", None),
-        ("paper", "systolic_optimized_fine.toml", Some(60u64)),
+    for (label, file, warm_up, steps) in [
+        ("coarse", "systolic_optimized.toml", 0, None),
+        ("paper", "systolic_optimized_fine.toml", 100, Some(500u64)),
     ] {
         let case = Case::load(&root.join(file)).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
         let setup = crate::run::fsi::setup(&case).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -45,7 +45,12 @@ fn run() -> anyhow::Result<Vec<Figure>> {
         let mut sys: Systole<f32> = Systole::new(setup)?;
         let build_s = t0.elapsed().as_secs_f64();
         let total = sys.total_steps();
-        let steps = steps.unwrap_or(total).min(total);
+        let warm_up = warm_up.min(total);
+        let steps = steps.unwrap_or(total).min(total - warm_up);
+        for _ in 0..warm_up {
+            sys.step()?;
+        }
+        let (t0, iterations0, fe_steps0) = (sys.times, sys.iterations_total, sys.structure.steps);
         let t1 = Instant::now();
         for _ in 0..steps {
             sys.step()?;
@@ -53,11 +58,19 @@ fn run() -> anyhow::Result<Vec<Figure>> {
         let wall = t1.elapsed().as_secs_f64();
         let per_step = wall / steps as f64;
         let t = sys.times;
+        let t = SystoleTimes {
+            fluid_pass_s: t.fluid_pass_s - t0.fluid_pass_s,
+            ib_s: t.ib_s - t0.ib_s,
+            structure_s: t.structure_s - t0.structure_s,
+            coupling_s: t.coupling_s - t0.coupling_s,
+            post_s: t.post_s - t0.post_s,
+            checkpoint_s: t.checkpoint_s - t0.checkpoint_s,
+        };
         let lbm = t.fluid_pass_s - t.ib_s;
         let share = |x: f64| x / wall;
         let d = sys.grid().dims;
         let note = format!(
-            "{} x {} x {} lattice, {} markers, {} surface nodes, {steps} of {total} steps measured",
+            "{} x {} x {} lattice, {} markers, {} surface nodes, {steps} of {total} steps measured after {warm_up}",
             d[0],
             d[1],
             d[2],
@@ -69,13 +82,13 @@ fn run() -> anyhow::Result<Vec<Figure>> {
         );
         figs.push(Figure::new(
             format!("{label}_coupling_iterations_per_step"),
-            sys.iterations_total as f64 / steps as f64,
+            (sys.iterations_total - iterations0) as f64 / steps as f64,
             "1",
         ));
         figs.push(
             Figure::new(
                 format!("{label}_fe_steps_per_pass"),
-                sys.structure.steps as f64 / sys.steps.max(1) as f64,
+                (sys.structure.steps - fe_steps0) as f64 / steps.max(1) as f64,
                 "1",
             )
             .with_note(format!(
@@ -91,7 +104,7 @@ fn run() -> anyhow::Result<Vec<Figure>> {
             )
             .with_note("the FE's stable step over the coupling step, at the end (below 1: two steps per pass)"),
         );
-        if steps == total {
+        if steps == total && warm_up == 0 {
             figs.push(
                 Figure::new(format!("{label}_run_min"), (wall + build_s) / 60.0, "min")
                     .with_note("measured: the whole run, set-up included (no output files)"),
@@ -103,7 +116,9 @@ fn run() -> anyhow::Result<Vec<Figure>> {
                     per_step * total as f64 / 60.0 + build_s / 60.0,
                     "min",
                 )
-                .with_note("projected: time per step of the first steps x steps of the whole run, plus set-up"),
+                .with_note(
+                    "projected: time per measured step x steps of the whole run, plus set-up",
+                ),
             );
         }
         figs.push(Figure::new(format!("{label}_setup_s"), build_s, "s"));
