@@ -247,6 +247,51 @@ fn systolic_regression_control_and_optimized() {
     }
 }
 
+/// The strongly coupled scheme over the real solvers (immersed boundary with
+/// the warm-started forcing, explicit FE) from wall/blood density ratio 0.5
+/// to 2: the optimized design at the CI size with the matrix at 535 and
+/// 2100 kg/m^3 (blood 1050) runs the whole systole within the iteration cap
+/// and passes every systole's checks, and its ejection fraction, which the
+/// wall's inertia barely moves on the systole's time scale, stays within the
+/// regression's tolerance of the stored one. Measured (2026-12-15): EF_V
+/// 52.67 % and 52.64 % (stored 52.65 % at 1070), coupling passes per step
+/// 2.02 and 1.53 (maximum 10 and 7).
+#[test]
+fn the_coupled_systole_is_stable_from_density_ratio_half_to_two() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::thread::scope(|s| {
+        let handles: Vec<_> = ["535.0", "2100.0"]
+            .iter()
+            .map(|&rho| {
+                let dir = tmp.path().join(rho);
+                std::fs::create_dir_all(&dir).unwrap();
+                let mut edits = CI_SIZE.to_vec();
+                let density = format!("density_kg_m3 = {rho}");
+                edits.push(("density_kg_m3 = 1070.0", &density));
+                let text = case_text("systolic_optimized.toml", &edits);
+                s.spawn(move || {
+                    let (code, v, stderr) = run(&text, &dir);
+                    assert_eq!(code, Some(0), "matrix density {rho}: {stderr}");
+                    let name = format!("matrix density {rho}");
+                    check_systole(&name, &v, &dir.join("runs/systolic_optimized"));
+                    let ef = figure(&v, "ejection_fraction_volume_pct");
+                    let stored = &OPTIMIZED[0];
+                    assert_eq!(stored.key, "ejection_fraction_volume_pct");
+                    assert!(
+                        (ef - stored.value).abs() <= stored.tolerance,
+                        "{name}: EF {ef} %, stored {} +- {}",
+                        stored.value,
+                        stored.tolerance
+                    );
+                })
+            })
+            .collect();
+        for h in handles {
+            h.join().unwrap();
+        }
+    });
+}
+
 /// A coupling iteration that cannot converge stops the run with its cause
 /// (exit 1) and names the last good snapshot.
 #[test]
