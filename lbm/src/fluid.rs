@@ -25,6 +25,11 @@ use crate::real::{Arithmetic, Storage};
 use crate::units::LatticeUnits;
 use crate::wale::{self, derivative};
 
+/// Cells per run of [`Fluid::velocity_field_m_s`]'s even-parity read: the
+/// run's moments (4 x 64 f64, 2 KiB) stay in registers and L1 while each
+/// population is read as one contiguous slice.
+const VELOCITY_RUN: usize = 64;
+
 mod checkpoint;
 pub use checkpoint::FluidCheckpoint;
 
@@ -1022,11 +1027,26 @@ impl<T: Storage> Fluid<T> {
         let plane = nx * ny;
         let (ox, rest) = out[..3 * n].split_at_mut(n);
         let (oy, oz) = rest.split_at_mut(n);
+        let even = self.time_step.is_multiple_of(2);
         ox.par_chunks_mut(plane)
             .zip(oy.par_chunks_mut(plane))
             .zip(oz.par_chunks_mut(plane))
             .enumerate()
             .for_each(|(z, ((ox, oy), oz))| {
+                if even {
+                    for start in (0..plane).step_by(VELOCITY_RUN) {
+                        let end = (start + VELOCITY_RUN).min(plane);
+                        let c0 = z * plane + start;
+                        self.velocity_run_even(
+                            c0,
+                            s,
+                            &mut ox[start..end],
+                            &mut oy[start..end],
+                            &mut oz[start..end],
+                        );
+                    }
+                    return;
+                }
                 for i in 0..plane {
                     let c = z * plane + i;
                     let u = if self.is_solid(c) {
@@ -1039,6 +1059,53 @@ impl<T: Storage> Fluid<T> {
                     oz[i] = u[2] * s;
                 }
             });
+    }
+
+    /// The velocity [m/s] of the consecutive cells from `c0` (as many as
+    /// `ox` holds, at most [`VELOCITY_RUN`]) after an even number of steps,
+    /// when each population of a cell sits in the cell's own slot: the
+    /// moments summed population by population over the run, each cell's
+    /// in the order of [`collision::moments`] (the same bits), zero at
+    /// solid cells.
+    fn velocity_run_even(
+        &self,
+        c0: usize,
+        scale: f64,
+        ox: &mut [f64],
+        oy: &mut [f64],
+        oz: &mut [f64],
+    ) {
+        let len = ox.len();
+        debug_assert!(len <= VELOCITY_RUN && oy.len() == len && oz.len() == len);
+        let mut rho = [1.0; VELOCITY_RUN];
+        let mut j = [[0.0; VELOCITY_RUN]; 3];
+        for i in 0..Q {
+            let f = &self.pops[i * self.n + c0..][..len];
+            for (k, fk) in f.iter().enumerate() {
+                rho[k] += fk.to_f64();
+            }
+            for (a, ja) in j.iter_mut().enumerate() {
+                let cf = CF[i][a];
+                if cf != 0.0 {
+                    for (k, fk) in f.iter().enumerate() {
+                        ja[k] += cf * fk.to_f64();
+                    }
+                }
+            }
+        }
+        for k in 0..len {
+            let c = c0 + k;
+            let u = if self.is_solid(c) {
+                [0.0; 3]
+            } else {
+                let force = self.force_lattice(c);
+                let inv = 1.0 / rho[k];
+                [0, 1, 2].map(|a| (j[a][k] + 0.5 * force[a]) * inv)
+            };
+            ox[k] = u[0] * scale;
+            oy[k] = u[1] * scale;
+            oz[k] = u[2] * scale;
+        }
     }
 
     /// Pressure relative to the reference [Pa], $p = c_s^2(\rho - 1)$ scaled.

@@ -7,8 +7,7 @@
 
 use lbm::{Fluid, FluidConfig, Operator};
 
-fn check<T: lbm::real::Storage>(periodic: [bool; 3]) {
-    let dims = [7, 6, 5];
+fn check<T: lbm::real::Storage>(periodic: [bool; 3], dims: [usize; 3]) {
     let mut cfg = FluidConfig::lattice(dims, 0.05, Operator::Trt);
     cfg.periodic = periodic;
     cfg.force_field = true;
@@ -85,7 +84,11 @@ fn check<T: lbm::real::Storage>(periodic: [bool; 3]) {
 #[test]
 fn cell_read_at_a_position_is_the_cell_read() {
     for periodic in [[false; 3], [true, false, true], [true; 3]] {
-        check::<f32>(periodic);
-        check::<f64>(periodic);
+        check::<f32>(periodic, [7, 6, 5]);
+        check::<f64>(periodic, [7, 6, 5]);
     }
+    // planes of 161 cells: the velocity field's runs of 64 cells, and a
+    // shorter last one
+    check::<f32>([false; 3], [23, 7, 6]);
+    check::<f64>([true, false, true], [23, 7, 6]);
 }
