@@ -26,8 +26,8 @@ use crate::units::LatticeUnits;
 use crate::wale::{self, derivative};
 
 /// Cells per run of [`Fluid::velocity_field_m_s`]'s even-parity read: the
-/// run's moments (4 x 64 f64, 2 KiB) stay in registers and L1 while each
-/// population is read as one contiguous slice.
+/// run's moments (4 x 64 f64, 2 KiB) stay in L1 while each population is
+/// read as one contiguous slice.
 const VELOCITY_RUN: usize = 64;
 
 mod checkpoint;

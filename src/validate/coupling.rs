@@ -144,22 +144,17 @@ fn ib_womersley_problem(level: Level) -> anyhow::Result<Vec<Check>> {
 }
 
 fn moving_wall_mass_problem(level: Level) -> anyhow::Result<Vec<Check>> {
-    let setups: Vec<moving_wall_mass::ContractionSetup> = if level == Level::Full {
-        vec![
-            moving_wall_mass::ContractionSetup::quick(),
-            moving_wall_mass::ContractionSetup::quick_warm_started(),
-            moving_wall_mass::ContractionSetup {
-                radius_cells: 18.0,
-                contraction_steps: 900,
-                ..moving_wall_mass::ContractionSetup::quick()
-            },
-        ]
-    } else {
-        vec![
-            moving_wall_mass::ContractionSetup::quick(),
-            moving_wall_mass::ContractionSetup::quick_warm_started(),
-        ]
-    };
+    let mut setups = vec![
+        moving_wall_mass::ContractionSetup::quick(),
+        moving_wall_mass::ContractionSetup::quick_warm_started(),
+    ];
+    if level == Level::Full {
+        setups.push(moving_wall_mass::ContractionSetup {
+            radius_cells: 18.0,
+            contraction_steps: 900,
+            ..moving_wall_mass::ContractionSetup::quick()
+        });
+    }
     let mut out = Vec::new();
     for s in setups {
         let r = moving_wall_mass::run(s)?;
