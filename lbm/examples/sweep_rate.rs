@@ -8,7 +8,8 @@
 //! The size is `n` (an n^3 box), `NXxNYxNZ` (e.g. `256x4x4`, long rows that
 //! fit in L2: the compute cost without the memory system), or `cavityN`: the
 //! ellipsoid of `lbm::bench::cavity_mlups` (`ellipsoid_fluid`) in an N^3 box, counting fluid-node
-//! updates only.
+//! updates only, or `closedNXxNYxNZ`: the box with walls on its faces (the cells next to them take
+//! the per-link path), counting fluid-node updates only.
 //! Besides wall-clock MLUPS it prints MLUPS per CPU-second of the process
 //! (Linux `/proc/self/stat`, 10 ms ticks), which is less sensitive to other
 //! jobs time-sharing the cores (not to their use of memory bandwidth).
@@ -32,6 +33,7 @@ fn cpu_seconds() -> Option<f64> {
 fn rate<T: Storage>(
     dims: [usize; 3],
     cavity: bool,
+    closed: bool,
     op: Operator,
     wale: Option<f64>,
     steps: u64,
@@ -42,7 +44,13 @@ fn rate<T: Storage>(
     } else {
         let mut cfg = FluidConfig::lattice(dims, 1e-3, op);
         cfg.wale_cw = wale;
+        if closed {
+            cfg.periodic = [false; 3];
+        }
         let mut f = Fluid::<T>::new(&cfg).expect("valid configuration");
+        if closed {
+            f.close_non_periodic_faces();
+        }
         let k = 2.0 * std::f64::consts::PI / dims[1] as f64;
         f.initialise(|p| (1.0, [0.03 * (k * p[1]).sin(), 0.01 * (k * p[2]).cos(), 0.0]));
         f
@@ -60,8 +68,10 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let size = args.next().unwrap_or_else(|| "192".into());
     let cavity = size.starts_with("cavity");
+    let closed = size.starts_with("closed");
     let dims: Vec<usize> = size
         .trim_start_matches("cavity")
+        .trim_start_matches("closed")
         .split('x')
         .filter_map(|v| v.parse().ok())
         .collect();
@@ -84,9 +94,9 @@ fn main() {
             std::process::exit(2)
         });
         let (mlups, per_cpu) = if bytes == 8 {
-            rate::<f64>(dims, cavity, operator, wale, steps)
+            rate::<f64>(dims, cavity, closed, operator, wale, steps)
         } else {
-            rate::<f32>(dims, cavity, operator, wale, steps)
+            rate::<f32>(dims, cavity, closed, operator, wale, steps)
         };
         let gb_s = mlups * 1e6 * bytes_per_update(bytes, wale.is_some()) as f64 / 1e9;
         let cpu = per_cpu.map_or("-".into(), |v| format!("{v:.1}"));

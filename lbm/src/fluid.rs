@@ -25,10 +25,10 @@ use crate::real::{Arithmetic, Storage};
 use crate::units::LatticeUnits;
 use crate::wale::{self, derivative};
 
-/// Cells per run of [`Fluid::velocity_field_m_s`]'s even-parity read: the
-/// run's moments (4 x 64 f64, 2 KiB) stay in L1 while each population is
-/// read as one contiguous slice.
-const VELOCITY_RUN: usize = 64;
+/// Most cells per run of [`Fluid::velocity_lattice_run`]: the run's
+/// moments (4 x 64 f64, 2 KiB) stay in L1 while each population is read
+/// as one contiguous slice.
+pub const VELOCITY_RUN: usize = 64;
 
 mod checkpoint;
 pub use checkpoint::FluidCheckpoint;
@@ -1027,60 +1027,83 @@ impl<T: Storage> Fluid<T> {
         let plane = nx * ny;
         let (ox, rest) = out[..3 * n].split_at_mut(n);
         let (oy, oz) = rest.split_at_mut(n);
-        let even = self.time_step.is_multiple_of(2);
         ox.par_chunks_mut(plane)
             .zip(oy.par_chunks_mut(plane))
             .zip(oz.par_chunks_mut(plane))
             .enumerate()
             .for_each(|(z, ((ox, oy), oz))| {
-                if even {
-                    for start in (0..plane).step_by(VELOCITY_RUN) {
-                        let end = (start + VELOCITY_RUN).min(plane);
-                        let c0 = z * plane + start;
-                        self.velocity_run_even(
-                            c0,
-                            s,
-                            &mut ox[start..end],
-                            &mut oy[start..end],
-                            &mut oz[start..end],
-                        );
+                let mut run = [[0.0; 3]; VELOCITY_RUN];
+                for y in 0..ny {
+                    for x0 in (0..nx).step_by(VELOCITY_RUN) {
+                        let len = VELOCITY_RUN.min(nx - x0);
+                        let i0 = y * nx + x0;
+                        self.velocity_lattice_run(z * plane + i0, [x0, y, z], &mut run[..len]);
+                        for (k, u) in run[..len].iter().enumerate() {
+                            ox[i0 + k] = u[0] * s;
+                            oy[i0 + k] = u[1] * s;
+                            oz[i0 + k] = u[2] * s;
+                        }
                     }
-                    return;
-                }
-                for i in 0..plane {
-                    let c = z * plane + i;
-                    let u = if self.is_solid(c) {
-                        [0.0; 3]
-                    } else {
-                        self.density_velocity_lattice_at(c, [i % nx, i / nx, z]).1
-                    };
-                    ox[i] = u[0] * s;
-                    oy[i] = u[1] * s;
-                    oz[i] = u[2] * s;
                 }
             });
     }
 
-    /// The velocity [m/s] of the consecutive cells from `c0` (as many as
-    /// `ox` holds, at most [`VELOCITY_RUN`]) after an even number of steps,
-    /// when each population of a cell sits in the cell's own slot: the
-    /// moments summed population by population over the run, each cell's
-    /// in the order of [`collision::moments`] (the same bits), zero at
-    /// solid cells.
-    fn velocity_run_even(
-        &self,
-        c0: usize,
-        scale: f64,
-        ox: &mut [f64],
-        oy: &mut [f64],
-        oz: &mut [f64],
-    ) {
-        let len = ox.len();
-        debug_assert!(len <= VELOCITY_RUN && oy.len() == len && oz.len() == len);
+    /// The half-force-corrected lattice velocity of the consecutive cells
+    /// `c0 .. c0 + out.len()` (at most [`VELOCITY_RUN`]; `ijk0` is `c0`'s
+    /// position), zero at solid cells: the bits of
+    /// [`Fluid::density_velocity_lattice_at`] per cell. Each population is
+    /// read for the whole run as one contiguous slice and the moments are
+    /// summed population by population, each cell's in the order of
+    /// [`collision::moments`]. After an even number of steps the slice is
+    /// the cells' own slots; after an odd number it is slot $\bar i$ of the
+    /// neighbours $\mathbf x - \mathbf c_i$, a slice too when the run lies
+    /// in one row off the faces and no neighbour is solid. A run that is
+    /// neither is read cell by cell.
+    pub fn velocity_lattice_run(&self, c0: usize, ijk0: [usize; 3], out: &mut [[f64; 3]]) {
+        let len = out.len();
+        assert!(
+            len <= VELOCITY_RUN && c0 + len <= self.n,
+            "run of {len} cells at {c0}"
+        );
+        debug_assert_eq!(c0, self.cell_index(ijk0));
+        let n = self.n;
+        let mut start = [0usize; Q];
+        let sliced = if self.time_step.is_multiple_of(2) {
+            for (i, s) in start.iter_mut().enumerate() {
+                *s = i * n + c0;
+            }
+            true
+        } else {
+            let d = self.dims;
+            let interior = ijk0[0] >= 1
+                && ijk0[0] + len < d[0]
+                && (1..d[1] - 1).contains(&ijk0[1])
+                && (1..d[2] - 1).contains(&ijk0[2]);
+            let (nx, nxy) = (d[0] as isize, (d[0] * d[1]) as isize);
+            interior
+                && (0..Q).all(|i| {
+                    let j = OPP[i];
+                    let offset = C[j][0] as isize + nx * C[j][1] as isize + nxy * C[j][2] as isize;
+                    let m0 = (c0 as isize + offset) as usize;
+                    start[i] = j * n + m0;
+                    !self.kind[m0..m0 + len].contains(&kind::SOLID)
+                })
+        };
+        if !sliced {
+            for (k, o) in out.iter_mut().enumerate() {
+                let c = c0 + k;
+                *o = if self.is_solid(c) {
+                    [0.0; 3]
+                } else {
+                    self.density_velocity_lattice_at(c, self.cell_ijk(c)).1
+                };
+            }
+            return;
+        }
         let mut rho = [1.0; VELOCITY_RUN];
         let mut j = [[0.0; VELOCITY_RUN]; 3];
-        for i in 0..Q {
-            let f = &self.pops[i * self.n + c0..][..len];
+        for (i, &s) in start.iter().enumerate() {
+            let f = &self.pops[s..][..len];
             for (k, fk) in f.iter().enumerate() {
                 rho[k] += fk.to_f64();
             }
@@ -1093,18 +1116,15 @@ impl<T: Storage> Fluid<T> {
                 }
             }
         }
-        for k in 0..len {
+        for (k, o) in out.iter_mut().enumerate() {
             let c = c0 + k;
-            let u = if self.is_solid(c) {
+            *o = if self.kind[c] == kind::SOLID {
                 [0.0; 3]
             } else {
                 let force = self.force_lattice(c);
                 let inv = 1.0 / rho[k];
                 [0, 1, 2].map(|a| (j[a][k] + 0.5 * force[a]) * inv)
             };
-            ox[k] = u[0] * scale;
-            oy[k] = u[1] * scale;
-            oz[k] = u[2] * scale;
         }
     }
 

@@ -3,7 +3,8 @@
 //! [`Fluid::density_velocity_lattice`] on every cell at both parities of
 //! the AA pattern: interior and face cells, next to moving solid walls, with
 //! a force field, on periodic and closed axes; and so does the whole
-//! velocity field, [`Fluid::velocity_field_m_s`].
+//! velocity field, [`Fluid::velocity_field_m_s`], and the read of runs of
+//! consecutive cells, [`Fluid::velocity_lattice_run`].
 
 use lbm::{Fluid, FluidConfig, Operator};
 
@@ -71,6 +72,33 @@ fn check<T: lbm::real::Storage>(periodic: [bool; 3], dims: [usize; 3]) {
                     "{} step {step}",
                     T::NAME
                 );
+            }
+        }
+        // runs of consecutive cells from every start, of every length a
+        // row allows: in one row off the faces, against the faces, across
+        // rows, next to the solid cells
+        let [nx, _, _] = fluid.dims();
+        let mut run = vec![[f64::NAN; 3]; lbm::fluid::VELOCITY_RUN];
+        for c0 in 0..n {
+            let ijk0 = fluid.cell_ijk(c0);
+            for len in 1..=(nx + 2).min(lbm::fluid::VELOCITY_RUN).min(n - c0) {
+                fluid.velocity_lattice_run(c0, ijk0, &mut run[..len]);
+                for (k, u) in run[..len].iter().enumerate() {
+                    let c = c0 + k;
+                    let expected = if fluid.is_solid(c) {
+                        [0.0; 3]
+                    } else {
+                        fluid.density_velocity_lattice(c).1
+                    };
+                    for a in 0..3 {
+                        assert_eq!(
+                            u[a].to_bits(),
+                            expected[a].to_bits(),
+                            "{} step {step} run {ijk0:?}+{len} cell {k}",
+                            T::NAME
+                        );
+                    }
+                }
             }
         }
         if fluid.time_step() % 2 == 1 {
