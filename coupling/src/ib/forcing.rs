@@ -60,6 +60,12 @@ pub struct DirectForcing {
     pub warm_start: bool,
     /// $\mathbf F^{(0)}$ [N] per marker, set by [`DirectForcing::next_fluid_state`].
     initial_force_n: Vec<[f64; 3]>,
+    /// The velocity interpolated at the markers before the first iteration
+    /// of the last [`DirectForcing::apply`] [m/s], kept when that forcing had
+    /// one iteration: [`DirectForcing::reforce`] starts from it.
+    first_interpolation_m_s: Vec<[f64; 3]>,
+    /// Whether the last call left what [`DirectForcing::reforce`] needs.
+    reforce_ready: bool,
 }
 
 /// What a forcing pass achieved.
@@ -90,6 +96,8 @@ impl DirectForcing {
             measure_final_slip: true,
             warm_start: false,
             initial_force_n: vec![[0.0; 3]; markers],
+            first_interpolation_m_s: Vec::new(),
+            reforce_ready: false,
         })
     }
 
@@ -130,6 +138,7 @@ impl DirectForcing {
         force_field: &mut [f64],
     ) -> Result<ForcingReport, CouplingError> {
         positive("ib.beta_m3_s_kg", beta_m3_s_kg)?;
+        self.reforce_ready = false;
         let nm = stencils.len();
         length("marker areas", area_m2.len(), nm)?;
         length("wall velocities", wall_velocity_m_s.len(), nm)?;
@@ -162,6 +171,11 @@ impl DirectForcing {
         for m in 0..passes {
             let forcing = m < self.iterations;
             stencils.interpolate(grid, velocity_m_s, &mut self.marker_velocity);
+            if m == 0 && self.iterations == 1 {
+                self.first_interpolation_m_s.clear();
+                self.first_interpolation_m_s
+                    .extend_from_slice(&self.marker_velocity);
+            }
             let mut slip2 = 0.0;
             let mut active = 0usize;
             for k in 0..nm {
@@ -203,9 +217,76 @@ impl DirectForcing {
         // the force density of all iterations at once: spread from the
         // summed marker forces
         stencils.spread_add(grid, &self.marker_force_n, force_field_scale, force_field);
+        self.reforce_ready = self.iterations == 1;
         Ok(ForcingReport {
             slip_before_m_s: slip_before,
             slip_after_m_s: slip_after,
+        })
+    }
+
+    /// Whether [`DirectForcing::reforce`] may follow: the last
+    /// [`DirectForcing::apply`] succeeded with one iteration.
+    pub fn can_reforce(&self) -> bool {
+        self.reforce_ready
+    }
+
+    /// The marker forces of a one-iteration [`DirectForcing::apply`] on the
+    /// same fluid state and the same `stencils` as the last one, for new
+    /// target velocities `wall_velocity_m_s`: with the velocity that apply
+    /// interpolated before its iteration, $\mathbf U^0_k$ (the prediction
+    /// plus $\beta S[\mathbf F^{(0)}]$ when warm-started),
+    /// $\mathbf F_k = \mathbf F^{(0)}_k + (\mathbf U^b_k - \mathbf U^0_k)\,A_k h/\beta$,
+    /// the bits that apply would give. No transfer runs and no field is
+    /// written ([`Stencils::spread_add`] the forces for that). The report's
+    /// `slip_after_m_s` is `None`.
+    pub fn reforce(
+        &mut self,
+        grid: &Grid,
+        stencils: &Stencils,
+        area_m2: &[f64],
+        wall_velocity_m_s: &[[f64; 3]],
+        beta_m3_s_kg: f64,
+    ) -> Result<ForcingReport, CouplingError> {
+        let nm = stencils.len();
+        if !self.reforce_ready || self.first_interpolation_m_s.len() != nm {
+            return Err(CouplingError::Solver {
+                which: "immersed boundary",
+                what: "reforce without a one-iteration forcing stage on these stencils before it"
+                    .into(),
+            });
+        }
+        positive("ib.beta_m3_s_kg", beta_m3_s_kg)?;
+        length("marker areas", area_m2.len(), nm)?;
+        length("wall velocities", wall_velocity_m_s.len(), nm)?;
+        let h = grid.dx_m;
+        let warm = self.warm_start && self.initial_force_n.len() == nm;
+        let (mut slip2, mut active) = (0.0, 0usize);
+        for k in 0..nm {
+            let mut f = [0.0; 3];
+            if stencils.is_active(k) {
+                active += 1;
+                if warm {
+                    f = self.initial_force_n[k];
+                }
+                for a in 0..3 {
+                    let s = wall_velocity_m_s[k][a] - self.first_interpolation_m_s[k][a];
+                    slip2 += s * s;
+                    f[a] += s / beta_m3_s_kg * area_m2[k] * h;
+                }
+            }
+            self.marker_force_n[k] = f;
+        }
+        let rms = (slip2 / active.max(1) as f64).sqrt();
+        if !rms.is_finite() {
+            return Err(CouplingError::NotFinite {
+                name: "immersed-boundary slip",
+                index: 0,
+                value: rms,
+            });
+        }
+        Ok(ForcingReport {
+            slip_before_m_s: rms,
+            slip_after_m_s: None,
         })
     }
 }

@@ -36,6 +36,23 @@ use lbm::real::Storage;
 use rayon::prelude::*;
 use std::time::Instant;
 
+/// Zero the force field (3 blocks, lattice units) at the support of
+/// `stencils`.
+fn clear_support(grid: &Grid, stencils: &Stencils, field: &mut [f64]) {
+    let pl = grid.plane_len();
+    grid.planes_mut(field)
+        .enumerate()
+        .for_each(|(z, [fx, fy, fz])| {
+            for &i in stencils.plane_support(z) {
+                let i = i as usize;
+                debug_assert!(i < pl);
+                fx[i] = 0.0;
+                fy[i] = 0.0;
+                fz[i] = 0.0;
+            }
+        });
+}
+
 /// A triangulated immersed wall with its markers and scratch.
 pub struct ImmersedWall {
     pub grid: Grid,
@@ -63,6 +80,9 @@ pub struct ImmersedWall {
     /// support: the last forcing stage ran to its end without a
     /// background field. The next one then clears only that support.
     force_only_on_support: bool,
+    /// Whether a [`ImmersedWall::reforce`] changed the marker forces since
+    /// the force field was written.
+    force_field_stale: bool,
     /// Per-vertex scratch of [`ImmersedWall::carry_forces`].
     vertex_load: Vec<[f64; 3]>,
     vertex_area: Vec<f64>,
@@ -98,6 +118,7 @@ impl ImmersedWall {
             predicted_generation: 0,
             reuse_predicted: false,
             force_only_on_support: false,
+            force_field_stale: false,
             vertex_load: Vec::new(),
             vertex_area: Vec::new(),
             markers,
@@ -181,24 +202,13 @@ impl ImmersedWall {
                     });
                 }
                 None if self.force_only_on_support => {
-                    let (stencils, pl) = (&self.stencils, self.grid.plane_len());
-                    self.grid
-                        .planes_mut(field)
-                        .enumerate()
-                        .for_each(|(z, [fx, fy, fz])| {
-                            for &i in stencils.plane_support(z) {
-                                let i = i as usize;
-                                debug_assert!(i < pl);
-                                fx[i] = 0.0;
-                                fy[i] = 0.0;
-                                fz[i] = 0.0;
-                            }
-                        });
+                    clear_support(&self.grid, &self.stencils, field)
                 }
                 None => field.par_iter_mut().for_each(|f| *f = 0.0),
             }
         }
         self.force_only_on_support = false;
+        self.force_field_stale = false;
         self.stencils.update(&self.grid, &self.markers.position_m)?;
         let solid = &*fluid;
         self.inactive_markers =
@@ -282,6 +292,91 @@ impl ImmersedWall {
         self.force_only_on_support = background.is_none();
         self.ib_time_s += t0.elapsed().as_secs_f64();
         Ok(report)
+    }
+
+    /// Whether [`ImmersedWall::reforce`] may follow: the last stage was an
+    /// [`ImmersedWall::apply`] without a background, with one forcing
+    /// iteration, and nothing has changed the wall since.
+    pub fn can_reforce(&self) -> bool {
+        self.force_only_on_support && self.forcing.can_reforce()
+    }
+
+    /// The forcing stage again on the same fluid state and the same marker
+    /// positions as the last [`ImmersedWall::apply`], for new vertex
+    /// velocities: [`DirectForcing::reforce`], no transfer and no stencil
+    /// update. The fluid's force field keeps the last stage's force until
+    /// [`ImmersedWall::write_force_field`].
+    ///
+    /// For the sub-iterations of a coupled step: their walls differ by
+    /// $(\mathbf v_k - \mathbf v_0)\,\Delta t/2$ in position, of the order
+    /// of $10^{-9}$ m on the coarse systolic case (estimated: a change of
+    /// 1e-3 of a 0.2 m/s wall speed over half of 1e-5 s, a millionth of a
+    /// lattice spacing), so the geometry is taken from the first
+    /// sub-iteration while the velocity, which carries the added-mass
+    /// coupling, is each sub-iteration's own. Measured on the coarse default
+    /// run: EF, peak LVP and rotation move by 1e-5 of their values or less,
+    /// the particle and TAWSS figures not at all (in their printed digits),
+    /// and the forcing stage takes 3.55 instead of 5.05 ms per step over
+    /// the first 600 steps.
+    pub fn reforce(
+        &mut self,
+        vertex_velocity_m_s: &[[f64; 3]],
+        units: &lbm::LatticeUnits,
+    ) -> Result<ForcingReport, CouplingError> {
+        if !self.can_reforce() {
+            return Err(CouplingError::Solver {
+                which: "immersed boundary",
+                what: "reforce without a one-iteration forcing stage before it".into(),
+            });
+        }
+        let t0 = Instant::now();
+        self.markers.from_vertices(
+            &self.triangles,
+            vertex_velocity_m_s,
+            &mut self.marker_velocity,
+        );
+        let beta = units.dt_s / (2.0 * units.density_kg_m3);
+        let report = self.forcing.reforce(
+            &self.grid,
+            &self.stencils,
+            &self.markers.area_m2,
+            &self.marker_velocity,
+            beta,
+        );
+        self.force_field_stale = report.is_ok();
+        self.ib_time_s += t0.elapsed().as_secs_f64();
+        report
+    }
+
+    /// Write the force of the last [`ImmersedWall::reforce`] into `fluid`'s
+    /// force field (the support cleared, the marker forces spread): the
+    /// field [`ImmersedWall::apply`] would have left with those forces.
+    /// Nothing to do if no reforce came after the last apply.
+    pub fn write_force_field<T: Storage>(
+        &mut self,
+        fluid: &mut Fluid<T>,
+    ) -> Result<(), CouplingError> {
+        if !std::mem::take(&mut self.force_field_stale) {
+            return Ok(());
+        }
+        let t0 = Instant::now();
+        let units = *fluid.units();
+        let field = fluid
+            .force_field_lattice_mut()
+            .ok_or(CouplingError::OutOfRange {
+                name: "fluid.force_field",
+                value: 0.0,
+                allowed: "true (the immersed boundary needs a per-cell force field)",
+            })?;
+        clear_support(&self.grid, &self.stencils, field);
+        self.stencils.spread_add(
+            &self.grid,
+            &self.forcing.marker_force_n,
+            1.0 / units.force_density_n_m3(),
+            field,
+        );
+        self.ib_time_s += t0.elapsed().as_secs_f64();
+        Ok(())
     }
 
     /// A new fluid state: a warm-started forcing ([`DirectForcing::warm_start`])
@@ -419,6 +514,73 @@ mod tests {
         assert_eq!(same[1], same[3]);
         assert_eq!(same_forces[1], same_forces[2]);
         assert_eq!(same_forces[1], same_forces[3]);
+    }
+
+    /// A re-forcing for a new wall velocity gives the marker forces and the
+    /// force field of a fresh one-iteration stage at the same positions,
+    /// bit for bit, cold and warm-started (after two stages on new fluid
+    /// states, so that the carried forces are not zero); with more than one
+    /// forcing iteration it is refused.
+    #[test]
+    fn reforce_is_a_fresh_stage_for_the_new_velocity() {
+        let h = 1e-3;
+        let units = lbm::LatticeUnits::new(&lbm::PhysicalFluid {
+            dx_m: h,
+            time_step: lbm::TimeStep::Seconds(1e-5),
+            density_kg_m3: 1050.0,
+            viscosity_pa_s: 0.0035,
+            velocity_scale_m_s: 0.05,
+        })
+        .unwrap();
+        let cfg = FluidConfig {
+            units,
+            force_field: true,
+            periodic: [true; 3],
+            ..FluidConfig::lattice([24, 24, 24], 0.1, Operator::Trt)
+        };
+        let grid = Grid::of_fluid(&cfg).unwrap();
+        let (v, t) = uv_sphere([0.0115, 0.0121, 0.0118], 0.006, 12, 24);
+        let first = vec![[0.01, 0.0, -0.02]; v.len()];
+        let second: Vec<[f64; 3]> = v
+            .iter()
+            .map(|x| [0.012, 3.0 * (x[0] - 0.0115), -0.018])
+            .collect();
+        for warm in [false, true] {
+            let run = |reforce: bool| {
+                let mut fluid: Fluid<f64> = Fluid::new(&cfg).unwrap();
+                fluid.initialise(|p| (1.0, [0.001 * p[1].sin(), 0.0, 0.0]));
+                let mut wall = ImmersedWall::new(grid, &v, &t, h, Kernel::Peskin4, 1).unwrap();
+                wall.forcing.warm_start = warm;
+                for _ in 0..2 {
+                    wall.apply(&mut fluid, &v, &first, None).unwrap();
+                }
+                wall.fluid_unchanged();
+                wall.apply(&mut fluid, &v, &first, None).unwrap();
+                if reforce {
+                    assert!(wall.can_reforce());
+                    wall.reforce(&second, fluid.units()).unwrap();
+                    wall.write_force_field(&mut fluid).unwrap();
+                } else {
+                    wall.fluid_unchanged();
+                    wall.apply(&mut fluid, &v, &second, None).unwrap();
+                }
+                (
+                    wall.forcing.marker_force_n.clone(),
+                    fluid.force_field_lattice_mut().unwrap().to_vec(),
+                )
+            };
+            let (fresh_forces, fresh_field) = run(false);
+            let (forces, field) = run(true);
+            assert!(fresh_forces.iter().flatten().any(|f| f.abs() > 0.0));
+            assert_eq!(forces, fresh_forces, "warm start {warm}");
+            assert_eq!(field, fresh_field, "warm start {warm}");
+        }
+        let mut fluid: Fluid<f64> = Fluid::new(&cfg).unwrap();
+        fluid.initialise(|_| (1.0, [0.0; 3]));
+        let mut wall = ImmersedWall::new(grid, &v, &t, h, Kernel::Peskin4, 3).unwrap();
+        wall.apply(&mut fluid, &v, &first, None).unwrap();
+        assert!(!wall.can_reforce());
+        assert!(wall.reforce(&second, fluid.units()).is_err());
     }
 
     /// After an odd number of steps a solid node's slots hold the

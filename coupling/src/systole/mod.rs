@@ -40,11 +40,15 @@
 //!    the actuators' free strains.
 //! 3. The strongly coupled step ([`crate::fsi::CouplingStep`]) over one
 //!    fluid step: the fluid pass moves the immersed wall at the iterate
-//!    velocity $\mathbf v_k$ (markers at the mid-step position
-//!    $\mathbf x^n + \tfrac12\Delta t\,\mathbf v_k$), forces it with
-//!    multi-direct forcing and returns the hydrodynamic traction per
-//!    surface node (the lattice streams and collides once, with the
-//!    converged iterate's forcing); the structure pass advances
+//!    velocity $\mathbf v_k$, forces it with multi-direct forcing and
+//!    returns the hydrodynamic traction per surface node (the lattice
+//!    streams and collides once, with the converged iterate's forcing).
+//!    The markers sit at the mid-step position of the first iterate,
+//!    $\mathbf x^n + \tfrac12\Delta t\,\mathbf v_0$; with one forcing
+//!    iteration the later iterates keep that position and only re-force
+//!    for their velocity ([`crate::ib::ImmersedWall::reforce`]: their
+//!    positions would differ by $(\mathbf v_k - \mathbf v_0)\,\Delta t/2$,
+//!    about $10^{-9}$ m); the structure pass advances
 //!    the explicit FE model under that traction (sub-cycled at its own
 //!    stable step) and returns $\tilde{\mathbf v}_k = (\mathbf x^{n+1} - \mathbf x^n)/\Delta t$.
 //!    Aitken or IQN-ILS relaxes until

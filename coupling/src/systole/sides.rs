@@ -10,10 +10,13 @@ use crate::wss::StressSampler;
 use lbm::Fluid;
 use lbm::real::Storage;
 
-/// The fluid side: per sub-iteration, the forcing stage for the wall at
-/// the mid-step position moving at the iterate velocity, whose marker
-/// forces give the traction per surface node; once the iteration has
-/// converged, one LBM step with the last forcing (see [`crate::fsi`]).
+/// The fluid side: per sub-iteration, the forcing stage for the wall
+/// moving at the iterate velocity, whose marker forces give the traction
+/// per surface node; once the iteration has converged, one LBM step with
+/// the last forcing (see [`crate::fsi`]). The first sub-iteration places
+/// the wall at its mid-step position for the first iterate; the others
+/// keep that position and re-force for their velocity
+/// ([`ImmersedWall::reforce`], with one forcing iteration).
 pub(super) struct FluidSide<'a, T: Storage> {
     pub fluid: &'a mut Fluid<T>,
     pub wall: &'a mut ImmersedWall,
@@ -49,13 +52,20 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
         wall_velocity_m_s: &[[f64; 3]],
         traction_pa: &mut [[f64; 3]],
     ) -> Result<(), CouplingError> {
-        advanced_positions(self.x_mid, self.x_start, wall_velocity_m_s, 0.5 * dt_s);
-        if self.passes > 0 {
-            self.wall.fluid_unchanged();
+        if self.passes > 0 && self.wall.can_reforce() {
+            // the same fluid state and (to a millionth of a lattice
+            // spacing) the same wall position: the forcing for the new
+            // velocity without a transfer ([`ImmersedWall::reforce`])
+            self.wall.reforce(wall_velocity_m_s, self.fluid.units())?;
+        } else {
+            advanced_positions(self.x_mid, self.x_start, wall_velocity_m_s, 0.5 * dt_s);
+            if self.passes > 0 {
+                self.wall.fluid_unchanged();
+            }
+            self.wall
+                .apply(self.fluid, self.x_mid, wall_velocity_m_s, None)?;
         }
         self.passes += 1;
-        self.wall
-            .apply(self.fluid, self.x_mid, wall_velocity_m_s, None)?;
         self.wall.vertex_loads_n(self.loads);
         let pe = self.exterior_pressure_pa;
         for (((t, f), &a), n) in traction_pa
@@ -74,6 +84,7 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
     }
 
     fn complete_step(&mut self, _dt_s: f64) -> Result<(), CouplingError> {
+        self.wall.write_force_field(self.fluid)?;
         self.fluid.step().map_err(fluid_error)
     }
 }
