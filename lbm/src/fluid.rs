@@ -881,10 +881,16 @@ impl<T: Storage> Fluid<T> {
 
     /// [`Fluid::density_velocity_lattice`] of cell `c` at `ijk` (for a
     /// caller that has both, e.g. reading many cells of a plane): the same
-    /// bits, without recovering `ijk` from `c`, and for a cell off the
-    /// faces with the neighbours of the odd-parity read found by fixed
-    /// index offsets instead of a wrap-around per axis.
+    /// bits, from [`Fluid::populations_at`].
     pub fn density_velocity_lattice_at(&self, c: usize, ijk: [usize; 3]) -> (f64, [f64; 3]) {
+        collision::moments(&self.populations_at(c, ijk), self.force_lattice(c))
+    }
+
+    /// [`Fluid::populations`] of cell `c` at `ijk`: the same bits, without
+    /// recovering `ijk` from `c`, and for a cell off the faces with the
+    /// neighbours of the odd-parity read found by fixed index offsets
+    /// instead of a wrap-around per axis.
+    pub fn populations_at(&self, c: usize, ijk: [usize; 3]) -> [f64; Q] {
         debug_assert_eq!(c, self.cell_index(ijk));
         let interior = (0..3).all(|a| ijk[a] >= 1 && ijk[a] + 1 < self.dims[a]);
         let mut f = [0.0; Q];
@@ -912,7 +918,7 @@ impl<T: Storage> Fluid<T> {
                 *fi = self.pops[s].to_f64() + corr;
             }
         }
-        collision::moments(&f, self.force_lattice(c))
+        f
     }
 
     fn apply_open_boundaries(&mut self) {
@@ -957,7 +963,7 @@ impl<T: Storage> Fluid<T> {
     /// populations $f^{eq}(\rho_b, \mathbf u_b) + f_f - f^{eq}(\rho_f, \mathbf u_f)$.
     fn open_node_populations(&self, b: &OpenBoundary, m: usize, f: usize) -> [f64; Q] {
         let force = self.force_lattice(f);
-        let pf = self.populations(f);
+        let pf = self.populations_at(f, self.cell_ijk(f));
         let (rho_f, u_f) = collision::moments(&pf, force);
         let (rho_b, u_b) = match &b.kind {
             OpenKind::Velocity { profile, scale } => (rho_f, profile[m].map(|v| v * scale)),

@@ -1,5 +1,6 @@
-//! The read of one cell's moments given its grid position,
-//! [`Fluid::density_velocity_lattice_at`], gives the bits of
+//! The read of one cell's populations and moments given its grid position,
+//! [`Fluid::populations_at`] and [`Fluid::density_velocity_lattice_at`],
+//! gives the bits of [`Fluid::populations`] and
 //! [`Fluid::density_velocity_lattice`] on every cell at both parities of
 //! the AA pattern: interior and face cells, next to moving solid walls, with
 //! a force field, on periodic and closed axes; and so does the whole
@@ -39,6 +40,13 @@ fn check<T: lbm::real::Storage>(periodic: [bool; 3], dims: [usize; 3]) {
             let ijk = fluid.cell_ijk(c);
             let (r0, u0) = fluid.density_velocity_lattice(c);
             let (r1, u1) = fluid.density_velocity_lattice_at(c, ijk);
+            let (p0, p1) = (fluid.populations(c), fluid.populations_at(c, ijk));
+            assert_eq!(
+                p0.map(f64::to_bits),
+                p1.map(f64::to_bits),
+                "{} step {step} cell {ijk:?}",
+                T::NAME
+            );
             assert_eq!(
                 r0.to_bits(),
                 r1.to_bits(),
