@@ -1,7 +1,7 @@
 //! The LBM step of a systolic FSI case alone: after a few coupled steps,
 //! time `N` (default 200) fluid steps without the wall, and count the fluid
 //! cells the sweep takes through its per-link path (on a face of the box
-//! or next to a solid cell: the plate, the valve),
+//! or next to a solid cell: the plate, the valve, the closed side faces),
 //! which cost many times a bulk cell.
 //!
 //! `N=500 cargo run --release --example fsi_fluid_rate -- cases/systolic_optimized.toml`

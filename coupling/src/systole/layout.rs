@@ -4,20 +4,9 @@
 //! Node planes: $k = 0$ is the bottom pressure boundary (the fictitious
 //! region's reservoir, held at the LV pressure: see [`super`]); $k_{cap}$ lies exactly in the cap plane;
 //! the chamber has [`CHAMBER_CELLS`] planes above it and its top plane is
-//! the aortic pressure boundary. The lattice is periodic in $x$ and $y$,
-//! and the plate spans the whole cap plane but the opening. In $x, y$ the
+//! the aortic pressure boundary. The side faces are walls. In $x, y$ the
 //! lattice spans the widest surface node plus [`MARGIN_CELLS`], with the LV
 //! axis halfway between nodes.
-//!
-//! **Why periodic sides.** Beyond the endocardium the lattice holds only
-//! fictitious fluid (and the chamber above the plate), so its side faces
-//! carry no physics of their own; they only have to keep the wall's
-//! kernel away (the clearance check, [`grid_clearance`], does). As walls
-//! their 12,000 neighbour cells took the lattice's per-link path, each at
-//! the cost of several bulk cells: measured over the coarse case's first
-//! 600 steps, the LBM step took 3.9 ms with walls and 2.9-3.1 ms periodic.
-//! The immersed wall's grid ([`Layout::grid`]) stays non-periodic: no
-//! kernel reaches a face.
 
 use super::SystoleSetup;
 use crate::error::CouplingError;
@@ -110,8 +99,8 @@ impl Layout {
         let rim = setup.cavity_radius_m;
         let outlet =
             crate::valve::Outlet::new([0.0, 0.0, setup.z_cap_m], [0.0, 0.0, 1.0], setup.outlet)?;
-        for j in 0..nxy {
-            for i in 0..nxy {
+        for j in 1..nxy - 1 {
+            for i in 1..nxy - 1 {
                 let x = grid.position_m([i, j, k_cap]);
                 let r = (x[0] * x[0] + x[1] * x[1]).sqrt();
                 if r < rim && outlet.in_opening(x) {
@@ -144,8 +133,8 @@ impl Layout {
         })
     }
 
-    /// The fluid, periodic in $x$ and $y$, with the two pressure
-    /// boundaries, the plate and the closed valve.
+    /// The fluid with walls, the two pressure boundaries, the plate and the
+    /// closed valve.
     pub fn build_fluid<T: Storage>(&self, setup: &SystoleSetup) -> Result<Fluid<T>, CouplingError> {
         let e = |e: InputError| CouplingError::Solver {
             which: "fluid",
@@ -153,7 +142,7 @@ impl Layout {
         };
         let cfg = FluidConfig {
             dims: self.grid.dims,
-            periodic: [true, true, false],
+            periodic: [false; 3],
             operator: setup.fluid.operator,
             arithmetic: setup.fluid.arithmetic,
             wale_cw: setup.fluid.wale_cw,
@@ -168,8 +157,8 @@ impl Layout {
         fluid.add_pressure_boundary(Face::ZMin, 0.0).map_err(e)?;
         fluid.add_pressure_boundary(Face::ZMax, 0.0).map_err(e)?;
         let [nx, ny, _] = self.grid.dims;
-        for j in 0..ny {
-            for i in 0..nx {
+        for j in 1..ny - 1 {
+            for i in 1..nx - 1 {
                 fluid.set_solid([i, j, self.k_cap], 0).map_err(e)?;
             }
         }
@@ -271,8 +260,8 @@ impl Layout {
     }
 }
 
-/// The surface node closest to a boundary face of the grid (the periodic
-/// side faces and the bottom reservoir; the top, beyond the cap, is guarded
+/// The surface node closest to a boundary face of the grid (the side
+/// walls and the bottom reservoir; the top, beyond the cap, is guarded
 /// by the outlet-crossing check): (vertex index, face name, distance
 /// [m] from the face's node plane).
 pub fn closest_to_edge(g: &Grid, surface_m: &[[f64; 3]]) -> (usize, &'static str, f64) {

@@ -692,8 +692,8 @@ impl<T: Storage> Systole<T> {
 
     /// Track the wall's motion and stop as soon as a surface node comes
     /// within the kernel's half width plus one spacing of a grid face (the
-    /// kernel would then reach the boundary nodes: the periodic side faces,
-    /// across which it would meet its own image, or the bottom reservoir).
+    /// kernel would then reach the boundary nodes: the side walls or the
+    /// bottom reservoir).
     fn check_grid_clearance(&mut self) -> Result<(), CouplingError> {
         let z_low = self
             .surface_x
