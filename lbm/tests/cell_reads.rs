@@ -9,6 +9,16 @@
 
 use lbm::{Fluid, FluidConfig, Operator};
 
+/// The lattice velocity a field read gives at cell `c`: the cell read, zero
+/// at a solid cell.
+fn field_velocity<T: lbm::real::Storage>(fluid: &Fluid<T>, c: usize) -> [f64; 3] {
+    if fluid.is_solid(c) {
+        [0.0; 3]
+    } else {
+        fluid.density_velocity_lattice(c).1
+    }
+}
+
 fn check<T: lbm::real::Storage>(periodic: [bool; 3], dims: [usize; 3]) {
     let mut cfg = FluidConfig::lattice(dims, 0.05, Operator::Trt);
     cfg.periodic = periodic;
@@ -53,14 +63,12 @@ fn check<T: lbm::real::Storage>(periodic: [bool; 3], dims: [usize; 3]) {
                 "{} step {step} cell {ijk:?}",
                 T::NAME
             );
-            for a in 0..3 {
-                assert_eq!(
-                    u0[a].to_bits(),
-                    u1[a].to_bits(),
-                    "{} step {step} cell {ijk:?}",
-                    T::NAME
-                );
-            }
+            assert_eq!(
+                u0.map(f64::to_bits),
+                u1.map(f64::to_bits),
+                "{} step {step} cell {ijk:?}",
+                T::NAME
+            );
         }
         // the whole velocity field (read in parallel over planes): the
         // cell reads, scaled, zero at solid cells
@@ -68,11 +76,7 @@ fn check<T: lbm::real::Storage>(periodic: [bool; 3], dims: [usize; 3]) {
         fluid.velocity_field_m_s(&mut field);
         let scale = fluid.units().velocity_m_s();
         for c in 0..n {
-            let u = if fluid.is_solid(c) {
-                [0.0; 3]
-            } else {
-                fluid.density_velocity_lattice(c).1
-            };
+            let u = field_velocity(&fluid, c);
             for a in 0..3 {
                 assert_eq!(
                     field[a * n + c].to_bits(),
@@ -92,20 +96,12 @@ fn check<T: lbm::real::Storage>(periodic: [bool; 3], dims: [usize; 3]) {
             for len in 1..=(nx + 2).min(lbm::fluid::VELOCITY_RUN).min(n - c0) {
                 fluid.velocity_lattice_run(c0, ijk0, &mut run[..len]);
                 for (k, u) in run[..len].iter().enumerate() {
-                    let c = c0 + k;
-                    let expected = if fluid.is_solid(c) {
-                        [0.0; 3]
-                    } else {
-                        fluid.density_velocity_lattice(c).1
-                    };
-                    for a in 0..3 {
-                        assert_eq!(
-                            u[a].to_bits(),
-                            expected[a].to_bits(),
-                            "{} step {step} run {ijk0:?}+{len} cell {k}",
-                            T::NAME
-                        );
-                    }
+                    assert_eq!(
+                        u.map(f64::to_bits),
+                        field_velocity(&fluid, c0 + k).map(f64::to_bits),
+                        "{} step {step} run {ijk0:?}+{len} cell {k}",
+                        T::NAME
+                    );
                 }
             }
         }

@@ -137,32 +137,15 @@ impl DirectForcing {
         velocity_m_s: &mut [[f64; 3]],
         force_field: &mut [f64],
     ) -> Result<ForcingReport, CouplingError> {
-        positive("ib.beta_m3_s_kg", beta_m3_s_kg)?;
         self.reforce_ready = false;
         let nm = stencils.len();
-        length("marker areas", area_m2.len(), nm)?;
-        length("wall velocities", wall_velocity_m_s.len(), nm)?;
+        check_marker_inputs(nm, area_m2, wall_velocity_m_s, beta_m3_s_kg)?;
         length("velocity field", velocity_m_s.len(), grid.nodes())?;
         length("force field", force_field.len(), 3 * grid.nodes())?;
         self.marker_velocity.resize(nm, [0.0; 3]);
-        self.delta_force.resize(nm, [0.0; 3]);
-        self.marker_force_n.resize(nm, [0.0; 3]);
         let h = grid.dx_m;
-        if self.warm_start && self.initial_force_n.len() == nm {
-            for k in 0..nm {
-                let f0 = if stencils.is_active(k) {
-                    self.initial_force_n[k]
-                } else {
-                    [0.0; 3]
-                };
-                self.marker_force_n[k] = f0;
-                self.delta_force[k] = f0;
-            }
+        if self.start_forces(stencils) {
             stencils.spread_add_nodes(grid, &self.delta_force, beta_m3_s_kg, velocity_m_s);
-        } else {
-            for f in self.marker_force_n.iter_mut() {
-                *f = [0.0; 3];
-            }
         }
         // the iterations, then (if asked) one pass that only measures the
         // slip they left
@@ -176,33 +159,24 @@ impl DirectForcing {
                 self.first_interpolation_m_s
                     .extend_from_slice(&self.marker_velocity);
             }
-            let mut slip2 = 0.0;
-            let mut active = 0usize;
-            for k in 0..nm {
-                let mut d = [0.0; 3];
-                if stencils.is_active(k) {
-                    active += 1;
-                    for a in 0..3 {
-                        let s = wall_velocity_m_s[k][a] - self.marker_velocity[k][a];
-                        slip2 += s * s;
-                        d[a] = s / beta_m3_s_kg * area_m2[k] * h;
+            let (forces, delta) = (&mut self.marker_force_n, &mut self.delta_force);
+            let rms = slip_increments(
+                stencils,
+                area_m2,
+                wall_velocity_m_s,
+                &self.marker_velocity,
+                beta_m3_s_kg,
+                h,
+                m,
+                |k, d| {
+                    if forcing {
+                        for (f, dv) in forces[k].iter_mut().zip(d) {
+                            *f += dv;
+                        }
+                        delta[k] = d;
                     }
-                }
-                if forcing {
-                    for (f, dv) in self.marker_force_n[k].iter_mut().zip(d) {
-                        *f += dv;
-                    }
-                    self.delta_force[k] = d;
-                }
-            }
-            let rms = (slip2 / active.max(1) as f64).sqrt();
-            if !rms.is_finite() {
-                return Err(CouplingError::NotFinite {
-                    name: "immersed-boundary slip",
-                    index: m,
-                    value: rms,
-                });
-            }
+                },
+            )?;
             if m == 0 {
                 slip_before = rms;
             }
@@ -222,6 +196,27 @@ impl DirectForcing {
             slip_before_m_s: slip_before,
             slip_after_m_s: slip_after,
         })
+    }
+
+    /// Set the summed marker forces (and the increment scratch) to their
+    /// start: $\mathbf F^{(0)}$ at the active markers when warm-started and
+    /// carried forces exist, else zero. Returns whether they are
+    /// $\mathbf F^{(0)}$ (then the caller spreads them into the velocity).
+    fn start_forces(&mut self, stencils: &Stencils) -> bool {
+        let nm = stencils.len();
+        self.delta_force.resize(nm, [0.0; 3]);
+        self.marker_force_n.resize(nm, [0.0; 3]);
+        let warm = self.warm_start && self.initial_force_n.len() == nm;
+        for k in 0..nm {
+            let f0 = if warm && stencils.is_active(k) {
+                self.initial_force_n[k]
+            } else {
+                [0.0; 3]
+            };
+            self.marker_force_n[k] = f0;
+            self.delta_force[k] = f0;
+        }
+        warm
     }
 
     /// Whether [`DirectForcing::reforce`] may follow: the last
@@ -255,40 +250,82 @@ impl DirectForcing {
                     .into(),
             });
         }
-        positive("ib.beta_m3_s_kg", beta_m3_s_kg)?;
-        length("marker areas", area_m2.len(), nm)?;
-        length("wall velocities", wall_velocity_m_s.len(), nm)?;
-        let h = grid.dx_m;
-        let warm = self.warm_start && self.initial_force_n.len() == nm;
-        let (mut slip2, mut active) = (0.0, 0usize);
-        for k in 0..nm {
-            let mut f = [0.0; 3];
-            if stencils.is_active(k) {
-                active += 1;
-                if warm {
-                    f = self.initial_force_n[k];
+        check_marker_inputs(nm, area_m2, wall_velocity_m_s, beta_m3_s_kg)?;
+        self.start_forces(stencils);
+        let forces = &mut self.marker_force_n;
+        let rms = slip_increments(
+            stencils,
+            area_m2,
+            wall_velocity_m_s,
+            &self.first_interpolation_m_s,
+            beta_m3_s_kg,
+            grid.dx_m,
+            0,
+            |k, d| {
+                for (f, dv) in forces[k].iter_mut().zip(d) {
+                    *f += dv;
                 }
-                for a in 0..3 {
-                    let s = wall_velocity_m_s[k][a] - self.first_interpolation_m_s[k][a];
-                    slip2 += s * s;
-                    f[a] += s / beta_m3_s_kg * area_m2[k] * h;
-                }
-            }
-            self.marker_force_n[k] = f;
-        }
-        let rms = (slip2 / active.max(1) as f64).sqrt();
-        if !rms.is_finite() {
-            return Err(CouplingError::NotFinite {
-                name: "immersed-boundary slip",
-                index: 0,
-                value: rms,
-            });
-        }
+            },
+        )?;
         Ok(ForcingReport {
             slip_before_m_s: rms,
             slip_after_m_s: None,
         })
     }
+}
+
+/// The checks [`DirectForcing::apply`] and [`DirectForcing::reforce`]
+/// share: $\beta > 0$, one area and one target velocity per marker.
+fn check_marker_inputs(
+    markers: usize,
+    area_m2: &[f64],
+    wall_velocity_m_s: &[[f64; 3]],
+    beta_m3_s_kg: f64,
+) -> Result<(), CouplingError> {
+    positive("ib.beta_m3_s_kg", beta_m3_s_kg)?;
+    length("marker areas", area_m2.len(), markers)?;
+    length("wall velocities", wall_velocity_m_s.len(), markers)
+}
+
+/// One forcing iteration's increments: for each marker `k`, `add(k, d)`
+/// with $\Delta\mathbf F_k = (\mathbf U^b_k - \mathbf U_k)\,A_k h/\beta$
+/// [N] at an active marker ($\mathbf U$ = `interpolated_m_s`) and zero at
+/// an inactive one. Returns the RMS slip $|\mathbf U^b - \mathbf U|$ over
+/// the active markers; not finite, the error names iteration `index`.
+#[allow(clippy::too_many_arguments)]
+fn slip_increments(
+    stencils: &Stencils,
+    area_m2: &[f64],
+    wall_velocity_m_s: &[[f64; 3]],
+    interpolated_m_s: &[[f64; 3]],
+    beta_m3_s_kg: f64,
+    h: f64,
+    index: usize,
+    mut add: impl FnMut(usize, [f64; 3]),
+) -> Result<f64, CouplingError> {
+    let mut slip2 = 0.0;
+    let mut active = 0usize;
+    for k in 0..stencils.len() {
+        let mut d = [0.0; 3];
+        if stencils.is_active(k) {
+            active += 1;
+            for a in 0..3 {
+                let s = wall_velocity_m_s[k][a] - interpolated_m_s[k][a];
+                slip2 += s * s;
+                d[a] = s / beta_m3_s_kg * area_m2[k] * h;
+            }
+        }
+        add(k, d);
+    }
+    let rms = (slip2 / active.max(1) as f64).sqrt();
+    if !rms.is_finite() {
+        return Err(CouplingError::NotFinite {
+            name: "immersed-boundary slip",
+            index,
+            value: rms,
+        });
+    }
+    Ok(rms)
 }
 
 #[cfg(test)]

@@ -36,6 +36,25 @@ use lbm::real::Storage;
 use rayon::prelude::*;
 use std::time::Instant;
 
+/// The fluid's per-cell force field (3 blocks, lattice units), or the
+/// error that it has none.
+fn force_field_of<T: Storage>(fluid: &mut Fluid<T>) -> Result<&mut [f64], CouplingError> {
+    fluid
+        .force_field_lattice_mut()
+        .ok_or(CouplingError::OutOfRange {
+            name: "fluid.force_field",
+            value: 0.0,
+            allowed: "true (the immersed boundary needs a per-cell force field)",
+        })
+}
+
+/// $\beta = \Delta t/(2\rho)$ [m³ s/kg]: the velocity change per unit force
+/// density the forcing's reported velocity sees (Guo forcing puts half of
+/// the step's force in it).
+fn forcing_beta(units: &lbm::LatticeUnits) -> f64 {
+    units.dt_s / (2.0 * units.density_kg_m3)
+}
+
 /// Zero the force field (3 blocks, lattice units) at the support of
 /// `stencils`.
 fn clear_support(grid: &Grid, stencils: &Stencils, field: &mut [f64]) {
@@ -185,13 +204,7 @@ impl ImmersedWall {
             &mut self.marker_velocity,
         );
         {
-            let field = fluid
-                .force_field_lattice_mut()
-                .ok_or(CouplingError::OutOfRange {
-                    name: "fluid.force_field",
-                    value: 0.0,
-                    allowed: "true (the immersed boundary needs a per-cell force field)",
-                })?;
+            let field = force_field_of(fluid)?;
             match background {
                 Some(b) if b.len() == field.len() => field.copy_from_slice(b),
                 Some(b) => {
@@ -277,7 +290,7 @@ impl ImmersedWall {
                     k += len;
                 }
             });
-        let beta = units.dt_s / (2.0 * units.density_kg_m3);
+        let beta = forcing_beta(&units);
         let field = fluid.force_field_lattice_mut().expect("checked above");
         let report = self.forcing.apply(
             &self.grid,
@@ -335,7 +348,7 @@ impl ImmersedWall {
             vertex_velocity_m_s,
             &mut self.marker_velocity,
         );
-        let beta = units.dt_s / (2.0 * units.density_kg_m3);
+        let beta = forcing_beta(units);
         let report = self.forcing.reforce(
             &self.grid,
             &self.stencils,
@@ -361,13 +374,7 @@ impl ImmersedWall {
         }
         let t0 = Instant::now();
         let units = *fluid.units();
-        let field = fluid
-            .force_field_lattice_mut()
-            .ok_or(CouplingError::OutOfRange {
-                name: "fluid.force_field",
-                value: 0.0,
-                allowed: "true (the immersed boundary needs a per-cell force field)",
-            })?;
+        let field = force_field_of(fluid)?;
         clear_support(&self.grid, &self.stencils, field);
         self.stencils.spread_add(
             &self.grid,
@@ -434,19 +441,15 @@ mod tests {
     use crate::surface::uv_sphere;
     use lbm::{FluidConfig, Operator};
 
-    /// A sphere moving at a fixed velocity through a fluid at rest, forced
-    /// stage after stage on the same populations, each stage declared a new
-    /// fluid state up to stage `unchanged_from` and the same one after:
-    /// returns the slip after each stage and the marker forces of each.
-    fn sphere_stages(
-        warm_start: bool,
-        iterations: usize,
-        stages: usize,
-        unchanged_from: usize,
-    ) -> (Vec<f64>, Vec<Vec<[f64; 3]>>) {
-        let h = 1e-3;
+    /// Lattice spacing of [`sphere_problem`] [m].
+    const H: f64 = 1e-3;
+
+    /// A periodic 24^3 lattice with a force field and a sphere of radius
+    /// 6 mm inside it: the fluid's set-up, its grid and the sphere's
+    /// vertices and triangles.
+    fn sphere_problem() -> (FluidConfig, Grid, Vec<[f64; 3]>, Vec<[usize; 3]>) {
         let units = lbm::LatticeUnits::new(&lbm::PhysicalFluid {
-            dx_m: h,
+            dx_m: H,
             time_step: lbm::TimeStep::Seconds(1e-5),
             density_kg_m3: 1050.0,
             viscosity_pa_s: 0.0035,
@@ -459,11 +462,25 @@ mod tests {
             periodic: [true; 3],
             ..FluidConfig::lattice([24, 24, 24], 0.1, Operator::Trt)
         };
-        let mut fluid: Fluid<f64> = Fluid::new(&cfg).unwrap();
-        fluid.initialise(|_| (1.0, [0.0; 3]));
         let grid = Grid::of_fluid(&cfg).unwrap();
         let (v, t) = uv_sphere([0.0115, 0.0121, 0.0118], 0.006, 12, 24);
-        let mut wall = ImmersedWall::new(grid, &v, &t, h, Kernel::Peskin4, iterations).unwrap();
+        (cfg, grid, v, t)
+    }
+
+    /// A sphere moving at a fixed velocity through a fluid at rest, forced
+    /// stage after stage on the same populations, each stage declared a new
+    /// fluid state up to stage `unchanged_from` and the same one after:
+    /// returns the slip after each stage and the marker forces of each.
+    fn sphere_stages(
+        warm_start: bool,
+        iterations: usize,
+        stages: usize,
+        unchanged_from: usize,
+    ) -> (Vec<f64>, Vec<Vec<[f64; 3]>>) {
+        let (cfg, grid, v, t) = sphere_problem();
+        let mut fluid: Fluid<f64> = Fluid::new(&cfg).unwrap();
+        fluid.initialise(|_| (1.0, [0.0; 3]));
+        let mut wall = ImmersedWall::new(grid, &v, &t, H, Kernel::Peskin4, iterations).unwrap();
         wall.forcing.warm_start = warm_start;
         let velocity = vec![[0.01, 0.0, -0.02]; v.len()];
         let (mut slip, mut forces) = (Vec::new(), Vec::new());
@@ -523,23 +540,7 @@ mod tests {
     /// forcing iteration it is refused.
     #[test]
     fn reforce_is_a_fresh_stage_for_the_new_velocity() {
-        let h = 1e-3;
-        let units = lbm::LatticeUnits::new(&lbm::PhysicalFluid {
-            dx_m: h,
-            time_step: lbm::TimeStep::Seconds(1e-5),
-            density_kg_m3: 1050.0,
-            viscosity_pa_s: 0.0035,
-            velocity_scale_m_s: 0.05,
-        })
-        .unwrap();
-        let cfg = FluidConfig {
-            units,
-            force_field: true,
-            periodic: [true; 3],
-            ..FluidConfig::lattice([24, 24, 24], 0.1, Operator::Trt)
-        };
-        let grid = Grid::of_fluid(&cfg).unwrap();
-        let (v, t) = uv_sphere([0.0115, 0.0121, 0.0118], 0.006, 12, 24);
+        let (cfg, grid, v, t) = sphere_problem();
         let first = vec![[0.01, 0.0, -0.02]; v.len()];
         let second: Vec<[f64; 3]> = v
             .iter()
@@ -549,7 +550,7 @@ mod tests {
             let run = |reforce: bool| {
                 let mut fluid: Fluid<f64> = Fluid::new(&cfg).unwrap();
                 fluid.initialise(|p| (1.0, [0.001 * p[1].sin(), 0.0, 0.0]));
-                let mut wall = ImmersedWall::new(grid, &v, &t, h, Kernel::Peskin4, 1).unwrap();
+                let mut wall = ImmersedWall::new(grid, &v, &t, H, Kernel::Peskin4, 1).unwrap();
                 wall.forcing.warm_start = warm;
                 for _ in 0..2 {
                     wall.apply(&mut fluid, &v, &first, None).unwrap();
@@ -577,7 +578,7 @@ mod tests {
         }
         let mut fluid: Fluid<f64> = Fluid::new(&cfg).unwrap();
         fluid.initialise(|_| (1.0, [0.0; 3]));
-        let mut wall = ImmersedWall::new(grid, &v, &t, h, Kernel::Peskin4, 3).unwrap();
+        let mut wall = ImmersedWall::new(grid, &v, &t, H, Kernel::Peskin4, 3).unwrap();
         wall.apply(&mut fluid, &v, &first, None).unwrap();
         assert!(!wall.can_reforce());
         assert!(wall.reforce(&second, fluid.units()).is_err());

@@ -48,7 +48,7 @@
 //!    iteration the later iterates keep that position and only re-force
 //!    for their velocity ([`crate::ib::ImmersedWall::reforce`]: their
 //!    positions would differ by $(\mathbf v_k - \mathbf v_0)\,\Delta t/2$,
-//!    about $10^{-9}$ m); the structure pass advances
+//!    of the order of $10^{-9}$ m, estimated); the structure pass advances
 //!    the explicit FE model under that traction (sub-cycled at its own
 //!    stable step) and returns $\tilde{\mathbf v}_k = (\mathbf x^{n+1} - \mathbf x^n)/\Delta t$.
 //!    Aitken or IQN-ILS relaxes until

@@ -53,9 +53,9 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
         traction_pa: &mut [[f64; 3]],
     ) -> Result<(), CouplingError> {
         if self.passes > 0 && self.wall.can_reforce() {
-            // the same fluid state and (to a millionth of a lattice
-            // spacing) the same wall position: the forcing for the new
-            // velocity without a transfer ([`ImmersedWall::reforce`])
+            // the same fluid state and (to about a millionth of a lattice
+            // spacing, estimated) the same wall position: the forcing for
+            // the new velocity without a transfer ([`ImmersedWall::reforce`])
             self.wall.reforce(wall_velocity_m_s, self.fluid.units())?;
         } else {
             advanced_positions(self.x_mid, self.x_start, wall_velocity_m_s, 0.5 * dt_s);
