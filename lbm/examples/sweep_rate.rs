@@ -9,7 +9,8 @@
 //! fit in L2: the compute cost without the memory system), or `cavityN`: the
 //! ellipsoid of `lbm::bench::cavity_mlups` (`ellipsoid_fluid`) in an N^3 box, counting fluid-node
 //! updates only, or `closedNXxNYxNZ`: the box with walls on its faces (the cells next to them take
-//! the per-link path), counting fluid-node updates only.
+//! the per-link path), counting fluid-node updates only; `closed` followed by axis letters
+//! (`closedyz48x48x65`) walls only those axes' faces, the others periodic.
 //! Besides wall-clock MLUPS it prints MLUPS per CPU-second of the process
 //! (Linux `/proc/self/stat`, 10 ms ticks), which is less sensitive to other
 //! jobs time-sharing the cores (not to their use of memory bandwidth).
@@ -33,7 +34,7 @@ fn cpu_seconds() -> Option<f64> {
 fn rate<T: Storage>(
     dims: [usize; 3],
     cavity: bool,
-    closed: bool,
+    closed: Option<[bool; 3]>,
     op: Operator,
     wale: Option<f64>,
     steps: u64,
@@ -44,11 +45,11 @@ fn rate<T: Storage>(
     } else {
         let mut cfg = FluidConfig::lattice(dims, 1e-3, op);
         cfg.wale_cw = wale;
-        if closed {
-            cfg.periodic = [false; 3];
+        if let Some(walled) = closed {
+            cfg.periodic = walled.map(|w| !w);
         }
         let mut f = Fluid::<T>::new(&cfg).expect("valid configuration");
-        if closed {
+        if closed.is_some() {
             f.close_non_periodic_faces();
         }
         let k = 2.0 * std::f64::consts::PI / dims[1] as f64;
@@ -68,10 +69,21 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let size = args.next().unwrap_or_else(|| "192".into());
     let cavity = size.starts_with("cavity");
-    let closed = size.starts_with("closed");
+    let closed = size.strip_prefix("closed").map(|rest| {
+        let axes: String = rest
+            .chars()
+            .take_while(|c| c.is_ascii_alphabetic())
+            .collect();
+        if axes.is_empty() {
+            [true; 3]
+        } else {
+            [axes.contains('x'), axes.contains('y'), axes.contains('z')]
+        }
+    });
     let dims: Vec<usize> = size
         .trim_start_matches("cavity")
         .trim_start_matches("closed")
+        .trim_start_matches(|c: char| c.is_ascii_alphabetic())
         .split('x')
         .filter_map(|v| v.parse().ok())
         .collect();
