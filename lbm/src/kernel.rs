@@ -41,7 +41,12 @@
 //!   the links to solid nodes bounced lane by lane and the WALE gradient
 //!   one-sided where a neighbour is missing (lane blends). Its bits are those
 //!   of a scalar loop over the cells (the tests keep that loop as the
-//!   reference).
+//!   reference). Where the two paths compute in the same lanes (`f64`
+//!   arithmetic), a per-link bundle is filled up with the bulk cells next
+//!   to its run, which then get the same bits as on the bulk path: a wall
+//!   across the rows (a side face) leaves one per-link cell at each end of
+//!   every row, and a bundle costs as much for one cell as for all its
+//!   lanes.
 //!
 //! Both paths call the same [`collide`]. The bundle is an AVX-512 or AVX2
 //! register, or a single `f64` on the portable path ([`crate::lanes`]); in
@@ -176,6 +181,9 @@ impl<T: Storage> Sweep<T> {
             }
         }
         let row0 = bases[4];
+        // bulk cells may share a per-link bundle where both paths compute in
+        // the same lanes (then they give the same bits: the kernel tests)
+        let shared = std::any::TypeId::of::<V>() == std::any::TypeId::of::<E>();
         let mut x = 0;
         while x < nx {
             let room = nx - x;
@@ -190,19 +198,48 @@ impl<T: Storage> Sweep<T> {
                 }
                 x += k;
             } else if k > 0 {
-                // the end of a run of bulk cells: one masked bundle
-                unsafe { self.chunk::<V, R, ODD, LES, FORCE, true>(op, &bases, x, k) };
-                x += k;
+                // the end of a run of bulk cells: with the per-link cells
+                // after it in one bundle of `E` where they share the lanes,
+                // else one masked bundle
+                let edge = if shared && k < room {
+                    unsafe { self.run_of(row0 + x + k, (E::LANES - k).min(room - k), kind::EDGE) }
+                } else {
+                    0
+                };
+                if edge > 0 {
+                    unsafe {
+                        self.wall_chunk::<E, R, ODD, LES, FORCE>(
+                            op,
+                            &bases,
+                            (x, k + edge),
+                            [y, z],
+                            acc,
+                        )
+                    };
+                    x += k + edge;
+                } else {
+                    unsafe { self.chunk::<V, R, ODD, LES, FORCE, true>(op, &bases, x, k) };
+                    x += k;
+                }
             } else if unsafe { *self.kind.add(row0 + x) } == kind::SOLID {
                 x += unsafe { self.run_of(row0 + x, room, kind::SOLID) };
             } else {
-                // a run of cells with per-link checks, as one bundle of `E`
+                // a run of cells with per-link checks, as one bundle of `E`,
+                // filled up with the bulk cells after it where they share
+                // the lanes: next to a wall across the row (a side face) the
+                // run is a single cell, and one per-link bundle costs as
+                // much for one cell as for all its lanes
                 let k = unsafe { self.run_of(row0 + x, room.min(E::LANES), kind::EDGE) };
                 debug_assert!(k > 0);
-                unsafe {
-                    self.wall_chunk::<E, R, ODD, LES, FORCE>(op, &bases, (x, k), [y, z], acc)
+                let fill = if shared && k < room {
+                    unsafe { self.run_of(row0 + x + k, (E::LANES - k).min(room - k), kind::BULK) }
+                } else {
+                    0
                 };
-                x += k;
+                unsafe {
+                    self.wall_chunk::<E, R, ODD, LES, FORCE>(op, &bases, (x, k + fill), [y, z], acc)
+                };
+                x += k + fill;
             }
         }
     }
@@ -474,8 +511,9 @@ impl<T: Storage> Sweep<T> {
         bits
     }
 
-    /// `k` consecutive cells from `x0` of the row `(y, z)` that are neither
-    /// bulk nor solid, in one bundle `E` of `f64` lanes: the per-link path.
+    /// `k` consecutive fluid cells from `x0` of the row `(y, z)`, in one
+    /// bundle `E` of `f64` lanes: the per-link path (cells that are not
+    /// bulk, and the bulk cells [`Sweep::row`] fills the bundle up with).
     ///
     /// Each lane does what [`Sweep::cell`] does for its cell, with the same
     /// operations in the same order, so the bits are those of the scalar
