@@ -847,7 +847,12 @@ impl<T: Storage> Fluid<T> {
 
     /// Shifted pre-collision populations $\tilde f_i = f_i - w_i$ of a cell.
     pub fn populations(&self, c: usize) -> [f64; Q] {
-        let ijk = self.cell_ijk(c);
+        self.populations_by_slots(c, self.cell_ijk(c))
+    }
+
+    /// The populations of cell `c` at `ijk`, slot by slot through
+    /// [`Fluid::pre_collision_slot`] (any cell, either parity).
+    fn populations_by_slots(&self, c: usize, ijk: [usize; 3]) -> [f64; Q] {
         let mut f = [0.0; Q];
         for (i, fi) in f.iter_mut().enumerate() {
             let (s, corr) = self.pre_collision_slot(c, ijk, i);
@@ -893,30 +898,26 @@ impl<T: Storage> Fluid<T> {
     pub fn populations_at(&self, c: usize, ijk: [usize; 3]) -> [f64; Q] {
         debug_assert_eq!(c, self.cell_index(ijk));
         let interior = (0..3).all(|a| ijk[a] >= 1 && ijk[a] + 1 < self.dims[a]);
-        let mut f = [0.0; Q];
         if self.time_step.is_multiple_of(2) || !interior {
-            for (i, fi) in f.iter_mut().enumerate() {
-                let (s, corr) = self.pre_collision_slot(c, ijk, i);
-                *fi = self.pops[s].to_f64() + corr;
-            }
-        } else {
-            // the neighbour x + c_j, j = opposite of i, at offset
-            // c_jx + n_x (c_jy + n_y c_jz) from c
-            let (nx, nxy) = (
-                self.dims[0] as isize,
-                (self.dims[0] * self.dims[1]) as isize,
-            );
-            for (i, fi) in f.iter_mut().enumerate() {
-                let j = OPP[i];
-                let offset = C[j][0] as isize + nx * C[j][1] as isize + nxy * C[j][2] as isize;
-                let m = (c as isize + offset) as usize;
-                let (s, corr) = if self.kind[m] == kind::SOLID {
-                    self.pre_collision_slot(c, ijk, i)
-                } else {
-                    (j * self.n + m, 0.0)
-                };
-                *fi = self.pops[s].to_f64() + corr;
-            }
+            return self.populations_by_slots(c, ijk);
+        }
+        let mut f = [0.0; Q];
+        // the neighbour x + c_j, j = opposite of i, at offset
+        // c_jx + n_x (c_jy + n_y c_jz) from c
+        let (nx, nxy) = (
+            self.dims[0] as isize,
+            (self.dims[0] * self.dims[1]) as isize,
+        );
+        for (i, fi) in f.iter_mut().enumerate() {
+            let j = OPP[i];
+            let offset = C[j][0] as isize + nx * C[j][1] as isize + nxy * C[j][2] as isize;
+            let m = (c as isize + offset) as usize;
+            let (s, corr) = if self.kind[m] == kind::SOLID {
+                self.pre_collision_slot(c, ijk, i)
+            } else {
+                (j * self.n + m, 0.0)
+            };
+            *fi = self.pops[s].to_f64() + corr;
         }
         f
     }

@@ -45,8 +45,8 @@
 //!   arithmetic), a per-link bundle is filled up with the bulk cells next
 //!   to its run, which then get the same bits as on the bulk path: a wall
 //!   across the rows (a side face) leaves one per-link cell at each end of
-//!   every row, and a bundle costs as much for one cell as for all its
-//!   lanes.
+//!   every row, and a bundle does the work of all its lanes whatever the
+//!   number of cells in it.
 //!
 //! Both paths call the same [`collide`]. The bundle is an AVX-512 or AVX2
 //! register, or a single `f64` on the portable path ([`crate::lanes`]); in

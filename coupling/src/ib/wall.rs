@@ -291,7 +291,7 @@ impl ImmersedWall {
                 }
             });
         let beta = forcing_beta(&units);
-        let field = fluid.force_field_lattice_mut().expect("checked above");
+        let field = force_field_of(fluid)?;
         let report = self.forcing.apply(
             &self.grid,
             &self.stencils,
@@ -323,14 +323,14 @@ impl ImmersedWall {
     /// For the sub-iterations of a coupled step: their walls differ by
     /// $(\mathbf v_k - \mathbf v_0)\,\Delta t/2$ in position, of the order
     /// of $10^{-9}$ m on the coarse systolic case (estimated: a change of
-    /// 1e-3 of a 0.2 m/s wall speed over half of 1e-5 s, a millionth of a
-    /// lattice spacing), so the geometry is taken from the first
+    /// 1e-3 of a 0.2 m/s wall speed over half of its 2e-5 s step, 2e-9 m,
+    /// about a millionth of a lattice spacing), so the geometry is taken from the first
     /// sub-iteration while the velocity, which carries the added-mass
     /// coupling, is each sub-iteration's own. Measured on the coarse default
     /// run: EF, peak LVP and rotation move by 1e-5 of their values or less,
     /// the particle and TAWSS figures not at all (in their printed digits),
-    /// and the forcing stage takes 3.55 instead of 5.05 ms per step over
-    /// the first 600 steps.
+    /// and the forcing stage takes 3.5-3.6 instead of 4.9-5.2 ms per step
+    /// over the first 600 steps (two runs of each).
     pub fn reforce(
         &mut self,
         vertex_velocity_m_s: &[[f64; 3]],
