@@ -88,6 +88,12 @@ fn bad_case_exits_2_and_names_the_key() {
             "",
             "`outlet`",
         ),
+        (
+            "opening.toml",
+            "orifice_diameter_mm = 22.0",
+            "orifice_diameter_mm = 22.0\nvalve_opening_time_ms = 150.0",
+            "outlet.valve_opening_time_ms",
+        ),
         ("syntax.toml", "[geometry]", "[geometry", "malformed TOML"),
         ("mach.toml", "dt_s = 2.0e-5", "dt_s = 2.0e-4", "Mach number"),
     ];

@@ -8,9 +8,28 @@
 //! rather than on $p_{LV} < p_{Ao}$, lets the decelerating jet keep
 //! ejecting against a small adverse pressure difference, as a real aortic
 //! valve does.
+//!
+//! The opening takes a finite time $T_{open}$ (case key
+//! `outlet.valve_opening_time_ms`): the open area grows as
+//! $A(t) = A_{max}\,\min((t - t_{open})/T_{open}, 1)$, the opening's lattice
+//! nodes turning from solid to fluid ring by ring from its centre
+//! ([`crate::systole::layout::Layout::set_valve_opening`]). A real aortic
+//! valve takes tens of milliseconds to open (van Steenhoven et al. 1981,
+//! "In vivo cinematographic analysis of behavior of the aortic valve",
+//! open-chest dogs: 32 ms, fully open at about 75 % of the peak flow); the
+//! lattice's artificial sound speed (46 m/s against
+//! 1500 m/s in blood) makes its acoustic round trip over the cavity 2-2.5
+//! ms, and an opening far shorter than that, all nodes at once, launches a
+//! rarefaction that rings through the cavity. Closing stays instantaneous,
+//! on flow reversal (a simplification: the same study saw most of the
+//! closure while the flow still decelerated).
 
 use crate::error::{CouplingError, positive};
 use crate::surface::{dot, norm, sub};
+
+/// Default time the valve takes to open fully [s] (case key
+/// `outlet.valve_opening_time_ms`).
+pub const DEFAULT_OPENING_TIME_S: f64 = 0.0;
 
 /// State of the valve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]

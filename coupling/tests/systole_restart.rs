@@ -12,9 +12,10 @@ use coupling::systole::{Systole, SystoleRestart};
 
 /// The CI set-up with an aortic pressure near zero, so that the valve
 /// opens within a few steps and the run samples particles and wall shear
-/// stress with the valve open.
-fn setup() -> coupling::systole::SystoleSetup {
+/// stress with the valve open; the valve opens over `opening_time_s`.
+fn setup(opening_time_s: f64) -> coupling::systole::SystoleSetup {
     let mut s = support::setup(0.0);
+    s.valve_opening_time_s = opening_time_s;
     s.aortic = AorticLoad::Waveform(SystolicWaveform {
         start_mmhg: 0.0,
         peak_mmhg: 0.5,
@@ -69,10 +70,11 @@ fn advance(s: &mut Systole<f32>, steps: usize, history: &mut Vec<u64>) {
     }
 }
 
-#[test]
-fn a_resumed_run_continues_bit_for_bit() {
+/// Run `before + after` steps straight, and `before`, restart, `after`:
+/// the two end states agree bit for bit.
+fn resumed_run_continues_bit_for_bit(opening_time_s: f64) {
     let (before, after) = (13, 19);
-    let mut straight: Systole<f32> = Systole::new(setup()).unwrap();
+    let mut straight: Systole<f32> = Systole::new(setup(opening_time_s)).unwrap();
     let mut history = Vec::new();
     advance(&mut straight, before + after, &mut history);
     let expected = state_bits(&straight, &history);
@@ -82,14 +84,19 @@ fn a_resumed_run_continues_bit_for_bit() {
         "wall shear stress was integrated"
     );
 
-    let mut first: Systole<f32> = Systole::new(setup()).unwrap();
+    let mut first: Systole<f32> = Systole::new(setup(opening_time_s)).unwrap();
     let mut resumed_history = Vec::new();
     advance(&mut first, before, &mut resumed_history);
+    if opening_time_s > 0.0 {
+        let open = first.layout.valve_cells_open(&first.fluid);
+        let n = first.layout.valve_cells.len();
+        assert!(open > 0 && open < n, "stopped part-way open: {open} of {n}");
+    }
     let bytes = postcard::to_stdvec(&first.restart_state()).unwrap();
     drop(first);
     let state: SystoleRestart<f32> = postcard::from_bytes(&bytes).unwrap();
     assert_eq!(state.steps(), before as u64);
-    let mut second: Systole<f32> = Systole::new(setup()).unwrap();
+    let mut second: Systole<f32> = Systole::new(setup(opening_time_s)).unwrap();
     second.resume(state).unwrap();
     advance(&mut second, after, &mut resumed_history);
     let got = state_bits(&second, &resumed_history);
@@ -99,14 +106,26 @@ fn a_resumed_run_continues_bit_for_bit() {
 }
 
 #[test]
+fn a_resumed_run_continues_bit_for_bit() {
+    resumed_run_continues_bit_for_bit(0.0);
+}
+
+/// Stopped while the valve is part-way open (a 1 ms opening is 25 steps):
+/// the open nodes and the opening's clock come back with the state.
+#[test]
+fn a_run_resumed_while_the_valve_opens_continues_bit_for_bit() {
+    resumed_run_continues_bit_for_bit(1.0e-3);
+}
+
+#[test]
 fn a_state_of_another_lattice_is_refused() {
-    let mut coarse = setup();
+    let mut coarse = setup(0.0);
     coarse.fluid.dx_m = 4.0e-3;
     coarse.fluid.dt_s = 5.0e-5;
     let mut other: Systole<f32> = Systole::new(coarse).unwrap();
     other.step().unwrap();
     let state = other.restart_state();
-    let mut run: Systole<f32> = Systole::new(setup()).unwrap();
+    let mut run: Systole<f32> = Systole::new(setup(0.0)).unwrap();
     let e = run.resume(state).unwrap_err();
     assert!(e.to_string().contains("restart"), "{e}");
     assert_eq!(run.steps, 0);

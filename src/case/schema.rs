@@ -652,6 +652,9 @@ pub struct Outlet {
     pub orifice_diameter_mm: Option<f64>,
     /// Orifice centre offset from the cap centre, in the basal plane.
     pub orifice_offset_mm: Option<[f64; 2]>,
+    /// Time the valve takes to open fully [ms]: its open area grows
+    /// linearly, from the centre of the opening outwards (0: at once).
+    pub valve_opening_time_ms: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]

@@ -1311,6 +1311,16 @@ fn coupling(c: &Coupling, ck: &mut Checker) {
 }
 
 fn outlet(o: &Outlet, g: Option<&Geometry>, ck: &mut Checker) {
+    if let Some(t) = o.valve_opening_time_ms {
+        ck.range(
+            "outlet.valve_opening_time_ms",
+            t,
+            0.0,
+            100.0,
+            "ms",
+            "the time the valve takes to open",
+        );
+    }
     match o.kind {
         OutletKind::WholeCap => {
             ck.unused(

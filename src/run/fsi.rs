@@ -141,6 +141,11 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
         tawss_threshold_pa: c.metrics.as_ref().map_or(0.2, |m| m.tawss_threshold_pa),
         sample_interval_steps: 10,
         valve_dwell_s: 2e-3,
+        valve_opening_time_s: c
+            .outlet
+            .as_ref()
+            .and_then(|o| o.valve_opening_time_ms)
+            .map_or(coupling::valve::DEFAULT_OPENING_TIME_S, |t| t * 1e-3),
         exterior_follows_lv: cp.exterior_pressure == crate::case::ExteriorPressure::Lv,
         margin_cells: f.margin_cells.max(0) as usize,
     })

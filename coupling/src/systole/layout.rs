@@ -34,6 +34,29 @@ pub const CHAMBER_CELLS: usize = 6;
 /// Radius of the virtual pressure sensor, in lattice spacings.
 pub const SENSOR_RADIUS_CELLS: f64 = 2.0;
 
+/// Cells open at the open-area fraction `fraction` of an opening whose
+/// rings end (exclusive, innermost first) at `ring_ends`: whole rings, each
+/// open once $(n_{start} + n_{end})/2 \le f\,N$.
+fn cells_open_at(ring_ends: &[usize], fraction: f64) -> usize {
+    let n = ring_ends.last().copied().unwrap_or(0) as f64;
+    let mut start = 0;
+    for &end in ring_ends {
+        if 0.5 * (start + end) as f64 > fraction * n {
+            return start;
+        }
+        start = end;
+    }
+    start
+}
+
+/// Centre of the opening in the cap plane (x, y) [m].
+fn outlet_centre(shape: crate::valve::OutletShape) -> [f64; 2] {
+    match shape {
+        crate::valve::OutletShape::WholeCap => [0.0, 0.0],
+        crate::valve::OutletShape::Orifice { centre_m, .. } => [centre_m[0], centre_m[1]],
+    }
+}
+
 /// Where things are on the lattice.
 #[derive(Debug, Clone)]
 pub struct Layout {
@@ -41,8 +64,12 @@ pub struct Layout {
     pub units: LatticeUnits,
     /// Node plane of the cap.
     pub k_cap: usize,
-    /// Cap-plane nodes over the opening (solid while the valve is closed).
+    /// Cap-plane nodes over the opening (solid while the valve is closed),
+    /// in order of their distance from the opening's centre.
     pub valve_cells: Vec<usize>,
+    /// End (exclusive) in `valve_cells` of each ring of nodes at one
+    /// distance from the opening's centre, innermost first.
+    pub valve_ring_ends: Vec<usize>,
     /// Cap-plane nodes outside the opening (always solid).
     pub plate_cells: usize,
     /// Chamber plane two nodes above the cap (a diagnostic flux plane).
@@ -93,7 +120,7 @@ impl Layout {
             setup.z_cap_m - k_cap as f64 * h,
         ];
         let grid = Grid::new(origin, h, [nxy, nxy, nz], [false; 3])?;
-        let mut valve_cells = Vec::new();
+        let mut valve_cells: Vec<(f64, usize)> = Vec::new();
         let mut plate_cells = 0;
         let mut flux_cells = Vec::new();
         let rim = setup.cavity_radius_m;
@@ -104,7 +131,9 @@ impl Layout {
                 let x = grid.position_m([i, j, k_cap]);
                 let r = (x[0] * x[0] + x[1] * x[1]).sqrt();
                 if r < rim && outlet.in_opening(x) {
-                    valve_cells.push(grid.index([i, j, k_cap]));
+                    let c = outlet_centre(setup.outlet);
+                    let d2 = (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2);
+                    valve_cells.push((d2, grid.index([i, j, k_cap])));
                 } else {
                     plate_cells += 1;
                 }
@@ -121,11 +150,21 @@ impl Layout {
                 allowed: "an opening that covers at least one lattice node inside the rim",
             });
         }
+        // innermost first; a ring is the nodes at one distance (to round-off)
+        valve_cells.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut valve_ring_ends = Vec::new();
+        for k in 1..=valve_cells.len() {
+            if k == valve_cells.len() || valve_cells[k].0 > valve_cells[k - 1].0 + 1e-6 * h * h {
+                valve_ring_ends.push(k);
+            }
+        }
+        let valve_cells = valve_cells.into_iter().map(|(_, c)| c).collect();
         Ok(Layout {
             grid,
             units,
             k_cap,
             valve_cells,
+            valve_ring_ends,
             plate_cells,
             flux_cells,
             aortic_boundary: 1,
@@ -166,13 +205,55 @@ impl Layout {
         Ok(fluid)
     }
 
-    /// Open (fluid) or close (solid) the valve cells.
+    /// Open (fluid) or close (solid) all the valve cells.
     pub fn set_valve<T: Storage>(
         &self,
         fluid: &mut Fluid<T>,
         open: bool,
     ) -> Result<(), InputError> {
-        fluid.set_cells_solid(&self.valve_cells, !open, 0)
+        self.set_valve_opening(fluid, if open { 1.0 } else { 0.0 })
+            .map(|_| ())
+    }
+
+    /// Number of valve cells open at an open-area fraction `fraction` of
+    /// the opening: whole rings, innermost first, each ring open once the
+    /// fraction reaches its middle, $(n_{start} + n_{end})/2 \le f\,N$,
+    /// so the open node count follows $f N$ within half a ring.
+    pub fn valve_cells_open_at(&self, fraction: f64) -> usize {
+        cells_open_at(&self.valve_ring_ends, fraction)
+    }
+
+    /// Valve cells open now (fluid): they open innermost first, so they are
+    /// a prefix of `valve_cells`.
+    pub fn valve_cells_open<T: Storage>(&self, fluid: &Fluid<T>) -> usize {
+        self.valve_cells
+            .iter()
+            .take_while(|&&c| !fluid.is_solid(c))
+            .count()
+    }
+
+    /// Open the valve to the open-area fraction `fraction` in [0, 1]
+    /// ([`Layout::valve_cells_open_at`]): the rings that should be open and
+    /// are not become fluid, those that should not be become solid. Returns
+    /// whether any cell changed (a change rebuilds the fluid's link lists
+    /// at its next step).
+    pub fn set_valve_opening<T: Storage>(
+        &self,
+        fluid: &mut Fluid<T>,
+        fraction: f64,
+    ) -> Result<bool, InputError> {
+        let now = self.valve_cells_open(fluid);
+        let target = self.valve_cells_open_at(fraction);
+        match target.cmp(&now) {
+            std::cmp::Ordering::Greater => {
+                fluid.set_cells_solid(&self.valve_cells[now..target], false, 0)?
+            }
+            std::cmp::Ordering::Less => {
+                fluid.set_cells_solid(&self.valve_cells[target..now], true, 0)?
+            }
+            std::cmp::Ordering::Equal => return Ok(false),
+        }
+        Ok(true)
     }
 
     /// Aortic pressure [Pa] on the chamber's top boundary.
@@ -324,6 +405,26 @@ pub fn grid_clearance(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_valve_opens_ring_by_ring_with_its_area() {
+        let ends = [4, 12, 16, 24];
+        assert_eq!(cells_open_at(&ends, 0.0), 0);
+        assert_eq!(cells_open_at(&ends, 1.0 / 24.0), 0);
+        assert_eq!(cells_open_at(&ends, 2.0 / 24.0), 4);
+        assert_eq!(cells_open_at(&ends, 7.9 / 24.0), 4);
+        assert_eq!(cells_open_at(&ends, 8.0 / 24.0), 12);
+        assert_eq!(cells_open_at(&ends, 1.0), 24);
+        // monotone, whole rings, within half the largest ring (8) of f N
+        let mut last = 0;
+        for k in 0..=1000 {
+            let f = k as f64 / 1000.0;
+            let n = cells_open_at(&ends, f);
+            assert!(n >= last && (n == 0 || ends.contains(&n)), "{f} {n}");
+            assert!((n as f64 - 24.0 * f).abs() <= 4.0 + 1e-12, "{f} {n}");
+            last = n;
+        }
+    }
 
     #[test]
     fn the_closest_face_and_its_distance() {

@@ -35,7 +35,10 @@
 //! 1. Between even fluid steps, the valve may change state
 //!    ([`crate::valve::Valve`]: opens when $p_{LV} > p_{Ao}$, closes on
 //!    reverse flow), held at least [`SystoleSetup::valve_dwell_s`] in a state
-//!    so acoustic noise in $Q$ cannot make it chatter.
+//!    so acoustic noise in $Q$ cannot make it chatter; open, its area grows
+//!    over [`SystoleSetup::valve_opening_time_s`], the opening's nodes
+//!    turning fluid ring by ring from its centre
+//!    ([`Systole::valve_open_area_fraction`]); it closes at once.
 //! 2. The actuation ramps: load factor $\lambda(t) = \min(t/T_{ramp}, 1)$ on
 //!    the actuators' free strains.
 //! 3. The strongly coupled step ([`crate::fsi::CouplingStep`]) over one
@@ -141,6 +144,10 @@ pub struct SystoleSetup {
     pub sample_interval_steps: u64,
     /// Minimum time the valve stays in a state [s].
     pub valve_dwell_s: f64,
+    /// Time the valve takes to open fully [s] (0: at once). Its open area
+    /// grows linearly over this time, innermost rings of the opening first
+    /// ([`layout::Layout::set_valve_opening`]); it closes at once.
+    pub valve_opening_time_s: f64,
     /// Hold the fictitious exterior at the (low-passed) LV pressure
     /// (`true`, see the module doc) or at zero.
     pub exterior_follows_lv: bool,
@@ -194,6 +201,13 @@ impl SystoleSetup {
                 name: "valve dwell time (s)",
                 value: self.valve_dwell_s,
                 allowed: "finite and >= 0",
+            });
+        }
+        if !(self.valve_opening_time_s >= 0.0 && self.valve_opening_time_s <= self.end_time_s) {
+            return Err(CouplingError::OutOfRange {
+                name: "outlet.valve_opening_time_ms (s)",
+                value: self.valve_opening_time_s,
+                allowed: "0 ..= the end time",
             });
         }
         Ok(())
@@ -574,14 +588,17 @@ impl<T: Storage> Systole<T> {
             let before = self.valve.state;
             let after = self.valve.update(p_lv, p_ao, q_last);
             if after != before {
-                self.layout
-                    .set_valve(&mut self.fluid, after == ValveState::Open)
-                    .map_err(fluid_error)?;
                 self.valve_changed_s = self.time_s;
                 if after == ValveState::Open && self.volume_at_opening_m3.is_none() {
                     self.volume_at_opening_m3 = Some(self.cavity_volume_m3());
                 }
             }
+        }
+        if self.fluid.time_step().is_multiple_of(2) {
+            let fraction = self.valve_open_area_fraction();
+            self.layout
+                .set_valve_opening(&mut self.fluid, fraction)
+                .map_err(fluid_error)?;
         }
         let p_ao = self.aortic.trial_pressure_pa(t1, dt, q_last);
         self.layout
@@ -671,6 +688,21 @@ impl<T: Storage> Systole<T> {
         }
         self.times.post_s += tp.elapsed().as_secs_f64();
         Ok(report)
+    }
+
+    /// The valve's open-area fraction the state asks for now: 0 closed;
+    /// open, $\min((t - t_{open})/T_{open}, 1)$ with $T_{open}$ =
+    /// [`SystoleSetup::valve_opening_time_s`] (1 at once if it is 0).
+    pub fn valve_open_area_fraction(&self) -> f64 {
+        if !self.valve.is_open() {
+            return 0.0;
+        }
+        let t_open = self.setup.valve_opening_time_s;
+        if t_open > 0.0 {
+            ((self.time_s - self.valve_changed_s) / t_open).clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
     }
 
     fn check_outlet_crossing(&self) -> Result<(), CouplingError> {

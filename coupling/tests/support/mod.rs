@@ -49,6 +49,7 @@ pub fn setup(z_cap_m: f64) -> SystoleSetup {
         tawss_threshold_pa: 0.2,
         sample_interval_steps: 10,
         valve_dwell_s: 2e-3,
+        valve_opening_time_s: coupling::valve::DEFAULT_OPENING_TIME_S,
         exterior_follows_lv: true,
         margin_cells: coupling::systole::layout::MARGIN_CELLS,
     }
