@@ -84,14 +84,19 @@ fn bad_case_exits_2_and_names_the_key() {
         ),
         (
             "section.toml",
-            "[outlet]\nkind = \"orifice\"\norifice_diameter_mm = 22.0\n",
+            concat!(
+                "[outlet]\nkind = \"orifice\"\norifice_diameter_mm = 22.0\n",
+                "# time the valve takes to open [ms]: 0 = at once, seed 1's ideal valve (a real aortic valve\n",
+                "# opens in about 30 ms: cases/README.md, \"The finite-time valve opening\")\n",
+                "valve_opening_time_ms = 0.0\n",
+            ),
             "",
             "`outlet`",
         ),
         (
             "opening.toml",
-            "orifice_diameter_mm = 22.0",
-            "orifice_diameter_mm = 22.0\nvalve_opening_time_ms = 150.0",
+            "valve_opening_time_ms = 0.0",
+            "valve_opening_time_ms = 150.0",
             "outlet.valve_opening_time_ms",
         ),
         ("syntax.toml", "[geometry]", "[geometry", "malformed TOML"),

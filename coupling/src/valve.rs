@@ -10,19 +10,19 @@
 //! valve does.
 //!
 //! The opening takes a finite time $T_{open}$ (case key
-//! `outlet.valve_opening_time_ms`): the open area grows as
+//! `outlet.valve_opening_time_ms`, default 0: at once, the seed's ideal
+//! "virtual unidirectional valve"): the open area grows as
 //! $A(t) = A_{max}\,\min((t - t_{open})/T_{open}, 1)$, the opening's lattice
-//! nodes turning from solid to fluid ring by ring from its centre
+//! nodes turning from solid to fluid ring by ring from its centre, the
+//! innermost ring at once
 //! ([`crate::systole::layout::Layout::set_valve_opening`]). A real aortic
 //! valve takes tens of milliseconds to open (van Steenhoven et al. 1981,
 //! "In vivo cinematographic analysis of behavior of the aortic valve",
-//! open-chest dogs: 32 ms, fully open at about 75 % of the peak flow); the
-//! lattice's artificial sound speed (46 m/s against
-//! 1500 m/s in blood) makes its acoustic round trip over the cavity 2-2.5
-//! ms, and an opening far shorter than that, all nodes at once, launches a
-//! rarefaction that rings through the cavity. Closing stays instantaneous,
-//! on flow reversal (a simplification: the same study saw most of the
-//! closure while the flow still decelerated).
+//! open-chest dogs: 32 ms, fully open at about 75 % of the peak flow); a
+//! slow opening throttles the early ejection and raises the peak LV
+//! pressure (`cases/README.md` gives the measured sensitivity). Closing
+//! stays instantaneous, on flow reversal (a simplification: the same study
+//! saw most of the closure while the flow still decelerated).
 
 use crate::error::{CouplingError, positive};
 use crate::surface::{dot, norm, sub};

@@ -1,7 +1,8 @@
 //! The valve opens over its opening time: once open, the number of the
 //! opening's lattice nodes that are fluid follows the open-area fraction
 //! $\min((t - t_{open})/T_{open}, 1)$ within half a ring of nodes, never
-//! shrinks while the valve stays open, opens innermost rings first, and
+//! shrinks while the valve stays open, opens innermost rings first (the
+//! first at once), and
 //! reaches the whole opening after $T_{open}$; a zero opening time opens
 //! every node at once.
 
@@ -79,12 +80,15 @@ fn the_valve_opens_ring_by_ring_over_its_opening_time() {
             (fraction - (elapsed / t_open).min(1.0)).abs() < 1e-9,
             "{fraction}"
         );
-        // the nodes follow the area asked for at the step's start, set on
-        // even fluid steps: at most two steps behind `fraction`
-        let lag = 2.0 * dt / t_open * n as f64;
+        // the nodes follow the area asked for by the end of the step, set
+        // on even fluid steps: at most one step behind `fraction`; the
+        // innermost ring opens at once
+        let first_ring = s.layout.valve_ring_ends[0];
+        assert!(open >= first_ring, "an open valve has its first ring open");
+        let lag = dt / t_open * n as f64;
         let expected = fraction * n as f64;
         assert!(
-            open as f64 <= expected + 0.5 * largest_ring as f64
+            open as f64 <= (expected + 0.5 * largest_ring as f64).max(first_ring as f64)
                 && open as f64 >= expected - lag - 0.5 * largest_ring as f64,
             "t {elapsed:.2e} s after opening: {open} of {n} nodes open, area asks {expected:.1}"
         );

@@ -36,12 +36,17 @@ pub const SENSOR_RADIUS_CELLS: f64 = 2.0;
 
 /// Cells open at the open-area fraction `fraction` of an opening whose
 /// rings end (exclusive, innermost first) at `ring_ends`: whole rings, each
-/// open once $(n_{start} + n_{end})/2 \le f\,N$.
+/// open once $(n_{start} + n_{end})/2 \le f\,N$, and the innermost ring
+/// as soon as $f > 0$ (an open valve always carries flow, so its closing
+/// on reverse flow is never decided on the round-off of a closed one).
 fn cells_open_at(ring_ends: &[usize], fraction: f64) -> usize {
     let n = ring_ends.last().copied().unwrap_or(0) as f64;
+    if fraction <= 0.0 {
+        return 0;
+    }
     let mut start = 0;
     for &end in ring_ends {
-        if 0.5 * (start + end) as f64 > fraction * n {
+        if 0.5 * (start + end) as f64 > fraction * n && start > 0 {
             return start;
         }
         start = end;
@@ -218,7 +223,8 @@ impl Layout {
     /// Number of valve cells open at an open-area fraction `fraction` of
     /// the opening: whole rings, innermost first, each ring open once the
     /// fraction reaches its middle, $(n_{start} + n_{end})/2 \le f\,N$,
-    /// so the open node count follows $f N$ within half a ring.
+    /// so the open node count follows $f N$ within half a ring; the
+    /// innermost ring opens as soon as $f > 0$.
     pub fn valve_cells_open_at(&self, fraction: f64) -> usize {
         cells_open_at(&self.valve_ring_ends, fraction)
     }
@@ -410,7 +416,8 @@ mod tests {
     fn the_valve_opens_ring_by_ring_with_its_area() {
         let ends = [4, 12, 16, 24];
         assert_eq!(cells_open_at(&ends, 0.0), 0);
-        assert_eq!(cells_open_at(&ends, 1.0 / 24.0), 0);
+        assert_eq!(cells_open_at(&ends, 1e-9), 4, "the first ring at once");
+        assert_eq!(cells_open_at(&ends, 1.0 / 24.0), 4);
         assert_eq!(cells_open_at(&ends, 2.0 / 24.0), 4);
         assert_eq!(cells_open_at(&ends, 7.9 / 24.0), 4);
         assert_eq!(cells_open_at(&ends, 8.0 / 24.0), 12);
@@ -420,7 +427,7 @@ mod tests {
         for k in 0..=1000 {
             let f = k as f64 / 1000.0;
             let n = cells_open_at(&ends, f);
-            assert!(n >= last && (n == 0 || ends.contains(&n)), "{f} {n}");
+            assert!(n >= last && ends.contains(&n) == (k > 0), "{f} {n}");
             assert!((n as f64 - 24.0 * f).abs() <= 4.0 + 1e-12, "{f} {n}");
             last = n;
         }

@@ -595,7 +595,8 @@ impl<T: Storage> Systole<T> {
             }
         }
         if self.fluid.time_step().is_multiple_of(2) {
-            let fraction = self.valve_open_area_fraction();
+            // the area the opening reaches by the end of this step
+            let fraction = self.open_area_fraction_at(t1);
             self.layout
                 .set_valve_opening(&mut self.fluid, fraction)
                 .map_err(fluid_error)?;
@@ -694,12 +695,18 @@ impl<T: Storage> Systole<T> {
     /// open, $\min((t - t_{open})/T_{open}, 1)$ with $T_{open}$ =
     /// [`SystoleSetup::valve_opening_time_s`] (1 at once if it is 0).
     pub fn valve_open_area_fraction(&self) -> f64 {
+        self.open_area_fraction_at(self.time_s)
+    }
+
+    /// [`Systole::valve_open_area_fraction`] at time `t_s` of the valve's
+    /// current state.
+    fn open_area_fraction_at(&self, t_s: f64) -> f64 {
         if !self.valve.is_open() {
             return 0.0;
         }
         let t_open = self.setup.valve_opening_time_s;
         if t_open > 0.0 {
-            ((self.time_s - self.valve_changed_s) / t_open).clamp(0.0, 1.0)
+            ((t_s - self.valve_changed_s) / t_open).clamp(0.0, 1.0)
         } else {
             1.0
         }
