@@ -39,6 +39,10 @@ pub struct Sample {
     /// Outflow rate through the outlet [m³/s], positive out.
     pub outflow_m3_s: f64,
     pub valve_open: bool,
+    /// Open share of the valve's opening [1]: the fraction of its lattice
+    /// nodes that are fluid (0 closed, 1 fully open; between while it opens
+    /// over `outlet.valve_opening_time_ms`).
+    pub valve_open_area: f64,
     /// Sub-apical rotation [rad].
     pub rotation_rad: f64,
 }
@@ -235,6 +239,7 @@ mod tests {
                 lv_volume_m3: v,
                 outflow_m3_s: q,
                 valve_open: open,
+                valve_open_area: if open { 1.0 } else { 0.0 },
                 rotation_rad: 0.1 * t,
             });
         }

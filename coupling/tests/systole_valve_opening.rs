@@ -107,6 +107,20 @@ fn the_valve_opens_ring_by_ring_over_its_opening_time() {
     }
     assert!(opened_at.is_some(), "the valve opened in the run");
     assert_eq!(last_open, n, "fully open by the end");
+    // the time series records the open share of the opening
+    let samples = &s.series.samples;
+    assert!(
+        samples
+            .iter()
+            .all(|x| x.valve_open || x.valve_open_area == 0.0)
+    );
+    assert!(
+        samples
+            .iter()
+            .any(|x| x.valve_open_area > 0.0 && x.valve_open_area < 1.0),
+        "a sample part-way open"
+    );
+    assert_eq!(samples.last().unwrap().valve_open_area, 1.0);
     assert!(
         partly_open_steps >= 10,
         "the opening took several steps ({partly_open_steps})"

@@ -176,6 +176,7 @@ fn series_of(s: &coupling::metrics::TimeSeries, lvf: &[(f64, f64)]) -> TimeSerie
         ("lv_volume_ml", "mL"),
         ("outflow_ml_s", "mL/s"),
         ("valve_open", "1"),
+        ("valve_open_area", "1"),
         ("rotation_deg", "deg"),
         ("low_velocity_fraction", "1"),
     ]);
@@ -193,6 +194,7 @@ fn series_of(s: &coupling::metrics::TimeSeries, lvf: &[(f64, f64)]) -> TimeSerie
             x.lv_volume_m3 / ML_M3,
             x.outflow_m3_s / ML_M3,
             x.valve_open as u8 as f64,
+            x.valve_open_area,
             x.rotation_rad.to_degrees(),
             if f.is_finite() { f } else { 0.0 },
         ]);

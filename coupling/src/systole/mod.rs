@@ -769,6 +769,8 @@ impl<T: Storage> Systole<T> {
             lv_volume_m3: self.cavity_volume_m3(),
             outflow_m3_s: q,
             valve_open: self.valve.is_open(),
+            valve_open_area: self.layout.valve_cells_open(&self.fluid) as f64
+                / self.layout.valve_cells.len() as f64,
             rotation_rad: rot.to_radians(),
         });
     }
