@@ -30,7 +30,8 @@ pub const RESTART_FILE: &str = "restart.bin";
 /// `format` of a restart header.
 pub const RESTART_FORMAT: &str = "systole-restart";
 /// Version of the layout; a file of another version is refused.
-pub const RESTART_VERSION: u32 = 1;
+/// 2: the time series' samples carry the valve's open area.
+pub const RESTART_VERSION: u32 = 2;
 
 /// What a restart file says about itself.
 #[derive(Debug, Clone, Serialize, Deserialize)]
