@@ -40,13 +40,15 @@ pub const SENSOR_RADIUS_CELLS: f64 = 2.0;
 /// as soon as $f > 0$ (an open valve always carries flow, so its closing
 /// on reverse flow is never decided on the round-off of a closed one).
 fn cells_open_at(ring_ends: &[usize], fraction: f64) -> usize {
-    let n = ring_ends.last().copied().unwrap_or(0) as f64;
+    let (Some(&first), Some(&n)) = (ring_ends.first(), ring_ends.last()) else {
+        return 0;
+    };
     if fraction <= 0.0 {
         return 0;
     }
-    let mut start = 0;
-    for &end in ring_ends {
-        if 0.5 * (start + end) as f64 > fraction * n && start > 0 {
+    let mut start = first;
+    for &end in &ring_ends[1..] {
+        if 0.5 * (start + end) as f64 > fraction * n as f64 {
             return start;
         }
         start = end;
@@ -129,6 +131,7 @@ impl Layout {
         let mut plate_cells = 0;
         let mut flux_cells = Vec::new();
         let rim = setup.cavity_radius_m;
+        let centre = outlet_centre(setup.outlet);
         let outlet =
             crate::valve::Outlet::new([0.0, 0.0, setup.z_cap_m], [0.0, 0.0, 1.0], setup.outlet)?;
         for j in 1..nxy - 1 {
@@ -136,8 +139,7 @@ impl Layout {
                 let x = grid.position_m([i, j, k_cap]);
                 let r = (x[0] * x[0] + x[1] * x[1]).sqrt();
                 if r < rim && outlet.in_opening(x) {
-                    let c = outlet_centre(setup.outlet);
-                    let d2 = (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2);
+                    let d2 = (x[0] - centre[0]).powi(2) + (x[1] - centre[1]).powi(2);
                     valve_cells.push((d2, grid.index([i, j, k_cap])));
                 } else {
                     plate_cells += 1;
@@ -210,16 +212,6 @@ impl Layout {
         Ok(fluid)
     }
 
-    /// Open (fluid) or close (solid) all the valve cells.
-    pub fn set_valve<T: Storage>(
-        &self,
-        fluid: &mut Fluid<T>,
-        open: bool,
-    ) -> Result<(), InputError> {
-        self.set_valve_opening(fluid, if open { 1.0 } else { 0.0 })
-            .map(|_| ())
-    }
-
     /// Number of valve cells open at an open-area fraction `fraction` of
     /// the opening: whole rings, innermost first, each ring open once the
     /// fraction reaches its middle, $(n_{start} + n_{end})/2 \le f\,N$,
@@ -239,27 +231,33 @@ impl Layout {
     }
 
     /// Open the valve to the open-area fraction `fraction` in [0, 1]
-    /// ([`Layout::valve_cells_open_at`]): the rings that should be open and
-    /// are not become fluid, those that should not be become solid. Returns
-    /// whether any cell changed (a change rebuilds the fluid's link lists
-    /// at its next step).
+    /// ([`Layout::valve_cells_open_at`]): 0 closes it, 1 opens it fully;
+    /// the rings that should be open and are not become fluid, those that
+    /// should not be become solid (a change rebuilds the fluid's link lists
+    /// at its next step). When nothing changes, as on most steps, it reads
+    /// two cells.
     pub fn set_valve_opening<T: Storage>(
         &self,
         fluid: &mut Fluid<T>,
         fraction: f64,
-    ) -> Result<bool, InputError> {
-        let now = self.valve_cells_open(fluid);
+    ) -> Result<(), InputError> {
         let target = self.valve_cells_open_at(fraction);
-        match target.cmp(&now) {
-            std::cmp::Ordering::Greater => {
-                fluid.set_cells_solid(&self.valve_cells[now..target], false, 0)?
-            }
-            std::cmp::Ordering::Less => {
-                fluid.set_cells_solid(&self.valve_cells[target..now], true, 0)?
-            }
-            std::cmp::Ordering::Equal => return Ok(false),
+        // the open cells are a prefix: it ends at `target` iff the cell
+        // before is fluid and the cell at `target` is solid
+        let ends_at_target = (target == 0 || !fluid.is_solid(self.valve_cells[target - 1]))
+            && self
+                .valve_cells
+                .get(target)
+                .is_none_or(|&c| fluid.is_solid(c));
+        if ends_at_target {
+            return Ok(());
         }
-        Ok(true)
+        let now = self.valve_cells_open(fluid);
+        if target > now {
+            fluid.set_cells_solid(&self.valve_cells[now..target], false, 0)
+        } else {
+            fluid.set_cells_solid(&self.valve_cells[target..now], true, 0)
+        }
     }
 
     /// Aortic pressure [Pa] on the chamber's top boundary.

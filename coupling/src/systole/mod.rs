@@ -579,22 +579,20 @@ impl<T: Storage> Systole<T> {
         let t1 = self.time_s + dt;
         let q_last = self.last.map_or(0.0, |l| l.outflow_m3_s);
         // 1. valve and aortic pressure
-        if self.fluid.time_step().is_multiple_of(2)
-            && self.time_s - self.valve_changed_s >= self.setup.valve_dwell_s
-        {
-            let (p_lv, p_ao) = self
-                .last
-                .map_or((0.0, 0.0), |l| (l.lv_pressure_pa, l.aortic_pressure_pa));
-            let before = self.valve.state;
-            let after = self.valve.update(p_lv, p_ao, q_last);
-            if after != before {
-                self.valve_changed_s = self.time_s;
-                if after == ValveState::Open && self.volume_at_opening_m3.is_none() {
-                    self.volume_at_opening_m3 = Some(self.cavity_volume_m3());
+        if self.fluid.time_step().is_multiple_of(2) {
+            if self.time_s - self.valve_changed_s >= self.setup.valve_dwell_s {
+                let (p_lv, p_ao) = self
+                    .last
+                    .map_or((0.0, 0.0), |l| (l.lv_pressure_pa, l.aortic_pressure_pa));
+                let before = self.valve.state;
+                let after = self.valve.update(p_lv, p_ao, q_last);
+                if after != before {
+                    self.valve_changed_s = self.time_s;
+                    if after == ValveState::Open && self.volume_at_opening_m3.is_none() {
+                        self.volume_at_opening_m3 = Some(self.cavity_volume_m3());
+                    }
                 }
             }
-        }
-        if self.fluid.time_step().is_multiple_of(2) {
             // the area the opening reaches by the end of this step
             let fraction = self.open_area_fraction_at(t1);
             self.layout
