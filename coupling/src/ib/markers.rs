@@ -20,6 +20,28 @@
 //!   $\mathbf F_v = \sum_{k} \lambda_{k,i(v)}\,\mathbf F_k$, which conserves the
 //!   total force and the moment about any point (barycentric weights
 //!   reproduce linear functions).
+//!
+//! **Retraction.** A diffuse interface acts on the fluid as a wall displaced
+//! towards the fluid: in the `ib-poiseuille` problem (Peskin 4-point, five
+//! multi-direct iterations) the pipe carries the flow of a pipe $0.46\,h$
+//! narrower ([`crate::delta::Kernel::effective_wall_offset_cells`]).
+//! Following Breugem (J. Comput. Phys. 231, 2012, 4469), the markers may
+//! be retracted by $r_d$ away from the fluid, so that the effective wall
+//! lands on the surface: they sit on the offset surface of vertices
+//! $\mathbf x_i - r_d\,\hat{\mathbf n}_i$ ($\hat{\mathbf n}_i$ the unit
+//! vertex normal; the surfaces here are oriented with their area vectors
+//! into the fluid) and carry its areas $A'_k$.
+//!
+//! A wall that moves with the surface's velocity but sits on the larger
+//! offset surface would displace the offset surface's volume change,
+//! $\Delta V + r_d\,\Delta A$, not the surface's: measured in the
+//! `moving-wall-mass` problem with the surface velocity imposed as it is,
+//! the ejected volume was 6.7 % above the displaced one (2026-12-23).
+//! The normal part of the marker velocity is therefore scaled by the area
+//! ratio of the parent triangle, $A_t/A'_t$, so that the volume flux the
+//! markers impose, $\sum_k A'_k\,\mathbf v_k\cdot\hat{\mathbf n}'_k$, is the
+//! surface's $\sum_t A_t\,\mathbf v\cdot\hat{\mathbf n}_t$; the tangential part
+//! is the surface's.
 
 use crate::error::{CouplingError, positive};
 use crate::surface::{self, norm, sub};
@@ -37,6 +59,16 @@ pub struct MarkerSet {
     pub area_m2: Vec<f64>,
     /// Sub-division count $m$ of each triangle (for area updates).
     subdivisions: Vec<usize>,
+    /// Retraction $r_d$ [m] away from the fluid (0: markers on the
+    /// surface).
+    retraction_m: f64,
+    /// With a retraction: the offset surface's vertices [m] and the
+    /// surface's unit vertex normals (scratch), and per triangle the unit
+    /// normal of its offset and the area ratio $A_t/A'_t$.
+    offset_vertices: Vec<[f64; 3]>,
+    vertex_normals: Vec<[f64; 3]>,
+    offset_normal: Vec<[f64; 3]>,
+    flux_ratio: Vec<f64>,
 }
 
 impl MarkerSet {
@@ -55,6 +87,11 @@ impl MarkerSet {
             position_m: Vec::new(),
             area_m2: Vec::new(),
             subdivisions: Vec::with_capacity(triangles.len()),
+            retraction_m: 0.0,
+            offset_vertices: Vec::new(),
+            vertex_normals: Vec::new(),
+            offset_normal: Vec::new(),
+            flux_ratio: Vec::new(),
         };
         for (t, &tri) in triangles.iter().enumerate() {
             let p = tri.map(|i| vertices[i]);
@@ -104,17 +141,79 @@ impl MarkerSet {
         self.triangle.is_empty()
     }
 
+    /// The retraction $r_d$ [m] (see the module documentation).
+    pub fn retraction_m(&self) -> f64 {
+        self.retraction_m
+    }
+
+    /// Set the retraction $r_d$ [m], finite and at most `limit_m` in size
+    /// (the caller's bound, e.g. one lattice spacing); it applies from the
+    /// next [`MarkerSet::update`].
+    pub fn set_retraction_m(
+        &mut self,
+        retraction_m: f64,
+        limit_m: f64,
+    ) -> Result<(), CouplingError> {
+        if !(retraction_m.is_finite() && retraction_m.abs() <= limit_m) {
+            return Err(CouplingError::OutOfRange {
+                name: "ib.retraction",
+                value: retraction_m,
+                allowed: "finite, at most one lattice spacing in size",
+            });
+        }
+        self.retraction_m = retraction_m;
+        Ok(())
+    }
+
     /// Move markers and their areas with the vertices (same topology).
     pub fn update(&mut self, vertices: &[[f64; 3]], triangles: &[[usize; 3]]) {
+        if self.retraction_m == 0.0 {
+            for k in 0..self.len() {
+                let tri = triangles[self.triangle[k]];
+                self.position_m[k] = barycentric_combination(self.barycentric[k], tri, vertices);
+                let m = self.subdivisions[self.triangle[k]] as f64;
+                self.area_m2[k] = norm(surface::area_vector(vertices, tri)) / (m * m);
+            }
+            return;
+        }
+        let nv = vertices.len();
+        self.vertex_normals.resize(nv, [0.0; 3]);
+        self.offset_vertices.resize(nv, [0.0; 3]);
+        surface::vertex_normals(vertices, triangles, &mut self.vertex_normals);
+        for ((o, x), n) in self
+            .offset_vertices
+            .iter_mut()
+            .zip(vertices)
+            .zip(&self.vertex_normals)
+        {
+            *o = [0, 1, 2].map(|a| x[a] - self.retraction_m * n[a]);
+        }
+        self.offset_normal.resize(triangles.len(), [0.0; 3]);
+        self.flux_ratio.resize(triangles.len(), 1.0);
+        for (t, &tri) in triangles.iter().enumerate() {
+            let a = norm(surface::area_vector(vertices, tri));
+            let av = surface::area_vector(&self.offset_vertices, tri);
+            let a_off = norm(av);
+            if a_off > 0.0 {
+                self.offset_normal[t] = av.map(|x| x / a_off);
+                self.flux_ratio[t] = a / a_off;
+            } else {
+                self.offset_normal[t] = [0.0; 3];
+                self.flux_ratio[t] = 1.0;
+            }
+        }
         for k in 0..self.len() {
-            let tri = triangles[self.triangle[k]];
-            self.position_m[k] = barycentric_combination(self.barycentric[k], tri, vertices);
-            let m = self.subdivisions[self.triangle[k]] as f64;
-            self.area_m2[k] = norm(surface::area_vector(vertices, tri)) / (m * m);
+            let t = self.triangle[k];
+            let tri = triangles[t];
+            self.position_m[k] =
+                barycentric_combination(self.barycentric[k], tri, &self.offset_vertices);
+            let m = self.subdivisions[t] as f64;
+            self.area_m2[k] = norm(surface::area_vector(&self.offset_vertices, tri)) / (m * m);
         }
     }
 
-    /// Marker values (e.g. velocities [m/s]) from vertex values.
+    /// Marker values (e.g. displacements) from vertex values, by the
+    /// barycentric weights.
     pub fn from_vertices(
         &self,
         triangles: &[[usize; 3]],
@@ -127,6 +226,28 @@ impl MarkerSet {
                 triangles[self.triangle[k]],
                 vertex_values,
             );
+        }
+    }
+
+    /// Marker velocities [m/s] from vertex velocities: the barycentric
+    /// combination, its normal part scaled by $A_t/A'_t$ when the markers
+    /// are retracted (see the module documentation), as of the last
+    /// [`MarkerSet::update`].
+    pub fn velocities_from_vertices(
+        &self,
+        triangles: &[[usize; 3]],
+        vertex_velocity_m_s: &[[f64; 3]],
+        out: &mut [[f64; 3]],
+    ) {
+        self.from_vertices(triangles, vertex_velocity_m_s, out);
+        if self.retraction_m == 0.0 {
+            return;
+        }
+        for (k, v) in out.iter_mut().enumerate().take(self.len()) {
+            let t = self.triangle[k];
+            let n = self.offset_normal[t];
+            let vn = (1.0 - self.flux_ratio[t]) * (v[0] * n[0] + v[1] * n[1] + v[2] * n[2]);
+            *v = [0, 1, 2].map(|a| v[a] - vn * n[a]);
         }
     }
 
@@ -285,6 +406,70 @@ mod tests {
             norm(&out),
             norm(&alternating)
         );
+    }
+
+    /// Retracted markers sit $r_d$ outside a sphere seen from the fluid
+    /// inside (area vectors inward), carry the offset sphere's area, and
+    /// impose the surface's volume flux, not the larger offset surface's;
+    /// a tangential velocity is passed unchanged.
+    #[test]
+    fn retracted_markers_keep_the_surface_volume_flux() {
+        let r = 0.01;
+        let (v, t_out) = uv_sphere([0.0; 3], r, 12, 24);
+        // inward area vectors: the fluid is inside
+        let t: Vec<[usize; 3]> = t_out.iter().map(|t| [t[0], t[2], t[1]]).collect();
+        let h = 1e-3;
+        let mut set = MarkerSet::from_surface(&v, &t, h).unwrap();
+        let rd = 0.46 * h;
+        assert!(set.set_retraction_m(1.5 * h, h).is_err());
+        set.set_retraction_m(rd, h).unwrap();
+        set.update(&v, &t);
+        for p in &set.position_m {
+            let d = norm(*p);
+            // on the offset of the flat triangles: between the offset
+            // polyhedron's faces and its vertices' sphere
+            assert!(d > r + rd - 0.02 * r && d <= r + rd + 1e-12, "{d}");
+        }
+        let area: f64 = set.area_m2.iter().sum();
+        let area0: f64 = t
+            .iter()
+            .map(|&tri| norm(surface::area_vector(&v, tri)))
+            .sum();
+        let expected = area0 * ((r + rd) / r).powi(2);
+        assert!((area / expected - 1.0).abs() < 1e-3, "{area} {expected}");
+        // a contraction at 0.2 m/s: the surface's flux sum_t A_t v.n_t
+        let radial: Vec<[f64; 3]> = v.iter().map(|x| x.map(|c| -0.2 * c / r)).collect();
+        let surface_flux: f64 = t
+            .iter()
+            .map(|&tri| {
+                let a = surface::area_vector(&v, tri);
+                let vm = barycentric_combination([1.0 / 3.0; 3], tri, &radial);
+                dot(a, vm)
+            })
+            .sum();
+        let mut mv = vec![[0.0; 3]; set.len()];
+        set.velocities_from_vertices(&t, &radial, &mut mv);
+        let marker_flux: f64 = (0..set.len())
+            .map(|k| set.area_m2[k] * dot(mv[k], set.offset_normal[set.triangle[k]]))
+            .sum();
+        assert!(
+            (marker_flux / surface_flux - 1.0).abs() < 1e-3,
+            "{marker_flux} {surface_flux}"
+        );
+        // without the scaling the offset sphere would carry (1 + rd/r)^2
+        let mut plain = vec![[0.0; 3]; set.len()];
+        set.from_vertices(&t, &radial, &mut plain);
+        let plain_flux: f64 = (0..set.len())
+            .map(|k| set.area_m2[k] * dot(plain[k], set.offset_normal[set.triangle[k]]))
+            .sum();
+        assert!(plain_flux / surface_flux > 1.0 + 1.5 * rd / r);
+        // a rigid rotation about z is tangential: unchanged
+        let spin: Vec<[f64; 3]> = v.iter().map(|x| [-x[1], x[0], 0.0]).collect();
+        set.velocities_from_vertices(&t, &spin, &mut mv);
+        set.from_vertices(&t, &spin, &mut plain);
+        for (a, b) in mv.iter().zip(&plain) {
+            assert!(norm(sub(*a, *b)) < 0.05 * norm(*b).max(1e-12));
+        }
     }
 
     #[test]

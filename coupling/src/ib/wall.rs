@@ -3,7 +3,9 @@
 //! Each fluid step, for a wall whose vertex positions and velocities are
 //! given (prescribed motion, or the FE endocardium inside a coupling
 //! iteration):
-//! 1. move the markers and rebuild their stencils;
+//! 1. move the markers (retracted into the wall by $r_d$ if asked, with
+//!    their normal velocity keeping the surface's volume flux: see
+//!    [`MarkerSet`]) and rebuild their stencils;
 //! 2. clear the immersed-boundary force field; read the predicted velocity
 //!    $\mathbf u^*$ (Guo half-force corrected, carrying only the non-IB
 //!    forces) at the stencil nodes;
@@ -148,6 +150,14 @@ impl ImmersedWall {
         })
     }
 
+    /// Retract the markers by `retraction_m` [m] along the surface normal,
+    /// away from the fluid (see [`MarkerSet`]'s module documentation):
+    /// at most one lattice spacing in size. It applies from the next
+    /// [`ImmersedWall::apply`].
+    pub fn set_marker_retraction_m(&mut self, retraction_m: f64) -> Result<(), CouplingError> {
+        self.markers.set_retraction_m(retraction_m, self.grid.dx_m)
+    }
+
     /// The stencils of the last forcing stage.
     pub fn stencils(&self) -> &Stencils {
         &self.stencils
@@ -198,7 +208,7 @@ impl ImmersedWall {
             });
         }
         self.markers.update(vertices_m, &self.triangles);
-        self.markers.from_vertices(
+        self.markers.velocities_from_vertices(
             &self.triangles,
             vertex_velocity_m_s,
             &mut self.marker_velocity,
@@ -343,7 +353,7 @@ impl ImmersedWall {
             });
         }
         let t0 = Instant::now();
-        self.markers.from_vertices(
+        self.markers.velocities_from_vertices(
             &self.triangles,
             vertex_velocity_m_s,
             &mut self.marker_velocity,
