@@ -22,7 +22,14 @@
 //! the nearest nodes the trilinear interpolation reads are then $1.5h$ or
 //! more from the wall, where the kernel's weight is at most 0.073. In the
 //! `ib-poiseuille` problem at $R = 8h$ the mean WSS error is -0.6 % with
-//! these probes and -4.7 % with probes at $2h$ and $3h$.
+//! these probes and -4.7 % with probes at $2h$ and $3h$ (markers on the
+//! wall), -0.03 % with the markers retracted by the kernel's 0.46 h
+//! ([`crate::ib::MarkerSet`]; the probe distances are from the wall).
+//! A stress that varies across a boundary layer is read low: in the
+//! `ib-womersley` problem the exact field through these probes is 13.1 %
+//! low at a Stokes layer of 2.8 h and 0.65 % at 8.5 h, and the measured
+//! TAWSS follows it within 0.65 %. WSS is within 3 % where the boundary
+//! layer is about 6 h thick or more.
 //!
 //! Time averages, over the sampled interval $T$:
 //! $$\mathrm{TAWSS} = \frac1T\int_0^T|\boldsymbol\tau_w|\,dt,\qquad

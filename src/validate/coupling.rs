@@ -19,12 +19,12 @@ pub fn problems() -> Vec<Problem> {
     vec![
         Problem {
             name: "ib-poiseuille",
-            description: "pipe flow with an immersed-boundary wall off the grid: WSS (two-probe) within 3 % of R/2 |dp/dz| (R = 8 h; 16 h with --full)",
+            description: "pipe flow with an immersed-boundary wall off the grid: WSS (two-probe) within 3 % of R/2 |dp/dz|, flow rate within 1 % of Poiseuille's with the markers retracted by the kernel's wall offset (R = 8 h; 16 h with --full)",
             run: ib_poiseuille_problem,
         },
         Problem {
             name: "ib-womersley",
-            description: "oscillating pipe flow (alpha 4) with an immersed wall: TAWSS over a period within 3 % of (2/pi)|tau_hat| (R = 8 h; 12 h with --full), OSI 1/2",
+            description: "oscillating pipe flow (alpha 4) with an immersed wall: TAWSS over a period within 3 % of (2/pi)|tau_hat|, mean and worst vertex, at R = 24 h (Stokes layer 8.5 h; 32 h with --full); at R = 8 h (layer 2.8 h) within 1.5 % of what the exact field gives through the same probes; OSI 1/2",
             run: ib_womersley_problem,
         },
         Problem {
@@ -59,11 +59,12 @@ fn ib_poiseuille_problem(level: Level) -> anyhow::Result<Vec<Check>> {
         };
         let res = ib_poiseuille::run(setup)?;
         let note = format!(
-            "R = {r} h, h = {:.3} mm, {} steps, {} markers, Peskin 4, 5 forcing iterations, probes 2.5 h / 3.5 h; \
+            "R = {r} h, h = {:.3} mm, {} steps, {} markers retracted {:.2} h, Peskin 4, 5 forcing iterations, probes 2.5 h / 3.5 h; \
              marker traction {:.4e} Pa vs G A/(2 pi R) {:.4e} Pa (fictitious outer counter-flow); Q / Q_analytic = {:.3}",
             res.dx_m * 1e3,
             res.steps,
             res.markers,
+            res.retraction_cells,
             res.marker_traction_pa,
             res.marker_traction_balance_pa,
             res.flow_rate_ratio
@@ -87,6 +88,19 @@ fn ib_poiseuille_problem(level: Level) -> anyhow::Result<Vec<Check>> {
         ));
         out.push(
             Check::new(
+                format!("flow_rate_ratio_r{r}h"),
+                "1",
+                res.flow_rate_ratio,
+                1.0,
+                Tolerance::Relative { rel: 0.01 },
+            )
+            .with_note(
+                "Q / (pi G R^4 / 8 mu); the retraction (0.46 h) was measured from this flow rate at 8 h and 16 h, \
+                 so this is a regression of that calibration (0.79 at 8 h without it)",
+            ),
+        );
+        out.push(
+            Check::new(
                 format!("momentum_balance_r{r}h_n"),
                 "N",
                 res.wall_force_n + res.box_force_n,
@@ -100,12 +114,32 @@ fn ib_poiseuille_problem(level: Level) -> anyhow::Result<Vec<Check>> {
 }
 
 fn ib_womersley_problem(level: Level) -> anyhow::Result<Vec<Check>> {
-    let radii: &[f64] = if level == Level::Full {
-        &[8.0, 12.0]
-    } else {
-        &[8.0]
-    };
     let mut out = Vec::new();
+    // the Stokes layer thinner than the kernel's reach plus the probes:
+    // the fluid against the exact field seen through the same probes
+    let coarse = ib_poiseuille::run(ib_poiseuille::PipeSetup::womersley_quick())?;
+    out.push(
+        Check::new(
+            "tawss_mean_vs_probed_exact_r8h_pa",
+            "Pa",
+            coarse.tawss_mean_pa,
+            coarse.tawss_probed_analytic_pa,
+            Tolerance::Relative { rel: 0.015 },
+        )
+        .with_note(format!(
+            "alpha 4, R = 8 h (Stokes layer 2.8 h), {} steps: the exact Womersley field read by the same two probes \
+             is {:+.1} % from the wall value (2/pi)|tau_hat| = {:.4e} Pa; the measured mean {:+.1} %",
+            coarse.steps,
+            100.0 * (coarse.tawss_probed_analytic_pa / coarse.tawss_analytic_pa - 1.0),
+            coarse.tawss_analytic_pa,
+            100.0 * (coarse.tawss_mean_pa / coarse.tawss_analytic_pa - 1.0),
+        )),
+    );
+    let radii: &[f64] = if level == Level::Full {
+        &[24.0, 32.0]
+    } else {
+        &[24.0]
+    };
     for &r in radii {
         let setup = ib_poiseuille::PipeSetup {
             radius_cells: r,
@@ -121,8 +155,11 @@ fn ib_womersley_problem(level: Level) -> anyhow::Result<Vec<Check>> {
                 Tolerance::Relative { rel: 0.03 },
             )
             .with_note(format!(
-                "alpha 4, R = {r} h, 4 periods ({} steps), TAWSS over the last; analytic (2/pi) G R |J1(L)/(L J0(L))|",
-                res.steps
+                "alpha 4, R = {r} h (Stokes layer {:.1} h), 4 periods ({} steps), TAWSS over the last; analytic (2/pi) G R |J1(L)/(L J0(L))|; \
+                 markers retracted {:.2} h",
+                2f64.sqrt() * r / 4.0,
+                res.steps,
+                res.retraction_cells
             )),
         );
         out.push(Check::new(

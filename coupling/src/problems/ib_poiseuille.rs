@@ -8,7 +8,9 @@
 //! flow is driven by a body force $G = |dp/dz|$ on the nodes inside the
 //! pipe; the fluid outside is fictitious and at rest, so the marker force
 //! over the wall area is the inner traction (momentum balance). Peskin
-//! 4-point kernel, markers at most $h$ apart, 5 multi-direct forcing
+//! 4-point kernel, markers at most $h$ apart and retracted into the wall
+//! by the kernel's effective wall offset (0.46 h, see
+//! [`Kernel::effective_wall_offset_cells`]), 5 multi-direct forcing
 //! iterations. The run lasts $1.6\,R^2/\nu$, after which the slowest mode
 //! ($e^{-5.78\,\nu t/R^2}$) has decayed below $10^{-4}$.
 //!
@@ -43,6 +45,10 @@ pub struct PipeSetup {
     /// `Some(alpha)`: Womersley flow, $G(t) = G_0\cos\omega t$ with
     /// $\omega = \alpha^2\nu/R^2$, run 4 periods, TAWSS over the last.
     pub womersley_alpha: Option<f64>,
+    /// Marker retraction into the wall, in lattice spacings
+    /// ([`ImmersedWall::set_marker_retraction_m`]); `None`: the kernel's
+    /// [`Kernel::effective_wall_offset_cells`].
+    pub retraction_cells: Option<f64>,
 }
 
 impl PipeSetup {
@@ -58,32 +64,36 @@ impl PipeSetup {
             nu_lattice: 0.1,
             peak_velocity_lattice: 0.02,
             womersley_alpha: None,
+            retraction_cells: None,
         }
     }
 
     /// The Womersley CI case: $\alpha = 4$, $R = 8h$ (Stokes layer
     /// $\sqrt2 R/\alpha = 2.8h$). Measured TAWSS over the 4th period
     /// (`cargo run --release -p coupling --example ib_womersley_resolution
-    /// -- 8 12 16 24`), mean error / worst vertex / OSI:
+    /// -- 8 12 16 24 32`, Peskin 4-point, markers retracted by the
+    /// kernel's 0.46 h), against the analytic wall value (mean, worst
+    /// vertex), the mean against what the exact field gives through the
+    /// same probes, and the OSI:
     ///
-    /// | R | mean | worst vertex | OSI |
-    /// |---|---|---|---|
-    /// | 8 h | -2.45 % | 4.30 % | 0.498 |
-    /// | 12 h | +2.64 % | 4.07 % | 0.499 |
-    /// | 16 h | +3.60 % | 4.84 % | 0.499 |
-    /// | 24 h | +3.28 % | 4.46 % | 0.500 |
+    /// | R | mean | worst vertex | mean vs probed exact field | OSI |
+    /// |---|---|---|---|---|
+    /// | 8 h | -13.66 % | 14.51 % | -0.65 % | 0.498 |
+    /// | 12 h | -5.39 % | 6.15 % | -0.25 % | 0.499 |
+    /// | 16 h | -2.49 % | 2.99 % | -0.12 % | 0.499 |
+    /// | 24 h | -0.70 % | 1.07 % | -0.05 % | 0.500 |
+    /// | 32 h | -0.25 % | 0.61 % | -0.05 % | 0.500 |
     ///
-    /// The error does not fall with resolution as one effect: it is two of
-    /// opposite sign. The linear two-probe extrapolation (probes 2.5 h and
-    /// 3.5 h from the wall) of the exact Womersley stress
-    /// $\propto J_1(\Lambda r/R)$ under-reads the amplitude by 13.1, 5.2,
-    /// 2.4 and 0.65 % at these radii (computed from the analytic profile);
-    /// the remainder, +10.6, +7.8, +6.0 and +3.9 %, is close to
-    /// $0.94\,h/R$: a first-order offset of the diffuse wall's effective
-    /// position, which the steady Poiseuille WSS does not see (its stress
-    /// is linear in $r$ whatever the wall's position). The 8 h mean passes
-    /// by the cancellation; the worst vertex misses the 3 % target at every
-    /// radius tried (see the `ib-womersley` validate problem).
+    /// The fluid is right at every radius (last column); what remains is
+    /// the linear two-probe extrapolation (probes 2.5 h and 3.5 h from the
+    /// wall) of a stress that varies across the Stokes layer as
+    /// $J_1(\Lambda r/R)$: 13.1, 5.2, 2.4, 0.65 and 0.20 % low at these
+    /// radii. The WSS of a Stokes layer is within 3 % once the layer is
+    /// about 6 h thick or more ($R \ge 16h$ here). Without the
+    /// retraction (session of 2026-12-23, before it) the means were -2.45,
+    /// +2.64, +3.60 and +3.28 % at 8-24 h: the same extrapolation error
+    /// plus +10.6, +7.8, +6.0, +3.9 % from a wall 0.40 h inside the
+    /// markers, which the 8 h mean passed only by their cancellation.
     pub fn womersley_quick() -> Self {
         PipeSetup {
             womersley_alpha: Some(4.0),
@@ -127,13 +137,36 @@ fn bessel_j(n: u32, z: Complex) -> Complex {
     sum
 }
 
+/// Womersley shear-stress amplitude at radius $r$ over the steady wall
+/// value $G R/2$, as a complex amplitude:
+/// $\frac{2 J_1(\Lambda r/R)}{\Lambda J_0(\Lambda)}$, $\Lambda = \alpha\,i^{3/2}$.
+fn womersley_stress_amplitude(alpha: f64, r_over_radius: f64) -> Complex {
+    let i32 = (-(0.5f64.sqrt()), 0.5f64.sqrt()); // i^{3/2} = e^{3 i pi / 4}
+    let lambda = (alpha * i32.0, alpha * i32.1);
+    let inner = (lambda.0 * r_over_radius, lambda.1 * r_over_radius);
+    let r = cdiv(bessel_j(1, inner), cmul(lambda, bessel_j(0, lambda)));
+    (2.0 * r.0, 2.0 * r.1)
+}
+
 /// Womersley wall-shear amplitude over the steady value $G R/2$:
 /// $\left|\frac{2 J_1(\Lambda)}{\Lambda J_0(\Lambda)}\right|$, $\Lambda = \alpha\,i^{3/2}$.
 pub fn womersley_wss_ratio(alpha: f64) -> f64 {
-    let i32 = (-(0.5f64.sqrt()), 0.5f64.sqrt()); // i^{3/2} = e^{3 i pi / 4}
-    let lambda = (alpha * i32.0, alpha * i32.1);
-    let r = cdiv(bessel_j(1, lambda), cmul(lambda, bessel_j(0, lambda)));
-    2.0 * (r.0 * r.0 + r.1 * r.1).sqrt()
+    let a = womersley_stress_amplitude(alpha, 1.0);
+    (a.0 * a.0 + a.1 * a.1).sqrt()
+}
+
+/// What the two-probe extrapolation ([`crate::wss`]) reads from the exact
+/// Womersley field, over the steady value $G R/2$: the amplitude of
+/// $w_1\tau(R - d_1) + w_2\tau(R - d_2)$, $w_1 = d_2/(d_2 - d_1)$,
+/// $w_2 = -d_1/(d_2 - d_1)$ (probe distances over $R$). It separates the
+/// sampling's error, which the exact field has too, from the fluid's.
+pub fn womersley_probed_wss_ratio(alpha: f64, near_over_radius: f64, far_over_radius: f64) -> f64 {
+    let (d1, d2) = (near_over_radius, far_over_radius);
+    let (w1, w2) = (d2 / (d2 - d1), -d1 / (d2 - d1));
+    let a1 = womersley_stress_amplitude(alpha, 1.0 - d1);
+    let a2 = womersley_stress_amplitude(alpha, 1.0 - d2);
+    let e = (w1 * a1.0 + w2 * a2.0, w1 * a1.1 + w2 * a2.1);
+    (e.0 * e.0 + e.1 * e.1).sqrt()
 }
 
 /// What the run measured.
@@ -163,6 +196,8 @@ pub struct PipeResult {
     pub wall_force_n: f64,
     pub box_force_n: f64,
     pub markers: usize,
+    /// The marker retraction used, in lattice spacings.
+    pub retraction_cells: f64,
     /// Seconds in the IB stage and in the LBM steps.
     pub ib_time_s: f64,
     pub lbm_time_s: f64,
@@ -174,6 +209,9 @@ pub struct PipeResult {
     /// $\frac{2}{\pi}|\hat\tau_w|$, the vertex mean, the worst vertex's
     /// relative error, and the mean OSI (0.5 for a pure oscillation).
     pub tawss_analytic_pa: f64,
+    /// Womersley only: the TAWSS the exact field gives through the same
+    /// probes ([`womersley_probed_wss_ratio`]) [Pa].
+    pub tawss_probed_analytic_pa: f64,
     pub tawss_mean_pa: f64,
     pub tawss_worst_vertex_error: f64,
     pub osi_mean: f64,
@@ -252,6 +290,10 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
         setup.kernel,
         setup.forcing_iterations,
     )?;
+    let retraction_cells = setup
+        .retraction_cells
+        .unwrap_or(setup.kernel.effective_wall_offset_cells());
+    wall.set_marker_retraction_m(retraction_cells * h)?;
     // one ring of vertices (the others repeat it along the periodic axis)
     let ring = &vertices[..n_theta];
     // the seam rings k = 0 and k = nz are open edges: use the exact inward
@@ -345,6 +387,11 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
     let tawss_analytic = setup.womersley_alpha.map_or(f64::NAN, |alpha| {
         2.0 / std::f64::consts::PI * analytic * womersley_wss_ratio(alpha)
     });
+    let tawss_probed_analytic = setup.womersley_alpha.map_or(f64::NAN, |alpha| {
+        2.0 / std::f64::consts::PI
+            * analytic
+            * womersley_probed_wss_ratio(alpha, probes.near_m / radius, probes.far_m / radius)
+    });
     let mean = wss.iter().map(|w| w[2]).sum::<f64>() / wss.len() as f64;
     let worst = wss
         .iter()
@@ -396,10 +443,12 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
         wall_force_n,
         box_force_n,
         markers: wall.markers.len(),
+        retraction_cells,
         ib_time_s: wall.ib_time_s,
         lbm_time_s: lbm_time,
         flow_rate_ratio: q / q_exact,
         tawss_analytic_pa: tawss_analytic,
+        tawss_probed_analytic_pa: tawss_probed_analytic,
         tawss_mean_pa: tawss.iter().sum::<f64>() / tawss.len() as f64,
         tawss_worst_vertex_error: tawss
             .iter()
@@ -424,24 +473,55 @@ mod tests {
         let big = womersley_wss_ratio(30.0);
         // large alpha: |tau| -> G R / alpha (Stokes layer), ratio 2 / alpha
         assert!((big / (2.0 / 30.0) - 1.0).abs() < 0.05, "{big}");
+        // the probes 2.5 h and 3.5 h from the wall of R = 8 h and 24 h read
+        // the exact field's amplitude 13.10 % and 0.65 % low (scipy.special.jv,
+        // computed independently)
+        for (r, expected) in [(8.0, -0.1310), (24.0, -0.0065)] {
+            let e =
+                womersley_probed_wss_ratio(4.0, 2.5 / r, 3.5 / r) / womersley_wss_ratio(4.0) - 1.0;
+            assert!((e - expected).abs() < 5e-4, "R = {r} h: {e}");
+        }
+        // probes at the wall read the wall
+        let at_wall = womersley_probed_wss_ratio(4.0, 1e-7, 2e-7);
+        assert!((at_wall / womersley_wss_ratio(4.0) - 1.0).abs() < 1e-5);
     }
 
-    /// TAWSS over a Womersley period (alpha = 4) at R = 8 h: the mean over
-    /// the wall within 3 %, a pure oscillation's OSI of 1/2. The worst
-    /// vertex (4.3 % measured) is not asserted at 3 %: it is reported as
-    /// a shortfall by the validate problem.
+    /// TAWSS over a Womersley period (alpha = 4) at R = 8 h, where the
+    /// Stokes layer ($\sqrt2 R/\alpha = 2.8h$) is as thin as the
+    /// kernel's reach plus the probes' distance: the fluid is checked
+    /// against what the exact field gives through the same probes (13.1 %
+    /// under the wall value), within 1.5 %; the OSI of a pure oscillation
+    /// is 1/2.
     #[test]
-    fn immersed_pipe_tawss_over_a_womersley_period() {
+    fn immersed_pipe_tawss_over_a_womersley_period_at_r_8h() {
         let r = run(PipeSetup::womersley_quick()).unwrap();
+        eprintln!("{r:?}");
+        let e = r.tawss_mean_pa / r.tawss_probed_analytic_pa - 1.0;
+        assert!(e.abs() < 0.015, "{e} {r:?}");
+        assert!((r.osi_mean - 0.5).abs() < 0.01, "{r:?}");
+    }
+
+    /// The TAWSS regression at a resolution that resolves the Stokes layer
+    /// (R = 24 h, layer 8.5 h): mean and every vertex within 3 % of the
+    /// analytic $\frac2\pi|\hat\tau_w|$.
+    #[test]
+    fn immersed_pipe_tawss_within_three_percent_at_r_24h() {
+        let r = run(PipeSetup {
+            radius_cells: 24.0,
+            ..PipeSetup::womersley_quick()
+        })
+        .unwrap();
         eprintln!("{r:?}");
         let e = r.tawss_mean_pa / r.tawss_analytic_pa - 1.0;
         assert!(e.abs() < 0.03, "{e} {r:?}");
-        assert!(r.tawss_worst_vertex_error < 0.06, "{r:?}");
+        assert!(r.tawss_worst_vertex_error < 0.03, "{r:?}");
         assert!((r.osi_mean - 0.5).abs() < 0.01, "{r:?}");
     }
 
     /// The CI check: WSS within 3 % of G R / 2 at R = 8 h, on average and
-    /// at every vertex; the marker force satisfies the momentum balance.
+    /// at every vertex; the marker force satisfies the momentum balance;
+    /// with the kernel's retraction the flow rate is Poiseuille's within
+    /// 1 % (without it, 0.79: the diffuse wall narrows the pipe by 0.46 h).
     #[test]
     fn immersed_pipe_wall_shear_within_three_percent_at_r_8h() {
         let r = run(PipeSetup::quick()).unwrap();
@@ -449,10 +529,24 @@ mod tests {
         let mean_error = r.wss_mean_pa / r.wss_analytic_pa - 1.0;
         assert!(mean_error.abs() < 0.03, "{r:?}");
         assert!(r.wss_worst_vertex_error < 0.03, "{r:?}");
+        assert!((r.flow_rate_ratio - 1.0).abs() < 0.01, "{r:?}");
         // steady state: the drive leaves through the immersed wall and the
         // box walls, and nowhere else
         let momentum = (r.wall_force_n + r.box_force_n) / r.drive_n - 1.0;
         assert!(momentum.abs() < 0.01, "{momentum} {r:?}");
         assert!(r.slip_relative < 0.01, "{r:?}");
+    }
+
+    /// Without the retraction the same pipe carries 21 % less flow: the
+    /// retraction is what makes the flow rate right, not the set-up.
+    #[test]
+    fn unretracted_markers_narrow_the_pipe() {
+        let r = run(PipeSetup {
+            retraction_cells: Some(0.0),
+            ..PipeSetup::quick()
+        })
+        .unwrap();
+        let expected = (1.0 - Kernel::Peskin4.effective_wall_offset_cells() / 8.0).powi(4);
+        assert!((r.flow_rate_ratio - expected).abs() < 0.01, "{r:?}");
     }
 }

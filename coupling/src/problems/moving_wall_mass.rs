@@ -4,7 +4,9 @@
 //!
 //! Set-up: blood, a half-ellipsoid "ventricle" with its base in the grid
 //! plane $z = z_b$, equatorial radius $a$, depth $c = 1.6\,a$, its wall an
-//! immersed boundary (Peskin 4-point, 5 forcing iterations), the axis
+//! immersed boundary (Peskin 4-point, 5 forcing iterations, markers
+//! retracted by the kernel's effective wall offset as in the systolic
+//! cases), the axis
 //! offset from the grid by (0.27 h, 0.41 h). The rim stays fixed while the
 //! wall contracts: a reference point $\mathbf X$ (relative to the base
 //! centre, $Z \le 0$) moves to
@@ -48,6 +50,10 @@ pub struct ContractionSetup {
     /// ([`crate::ib::DirectForcing::warm_start`]), as the systolic cases do.
     pub warm_start: bool,
     pub nu_lattice: f64,
+    /// Marker retraction into the wall, in lattice spacings
+    /// ([`ImmersedWall::set_marker_retraction_m`]); `None`: the kernel's
+    /// [`Kernel::effective_wall_offset_cells`], as the systolic cases.
+    pub retraction_cells: Option<f64>,
 }
 
 impl ContractionSetup {
@@ -57,7 +63,11 @@ impl ContractionSetup {
     /// (0.99 % with 10 forcing iterations), 0.75 % at $a = 12h$ when this
     /// set-up was made; 0.91 % at $a = 12h$ as of 2026-12-15, and 0.54 %
     /// with one warm-started iteration ([`ContractionSetup::quick_warm_started`]),
-    /// whose forcing stage costs 0.56 of this one's.
+    /// whose forcing stage costs 0.56 of this one's. With the markers
+    /// retracted by 0.46 h (the default since 2026-12-23): 0.78 % and
+    /// 0.47 %; retracted without the flux-preserving normal velocity
+    /// ([`crate::ib::MarkerSet`]) the ejected volume was 6.7 % and 7.1 %
+    /// too large, the offset surface's $r_d\,\Delta A$.
     pub fn quick() -> Self {
         ContractionSetup {
             radius_cells: 12.0,
@@ -66,6 +76,7 @@ impl ContractionSetup {
             forcing_iterations: 5,
             warm_start: false,
             nu_lattice: 0.05,
+            retraction_cells: None,
         }
     }
 
@@ -164,9 +175,11 @@ pub fn run(setup: ContractionSetup) -> Result<ContractionResult, CouplingError> 
     let n_lon = (2.0 * PI * setup.radius_cells / 1.2).ceil() as usize;
     let n_lat_full = 2 * (PI * 0.5 * (a + c) / h / 1.2).ceil() as usize;
     let (reference, full_t) = ellipsoid([0.0; 3], [a, a, c], n_lat_full, n_lon);
+    // area vectors into the cavity, the fluid side (the retraction's sense)
     let cup_t: Vec<[usize; 3]> = full_t
         .into_iter()
         .filter(|t| t.iter().all(|&v| reference[v][2] <= 1e-12 * c))
+        .map(|t| [t[0], t[2], t[1]])
         .collect();
     let radial = |z: f64| (PI * z.abs() / (2.0 * c)).sin();
     let place = |sigma: f64, out: &mut Vec<[f64; 3]>| {
@@ -204,6 +217,12 @@ pub fn run(setup: ContractionSetup) -> Result<ContractionResult, CouplingError> 
         setup.forcing_iterations,
     )?;
     wall.forcing.warm_start = setup.warm_start;
+    wall.set_marker_retraction_m(
+        setup
+            .retraction_cells
+            .unwrap_or(Kernel::Peskin4.effective_wall_offset_cells())
+            * h,
+    )?;
     let total_steps = setup.contraction_steps + setup.contraction_steps / 2;
     let mut ejected = 0.0;
     let mut peak_u: f64 = 0.0;
@@ -272,6 +291,19 @@ mod tests {
     #[test]
     fn warm_started_forcing_ejects_the_displaced_volume_within_one_percent() {
         let r = run(ContractionSetup::quick_warm_started()).unwrap();
+        eprintln!("{r:?}");
+        assert!(r.relative_error.abs() < 0.01, "{r:?}");
+    }
+
+    /// Markers on the surface (no retraction, `coupling.marker_retraction_cells
+    /// = 0`): the volume balance holds too.
+    #[test]
+    fn unretracted_markers_eject_the_displaced_volume_within_one_percent() {
+        let r = run(ContractionSetup {
+            retraction_cells: Some(0.0),
+            ..ContractionSetup::quick_warm_started()
+        })
+        .unwrap();
         eprintln!("{r:?}");
         assert!(r.relative_error.abs() < 0.01, "{r:?}");
     }
