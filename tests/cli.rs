@@ -99,6 +99,12 @@ fn bad_case_exits_2_and_names_the_key() {
             "valve_opening_time_ms = 150.0",
             "outlet.valve_opening_time_ms",
         ),
+        (
+            "retraction.toml",
+            "marker_retraction_cells = 0.46",
+            "marker_retraction_cells = 1.5",
+            "coupling.marker_retraction_cells",
+        ),
         ("syntax.toml", "[geometry]", "[geometry", "malformed TOML"),
         ("mach.toml", "dt_s = 2.0e-5", "dt_s = 2.0e-4", "Mach number"),
     ];

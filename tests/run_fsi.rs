@@ -57,40 +57,43 @@ struct Stored {
 }
 
 /// The optimized design at the CI size, as measured by `systole run` on
-/// this configuration (commit 67bf16e with the peak-ejection sample of
-/// 2026-12-14). Each tolerance is twice the figure's change between dt
-/// 4e-5 s and 5e-5 s at 3.2 mm (a time-step study; it also moves the
-/// lattice's bulk modulus and Mach number), but at least a floor: EF 1
-/// point, peak LVP 2 mmHg, rotation 0.5 deg, the fractions 2 points (three
-/// binomial standard errors with 3000 particles). Measured changes
-/// (optimized; control): EF_V +0.03; -0.06, peak LVP +2.53; -0.41 mmHg,
-/// rotation -0.04; -0.02 deg, low-velocity fraction at peak ejection +0.20;
-/// -0.84, low-TAWSS area -2.50; +4.99 points.
+/// this configuration (2026-12-23, the markers retracted by the kernel's
+/// effective wall offset, 0.46 h). Each tolerance is twice the figure's
+/// change between dt 4e-5 s and 5e-5 s at 3.2 mm (a time-step study; it
+/// also moves the lattice's bulk modulus and Mach number), but at least a
+/// floor: EF 1 point, peak LVP 2 mmHg, rotation 0.5 deg, the fractions 2
+/// points (three binomial standard errors with 3000 particles). Measured
+/// changes (optimized; control): EF_V +0.01; -0.06, peak LVP +4.15; -0.19
+/// mmHg, rotation +0.03; -0.02 deg, low-velocity fraction at peak
+/// ejection +0.75; +0.23, low-TAWSS area -0.01; +9.51 points. (With the
+/// markers on the endocardium, before 2026-12-23: EF_V 52.65 and 19.31 %,
+/// peak LVP 126.50 and 115.87 mmHg, low-velocity 40.62 and 66.32 %,
+/// low-TAWSS 32.68 and 38.62 %.)
 const OPTIMIZED: [Stored; 5] = [
     Stored {
         key: "ejection_fraction_volume_pct",
-        value: 52.65,
+        value: 52.66,
         tolerance: 1.0,
     },
     Stored {
         key: "peak_lv_pressure_mmhg",
-        value: 126.50,
-        tolerance: 5.1,
+        value: 126.75,
+        tolerance: 8.3,
     },
     Stored {
         key: "rotation_deg",
-        value: 11.23,
+        value: 11.18,
         tolerance: 0.5,
     },
     Stored {
         key: "low_velocity_fraction_pct",
-        value: 40.62,
+        value: 40.07,
         tolerance: 2.0,
     },
     Stored {
         key: "low_tawss_area_pct",
-        value: 32.68,
-        tolerance: 5.0,
+        value: 40.33,
+        tolerance: 2.0,
     },
 ];
 
@@ -98,12 +101,12 @@ const OPTIMIZED: [Stored; 5] = [
 const CONTROL: [Stored; 5] = [
     Stored {
         key: "ejection_fraction_volume_pct",
-        value: 19.31,
+        value: 19.36,
         tolerance: 1.0,
     },
     Stored {
         key: "peak_lv_pressure_mmhg",
-        value: 115.87,
+        value: 115.73,
         tolerance: 2.0,
     },
     Stored {
@@ -113,13 +116,13 @@ const CONTROL: [Stored; 5] = [
     },
     Stored {
         key: "low_velocity_fraction_pct",
-        value: 66.32,
+        value: 69.83,
         tolerance: 2.0,
     },
     Stored {
         key: "low_tawss_area_pct",
-        value: 38.62,
-        tolerance: 10.0,
+        value: 49.09,
+        tolerance: 19.0,
     },
 ];
 
@@ -253,7 +256,7 @@ fn systolic_regression_control_and_optimized() {
 /// 2100 kg/m^3 (blood 1050) runs the whole systole within the iteration cap
 /// and passes every systole's checks, and its ejection fraction, which the
 /// wall's inertia barely moves on the systole's time scale, stays within the
-/// regression's tolerance of the stored one. Measured (2026-12-15): EF_V
+/// regression's tolerance of the stored one. Measured (2026-12-15, markers on the endocardium): EF_V
 /// 52.67 % and 52.64 % (stored 52.65 % at 1070), coupling passes per step
 /// 2.02 and 1.53 (maximum 10 and 7).
 #[test]

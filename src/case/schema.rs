@@ -590,6 +590,12 @@ pub struct Coupling {
     pub kernel: DeltaKernel,
     #[serde(default = "default_multi_direct")]
     pub multi_direct_iterations: i64,
+    /// Retraction of the immersed-boundary markers into the wall, in
+    /// lattice spacings (0-1). Absent: the kernel's measured effective
+    /// wall offset (Peskin 4-point 0.46, Roma 3-point 0.36), which puts
+    /// the fluid's effective wall on the endocardium; 0: markers on it.
+    #[serde(default)]
+    pub marker_retraction_cells: Option<f64>,
     /// Start each step's multi-direct forcing from the last step's marker
     /// forces (projected on the surface mesh) instead of zero: one
     /// iteration then leaves the slip of three from zero (default true).

@@ -1286,6 +1286,16 @@ fn fluid(f: &Fluid, physics: Physics, ck: &mut Checker) {
 }
 
 fn coupling(c: &Coupling, ck: &mut Checker) {
+    if let Some(r) = c.marker_retraction_cells {
+        ck.range(
+            "coupling.marker_retraction_cells",
+            r,
+            0.0,
+            1.0,
+            "lattice spacings",
+            "marker retraction into the wall",
+        );
+    }
     ck.count(
         "coupling.multi_direct_iterations",
         c.multi_direct_iterations,

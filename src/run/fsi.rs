@@ -100,6 +100,10 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
     };
     let particles = c.particles.as_ref();
     let dx = f.dx_mm * MM;
+    let kernel = match cp.kernel {
+        DeltaKernel::Peskin4 => Kernel::Peskin4,
+        DeltaKernel::Roma3 => Kernel::Roma3,
+    };
     Ok(SystoleSetup {
         structure: built.model,
         markers: built.markers,
@@ -117,10 +121,11 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
             arithmetic: super::fluid::arithmetic(f.arithmetic),
             wale_cw: (f.wale_cw > 0.0).then_some(f.wale_cw),
         },
-        kernel: match cp.kernel {
-            DeltaKernel::Peskin4 => Kernel::Peskin4,
-            DeltaKernel::Roma3 => Kernel::Roma3,
-        },
+        kernel,
+        marker_retraction_m: cp
+            .marker_retraction_cells
+            .unwrap_or(kernel.effective_wall_offset_cells())
+            * dx,
         forcing_iterations: cp.multi_direct_iterations.max(1) as usize,
         forcing_warm_start: cp.forcing_warm_start,
         coupling: CouplingSettings {

@@ -122,6 +122,11 @@ pub struct SystoleSetup {
     pub cavity_depth_m: f64,
     pub fluid: FluidParameters,
     pub kernel: Kernel,
+    /// Retraction of the immersed-boundary markers into the wall [m]
+    /// ([`ImmersedWall::set_marker_retraction_m`]); the kernel's
+    /// [`Kernel::effective_wall_offset_cells`] times $h$ puts the
+    /// effective wall on the endocardium.
+    pub marker_retraction_m: f64,
     pub forcing_iterations: usize,
     /// Start each step's forcing from the last step's marker forces
     /// ([`crate::ib::DirectForcing::warm_start`]).
@@ -428,6 +433,7 @@ impl<T: Storage> Systole<T> {
         // interpolation and one spreading less per stage, the same forces
         wall.forcing.measure_final_slip = false;
         wall.forcing.warm_start = setup.forcing_warm_start;
+        wall.set_marker_retraction_m(setup.marker_retraction_m)?;
         let coupling = CouplingStep::new(surface_nodes.len(), setup.coupling)?;
         let outlet = Outlet::new([0.0, 0.0, setup.z_cap_m], [0.0, 0.0, 1.0], setup.outlet)?;
         let (ri, hi, zc) = (setup.cavity_radius_m, setup.cavity_depth_m, setup.z_cap_m);

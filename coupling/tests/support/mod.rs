@@ -35,6 +35,7 @@ pub fn setup(z_cap_m: f64) -> SystoleSetup {
             wale_cw: Some(0.325),
         },
         kernel: Kernel::Peskin4,
+        marker_retraction_m: Kernel::Peskin4.effective_wall_offset_cells() * 3.2e-3,
         forcing_iterations: 1,
         forcing_warm_start: true,
         coupling: CouplingSettings::default(),
