@@ -13,7 +13,8 @@
 //! `u` (peak lattice speed), `nz` (depth nodes), `tol` (coupling
 //! tolerance), `imc` (internal-mass correction, 0/1), `along`, `through`
 //! (FE divisions), `substeps` (FE sub-steps by mass scaling, 0: none),
-//! `damping` (flag mass damping [1/s]), `ramp` (ramp time [s]),
+//! `damping` (flag mass damping [1/s]), `retract` (marker retraction
+//! into the flag in lattice spacings), `ramp` (ramp time [s]),
 //! `steady` (0: run to the end time), `sponge` (absorbing-layer rate
 //! [1/s], 0: none), `every` (print interval in steps), `csv` (a path for
 //! the history: t, ux, uy, drag, lift, flag drag, flag lift, iterations).
@@ -67,6 +68,7 @@ fn parse(args: &[String]) -> Result<Request, String> {
             "through" => s.flag_divisions[1] = num(v)? as usize,
             "substeps" => s.structure_substeps = Some(num(v)? as usize).filter(|&k| k > 0),
             "damping" => s.structure_damping_per_s = num(v)?,
+            "retract" => s.marker_retraction_cells = Some(num(v)?),
             "ramp" => s.ramp_time_s = num(v)?,
             "steady" => {
                 if num(v)? == 0.0 {

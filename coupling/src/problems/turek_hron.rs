@@ -257,6 +257,17 @@ pub struct TurekHronSetup {
     pub peak_lattice_speed: f64,
     pub operator: Operator,
     pub kernel: Kernel,
+    /// Marker retraction into the flag, in lattice spacings
+    /// ([`ImmersedWall::set_marker_retraction_m`]); `None`: the kernel's
+    /// [`Kernel::effective_wall_offset_cells`]. The benchmark set-ups keep
+    /// the markers on the flag (`Some(0.0)`): with the kernel's 0.46 h
+    /// (`cargo run --release -p coupling --example turek_hron -- fsi1 10 20
+    /// retract=0.46`, 2026-12-23) FSI1 at $D = 10h$, a flag two spacings
+    /// thick, settled with drag +3.4 %, lift +1.3 %, uy(A) +7.2 % and
+    /// ux(A) +19 % (markers on the flag: +8.9, +3.6, -3.8 and +52 %): uy(A)
+    /// leaves its 5 % band; at $D = 20h$ an element of the flag inverted
+    /// at t = 0.139 s. Why is not known yet.
+    pub marker_retraction_cells: Option<f64>,
     pub forcing_iterations: usize,
     /// FE elements along the flag and through its thickness (even, so
     /// point A is a node).
@@ -303,6 +314,7 @@ impl TurekHronSetup {
             peak_lattice_speed: 0.05,
             operator: Operator::Trt,
             kernel: Kernel::Peskin4,
+            marker_retraction_cells: Some(0.0),
             forcing_iterations: 5,
             flag_divisions: [70, 4],
             coupling: CouplingSettings {
@@ -1053,6 +1065,12 @@ pub fn run_with(
         h,
         setup.kernel,
         setup.forcing_iterations,
+    )?;
+    wall.set_marker_retraction_m(
+        setup
+            .marker_retraction_cells
+            .unwrap_or(setup.kernel.effective_wall_offset_cells())
+            * h,
     )?;
     let nv = surface_nodes.len();
     let mut coupling = CouplingStep::new(nv, setup.coupling)?;
