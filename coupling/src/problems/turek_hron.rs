@@ -763,11 +763,27 @@ pub struct InnerFluid {
     now: Vec<[f64; 3]>,
     density_kg_m3: f64,
     velocity_m_s: f64,
+    /// The wall's triangles and marker retraction [m]: with a retraction
+    /// the inner fluid is the fluid inside the markers' offset surface
+    /// ([`crate::ib::MarkerSet`]), so the columns' corners are moved by
+    /// $-r_d\,\hat{\mathbf n}$ too.
+    triangles: Vec<[usize; 3]>,
+    retraction_m: f64,
+    /// Scratch: vertex normals and corner positions [m].
+    normals: Vec<[f64; 3]>,
+    corners: Vec<[f64; 3]>,
 }
 
 impl InnerFluid {
     /// For the surface nodes at reference positions `reference_m`.
-    fn new(grid: Grid, reference_m: &[[f64; 3]], density_kg_m3: f64, velocity_m_s: f64) -> Self {
+    fn new(
+        grid: Grid,
+        reference_m: &[[f64; 3]],
+        triangles: &[[usize; 3]],
+        retraction_m: f64,
+        density_kg_m3: f64,
+        velocity_m_s: f64,
+    ) -> Self {
         let tol = 1e-9;
         let side = |y: f64, z: f64| -> Vec<usize> {
             let mut v: Vec<usize> = (0..reference_m.len())
@@ -815,6 +831,23 @@ impl InnerFluid {
             now: vec![[0.0; 3]; columns],
             density_kg_m3,
             velocity_m_s,
+            triangles: triangles.to_vec(),
+            retraction_m,
+            normals: vec![[0.0; 3]; reference_m.len()],
+            corners: reference_m.to_vec(),
+        }
+    }
+
+    /// The columns' corner positions [m] for surface nodes at
+    /// `positions_m`: the markers' offset surface.
+    fn place_corners(&mut self, positions_m: &[[f64; 3]]) {
+        self.corners.clear();
+        self.corners.extend_from_slice(positions_m);
+        if self.retraction_m != 0.0 {
+            crate::surface::vertex_normals(positions_m, &self.triangles, &mut self.normals);
+            for (c, n) in self.corners.iter_mut().zip(&self.normals) {
+                *c = [0, 1, 2].map(|a| c[a] - self.retraction_m * n[a]);
+            }
         }
     }
 
@@ -865,8 +898,9 @@ impl InnerFluid {
 
     /// Remember the momentum at the start of a step.
     fn save_start(&mut self, fluid: &Fluid<f64>, positions_m: &[[f64; 3]]) {
+        self.place_corners(positions_m);
         let mut start = std::mem::take(&mut self.start);
-        self.momentum(fluid, positions_m, &mut start);
+        self.momentum(fluid, &self.corners, &mut start);
         self.start = start;
     }
 
@@ -879,8 +913,9 @@ impl InnerFluid {
         dt_s: f64,
         out: &mut [[f64; 3]],
     ) {
+        self.place_corners(positions_m);
         let mut now = std::mem::take(&mut self.now);
-        self.momentum(fluid, positions_m, &mut now);
+        self.momentum(fluid, &self.corners, &mut now);
         out.iter_mut().for_each(|f| *f = [0.0; 3]);
         for ((r, p1), p0) in self.receivers.iter().zip(&now).zip(&self.start) {
             for &k in r {
@@ -1042,6 +1077,9 @@ pub fn run_with(
             [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]
         })
         .collect();
+    let retraction_cells = setup
+        .marker_retraction_cells
+        .unwrap_or(setup.kernel.effective_wall_offset_cells());
     let mut inner = setup.internal_mass_correction.then(|| {
         let reference: Vec<[f64; 3]> = surface_nodes
             .iter()
@@ -1050,6 +1088,8 @@ pub fn run_with(
         InnerFluid::new(
             grid,
             &reference,
+            &triangles,
+            retraction_cells * h,
             case.fluid_density_kg_m3,
             units.velocity_m_s(),
         )
@@ -1066,12 +1106,7 @@ pub fn run_with(
         setup.kernel,
         setup.forcing_iterations,
     )?;
-    wall.set_marker_retraction_m(
-        setup
-            .marker_retraction_cells
-            .unwrap_or(setup.kernel.effective_wall_offset_cells())
-            * h,
-    )?;
+    wall.set_marker_retraction_m(retraction_cells * h)?;
     let nv = surface_nodes.len();
     let mut coupling = CouplingStep::new(nv, setup.coupling)?;
     let mut fluid_checkpoint = FluidCheckpoint::default();
@@ -1328,7 +1363,7 @@ mod tests {
         let s = ExplicitDynamics::new(model, settings).unwrap();
         let nodes = s.coupling_nodes().to_vec();
         let x: Vec<[f64; 3]> = nodes.iter().map(|&n| s.positions()[n]).collect();
-        let inner = InnerFluid::new(grid, &x, 1000.0, cfg.units.velocity_m_s());
+        let inner = InnerFluid::new(grid, &x, &[], 0.0, 1000.0, cfg.units.velocity_m_s());
         let mut p = vec![[0.0; 3]; inner.quads.len()];
         inner.momentum(&fluid, &x, &mut p);
         let volume = (POINT_A_M[0] - flag_root_x_m()) * FLAG_THICKNESS_M * depth;
