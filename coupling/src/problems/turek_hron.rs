@@ -266,7 +266,11 @@ pub struct TurekHronSetup {
     /// thick, settled with drag +3.4 %, lift +1.3 %, uy(A) +7.2 % and
     /// ux(A) +19 % (markers on the flag: +8.9, +3.6, -3.8 and +52 %): uy(A)
     /// leaves its 5 % band; at $D = 20h$ an element of the flag inverted
-    /// at t = 0.139 s. Why is not known yet.
+    /// at t = 0.139 s while the internal-mass correction still integrated
+    /// over the flag's own surface, and at t = 12.75 s (near the root,
+    /// not yet steady) once it integrates inside the markers' offset
+    /// surface ([`InnerFluid`]). Why is not known yet: a flag 2-4 spacings
+    /// thick is about as thin as the kernel is wide.
     pub marker_retraction_cells: Option<f64>,
     pub forcing_iterations: usize,
     /// FE elements along the flag and through its thickness (even, so
