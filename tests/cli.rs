@@ -58,6 +58,9 @@ fn check_prints_lattice_quantities_as_json() {
     // nu = 0.0035/1050 m2/s, dt = 2e-5 s, dx = 1.6 mm: tau = 3 nu dt/dx^2 + 1/2.
     let expect = 3.0 * (0.0035 / 1050.0) * 2e-5 / (1.6e-3f64).powi(2) + 0.5;
     assert!((tau - expect).abs() < 1e-12, "{tau} vs {expect}");
+    // the case's 0.46 lattice spacings of 1.6 mm
+    let retraction = v[0]["marker_retraction_mm"].as_f64().unwrap();
+    assert!((retraction - 0.46 * 1.6).abs() < 1e-12, "{retraction}");
 }
 
 #[test]
