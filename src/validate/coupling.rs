@@ -135,6 +135,13 @@ fn ib_womersley_problem(level: Level) -> anyhow::Result<Vec<Check>> {
             100.0 * (coarse.tawss_mean_pa / coarse.tawss_analytic_pa - 1.0),
         )),
     );
+    out.push(Check::new(
+        "osi_mean_r8h",
+        "1",
+        coarse.osi_mean,
+        0.5,
+        Tolerance::Absolute { abs: 0.01 },
+    ));
     let radii: &[f64] = if level == Level::Full {
         &[24.0, 32.0]
     } else {
