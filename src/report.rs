@@ -63,16 +63,9 @@ pub fn derived_quantities(case: &Case) -> Vec<Derived> {
             "80 mmHg / K: the volume the lattice compresses before the valve opens",
         ));
         if let Some(c) = &case.file.coupling {
-            let kernel = match c.kernel {
-                crate::case::schema::DeltaKernel::Peskin4 => coupling::delta::Kernel::Peskin4,
-                crate::case::schema::DeltaKernel::Roma3 => coupling::delta::Kernel::Roma3,
-            };
-            let cells = c
-                .marker_retraction_cells
-                .unwrap_or(kernel.effective_wall_offset_cells());
             out.push(d(
                 "marker_retraction_mm",
-                cells * u.dx_m * 1e3,
+                crate::run::fsi::marker_retraction_cells(c) * u.dx_m * 1e3,
                 "markers inside the endocardium by the kernel's wall offset (coupling.marker_retraction_cells x dx)",
             ));
         }

@@ -49,8 +49,8 @@ impl Kernel {
     /// the grid) from the flow rate, $Q/Q_0 = (1 - r_d h/R)^4$ without
     /// retraction: Peskin 4-point $Q/Q_0$ = 0.7892 at $R = 8h$ and 0.8897
     /// at $16h$ ($r_d$ = 0.460 and 0.461), Roma 3-point 0.8322 and 0.9139
-    /// (0.359 and 0.356). With these retractions $Q/Q_0$ is 0.9984, 0.9989
-    /// (Peskin) and 1.0007, 1.0008 (Roma) (`SYSTOLE_STEADY=1
+    /// (0.359 and 0.356). With these retractions $Q/Q_0$ is 0.9979, 0.9988
+    /// (Peskin) and 1.0003, 1.0007 (Roma) (`SYSTOLE_STEADY=1
     /// SYSTOLE_RETRACTION=... cargo run --release -p coupling --example
     /// ib_womersley_resolution -- 8 16`, 2026-12-23).
     pub fn effective_wall_offset_cells(self) -> f64 {

@@ -119,6 +119,28 @@ pub fn vertex_normals(vertices: &[[f64; 3]], triangles: &[[usize; 3]], out: &mut
     }
 }
 
+/// The surface offset by `distance_m` against its unit vertex normals,
+/// $\mathbf x_i - d\,\hat{\mathbf n}_i$ (away from the side the area vectors
+/// point to): `normals` is scratch of one entry per vertex, `out` gets
+/// one position per vertex [m].
+pub fn offset_along_normals(
+    vertices: &[[f64; 3]],
+    triangles: &[[usize; 3]],
+    distance_m: f64,
+    normals: &mut Vec<[f64; 3]>,
+    out: &mut Vec<[f64; 3]>,
+) {
+    normals.resize(vertices.len(), [0.0; 3]);
+    vertex_normals(vertices, triangles, normals);
+    out.clear();
+    out.extend(
+        vertices
+            .iter()
+            .zip(normals.iter())
+            .map(|(x, n)| [0, 1, 2].map(|a| x[a] - distance_m * n[a])),
+    );
+}
+
 /// A closed cylinder-free test surface: a UV sphere of radius `r` about
 /// `centre` with outward normals (`n_lat` >= 2 bands, `n_lon` >= 3).
 pub fn uv_sphere(

@@ -28,7 +28,7 @@
 //! A stress that varies across a boundary layer is read low: in the
 //! `ib-womersley` problem the exact field through these probes is 13.1 %
 //! low at a Stokes layer of 2.8 h and 0.65 % at 8.5 h, and the measured
-//! TAWSS follows it within 0.65 %. WSS is within 3 % where the boundary
+//! TAWSS follows it within 0.62 %. WSS is within 3 % where the boundary
 //! layer is about 6 h thick or more.
 //!
 //! Time averages, over the sampled interval $T$:

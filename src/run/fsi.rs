@@ -16,7 +16,9 @@ use fe::myocardium::CavityMode as FeCavity;
 use lbm::real::Storage;
 
 use super::{RunError, RunOptions, RunReport, open_writer};
-use crate::case::{Acceleration, AorticKind, Case, CaseFile, DeltaKernel, OutletKind, Precision};
+use crate::case::{
+    Acceleration, AorticKind, Case, CaseFile, Coupling, DeltaKernel, OutletKind, Precision,
+};
 use crate::output::restart::{
     RESTART_FILE, RESTART_FORMAT, RESTART_VERSION, RestartFile, RestartHeader, write_restart,
 };
@@ -30,6 +32,21 @@ const PA_S_M3_PER_MMHG_S_ML: f64 = MMHG_PA / ML_M3;
 
 fn missing(key: &str) -> RunError {
     RunError::Failed(format!("fsi case: [{key}] is required"))
+}
+
+/// The delta kernel a case names.
+pub fn delta_kernel(k: DeltaKernel) -> Kernel {
+    match k {
+        DeltaKernel::Peskin4 => Kernel::Peskin4,
+        DeltaKernel::Roma3 => Kernel::Roma3,
+    }
+}
+
+/// `coupling.marker_retraction_cells`, or the kernel's effective wall
+/// offset when absent [lattice spacings].
+pub fn marker_retraction_cells(c: &Coupling) -> f64 {
+    c.marker_retraction_cells
+        .unwrap_or(delta_kernel(c.kernel).effective_wall_offset_cells())
 }
 
 /// The SI set-up of a case.
@@ -100,10 +117,6 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
     };
     let particles = c.particles.as_ref();
     let dx = f.dx_mm * MM;
-    let kernel = match cp.kernel {
-        DeltaKernel::Peskin4 => Kernel::Peskin4,
-        DeltaKernel::Roma3 => Kernel::Roma3,
-    };
     Ok(SystoleSetup {
         structure: built.model,
         markers: built.markers,
@@ -121,11 +134,8 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
             arithmetic: super::fluid::arithmetic(f.arithmetic),
             wale_cw: (f.wale_cw > 0.0).then_some(f.wale_cw),
         },
-        kernel,
-        marker_retraction_m: cp
-            .marker_retraction_cells
-            .unwrap_or(kernel.effective_wall_offset_cells())
-            * dx,
+        kernel: delta_kernel(cp.kernel),
+        marker_retraction_m: marker_retraction_cells(cp) * dx,
         forcing_iterations: cp.multi_direct_iterations.max(1) as usize,
         forcing_warm_start: cp.forcing_warm_start,
         coupling: CouplingSettings {

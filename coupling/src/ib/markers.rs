@@ -35,8 +35,9 @@
 //! A wall that moves with the surface's velocity but sits on the larger
 //! offset surface would displace the offset surface's volume change,
 //! $\Delta V + r_d\,\Delta A$, not the surface's: measured in the
-//! `moving-wall-mass` problem with the surface velocity imposed as it is,
-//! the ejected volume was 6.7 % above the displaced one (2026-12-23).
+//! `moving-wall-mass` problem (a first version that shifted each triangle's
+//! markers along its own normal and imposed the surface velocity as it
+//! is), the ejected volume was 6.7 % above the displaced one (2026-12-23).
 //! The normal part of the marker velocity is therefore scaled by the area
 //! ratio of the parent triangle, $A_t/A'_t$, so that the volume flux the
 //! markers impose, $\sum_k A'_k\,\mathbf v_k\cdot\hat{\mathbf n}'_k$, is the
@@ -141,11 +142,6 @@ impl MarkerSet {
         self.triangle.is_empty()
     }
 
-    /// The retraction $r_d$ [m] (see the module documentation).
-    pub fn retraction_m(&self) -> f64 {
-        self.retraction_m
-    }
-
     /// Set the retraction $r_d$ [m], finite and at most `limit_m` in size
     /// (the caller's bound, e.g. one lattice spacing); it applies from the
     /// next [`MarkerSet::update`].
@@ -167,48 +163,36 @@ impl MarkerSet {
 
     /// Move markers and their areas with the vertices (same topology).
     pub fn update(&mut self, vertices: &[[f64; 3]], triangles: &[[usize; 3]]) {
-        if self.retraction_m == 0.0 {
-            for k in 0..self.len() {
-                let tri = triangles[self.triangle[k]];
-                self.position_m[k] = barycentric_combination(self.barycentric[k], tri, vertices);
-                let m = self.subdivisions[self.triangle[k]] as f64;
-                self.area_m2[k] = norm(surface::area_vector(vertices, tri)) / (m * m);
+        let marker_surface = if self.retraction_m == 0.0 {
+            vertices
+        } else {
+            surface::offset_along_normals(
+                vertices,
+                triangles,
+                self.retraction_m,
+                &mut self.vertex_normals,
+                &mut self.offset_vertices,
+            );
+            self.offset_normal.resize(triangles.len(), [0.0; 3]);
+            self.flux_ratio.resize(triangles.len(), 1.0);
+            for (t, &tri) in triangles.iter().enumerate() {
+                let a = norm(surface::area_vector(vertices, tri));
+                let av = surface::area_vector(&self.offset_vertices, tri);
+                let a_off = norm(av);
+                (self.offset_normal[t], self.flux_ratio[t]) = if a_off > 0.0 {
+                    (av.map(|x| x / a_off), a / a_off)
+                } else {
+                    ([0.0; 3], 1.0)
+                };
             }
-            return;
-        }
-        let nv = vertices.len();
-        self.vertex_normals.resize(nv, [0.0; 3]);
-        self.offset_vertices.resize(nv, [0.0; 3]);
-        surface::vertex_normals(vertices, triangles, &mut self.vertex_normals);
-        for ((o, x), n) in self
-            .offset_vertices
-            .iter_mut()
-            .zip(vertices)
-            .zip(&self.vertex_normals)
-        {
-            *o = [0, 1, 2].map(|a| x[a] - self.retraction_m * n[a]);
-        }
-        self.offset_normal.resize(triangles.len(), [0.0; 3]);
-        self.flux_ratio.resize(triangles.len(), 1.0);
-        for (t, &tri) in triangles.iter().enumerate() {
-            let a = norm(surface::area_vector(vertices, tri));
-            let av = surface::area_vector(&self.offset_vertices, tri);
-            let a_off = norm(av);
-            if a_off > 0.0 {
-                self.offset_normal[t] = av.map(|x| x / a_off);
-                self.flux_ratio[t] = a / a_off;
-            } else {
-                self.offset_normal[t] = [0.0; 3];
-                self.flux_ratio[t] = 1.0;
-            }
-        }
-        for k in 0..self.len() {
+            &self.offset_vertices
+        };
+        for k in 0..self.triangle.len() {
             let t = self.triangle[k];
             let tri = triangles[t];
-            self.position_m[k] =
-                barycentric_combination(self.barycentric[k], tri, &self.offset_vertices);
+            self.position_m[k] = barycentric_combination(self.barycentric[k], tri, marker_surface);
             let m = self.subdivisions[t] as f64;
-            self.area_m2[k] = norm(surface::area_vector(&self.offset_vertices, tri)) / (m * m);
+            self.area_m2[k] = norm(surface::area_vector(marker_surface, tri)) / (m * m);
         }
     }
 

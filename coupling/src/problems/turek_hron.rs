@@ -837,21 +837,25 @@ impl InnerFluid {
             velocity_m_s,
             triangles: triangles.to_vec(),
             retraction_m,
-            normals: vec![[0.0; 3]; reference_m.len()],
-            corners: reference_m.to_vec(),
+            normals: Vec::new(),
+            corners: Vec::new(),
         }
     }
 
     /// The columns' corner positions [m] for surface nodes at
     /// `positions_m`: the markers' offset surface.
     fn place_corners(&mut self, positions_m: &[[f64; 3]]) {
-        self.corners.clear();
-        self.corners.extend_from_slice(positions_m);
-        if self.retraction_m != 0.0 {
-            crate::surface::vertex_normals(positions_m, &self.triangles, &mut self.normals);
-            for (c, n) in self.corners.iter_mut().zip(&self.normals) {
-                *c = [0, 1, 2].map(|a| c[a] - self.retraction_m * n[a]);
-            }
+        if self.retraction_m == 0.0 {
+            self.corners.clear();
+            self.corners.extend_from_slice(positions_m);
+        } else {
+            crate::surface::offset_along_normals(
+                positions_m,
+                &self.triangles,
+                self.retraction_m,
+                &mut self.normals,
+                &mut self.corners,
+            );
         }
     }
 
