@@ -23,7 +23,7 @@
 //! more from the wall, where the kernel's weight is at most 0.073. In the
 //! `ib-poiseuille` problem at $R = 8h$ the mean WSS error is -0.6 % with
 //! these probes and -4.7 % with probes at $2h$ and $3h$ (markers on the
-//! wall), -0.03 % with the markers retracted by the kernel's 0.46 h
+//! wall), -0.02 % with the markers retracted by the kernel's 0.46 h
 //! ([`crate::ib::MarkerSet`]; the probe distances are from the wall).
 //! A stress that varies across a boundary layer is read low: in the
 //! `ib-womersley` problem the exact field through these probes is 13.1 %
