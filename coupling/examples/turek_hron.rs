@@ -6,7 +6,11 @@
 //!
 //! ```text
 //! cargo run --release -p coupling --example turek_hron -- CASE D END_S [key=value ...]
+//! cargo run --release -p coupling --example turek_hron -- history FILE.csv [FROM_S]
 //! ```
+//!
+//! The second form summarizes a history written by `csv=` (FSI3's mean,
+//! amplitude and frequency over t >= FROM_S, default the last 2 s).
 //!
 //! `CASE` is `fsi1`, `cfd1` (FSI1's fluid, rigid flag) or `fsi3`; `D` the
 //! cylinder diameter in lattice spacings; `END_S` the end time [s]. Keys:
@@ -105,8 +109,99 @@ fn print_sample(p: &FlagSample, wall_s: f64) {
     );
 }
 
+/// The FSI3 quantities, in the order of the history file's columns 2-5.
+const QUANTITIES: [(&str, turek_hron::SampleQuantity); 4] = [
+    ("ux(A)", |s| s.ux_a_m),
+    ("uy(A)", |s| s.uy_a_m),
+    ("drag", |s| s.drag_n_m),
+    ("lift", |s| s.lift_n_m),
+];
+
+/// Mean, amplitude and frequency of each quantity's `(t, y)` series after
+/// `from`, against FSI3's reference.
+fn print_fsi3(series: &[Vec<(f64, f64)>], from: f64) {
+    let refs = [
+        reference::FSI3_UX_A,
+        reference::FSI3_UY_A,
+        reference::FSI3_DRAG,
+        reference::FSI3_LIFT,
+    ];
+    let pct = |x: f64, y: f64| 100.0 * (x - y) / y;
+    for (((name, _), refr), s) in QUANTITIES.iter().zip(refs).zip(series) {
+        // a mean smaller than the amplitude is compared with the amplitude
+        // (as `systole validate turek-hron-fsi3` checks it)
+        let (scale, of) = if refr.mean.abs() < refr.amplitude {
+            (refr.amplitude, "of the amplitude")
+        } else {
+            (refr.mean, "")
+        };
+        match turek_hron::Oscillation::of(s, from) {
+            Some(o) => println!(
+                "{name}: mean {:.4e} (ref {:.4e}, {:+.1} % {of}), amplitude {:.4e} \
+                 (ref {:.4e}, {:+.1} %), frequency {:.3} Hz (ref {:.1}, {:+.1} %)",
+                o.mean,
+                refr.mean,
+                100.0 * (o.mean - refr.mean) / scale,
+                o.amplitude,
+                refr.amplitude,
+                pct(o.amplitude, refr.amplitude),
+                o.frequency_hz,
+                refr.frequency_hz,
+                pct(o.frequency_hz, refr.frequency_hz)
+            ),
+            None => println!("{name}: fewer than two full periods after t = {from:.2} s"),
+        }
+    }
+}
+
+/// `history FILE.csv [FROM_S]`: the FSI3 summary of a history written by
+/// `csv=` (columns t, ux, uy, drag, lift, ...), over t >= FROM_S (default:
+/// the last 2 s).
+fn summarize_history(args: &[String]) -> Result<(), String> {
+    let path = args
+        .first()
+        .ok_or("usage: turek_hron history FILE.csv [FROM_S]")?;
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
+    let mut series: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 4];
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let v: Vec<f64> = line
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|e| format!("{path}:{}: {e}", i + 1))?;
+        if v.len() < 5 {
+            return Err(format!("{path}:{}: fewer than 5 columns", i + 1));
+        }
+        for (k, s) in series.iter_mut().enumerate() {
+            s.push((v[0], v[k + 1]));
+        }
+    }
+    let end = series[0].last().map_or(0.0, |p| p.0);
+    let from = match args.get(1) {
+        Some(f) => f
+            .parse()
+            .map_err(|_| format!("FROM_S = {f:?}: a time in seconds"))?,
+        None => end - 2.0,
+    };
+    println!(
+        "{path}: {} samples to t = {end:.3} s, from t = {from:.3} s",
+        series[0].len()
+    );
+    print_fsi3(&series, from);
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("history") {
+        return match summarize_history(&args[1..]) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("{e}");
+                ExitCode::from(2)
+            }
+        };
+    }
     let request = match parse(&args) {
         Ok(r) => r,
         Err(e) => {
@@ -159,28 +254,11 @@ fn main() -> ExitCode {
     let pct = |x: f64, y: f64| 100.0 * (x - y) / y;
     if r.setup.case == turek_hron::FlagCase::FSI3 {
         let from = r.samples.last().map_or(0.0, |s| s.time_s) - 2.0;
-        let rows: [(&str, turek_hron::SampleQuantity, turek_hron::Oscillation); 4] = [
-            ("ux(A)", |s| s.ux_a_m, reference::FSI3_UX_A),
-            ("uy(A)", |s| s.uy_a_m, reference::FSI3_UY_A),
-            ("drag", |s| s.drag_n_m, reference::FSI3_DRAG),
-            ("lift", |s| s.lift_n_m, reference::FSI3_LIFT),
-        ];
-        for (name, q, refr) in rows {
-            match r.oscillation(from, q) {
-                Some(o) => println!(
-                    "{name}: mean {:.4e} (ref {:.4e}), amplitude {:.4e} (ref {:.4e}, {:+.1} %), \
-                     frequency {:.2} Hz (ref {:.1})",
-                    o.mean,
-                    refr.mean,
-                    o.amplitude,
-                    refr.amplitude,
-                    pct(o.amplitude, refr.amplitude),
-                    o.frequency_hz,
-                    refr.frequency_hz
-                ),
-                None => println!("{name}: fewer than two full periods after t = {from:.2} s"),
-            }
-        }
+        let columns: Vec<Vec<(f64, f64)>> = QUANTITIES
+            .iter()
+            .map(|(_, q)| r.samples.iter().map(|s| (s.time_s, q(s))).collect())
+            .collect();
+        print_fsi3(&columns, from);
     } else {
         let window = r.setup.steady.map_or(0.5, |s| s.window_s);
         let m = r.mean_over_last(window);

@@ -1,10 +1,11 @@
 //! The Turek-Hron benchmark (`coupling::problems::turek_hron`).
 //!
 //! CI runs FSI1 at D = 10 h (the CI size, also `systole validate
-//! turek-hron-fsi1`) and the quasi-2D check; FSI1 at D = 20 h (`--full`)
-//! and FSI3 are `#[ignore]`d here (`cargo test --release -p coupling --test
-//! turek_hron -- --ignored`) and registered as `systole validate --full
-//! turek-hron-fsi1` / `turek-hron-fsi3`.
+//! turek-hron-fsi1`), the quasi-2D check and FSI3's first 0.3 s at
+//! D = 10 h; FSI1 at D = 20 h is `#[ignore]`d here (`cargo test --release
+//! -p coupling --test turek_hron -- --ignored`); both are `systole validate
+//! --full turek-hron-fsi1` / `turek-hron-fsi3` (FSI3's periodic state at
+//! D = 20 h, 10 s of flow).
 
 use coupling::problems::turek_hron::{self, TurekHronRun, TurekHronSetup, reference};
 
@@ -108,4 +109,35 @@ fn fsi1_at_d20_against_reference() {
     assert!(rel(m.lift_n_m, reference::FSI1_LIFT_N_M).abs() < 0.05);
     assert!(rel(m.uy_a_m, reference::FSI1_UY_A_M).abs() < 0.05);
     assert!(m.ux_a_m > 0.0 && m.ux_a_m <= 2.0 * reference::FSI1_UX_A_M);
+}
+
+/// FSI3's start at D = 10 h (`TurekHronSetup::fsi3`, 35 FE columns, each
+/// one lattice spacing long) stays stable and symmetric through the
+/// first 0.3 s of the ramp: every coupling step converges (the run
+/// stops otherwise) and the lift
+/// stays below 0.1 N/m while the drag has grown past 30 N/m (measured
+/// 0.011 and 44.6 N/m at 0.3 s). With 70 columns, half a spacing each, the
+/// lift grew tenfold every 8 ms from t = 0.025 s and an element by the
+/// tail inverted at t = 0.062 s (0.075 s without the internal-mass
+/// correction). The periodic state is `systole validate --full
+/// turek-hron-fsi3`.
+#[test]
+fn fsi3_start_at_d10_is_stable_and_symmetric() {
+    let setup = TurekHronSetup {
+        end_time_s: 0.3,
+        ..TurekHronSetup::fsi3(10)
+    };
+    let r = turek_hron::run(setup).unwrap();
+    let last = r.samples.last().unwrap();
+    eprintln!(
+        "FSI3 D = 10 h at t = {:.3} s: {last:?}; iterations mean {:.2}, max {}",
+        last.time_s, r.mean_iterations, r.max_iterations
+    );
+    assert!(last.drag_n_m > 30.0, "{last:?}");
+    let worst_lift = r
+        .samples
+        .iter()
+        .map(|s| s.lift_n_m.abs())
+        .fold(0.0, f64::max);
+    assert!(worst_lift < 0.1, "lift up to {worst_lift} N/m");
 }

@@ -6,7 +6,7 @@ use coupling::problems::turek_hron::{self, TurekHronRun, TurekHronSetup, referen
 use coupling::problems::{ib_poiseuille, moving_wall_mass};
 
 /// Skipped without `--full`: FSI3 needs several seconds of physical time
-/// at Re 200 (about an hour per second at D = 20 h on 2 cores).
+/// at Re 200 (10 s at D = 20 h: 2629 s on one thread, 2026-12-24).
 pub const FULL_ONLY: &[&str] = &["turek-hron-fsi3"];
 
 /// FSI1 resolution, cylinder diameter in lattice spacings: the CI size
@@ -39,7 +39,7 @@ pub fn problems() -> Vec<Problem> {
         },
         Problem {
             name: "turek-hron-fsi3",
-            description: "[--full only] Turek-Hron FSI3 (periodic, Re 200, 10 s): mean, amplitude and frequency of uy(A), drag and lift within 10 % over the last 2 s (D = 20 h). Status: not yet run; at D = 10 h the set-up fails at t = 0.08 s (see TurekHronSetup::fsi3)",
+            description: "[--full only] Turek-Hron FSI3 (periodic, Re 200, 10 s): mean, amplitude and frequency of uy(A), drag and lift within 10 % over the last 2 s (D = 20 h, 35 x 4 FE flag; about 45 min on one thread), ux(A) amplitude",
             run: turek_hron_fsi3_problem,
         },
     ]

@@ -96,6 +96,41 @@
 //! uy(A) does not follow as clearly (-3.8 % to -2.8 %). At $D = 20h$ a step costs 1.96 coupling
 //! iterations on average; the FE flag takes 40 % of the wall time, the
 //! fluid passes 37 %, checkpoints 12 %.
+//!
+//! # Results (FSI3, [`TurekHronSetup::fsi3`])
+//!
+//! 10 s from rest (the 2 s ramp, then the free oscillation; 35 x 4 FE
+//! elements, see [`TurekHronSetup::fsi3`] for why), the periodic state
+//! over t = 8-10 s by [`Oscillation::of`]; mean +- amplitude [frequency],
+//! the errors of a mean smaller than its amplitude (uy, lift) in per cent
+//! of the amplitude, as `systole validate --full turek-hron-fsi3` checks
+//! them (2026-12-24, one thread each, two runs side by side):
+//!
+//! | | D = 10 h (251 x 43, 60,000 steps) | D = 20 h (501 x 84, 120,000 steps) | reference |
+//! |---|---|---|---|
+//! | ux(A) m | -3.053e-3 (+13.5 %) +- 2.898e-3 (+14.5 %) [10.688 Hz, -1.9 %] | -2.666e-3 (-0.9 %) +- 2.456e-3 (-2.9 %) [10.685, -2.0 %] | -2.69e-3 +- 2.53e-3 [10.9] |
+//! | uy(A) m | 1.558e-3 (+0.2 %) +- 3.620e-2 (+5.3 %) [5.346, +0.9 %] | 1.472e-3 (0.0 %) +- 3.354e-2 (-2.5 %) [5.344, +0.8 %] | 1.48e-3 +- 3.438e-2 [5.3] |
+//! | drag N/m | 574.8 (+25.7 %) +- 31.25 (+37.9 %) [10.709, -1.8 %] | 481.0 (+5.2 %) +- 21.02 (-7.2 %) [10.689, -1.9 %] | 457.3 +- 22.66 [10.9] |
+//! | lift N/m | -5.50 (-5.2 %) +- 174.3 (+16.4 %) [5.347, +0.9 %] | 0.60 (-1.1 %) +- 152.0 (+1.5 %) [5.344, +0.8 %] | 2.22 +- 149.78 [5.3] |
+//! | coupling iterations per step, wall | 8.40, 1358 s | 6.09, 2629 s | |
+//!
+//! At $D = 20h$ every figure is within 10 % (the largest: the drag
+//! amplitude -7.2 %, the drag mean +5.2 %); at $D = 10h$, a flag two
+//! spacings thick, the drag is 26 % high and the lift's and ux(A)'s
+//! amplitudes 15-16 %, while uy(A) is within 5.3 % and every frequency
+//! within 2 %. The frequencies are 1-2 % off the reference's at both
+//! resolutions and the flag is 4.7 % too stiff in bending (locking), about
+//! +2.3 % on its frequency: part of the frequency error is not the fluid's.
+//! The window's choice matters little: over t = 6-10 s the D = 20 h errors
+//! move by at most half a percentage point (drag amplitude -6.7 %).
+//!
+//! **A transient at $D = 20h$.** Between t = 1 and 4.5 s the forces (not
+//! the flag: uy(A) has 5e-9 of its variance above 30 Hz) carried an
+//! alternation from one step to the next, at the lattice's Nyquist
+//! frequency 6 kHz: its rms grew from 1.4 N/m (1-1.5 s) to 310 N/m
+//! (3.5-4 s) and fell back to 0.4 N/m by t = 5 s, where it stays (also
+//! 0.4 N/m at $D = 10h$, which never showed the growth). Its cause is not
+//! known; the measured window lies well after it.
 
 use crate::delta::Kernel;
 use crate::error::{CouplingError, fluid_error, positive, structure_error};
@@ -360,15 +395,31 @@ impl TurekHronSetup {
     /// the FSI3 parameters, the recursive regularized operator
     /// ($\tau$ near 1/2 at Re 200), the flag's true mass and no damping
     /// (the FE's own stable step is below the fluid step / 8, so the
-    /// sub-step target adds no mass) and a fixed end time of 10 s.
+    /// sub-step target adds no mass), 35 x 4 FE elements (10 mm columns)
+    /// and a fixed end time of 10 s.
     ///
-    /// **Status: not yet run to a periodic state.** At $D = 10h$ this
-    /// set-up fails at t = 0.082 s (the tail's corner element inverts);
-    /// without the internal-mass correction the same start runs (past
-    /// t = 0.2 s, 13 coupling iterations per step at 1e-3) but the flag
-    /// then carries the inner fluid's mass (density 2000 instead of 1000).
-    /// Cost on the loaded 2 cores: about 0.13 s per step at $D = 10h$,
-    /// 6000 steps per physical second.
+    /// **Why 35 columns, not FSI1's 70.** With 70 columns (5 mm, half a
+    /// lattice spacing at $D = 10h$) the symmetric start is unstable: the
+    /// lift grew tenfold every 8 ms from t = 0.025 s and an element by the
+    /// tail inverted at t = 0.062 s (at 0.075 s without the internal-mass
+    /// correction; with the correction measured over pieces of two
+    /// spacings instead of per column, at 0.059 s: not the correction's
+    /// doing). Each FE surface quad carries at least two markers
+    /// ([`crate::ib::MarkerSet`]), so there 5 mm quads put four markers per
+    /// $h^2$ on the flag, twice the density elsewhere; but at $D = 20h$,
+    /// where 70 columns are one spacing long (two markers per $h^2$), the
+    /// lift had also risen to 0.13 N/m by t = 0.3 s (0.036 with 35
+    /// columns), so the cause is not settled. With 35 and 18 columns the
+    /// start at $D = 10h$ stays symmetric (lift 0.011 N/m at 0.3 s with 35,
+    /// `fsi3_start_at_d10_is_stable_and_symmetric`).
+    /// The price is shear locking: under a static load the 35 x 4 flag is
+    /// 4.7 % stiffer than a Timoshenko cantilever (70 x 4: +1.1 %;
+    /// `flag_bends_like_a_timoshenko_cantilever`), about 2.3 % on the
+    /// bending frequency.
+    ///
+    /// Measured at $D = 10h$ and $20h$ (`cargo run --release -p coupling
+    /// --example turek_hron -- fsi3 D 10 csv=FILE`, then `-- history
+    /// FILE`): see the module doc; at $20h$ every figure within 10 %.
     pub fn fsi3(diameter_cells: usize) -> Self {
         TurekHronSetup {
             case: FlagCase::FSI3,
@@ -380,6 +431,7 @@ impl TurekHronSetup {
             end_time_s: 10.0,
             structure_damping_per_s: 0.0,
             steady: None,
+            flag_divisions: [35, 4],
             ..TurekHronSetup::fsi1(diameter_cells)
         }
     }
@@ -552,41 +604,93 @@ pub struct Oscillation {
 }
 
 impl Oscillation {
-    /// Of the samples `(t, y)` after `from_s`, the benchmark's way: mean
-    /// and amplitude from the maximum and minimum of the last full period,
-    /// $(\max + \min)/2$ and $(\max - \min)/2$; the frequency from the
+    /// Harmonics of the fitted periodic part (the fundamental and seven
+    /// more: 87 Hz for FSI3's drag at 10.9 Hz).
+    pub const HARMONICS: usize = 8;
+
+    /// Of the samples `(t, y)` after `from_s`, the benchmark's way on the
+    /// signal's periodic part: mean and amplitude $(\max + \min)/2$ and
+    /// $(\max - \min)/2$ over one period of the truncated Fourier series
+    /// $c_0 + \sum_{k=1}^{8} a_k\cos(2\pi k t/T) + b_k\sin(2\pi k t/T)$
+    /// fitted over the whole periods in the window (projections, each
+    /// sample weighted by its time step), with the period $T$ from the
     /// spacing of the upward crossings of the window's average (linear
-    /// interpolation), averaged over every full period in the window.
-    /// `None` with fewer than two full periods.
+    /// interpolation; a crossing counts only after the signal has been
+    /// half a standard deviation below the average, so that noise near
+    /// the average is not taken for a period). `None` with fewer than two
+    /// full periods.
+    ///
+    /// Why the fit and not the raw extremes: the FSI3 drag at $D = 10h$
+    /// carries a 112 Hz component (2 % of its variance, not a harmonic of
+    /// 10.7 Hz) that crosses the average several times per period (the raw
+    /// crossings gave 28 Hz and an amplitude of 1.2 N/m, against 10.7 Hz
+    /// and 31 N/m fitted) and adds itself to the raw extremes (35.7 N/m
+    /// over the last period).
     pub fn of(samples: &[(f64, f64)], from_s: f64) -> Option<Oscillation> {
         let w: Vec<(f64, f64)> = samples.iter().copied().filter(|s| s.0 >= from_s).collect();
         if w.len() < 8 {
             return None;
         }
-        let avg = w.iter().map(|s| s.1).sum::<f64>() / w.len() as f64;
-        let crossings: Vec<(f64, usize)> = w
-            .windows(2)
-            .enumerate()
-            .filter(|(_, p)| p[0].1 < avg && p[1].1 >= avg)
-            .map(|(i, p)| {
+        let n = w.len() as f64;
+        let avg = w.iter().map(|s| s.1).sum::<f64>() / n;
+        let sd = (w.iter().map(|s| (s.1 - avg).powi(2)).sum::<f64>() / n).sqrt();
+        if sd.is_nan() || sd <= 0.0 {
+            return None;
+        }
+        let mut armed = false;
+        let mut crossings: Vec<f64> = Vec::new();
+        for p in w.windows(2) {
+            if p[0].1 < avg - 0.5 * sd {
+                armed = true;
+            }
+            if armed && p[0].1 < avg && p[1].1 >= avg {
                 let f = (avg - p[0].1) / (p[1].1 - p[0].1);
-                (p[0].0 + f * (p[1].0 - p[0].0), i + 1)
-            })
-            .collect();
+                crossings.push(p[0].0 + f * (p[1].0 - p[0].0));
+                armed = false;
+            }
+        }
         if crossings.len() < 3 {
             return None;
         }
-        let (first, last) = (crossings[0].0, crossings[crossings.len() - 1].0);
+        let (first, last) = (crossings[0], crossings[crossings.len() - 1]);
         let period = (last - first) / (crossings.len() - 1) as f64;
-        let (a, b) = (
-            crossings[crossings.len() - 2].1,
-            crossings[crossings.len() - 1].1,
-        );
-        let (lo, hi) = w[a..=b]
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
-                (lo.min(s.1), hi.max(s.1))
-            });
+        let omega = 2.0 * PI / period;
+        // projections over [first, last): each sample stands for its step
+        let mut c = [[0.0; 2]; Self::HARMONICS + 1];
+        let mut duration = 0.0;
+        for p in w.windows(2) {
+            let (t, y) = p[0];
+            if t < first || t >= last {
+                continue;
+            }
+            let dt = p[1].0 - t;
+            duration += dt;
+            for (k, ck) in c.iter_mut().enumerate() {
+                let phase = k as f64 * omega * (t - first);
+                ck[0] += y * phase.cos() * dt;
+                ck[1] += y * phase.sin() * dt;
+            }
+        }
+        if duration.is_nan() || duration <= 0.0 {
+            return None;
+        }
+        let c0 = c[0][0] / duration;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        const POINTS: usize = 2000;
+        for j in 0..POINTS {
+            let phase = 2.0 * PI * j as f64 / POINTS as f64;
+            let y = c0
+                + c.iter()
+                    .enumerate()
+                    .skip(1)
+                    .map(|(k, ck)| {
+                        2.0 / duration
+                            * (ck[0] * (k as f64 * phase).cos() + ck[1] * (k as f64 * phase).sin())
+                    })
+                    .sum::<f64>();
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
         Some(Oscillation {
             mean: 0.5 * (hi + lo),
             amplitude: 0.5 * (hi - lo),
@@ -1327,6 +1431,43 @@ mod tests {
         assert!((o.amplitude - 2.0).abs() < 1e-3, "{o:?}");
         assert!((o.frequency_hz - 5.3).abs() < 1e-3, "{o:?}");
         assert!(Oscillation::of(&s[..200], 0.0).is_none());
+    }
+
+    /// A periodic signal with harmonics (a flat-topped lift) and noise off
+    /// its harmonics: the fit finds the periodic part's extremes and period
+    /// where the raw signal's crossings and extremes do not.
+    #[test]
+    fn oscillation_of_a_noisy_periodic_signal_is_its_periodic_part() {
+        let (f, f_noise) = (10.7, 112.3);
+        let periodic = |t: f64| {
+            let p = 2.0 * PI * f * t;
+            500.0 + 30.0 * p.sin() + 6.0 * (3.0 * p).sin() + 3.0 * (2.0 * p + 1.0).cos()
+        };
+        let s: Vec<(f64, f64)> = (0..60_000)
+            .map(|i| {
+                let t = i as f64 * 1e-4;
+                (t, periodic(t) + 4.0 * (2.0 * PI * f_noise * t).sin())
+            })
+            .collect();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..100_000 {
+            let y = periodic(i as f64 / 100_000.0 / f);
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
+        let o = Oscillation::of(&s, 2.0).unwrap();
+        assert!((o.frequency_hz / f - 1.0).abs() < 1e-3, "{o:?}");
+        assert!((o.mean - 0.5 * (hi + lo)).abs() < 0.05, "{o:?} {lo} {hi}");
+        assert!(
+            (o.amplitude - 0.5 * (hi - lo)).abs() < 0.05,
+            "{o:?} {lo} {hi}"
+        );
+        // the raw extremes carry the noise's amplitude
+        let raw = s
+            .iter()
+            .filter(|p| p.0 >= 2.0)
+            .fold(f64::NEG_INFINITY, |m, p| m.max(p.1));
+        assert!(raw > hi + 3.0, "{raw} {hi}");
     }
 
     #[test]
