@@ -304,8 +304,13 @@ pub struct TurekHronSetup {
     /// at t = 0.139 s while the internal-mass correction still integrated
     /// over the flag's own surface, and at t = 12.75 s (near the root,
     /// not yet steady) once it integrates inside the markers' offset
-    /// surface ([`InnerFluid`]). Why is not known yet: a flag 2-4 spacings
-    /// thick is about as thin as the kernel is wide.
+    /// surface ([`InnerFluid`]). That is the 70 FE columns' instability
+    /// (see [`TurekHronSetup::fsi3`]), not the retraction's: with 35
+    /// columns (`along=35`, 2026-12-24) the retracted FSI1 at $D = 20h$
+    /// settled at t = 8.15 s with drag +2.2 %, lift +1.4 %, uy(A) +1.2 %,
+    /// ux(A) +17 % (35 columns on the flag: +4.0, +2.5, -5.5, +28 %, the
+    /// 35-column flag being 4.7 % stiff in bending), and at $D = 10h$ with
+    /// +3.3, +2.9, +6.1 and +19 %.
     pub marker_retraction_cells: Option<f64>,
     pub forcing_iterations: usize,
     /// FE elements along the flag and through its thickness (even, so
