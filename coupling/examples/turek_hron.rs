@@ -2,17 +2,19 @@
 //! the benchmark set-up of a case at a resolution, changed by `key=value`
 //! options, printed every `every` steps and summarised at the end against
 //! the reference (FSI1 and CFD1: the values at the end, averaged over the
-//! steady window; FSI3: mean, amplitude and frequency over the last 2 s).
+//! steady window; FSI2 and FSI3: mean, amplitude and frequency over the
+//! last 2 s).
 //!
 //! ```text
 //! cargo run --release -p coupling --example turek_hron -- CASE D END_S [key=value ...]
-//! cargo run --release -p coupling --example turek_hron -- history FILE.csv [FROM_S]
+//! cargo run --release -p coupling --example turek_hron -- history FILE.csv [FROM_S] [fsi2]
 //! ```
 //!
 //! The second form summarizes a history written by `csv=` (FSI3's mean,
-//! amplitude and frequency over t >= FROM_S, default the last 2 s).
+//! amplitude and frequency, or FSI2's with `fsi2`, over t >= FROM_S,
+//! default the last 2 s).
 //!
-//! `CASE` is `fsi1`, `cfd1` (FSI1's fluid, rigid flag) or `fsi3`; `D` the
+//! `CASE` is `fsi1`, `cfd1` (FSI1's fluid, rigid flag), `fsi2` or `fsi3`; `D` the
 //! cylinder diameter in lattice spacings; `END_S` the end time [s]. Keys:
 //! `u` (peak lattice speed), `nz` (depth nodes), `tol` (coupling
 //! tolerance), `imc` (internal-mass correction, 0/1), `along`, `through`
@@ -34,7 +36,7 @@ struct Request {
 }
 
 fn parse(args: &[String]) -> Result<Request, String> {
-    let usage = "usage: turek_hron CASE(fsi1|cfd1|fsi3) D END_S [key=value ...]";
+    let usage = "usage: turek_hron CASE(fsi1|cfd1|fsi2|fsi3) D END_S [key=value ...]";
     let [case, d, end, options @ ..] = args else {
         return Err(usage.into());
     };
@@ -44,8 +46,9 @@ fn parse(args: &[String]) -> Result<Request, String> {
     let mut setup = match case.as_str() {
         "fsi1" => TurekHronSetup::fsi1(d),
         "cfd1" => TurekHronSetup::cfd1(d),
+        "fsi2" => TurekHronSetup::fsi2(d),
         "fsi3" => TurekHronSetup::fsi3(d),
-        other => return Err(format!("CASE = {other:?}: one of fsi1, cfd1, fsi3")),
+        other => return Err(format!("CASE = {other:?}: one of fsi1, cfd1, fsi2, fsi3")),
     };
     setup.end_time_s = end
         .parse()
@@ -109,7 +112,8 @@ fn print_sample(p: &FlagSample, wall_s: f64) {
     );
 }
 
-/// The FSI3 quantities, in the order of the history file's columns 2-5.
+/// The periodic cases' quantities, in the order of the history file's
+/// columns 2-5.
 const QUANTITIES: [(&str, turek_hron::SampleQuantity); 4] = [
     ("ux(A)", |s| s.ux_a_m),
     ("uy(A)", |s| s.uy_a_m),
@@ -118,26 +122,35 @@ const QUANTITIES: [(&str, turek_hron::SampleQuantity); 4] = [
 ];
 
 /// Mean, amplitude and frequency of each quantity's `(t, y)` series after
-/// `from`, against FSI3's reference.
-fn print_fsi3(series: &[Vec<(f64, f64)>], from: f64) {
-    let refs = [
-        reference::FSI3_UX_A,
-        reference::FSI3_UY_A,
-        reference::FSI3_DRAG,
-        reference::FSI3_LIFT,
-    ];
+/// `from`, against the reference of FSI2 (`fsi2`) or FSI3.
+fn print_periodic(series: &[Vec<(f64, f64)>], from: f64, fsi2: bool) {
+    let refs = if fsi2 {
+        [
+            reference::FSI2_UX_A,
+            reference::FSI2_UY_A,
+            reference::FSI2_DRAG,
+            reference::FSI2_LIFT,
+        ]
+    } else {
+        [
+            reference::FSI3_UX_A,
+            reference::FSI3_UY_A,
+            reference::FSI3_DRAG,
+            reference::FSI3_LIFT,
+        ]
+    };
     let pct = |x: f64, y: f64| 100.0 * (x - y) / y;
     for (((name, _), refr), s) in QUANTITIES.iter().zip(refs).zip(series) {
         // a mean smaller than the amplitude is compared with the amplitude
         // (as `systole validate turek-hron-fsi3` checks it)
         let (scale, of) = if refr.mean.abs() < refr.amplitude {
-            (refr.amplitude, "of the amplitude")
+            (refr.amplitude, " of the amplitude")
         } else {
             (refr.mean, "")
         };
         match turek_hron::Oscillation::of(s, from) {
             Some(o) => println!(
-                "{name}: mean {:.4e} (ref {:.4e}, {:+.1} % {of}), amplitude {:.4e} \
+                "{name}: mean {:.4e} (ref {:.4e}, {:+.1} %{of}), amplitude {:.4e} \
                  (ref {:.4e}, {:+.1} %), frequency {:.3} Hz (ref {:.1}, {:+.1} %)",
                 o.mean,
                 refr.mean,
@@ -177,17 +190,18 @@ fn summarize_history(args: &[String]) -> Result<(), String> {
         }
     }
     let end = series[0].last().map_or(0.0, |p| p.0);
-    let from = match args.get(1) {
+    let from = match args.get(1).filter(|a| a.as_str() != "fsi2") {
         Some(f) => f
             .parse()
             .map_err(|_| format!("FROM_S = {f:?}: a time in seconds"))?,
         None => end - 2.0,
     };
+    let fsi2 = args.iter().any(|a| a == "fsi2");
     println!(
         "{path}: {} samples to t = {end:.3} s, from t = {from:.3} s",
         series[0].len()
     );
-    print_fsi3(&series, from);
+    print_periodic(&series, from, fsi2);
     Ok(())
 }
 
@@ -252,13 +266,14 @@ fn main() -> ExitCode {
         r.checkpoint_s
     );
     let pct = |x: f64, y: f64| 100.0 * (x - y) / y;
-    if r.setup.case == turek_hron::FlagCase::FSI3 {
+    let fsi2 = r.setup.case == turek_hron::FlagCase::FSI2;
+    if fsi2 || r.setup.case == turek_hron::FlagCase::FSI3 {
         let from = r.samples.last().map_or(0.0, |s| s.time_s) - 2.0;
         let columns: Vec<Vec<(f64, f64)>> = QUANTITIES
             .iter()
             .map(|(_, q)| r.samples.iter().map(|s| (s.time_s, q(s))).collect())
             .collect();
-        print_fsi3(&columns, from);
+        print_periodic(&columns, from, fsi2);
     } else {
         let window = r.setup.steady.map_or(0.5, |s| s.window_s);
         let m = r.mean_over_last(window);

@@ -131,6 +131,26 @@
 //! (3.5-4 s) and fell back to 0.4 N/m by t = 5 s, where it stays (also
 //! 0.4 N/m at $D = 10h$, which never showed the growth). Its cause is not
 //! known; the measured window lies well after it.
+//!
+//! # Results (FSI2, [`TurekHronSetup::fsi2`], the stretch case)
+//!
+//! 15 s from rest, t = 13-15 s (the amplitude saturated by t = 11 s at
+//! both resolutions), one thread each beside other runs (2026-12-24):
+//!
+//! | | D = 10 h (294 s) | D = 20 h (955 s) | reference |
+//! |---|---|---|---|
+//! | ux(A) m | -1.269e-2 (-13.0 %) +- 1.135e-2 (-8.8 %) [3.854 Hz, +1.4 %] | -1.298e-2 (-11.0 %) +- 1.137e-2 (-8.6 %) [3.890, +2.4 %] | -1.458e-2 +- 1.244e-2 [3.8] |
+//! | uy(A) m | 1.23e-3 (0.0 % of amp.) +- 7.592e-2 (-5.8 %) [1.927, -3.7 %] | 1.25e-3 (0.0 %) +- 7.636e-2 (-5.3 %) [1.944, -2.8 %] | 1.23e-3 +- 8.06e-2 [2.0] |
+//! | drag N/m | 244.6 (+17.1 %) +- 94.7 (+28.4 %) [3.859, +1.5 %] | 215.6 (+3.3 %) +- 82.0 (+11.2 %) [3.885, +2.2 %] | 208.83 +- 73.75 [3.8] |
+//! | lift N/m | 2.16 (+0.5 %) +- 223.6 (-4.5 %) [1.927, -3.7 %] | 0.92 (0.0 %) +- 216.8 (-7.4 %) [1.944, -2.8 %] | 0.88 +- 234.2 [2.0] |
+//! | coupling iterations per step | 2.33 | 1.58 | |
+//!
+//! At $D = 20h$ two figures are just outside 10 %: ux(A)'s mean (-11.0 %)
+//! and the drag's amplitude (+11.2 %). The tail's shortening ux(A) goes
+//! with the square of its swing, so the swing's -5.3 % accounts for about
+//! -10.6 % of it. FSI2 is therefore not a `systole validate` problem; run
+//! it with `cargo run --release -p coupling --example turek_hron -- fsi2 20
+//! 15`.
 
 use crate::delta::Kernel;
 use crate::error::{CouplingError, fluid_error, positive, structure_error};
@@ -183,6 +203,16 @@ impl FlagCase {
         solid_shear_modulus_pa: 0.5e6,
         solid_poisson_ratio: 0.4,
     };
+    /// FSI2: periodic with large deflections, Re 100, a flag ten times
+    /// denser than the fluid.
+    pub const FSI2: FlagCase = FlagCase {
+        mean_inflow_m_s: 1.0,
+        fluid_density_kg_m3: 1000.0,
+        fluid_kinematic_viscosity_m2_s: 1e-3,
+        solid_density_kg_m3: 10_000.0,
+        solid_shear_modulus_pa: 0.5e6,
+        solid_poisson_ratio: 0.4,
+    };
     /// FSI3: periodic, Re 200.
     pub const FSI3: FlagCase = FlagCase {
         mean_inflow_m_s: 2.0,
@@ -216,6 +246,28 @@ pub mod reference {
     /// CFD1 (rigid flag, FSI1's fluid): drag and lift [N/m].
     pub const CFD1_DRAG_N_M: f64 = 14.29;
     pub const CFD1_LIFT_N_M: f64 = 1.119;
+
+    /// FSI2 periodic state: mean, amplitude, frequency.
+    pub const FSI2_UX_A: Oscillation = Oscillation {
+        mean: -1.458e-2,
+        amplitude: 1.244e-2,
+        frequency_hz: 3.8,
+    };
+    pub const FSI2_UY_A: Oscillation = Oscillation {
+        mean: 1.23e-3,
+        amplitude: 8.06e-2,
+        frequency_hz: 2.0,
+    };
+    pub const FSI2_DRAG: Oscillation = Oscillation {
+        mean: 208.83,
+        amplitude: 73.75,
+        frequency_hz: 3.8,
+    };
+    pub const FSI2_LIFT: Oscillation = Oscillation {
+        mean: 0.88,
+        amplitude: 234.2,
+        frequency_hz: 2.0,
+    };
 
     /// FSI3 periodic state: mean, amplitude, frequency.
     pub const FSI3_UX_A: Oscillation = Oscillation {
@@ -393,6 +445,20 @@ impl TurekHronSetup {
         TurekHronSetup {
             rigid_flag: true,
             ..TurekHronSetup::fsi1(diameter_cells)
+        }
+    }
+
+    /// FSI2 at $D = $ `diameter_cells` $h$ (the benchmark's stretch case):
+    /// as [`TurekHronSetup::fsi3`] with the FSI2 parameters (a flag ten
+    /// times denser than the fluid and four times softer than FSI3's, Re
+    /// 100), the FE at its own stable step (no mass scaling) and an end
+    /// time of 15 s; the same 35 x 4 FE flag.
+    pub fn fsi2(diameter_cells: usize) -> Self {
+        TurekHronSetup {
+            case: FlagCase::FSI2,
+            structure_substeps: None,
+            end_time_s: 15.0,
+            ..TurekHronSetup::fsi3(diameter_cells)
         }
     }
 
@@ -1590,5 +1656,7 @@ mod tests {
         assert!((FlagCase::FSI1.youngs_modulus_pa() - 1.4e6).abs() < 1e-6);
         assert!((FlagCase::FSI1.reynolds() - 20.0).abs() < 1e-12);
         assert!((FlagCase::FSI3.reynolds() - 200.0).abs() < 1e-12);
+        assert!((FlagCase::FSI2.reynolds() - 100.0).abs() < 1e-12);
+        assert!((FlagCase::FSI2.youngs_modulus_pa() - 1.4e6).abs() < 1e-6);
     }
 }
