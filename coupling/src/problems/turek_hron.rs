@@ -362,7 +362,15 @@ pub struct TurekHronSetup {
     /// settled at t = 8.15 s with drag +2.2 %, lift +1.4 %, uy(A) +1.2 %,
     /// ux(A) +17 % (35 columns on the flag: +4.0, +2.5, -5.5, +28 %, the
     /// 35-column flag being 4.7 % stiff in bending), and at $D = 10h$ with
-    /// +3.3, +2.9, +6.1 and +19 %.
+    /// +3.3, +2.9, +6.1 and +19 %. FSI3 at $D = 20h$ retracted (`retract=0.46`,
+    /// 3574 s on one thread) runs to a periodic state by t = 5 s, but its
+    /// swing is too small: uy(A) amplitude 2.729e-2 (-20.6 %), lift
+    /// 108.6 N/m (-27.5 %), drag 13.8 (-39 %), ux(A) -37.5 %, drag mean
+    /// +3.4 %, frequencies within 1.6 %; on the flag every figure is within
+    /// 10 %. On a body 4 spacings thick the two faces' retracted markers are
+    /// 3.1 spacings apart, inside one kernel width: the retraction is made
+    /// for a wall with fluid on one side (the endocardium; the pipe
+    /// problems), not for a flag this thin.
     pub marker_retraction_cells: Option<f64>,
     pub forcing_iterations: usize,
     /// FE elements along the flag and through its thickness (even, so
