@@ -167,13 +167,24 @@ fn print_periodic(series: &[Vec<(f64, f64)>], from: f64, fsi2: bool) {
     }
 }
 
-/// `history FILE.csv [FROM_S]`: the FSI3 summary of a history written by
-/// `csv=` (columns t, ux, uy, drag, lift, ...), over t >= FROM_S (default:
-/// the last 2 s).
+/// `history FILE.csv [FROM_S] [fsi2]`: the FSI3 (with `fsi2`: FSI2)
+/// summary of a history written by `csv=` (columns t, ux, uy, drag, lift,
+/// ...), over t >= FROM_S (default: the last 2 s).
 fn summarize_history(args: &[String]) -> Result<(), String> {
     let path = args
         .first()
-        .ok_or("usage: turek_hron history FILE.csv [FROM_S]")?;
+        .ok_or("usage: turek_hron history FILE.csv [FROM_S] [fsi2]")?;
+    let (mut from, mut fsi2) = (None, false);
+    for a in &args[1..] {
+        if a == "fsi2" {
+            fsi2 = true;
+        } else {
+            let t: f64 = a
+                .parse()
+                .map_err(|_| format!("FROM_S = {a:?}: a time in seconds, or fsi2"))?;
+            from = Some(t);
+        }
+    }
     let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
     let mut series: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 4];
     for (i, line) in text.lines().enumerate().skip(1) {
@@ -190,13 +201,7 @@ fn summarize_history(args: &[String]) -> Result<(), String> {
         }
     }
     let end = series[0].last().map_or(0.0, |p| p.0);
-    let from = match args.get(1).filter(|a| a.as_str() != "fsi2") {
-        Some(f) => f
-            .parse()
-            .map_err(|_| format!("FROM_S = {f:?}: a time in seconds"))?,
-        None => end - 2.0,
-    };
-    let fsi2 = args.iter().any(|a| a == "fsi2");
+    let from = from.unwrap_or(end - 2.0);
     println!(
         "{path}: {} samples to t = {end:.3} s, from t = {from:.3} s",
         series[0].len()

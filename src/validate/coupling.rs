@@ -39,7 +39,7 @@ pub fn problems() -> Vec<Problem> {
         },
         Problem {
             name: "turek-hron-fsi3",
-            description: "[--full only] Turek-Hron FSI3 (periodic, Re 200, 10 s): mean, amplitude and frequency of uy(A), drag and lift within 10 % over the last 2 s (D = 20 h, 35 x 4 FE flag; about 45 min on one thread), ux(A) amplitude",
+            description: "[--full only] Turek-Hron FSI3 (periodic, Re 200, 10 s): mean, amplitude and frequency of uy(A), drag and lift within 10 % over the last 2 s (D = 20 h, 35 x 4 FE flag; 44-66 min on one thread on a shared machine), ux(A) amplitude",
             run: turek_hron_fsi3_problem,
         },
     ]

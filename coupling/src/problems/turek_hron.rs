@@ -125,7 +125,7 @@
 //! move by at most half a percentage point (drag amplitude -6.7 %).
 //!
 //! **A transient at $D = 20h$.** Between t = 1 and 4.5 s the forces (not
-//! the flag: uy(A) has 5e-9 of its variance above 30 Hz) carried an
+//! the flag: over t = 3-4 s uy(A) has 2e-8 of its variance above 30 Hz) carried an
 //! alternation from one step to the next, at the lattice's Nyquist
 //! frequency 6 kHz: its rms grew from 1.4 N/m (1-1.5 s) to 310 N/m
 //! (3.5-4 s) and fell back to 0.4 N/m by t = 5 s, where it stays (also
@@ -134,8 +134,9 @@
 //!
 //! # Results (FSI2, [`TurekHronSetup::fsi2`], the stretch case)
 //!
-//! 15 s from rest, t = 13-15 s (the amplitude saturated by t = 11 s at
-//! both resolutions), one thread each beside other runs (2026-12-24):
+//! 15 s from rest, t = 13-15 s (the swing saturated by t = 13 s at
+//! $D = 10h$ and 11 s at $20h$), one thread each beside other runs
+//! (2026-12-24):
 //!
 //! | | D = 10 h (294 s) | D = 20 h (955 s) | reference |
 //! |---|---|---|---|
@@ -700,8 +701,9 @@ impl Oscillation {
     /// full periods.
     ///
     /// Why the fit and not the raw extremes: the FSI3 drag at $D = 10h$
-    /// carries a 112 Hz component (2 % of its variance, not a harmonic of
-    /// 10.7 Hz) that crosses the average several times per period (the raw
+    /// carries a component near 112 Hz (1.0 % of its variance between 100
+    /// and 125 Hz, 2.3 % above 30 Hz; not a harmonic of 10.7 Hz) that
+    /// crosses the average several times per period (the raw
     /// crossings gave 28 Hz and an amplitude of 1.2 N/m, against 10.7 Hz
     /// and 31 N/m fitted) and adds itself to the raw extremes (35.7 N/m
     /// over the last period).
@@ -753,18 +755,18 @@ impl Oscillation {
         if duration.is_nan() || duration <= 0.0 {
             return None;
         }
+        // the series' coefficients: c_0 = mean, (a_k, b_k) = 2 x projection
         let c0 = c[0][0] / duration;
+        let ab = c.map(|ck| ck.map(|v| 2.0 * v / duration));
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         const POINTS: usize = 2000;
         for j in 0..POINTS {
             let phase = 2.0 * PI * j as f64 / POINTS as f64;
             let y = c0
-                + c.iter()
-                    .enumerate()
-                    .skip(1)
-                    .map(|(k, ck)| {
-                        2.0 / duration
-                            * (ck[0] * (k as f64 * phase).cos() + ck[1] * (k as f64 * phase).sin())
+                + (1..=Self::HARMONICS)
+                    .map(|k| {
+                        let kp = k as f64 * phase;
+                        ab[k][0] * kp.cos() + ab[k][1] * kp.sin()
                     })
                     .sum::<f64>();
             lo = lo.min(y);
