@@ -267,3 +267,25 @@ fn stabilization_fraction_out_of_range_is_named() {
     assert_eq!(err.value, "0.5");
     assert!(err.problem.contains("[0, 0.1]"), "{e}");
 }
+
+#[test]
+fn self_contact_penalty_out_of_range_is_named() {
+    let text = include_str!("../cases/dogbone_pull.toml");
+    let text = edit(
+        text,
+        "load_steps = 4",
+        Some("load_steps = 4\nself_contact_penalty = 0.01"),
+    );
+    let e = errors(&text);
+    let err = &e.errors[0];
+    assert_eq!(err.key, "solver.self_contact_penalty", "{e}");
+    assert_eq!(err.value, "0.01");
+    assert!(err.problem.contains("[0.1, 1000]"), "{e}");
+    // exactly 0 switches the contact off and is accepted
+    let off = edit(
+        include_str!("../cases/dogbone_pull.toml"),
+        "load_steps = 4",
+        Some("load_steps = 4\nself_contact_penalty = 0"),
+    );
+    assert!(Case::from_toml(&off, "test.toml").is_ok());
+}

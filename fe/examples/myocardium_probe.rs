@@ -4,7 +4,8 @@
 //! principal stretch, and the sharpest fold of the endocardium (the largest
 //! angle between the normals of two endocardial facets sharing an edge).
 //! Usage: myocardium_probe optimized|endo_mid NC NL NT ACTIVATION [STRAIN]
-//! (blocked cavity, K = 2.4 MPa, with PROBE_BLOCKED set; else no load)
+//! (blocked cavity, K = 2.4 MPa, with PROBE_BLOCKED set; else no load;
+//! PROBE_NO_CONTACT switches the endocardial self-contact off)
 use fe::StaticSettings;
 use fe::myocardium::{CavityMode, LvMesh, presets};
 use std::collections::HashMap;
@@ -31,6 +32,9 @@ fn main() {
         _ => presets::seed1_optimized(mesh, s, cavity),
     };
     design.activation = act;
+    if std::env::var("PROBE_NO_CONTACT").is_ok() {
+        design.self_contact = None;
+    }
     let built = design.build().expect("build");
     let mut settings = StaticSettings::default();
     if std::env::var("PROBE_LU").is_ok() {
@@ -50,6 +54,14 @@ fn main() {
         st.load_steps, st.cutbacks, st.newton_iterations, st.total_seconds
     );
     println!("history {:?}", st.history);
+    println!(
+        "self-contact: {} pattern rebuilds, {} repeated solves, {} nodes in contact at the end, largest overlap {:.3} mm (matrix entries {})",
+        st.contact_pattern_rebuilds,
+        st.contact_rounds,
+        st.contact_active_pairs,
+        1e3 * st.contact_max_overlap_m,
+        st.matrix_entries
+    );
     println!(
         "factorizations: {} Cholesky, {} LU, {} LBLt ({:.2} s numeric); {} CG solves with an earlier factor, {} CG iterations ({:.2} s); assembly {:.2} s over {} tangents",
         st.cholesky_factorizations,

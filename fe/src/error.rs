@@ -35,6 +35,19 @@ pub enum StepFailure {
         y: f64,
         z: f64,
     },
+    /// Every Newton solve of the self-contact's active-set loop ended with
+    /// new node-facet pairs in contact (see [`crate::contact`]).
+    #[error(
+        "self-contact did not settle after {rounds} rounds: {new_pairs} new node-facet pairs in contact, e.g. node {node} at ({x:.4e}, {y:.4e}, {z:.4e}) m"
+    )]
+    ContactNotSettled {
+        rounds: usize,
+        new_pairs: usize,
+        node: usize,
+        x: f64,
+        y: f64,
+        z: f64,
+    },
     /// A NaN or infinite value appeared in the residual.
     #[error("non-finite residual at degree of freedom {dof} (node {node})")]
     NonFinite { dof: usize, node: usize },

@@ -31,7 +31,11 @@
 //!   (including the follower-pressure load stiffness), energy line search,
 //!   adaptive load stepping with cut-back, faer sparse Cholesky (symmetric
 //!   tangents) or LU, optional augmented-Lagrangian incompressibility
-//!   ([`AugmentedLagrangian`]).
+//!   ([`AugmentedLagrangian`]), viscous stabilization past a buckle or crease
+//!   ([`Stabilization`]), and the frictionless penalty self-contact of a
+//!   surface ([`Model::set_self_contact`], [`contact`]: the endocardium meeting
+//!   itself in the folds of a collapsing cavity; [`penetration`] checks the
+//!   result).
 //! - Explicit dynamics: [`solver::explicit::ExplicitDynamics`], central
 //!   differences with lumped mass, stable step from element size and
 //!   dilatational wave speed, mass scaling, bulk viscosity, mass damping,
@@ -86,6 +90,7 @@
 pub mod actuator;
 pub mod assembly;
 pub mod cavity;
+pub mod contact;
 pub mod convergence;
 pub mod element;
 pub mod error;

@@ -99,6 +99,8 @@ pub struct Model {
     pub(crate) blocked_cavity: Option<crate::cavity::BlockedCavity>,
     /// Outward-only contact with an epicardial shell, set by [`crate::restraint`].
     pub(crate) shell_contact: Option<crate::restraint::ShellContact>,
+    /// Penalty self-contact of a surface (static solver only), set by [`crate::contact`].
+    pub(crate) self_contact: Option<crate::contact::SelfContact>,
 }
 
 impl Model {
@@ -225,6 +227,7 @@ impl Model {
             active_points: Vec::new(),
             blocked_cavity: None,
             shell_contact: None,
+            self_contact: None,
         })
     }
 

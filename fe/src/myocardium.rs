@@ -17,6 +17,7 @@
 use crate::actuator::lv::{LvPlacement, lv_actuators, lv_position};
 use crate::actuator::{Actuator, ActuatorType, EmbedReport, embed_actuators};
 use crate::cavity::{self, PA_PER_MMHG};
+use crate::contact::SelfContactSpec;
 use crate::error::{FeError, check_positive, check_range};
 use crate::markers::{MarkerSet, PlaneRotation};
 use crate::material::MaterialSpec;
@@ -129,6 +130,11 @@ pub struct Myocardium {
     pub activation: f64,
     /// Sub-points per direction per Gauss-point octant for membership.
     pub subsamples: usize,
+    /// Frictionless penalty contact of the endocardium with itself (static
+    /// solves; see [`crate::contact`]), the penalty from the matrix's
+    /// $E = 3\mu$; `None`: no contact, a collapsing cavity may pass through
+    /// itself.
+    pub self_contact: Option<SelfContactSpec>,
 }
 
 /// A built model with its bookkeeping.
@@ -156,8 +162,9 @@ pub struct MyocardiumResult {
     /// Cavity pressure [mmHg] (blocked or prescribed; 0 in no-load).
     pub dlvp_mmhg: f64,
     pub rotations: Vec<PlaneRotation>,
-    /// Where the endocardium has passed through itself (the model has no
-    /// contact; see [`crate::penetration`]): none for a physical result.
+    /// Where the endocardium has passed through itself (without self-contact,
+    /// or where the contact's penalty gave way; see [`crate::penetration`]):
+    /// none for a physical result.
     pub endocardial_penetration: crate::penetration::Penetration,
     pub solution: Solution,
 }
@@ -333,6 +340,10 @@ impl Myocardium {
                     poisson_ratio: r.poisson_ratio,
                 },
             )?;
+        }
+        if let Some(spec) = &self.self_contact {
+            let e = 3.0 * self.matrix.validate()?.shear_modulus();
+            model.set_self_contact("endo", e, spec)?;
         }
         let z_cap = 0.0;
         if let CavityMode::Blocked { bulk_modulus_pa } = self.cavity {
@@ -583,6 +594,7 @@ pub mod presets {
             marker_phase_rad: std::f64::consts::FRAC_PI_4,
             activation: 1.0,
             subsamples: 3,
+            self_contact: Some(SelfContactSpec::default()),
         }
     }
 
@@ -684,6 +696,7 @@ pub mod presets {
             marker_phase_rad: 0.0,
             activation: 1.0,
             subsamples: 3,
+            self_contact: Some(SelfContactSpec::default()),
         }
     }
 }

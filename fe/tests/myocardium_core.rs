@@ -132,6 +132,7 @@ fn design(mesh: LvMesh, families: Vec<ActuatorFamily>, cavity: CavityMode) -> My
         marker_phase_rad: std::f64::consts::FRAC_PI_4,
         activation: 1.0,
         subsamples: 3,
+        self_contact: Some(Default::default()),
     }
 }
 
@@ -358,12 +359,15 @@ fn cavity_volume_scales_with_the_cube() {
     assert!((v / b.cavity_volume0_m3 - 1.331).abs() < 1e-12);
 }
 
-/// The model has no contact, so the values table is only physical where the
-/// endocardium does not pass through itself: the shipped optimized and
-/// endo + mid designs on the case mesh and the optimized design on the
-/// coarser CI mesh (whose folds near the apex are the sharpest, 162 deg
-/// between neighbouring facets) keep it open. The undeformed LV has none.
-/// (That the check finds a real overlap is tested in `fe::penetration`.)
+/// Without the endocardium's self-contact the values table would only be
+/// physical where the endocardium does not pass through itself: the shipped
+/// optimized and endo + mid designs on the case mesh and the optimized
+/// design on the coarser CI mesh (whose folds near the apex are the
+/// sharpest, 162 deg between neighbouring facets) keep it open with the
+/// contact switched off, so their values do not hinge on it; with it (the
+/// default) they keep it open too. The undeformed LV has none. (That the
+/// check finds a real overlap is tested in `fe::penetration` and
+/// `tests/self_contact.rs`.)
 #[test]
 fn the_shipped_designs_keep_the_endocardium_from_passing_through_itself() {
     use fe::myocardium::presets::{self, CASE_MESH, CI_MESH};
@@ -384,15 +388,58 @@ fn the_shipped_designs_keep_the_endocardium_from_passing_through_itself() {
         opt,
         presets::seed1_endo_mid(CASE_MESH, s, CavityMode::NoLoad),
     ] {
-        let (_, r) = d.run(&StaticSettings::default()).unwrap();
-        println!(
-            "dLVV {:.2} %, {:?}",
-            r.dlvv_percent, r.endocardial_penetration
-        );
-        assert_eq!(
-            r.endocardial_penetration.pairs, 0,
-            "{:?}",
-            r.endocardial_penetration
-        );
+        for contact in [None, Some(Default::default())] {
+            let d = Myocardium {
+                self_contact: contact,
+                ..d.clone()
+            };
+            let (_, r) = d.run(&StaticSettings::default()).unwrap();
+            println!(
+                "contact {}: dLVV {:.2} %, {} nodes in contact, {:?}",
+                contact.is_some(),
+                r.dlvv_percent,
+                r.solution.stats.contact_active_pairs,
+                r.endocardial_penetration
+            );
+            assert_eq!(
+                r.endocardial_penetration.pairs, 0,
+                "{:?}",
+                r.endocardial_penetration
+            );
+        }
     }
+}
+
+/// A fold that closes: seed 1's endo + mid design on the CI mesh with a
+/// larger free strain (s = 0.38 instead of the cases' 0.3116) folds its
+/// endocardium shut near z = -46 mm (base at 0, epicardial apex at -71 mm). Without the
+/// self-contact one flank passes through the other (6 node-facet pairs,
+/// about 2 mm deep, measured); with it (the default) the flanks touch and
+/// stay apart, and the solve still ends at a verified equilibrium.
+#[test]
+fn self_contact_holds_the_endocardium_where_a_fold_closes() {
+    use fe::myocardium::presets::{self, CI_MESH};
+    let d = presets::seed1_endo_mid(CI_MESH, 0.38, CavityMode::NoLoad);
+    let without = Myocardium {
+        self_contact: None,
+        ..d.clone()
+    };
+    let (_, open) = without.run(&StaticSettings::default()).unwrap();
+    println!(
+        "no contact: dLVV {:.3} %, {:?}",
+        open.dlvv_percent, open.endocardial_penetration
+    );
+    assert!(open.endocardial_penetration.pairs > 0);
+    assert!(open.endocardial_penetration.max_depth_m > 1e-3);
+    let (_, held) = d.run(&StaticSettings::default()).unwrap();
+    let st = &held.solution.stats;
+    println!(
+        "contact: dLVV {:.3} %, {} nodes in contact, overlap {:.4} mm, {:?}",
+        held.dlvv_percent,
+        st.contact_active_pairs,
+        1e3 * st.contact_max_overlap_m,
+        held.endocardial_penetration
+    );
+    assert!(st.contact_active_pairs > 0);
+    assert_eq!(held.endocardial_penetration.pairs, 0);
 }

@@ -382,6 +382,15 @@ pub struct StructuralSolver {
     /// The returned state is always a verified static equilibrium.
     #[serde(default = "default_stabilization_energy_fraction")]
     pub stabilization_energy_fraction: f64,
+    /// Static LV runs: penalty factor beta of the endocardium's frictionless
+    /// self-contact (normal stiffness beta E / h per unit area, E = 3 mu of
+    /// the matrix, h the facet size); 0 turns the contact off.
+    #[serde(default = "default_self_contact_penalty")]
+    pub self_contact_penalty: f64,
+}
+
+fn default_self_contact_penalty() -> f64 {
+    10.0
 }
 
 fn default_stabilization_energy_fraction() -> f64 {

@@ -995,6 +995,16 @@ fn solver(s: &StructuralSolver, ck: &mut Checker) {
         "",
         "dissipated over strain energy per increment (0 = no stabilization)",
     );
+    if s.self_contact_penalty != 0.0 {
+        ck.range(
+            "solver.self_contact_penalty",
+            s.self_contact_penalty,
+            0.1,
+            1000.0,
+            "",
+            "endocardial self-contact penalty factor (or exactly 0 = no contact)",
+        );
+    }
     ck.range(
         "solver.mass_scaling",
         s.mass_scaling,

@@ -164,6 +164,13 @@ pub fn design(c: &CaseFile) -> Result<(Myocardium, CavityMode), RunError> {
         marker_phase_rad: metrics.map_or(45.0, |m| m.marker_phase_deg).to_radians(),
         activation: 1.0,
         subsamples: 3,
+        self_contact: match c.solver.as_ref().map_or(10.0, |s| s.self_contact_penalty) {
+            0.0 => None,
+            beta => Some(fe::contact::SelfContactSpec {
+                penalty_factor: beta,
+                ..Default::default()
+            }),
+        },
     };
     Ok((d, mode))
 }
@@ -237,19 +244,26 @@ fn stabilization_figures(
     figures.push((format!("{prefix}stabilization_dissipation_pct"), pct));
 }
 
-/// The endocardium's self-penetration (the model has no contact): the
-/// number of penetrating node-facet pairs and the deepest [mm], with a
-/// warning on the terminal when there is any.
+/// The endocardium's self-contact (nodes in contact at the end, 0 when the
+/// contact is off) and self-penetration: the number of penetrating
+/// node-facet pairs and the deepest [mm], with a warning on the terminal
+/// when there is any.
 fn penetration_figures(
     prefix: &str,
     p: &fe::penetration::Penetration,
+    stats: &fe::results::SolveStats,
+    contact: bool,
     opts: &RunOptions,
     figures: &mut Vec<(String, f64)>,
 ) {
+    figures.push((
+        format!("{prefix}endocardial_contact_nodes"),
+        stats.contact_active_pairs as f64,
+    ));
     if p.pairs > 0 && !opts.quiet {
         let at = p.deepest_at_m;
         eprintln!(
-            "warning: {}the endocardium passes through itself ({} node-facet pairs, deepest {:.3} mm at ({:.1}, {:.1}, {:.1}) mm): the model has no contact, so the collapse of the cavity there is not physical",
+            "warning: {}the endocardium passes through itself ({} node-facet pairs, deepest {:.3} mm at ({:.1}, {:.1}, {:.1}) mm): {}, so the collapse of the cavity there is not physical",
             if prefix.is_empty() {
                 ""
             } else {
@@ -259,7 +273,12 @@ fn penetration_figures(
             p.max_depth_m / MM,
             at[0] / MM,
             at[1] / MM,
-            at[2] / MM
+            at[2] / MM,
+            if contact {
+                "the self-contact's penalty gave way there (raise solver.self_contact_penalty)"
+            } else {
+                "the self-contact is off (solver.self_contact_penalty = 0)"
+            }
         );
     }
     figures.push((
@@ -309,7 +328,15 @@ pub fn run(
     figures.push(("cavity_volume_final_ml".into(), r.cavity_volume_m3 * 1e6));
     figures.push(("dlvv_pct".into(), r.dlvv_percent));
     stabilization_figures("", &r.solution.stats, opts, &mut figures);
-    penetration_figures("", &r.endocardial_penetration, opts, &mut figures);
+    let contact = d.self_contact.is_some();
+    penetration_figures(
+        "",
+        &r.endocardial_penetration,
+        &r.solution.stats,
+        contact,
+        opts,
+        &mut figures,
+    );
     let mut dlvp = r.dlvp_mmhg;
     let mut newton = r.solution.stats.newton_iterations;
     if mode == CavityMode::NoLoadAndBlocked {
@@ -324,7 +351,14 @@ pub fn run(
         newton += rb.solution.stats.newton_iterations;
         figures.push(("blocked_dlvv_pct".into(), rb.dlvv_percent));
         stabilization_figures("blocked_", &rb.solution.stats, opts, &mut figures);
-        penetration_figures("blocked_", &rb.endocardial_penetration, opts, &mut figures);
+        penetration_figures(
+            "blocked_",
+            &rb.endocardial_penetration,
+            &rb.solution.stats,
+            contact,
+            opts,
+            &mut figures,
+        );
     }
     figures.push(("dlvp_mmhg".into(), dlvp));
     for p in &r.rotations {

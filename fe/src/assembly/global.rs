@@ -48,6 +48,12 @@ unsafe impl Send for SyncPtr {}
 
 impl Pattern {
     pub fn new(model: &Model) -> Self {
+        Self::with_links(model, &[])
+    }
+
+    /// The pattern of [`Pattern::new`] with the node pairs `links` coupled
+    /// as well (a contact between nodes that share no element).
+    pub fn with_links(model: &Model, links: &[(usize, usize)]) -> Self {
         let mesh = &model.mesh;
         let nn = mesh.nodes.len();
         let n = 3 * nn;
@@ -59,6 +65,10 @@ impl Pattern {
                     adj[a].push(b as u32);
                 }
             }
+        }
+        for &(a, b) in links {
+            adj[a].push(b as u32);
+            adj[b].push(a as u32);
         }
         for (i, l) in adj.iter_mut().enumerate() {
             l.push(i as u32);
@@ -201,6 +211,44 @@ impl Pattern {
             constrained: vec![false; n],
             body_load: vec![0.0; n],
         }
+    }
+
+    /// A pattern of `nodes` nodes with the node pairs `links` and the
+    /// diagonal blocks only, for unit tests of the contact terms.
+    #[cfg(test)]
+    pub(crate) fn dense_for_tests(nodes: usize, links: &[(usize, usize)]) -> Self {
+        let mut adj: Vec<Vec<u32>> = (0..nodes as u32).map(|a| vec![a]).collect();
+        for &(a, b) in links {
+            adj[a].push(b as u32);
+            adj[b].push(a as u32);
+        }
+        let mut col_ptr = vec![0u32];
+        let mut row_idx = Vec::new();
+        for l in adj.iter_mut() {
+            l.sort_unstable();
+            l.dedup();
+        }
+        for l in &adj {
+            for _ in 0..3 {
+                for &a in l {
+                    row_idx.extend((0..3).map(|r| 3 * a + r));
+                }
+                col_ptr.push(row_idx.len() as u32);
+            }
+        }
+        Self::from_csc_for_tests(3 * nodes, col_ptr, row_idx)
+    }
+
+    /// Position in `row_idx` (and the values) of row `row` of column `col`,
+    /// if the pattern holds it. A node's three rows are contiguous, so for
+    /// `row = 3 a` the rows `3 a + i` sit at the returned position + `i`.
+    #[inline]
+    pub fn position(&self, row: usize, col: usize) -> Option<usize> {
+        let (s, e) = (self.col_ptr[col] as usize, self.col_ptr[col + 1] as usize);
+        self.row_idx[s..e]
+            .binary_search(&(row as u32))
+            .ok()
+            .map(|p| s + p)
     }
 
     pub fn nnz(&self) -> usize {

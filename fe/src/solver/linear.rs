@@ -354,6 +354,20 @@ impl LinearSolver {
         })
     }
 
+    /// A solver of the same kind for the (grown) pattern `pat`, with this
+    /// one's counters; its ordering and symbolic analysis are redone.
+    pub fn rebuilt_for(&self, pat: &Pattern) -> Result<Self, StepFailure> {
+        let mut s = Self::new(pat, self.kind, self.symmetric, self.ordering, self.reuse)?;
+        s.reused_solves = self.reused_solves;
+        s.cg_iterations = self.cg_iterations;
+        s.factor_seconds = self.factor_seconds;
+        s.cg_seconds = self.cg_seconds;
+        s.factorizations = self.factorizations;
+        s.cholesky_failures = self.cholesky_failures;
+        s.symbolic_seconds = self.symbolic_seconds;
+        Ok(s)
+    }
+
     fn use_cholesky(&self) -> bool {
         match self.kind {
             LinearSolverKind::Auto => self.symmetric,

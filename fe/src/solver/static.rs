@@ -273,6 +273,11 @@ pub struct StaticSolver {
     dof_volume: Vec<f64>,
     /// Largest force scale of the increments so far [N].
     load_scale: f64,
+    /// Node pairs the pattern couples for the self-contact, beyond the
+    /// elements' (see [`crate::contact`]); grows during a solve.
+    contact_links: Vec<(usize, usize)>,
+    /// The self-contact's candidate pairs of the current Newton solve.
+    contact_candidates: Vec<crate::contact::Candidate>,
 }
 
 /// The pseudo-viscous term of a stabilized Newton solve: the force
@@ -421,6 +426,8 @@ impl StaticSolver {
             jbar: vec![0.0; model.mesh.elements.len()],
             dof_volume,
             load_scale: 0.0,
+            contact_links: Vec::new(),
+            contact_candidates: Vec::new(),
             force_floor: 1e-6
                 * model
                     .materials
@@ -457,8 +464,19 @@ impl StaticSolver {
         let s = self.settings;
         let mut stats = SolveStats::default();
         self.multipliers.iter_mut().for_each(|m| *m = 0.0);
-        // a solve is independent of earlier ones: no factor is carried over
+        // a solve is independent of earlier ones: no factor is carried over,
+        // and the pattern is the elements' again
         self.lin.forget_factor();
+        if !self.contact_links.is_empty() {
+            self.set_contact_links(model, Vec::new()).map_err(|cause| {
+                FeError::StaticSolveFailed {
+                    load_step: 0,
+                    load_factor: 0.0,
+                    increment: 0.0,
+                    cause,
+                }
+            })?;
+        }
         let mut x: Vec<[f64; 3]> = model.mesh.nodes.clone();
         let mut x_saved = x.clone();
         let mut x_trial = x.clone();
@@ -664,8 +682,67 @@ impl StaticSolver {
         Ok(sol)
     }
 
-    /// Newton iterations at load factor `lambda`; returns (iterations, strain energy).
+    /// Newton iterations at load factor `lambda`; returns (iterations,
+    /// strain energy). With self-contact, the active-set loop of
+    /// [`crate::contact`]: Newton on the candidates within one facet size of
+    /// the start, then again from the converged state while it has pairs in
+    /// contact that were not candidates.
     fn newton(
+        &mut self,
+        model: &Model,
+        x: &mut [[f64; 3]],
+        x_trial: &mut [[f64; 3]],
+        lambda: f64,
+        mode: NewtonMode,
+        stats: &mut SolveStats,
+    ) -> Result<(usize, f64), StepFailure> {
+        const ROUNDS: usize = 8;
+        let Some(contact) = &model.self_contact else {
+            return self.newton_on_candidates(model, x, x_trial, lambda, mode, stats);
+        };
+        self.contact_candidates = contact.candidates(x);
+        let mut iterations = 0;
+        for round in 1..=ROUNDS {
+            let need = contact.links(&self.contact_candidates);
+            if need
+                .iter()
+                .any(|l| self.contact_links.binary_search(l).is_err())
+            {
+                let mut all = std::mem::take(&mut self.contact_links);
+                all.extend(need);
+                all.sort_unstable();
+                all.dedup();
+                self.set_contact_links(model, all)?;
+                stats.contact_pattern_rebuilds += 1;
+            }
+            let (it, energy) = self.newton_on_candidates(model, x, x_trial, lambda, mode, stats)?;
+            iterations += it;
+            let (missed, node) = contact.missed(x, &self.contact_candidates);
+            if missed == 0 {
+                return Ok((iterations, energy));
+            }
+            if round == ROUNDS {
+                let node = node.unwrap_or(0);
+                return Err(StepFailure::ContactNotSettled {
+                    rounds: ROUNDS,
+                    new_pairs: missed,
+                    node,
+                    x: x[node][0],
+                    y: x[node][1],
+                    z: x[node][2],
+                });
+            }
+            stats.contact_rounds += 1;
+            self.contact_candidates.extend(contact.candidates(x));
+            self.contact_candidates.sort_unstable();
+            self.contact_candidates.dedup();
+        }
+        unreachable!("the loop returns in its last round")
+    }
+
+    /// Newton iterations at load factor `lambda` with the self-contact's
+    /// candidates fixed; returns (iterations, strain energy).
+    fn newton_on_candidates(
         &mut self,
         model: &Model,
         x: &mut [[f64; 3]],
@@ -706,6 +783,17 @@ impl StaticSolver {
             )?;
             if let Some(w) = self.cavity.as_mut() {
                 w.add::<true>(model, &self.pat, x, &mut self.values, &mut self.residual);
+            }
+            if let Some(c) = &model.self_contact {
+                let t = c.add(
+                    x,
+                    &self.contact_candidates,
+                    &self.pat,
+                    &mut self.residual,
+                    Some(&mut self.values),
+                );
+                stats.contact_active_pairs = t.active_pairs;
+                stats.contact_max_overlap_m = t.max_overlap_m;
             }
             if let Some(d) = mode.damping {
                 add_damping_force(&self.dof_volume, d, x, &mut self.residual);
@@ -785,7 +873,13 @@ impl StaticSolver {
             // than a factor 2 (g(alpha)/g(0) < -1); then
             // move to the secant root; halve on inversion.
             let g0 = dot(&self.dx, &self.residual);
-            let mut alpha = 1.0f64;
+            // with self-contact, no surface node moves more than its facet
+            // size in one iteration: the candidates of the solve cover that
+            // band, so no node passes through a facet unseen
+            let mut alpha = match (&model.self_contact, lifting) {
+                (Some(c), false) => c.step_limit(&self.dx).min(1.0),
+                _ => 1.0f64,
+            };
             let mut accepted = None;
             let mut last_inversion = None;
             let mut refinements = 0;
@@ -814,6 +908,15 @@ impl StaticSolver {
                 );
                 if let (Ok(_), Some(w)) = (&r, self.cavity.as_mut()) {
                     w.add::<false>(model, &self.pat, x_trial, &mut [], &mut self.trial_residual);
+                }
+                if let (Ok(_), Some(c)) = (&r, &model.self_contact) {
+                    c.add(
+                        x_trial,
+                        &self.contact_candidates,
+                        &self.pat,
+                        &mut self.trial_residual,
+                        None,
+                    );
                 }
                 if let (Ok(_), Some(d)) = (&r, mode.damping) {
                     add_damping_force(&self.dof_volume, d, x_trial, &mut self.trial_residual);
@@ -891,6 +994,22 @@ impl StaticSolver {
 }
 
 impl StaticSolver {
+    /// Rebuilds the pattern with the elements' couplings and `links`, and
+    /// the linear solver and cavity terms on it (the ordering and symbolic
+    /// factorization are redone; the counters carry on).
+    fn set_contact_links(
+        &mut self,
+        model: &Model,
+        links: Vec<(usize, usize)>,
+    ) -> Result<(), StepFailure> {
+        self.contact_links = links;
+        self.pat = Pattern::with_links(model, &self.contact_links);
+        self.lin = self.lin.rebuilt_for(&self.pat)?;
+        self.values = vec![0.0; self.pat.nnz()];
+        self.cavity = CavityWork::new(model, &self.pat);
+        Ok(())
+    }
+
     /// Newton as the settings say: no damping, no floor on the force scale.
     fn plain(&self) -> NewtonMode<'static> {
         NewtonMode {
