@@ -7,7 +7,12 @@
 //! The problem: seed 1's endo + mid design on the CI mesh with free strain
 //! s = 0.40 (the cases use 0.3116), no load. Plain Newton stalls near load
 //! factor 0.93, where the endocardium near the apex is compressed to a
-//! principal stretch of about 0.4.
+//! principal stretch of about 0.4. The endocardium's self-contact is off
+//! here: the equilibrium the stabilized solve reaches has the apex's
+//! endocardium passed through itself (81 node-facet pairs, up to 15 mm
+//! deep), a static equilibrium of the model without contact, which is what
+//! this test is about. With the contact on, this design at s = 0.40 finds no
+//! equilibrium after stabilization (measured; see cases/README.md).
 
 use fe::assembly::global::{Pattern, assemble};
 use fe::myocardium::presets::{self, CI_MESH};
@@ -15,9 +20,13 @@ use fe::myocardium::{BuiltMyocardium, CavityMode};
 use fe::*;
 
 fn design() -> BuiltMyocardium {
-    presets::seed1_endo_mid(CI_MESH, 0.40, CavityMode::NoLoad)
-        .build()
-        .unwrap()
+    let d = presets::seed1_endo_mid(CI_MESH, 0.40, CavityMode::NoLoad);
+    fe::myocardium::Myocardium {
+        self_contact: None,
+        ..d
+    }
+    .build()
+    .unwrap()
 }
 
 /// Cut-backs stop at 1 % of the load (the default 1e-4 only spends more
