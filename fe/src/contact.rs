@@ -33,14 +33,13 @@
 //! [`crate::penetration`] finds nothing; a pair it does find is a contact the
 //! penalty could not hold.
 //!
-//! **Active set.** A Newton solve evaluates a fixed list of candidate
-//! pairs, the facing pairs within one facet size at its start
-//! ([`SelfContact::candidates`]); the contact of a candidate switches on and
-//! off with its gap, but the trial states of the iterations (which may swing
-//! far from the equilibrium) add no pairs. When the solve has converged, the
-//! static solver looks for pairs in contact that were not candidates
-//! ([`SelfContact::missed`]); if there are, it adds the pairs within one
-//! facet size of the converged state and solves again from there. The
+//! **Active set.** A Newton solve evaluates a list of candidate pairs that
+//! only grows: the facing pairs within one facet size of each of its
+//! iterates ([`SelfContact::candidates`]), gathered before each tangent;
+//! the contact of a candidate switches on and off with its gap, and the
+//! line search's trial states add no pairs. When the solve has converged,
+//! the static solver checks for pairs in contact that were not candidates
+//! ([`SelfContact::missed`]) and, if there are, solves again from there. The
 //! contact couples nodes that share no element, so the matrix pattern grows
 //! by the candidates' node pairs ([`SelfContact::links`]) first. The explicit
 //! solver does not evaluate the contact.

@@ -685,8 +685,8 @@ impl StaticSolver {
     /// Newton iterations at load factor `lambda`; returns (iterations,
     /// strain energy). With self-contact, the active-set loop of
     /// [`crate::contact`]: Newton on the candidates within one facet size of
-    /// the start, then again from the converged state while it has pairs in
-    /// contact that were not candidates.
+    /// its iterates, then again from the converged state while it has pairs
+    /// in contact that were not candidates.
     fn newton(
         &mut self,
         model: &Model,
@@ -700,21 +700,9 @@ impl StaticSolver {
         let Some(contact) = &model.self_contact else {
             return self.newton_on_candidates(model, x, x_trial, lambda, mode, stats);
         };
-        self.contact_candidates = contact.candidates(x);
+        self.contact_candidates.clear();
         let mut iterations = 0;
         for round in 1..=ROUNDS {
-            let need = contact.links(&self.contact_candidates);
-            if need
-                .iter()
-                .any(|l| self.contact_links.binary_search(l).is_err())
-            {
-                let mut all = std::mem::take(&mut self.contact_links);
-                all.extend(need);
-                all.sort_unstable();
-                all.dedup();
-                self.set_contact_links(model, all)?;
-                stats.contact_pattern_rebuilds += 1;
-            }
             let (it, energy) = self.newton_on_candidates(model, x, x_trial, lambda, mode, stats)?;
             iterations += it;
             let (missed, node) = contact.missed(x, &self.contact_candidates);
@@ -733,15 +721,45 @@ impl StaticSolver {
                 });
             }
             stats.contact_rounds += 1;
-            self.contact_candidates.extend(contact.candidates(x));
-            self.contact_candidates.sort_unstable();
-            self.contact_candidates.dedup();
         }
         unreachable!("the loop returns in its last round")
     }
 
-    /// Newton iterations at load factor `lambda` with the self-contact's
-    /// candidates fixed; returns (iterations, strain energy).
+    /// Adds the self-contact's candidates at `x` to the solve's (they are
+    /// never dropped within a solve) and grows the pattern by their links.
+    fn gather_contact_candidates(
+        &mut self,
+        model: &Model,
+        x: &[[f64; 3]],
+        stats: &mut SolveStats,
+    ) -> Result<(), StepFailure> {
+        let Some(contact) = &model.self_contact else {
+            return Ok(());
+        };
+        let before = self.contact_candidates.len();
+        self.contact_candidates.extend(contact.candidates(x));
+        self.contact_candidates.sort_unstable();
+        self.contact_candidates.dedup();
+        if self.contact_candidates.len() == before {
+            return Ok(());
+        }
+        let need = contact.links(&self.contact_candidates);
+        if need
+            .iter()
+            .any(|l| self.contact_links.binary_search(l).is_err())
+        {
+            let mut all = std::mem::take(&mut self.contact_links);
+            all.extend(need);
+            all.sort_unstable();
+            all.dedup();
+            self.set_contact_links(model, all)?;
+            stats.contact_pattern_rebuilds += 1;
+        }
+        Ok(())
+    }
+
+    /// Newton iterations at load factor `lambda`, the self-contact's
+    /// candidates gathered at every iterate; returns (iterations, strain energy).
     fn newton_on_candidates(
         &mut self,
         model: &Model,
@@ -764,6 +782,7 @@ impl StaticSolver {
                 self.lift[d] = du;
                 lifting |= du != 0.0;
             }
+            self.gather_contact_candidates(model, x, stats)?;
             let ta = Instant::now();
             let tot = global::assemble_with::<true>(
                 model,
