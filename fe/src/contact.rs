@@ -6,9 +6,11 @@
 //! inside one of $f$'s triangles $t$) have the signed gap
 //! $g = (\mathbf x_p - \sum_i N_i\mathbf x_i)\cdot\hat{\mathbf n}_t$ (the $N_i$ the projection's
 //! barycentric weights, $\hat{\mathbf n}_t$ into the cavity). The contact engages
-//! below a clearance $\delta_p$, with the energy
+//! below a clearance $\delta_p$, with the energy $\Pi = \phi(\delta_p - g)$ of a penalty
+//! that grows as the cube of the overlap over the clearance band and as its
+//! square beyond, where the flanks touch ([`smoothed_penalty`], $\varepsilon = \delta_p$):
 //!
-//! $$ \Pi = \tfrac12\,k_p\,\langle \delta_p - g\rangle_+^2 , \qquad
+//! $$ \Pi \approx \tfrac12\,k_p\,\langle \tfrac12\delta_p - g\rangle_+^2 \;(g \le 0), \qquad
 //!    k_p = \frac{\beta\,E}{h_p}\,A_p, \quad \delta_p = \gamma\,h_p, $$
 //!
 //! $A_p$ the node's reference tributary area [m^2], $h_p$ the mean over its
@@ -17,21 +19,21 @@
 //! is $\beta E/h$: a contact pressure $p_c$ sinks a node $p_c h/(\beta E)$ into the
 //! penalty) and $\gamma$ the clearance factor. Each node takes one pair, the
 //! facet of its candidates with the largest gap (a node over a shared edge
-//! projects into both facets). With $\mathbf v = \partial g/\partial\mathbf x$ at a fixed normal and fixed
-//! weights ($\hat{\mathbf n}_t$ on $p$, $-N_i\hat{\mathbf n}_t$ on the triangle's nodes), the nodal
-//! forces (internal-force sign) and the tangent are
+//! projects into both facets). With $\mathbf v = \partial g/\partial\mathbf x$ ($\hat{\mathbf n}_t$ on $p$,
+//! $-N_i\hat{\mathbf n}_t$ on the triangle's nodes: exact, since moving a vertex within the
+//! plane does not move it), the nodal forces (internal-force sign) and the
+//! tangent are
 //!
-//! $$ \mathbf r = -k_p\,\langle \delta_p - g\rangle_+\,\mathbf v, \qquad
-//!    \mathbf K = k_p\left(\mathbf v\otimes\mathbf v - \langle \delta_p - g\rangle_+\,\frac{\partial^2 g}{\partial\mathbf x^2}\right), $$
+//! $$ \mathbf r = -\phi'\,\mathbf v, \qquad
+//!    \mathbf K = \phi''\,\mathbf v\otimes\mathbf v - \phi'\,\frac{\partial^2 g}{\partial\mathbf x^2}, $$
 //!
-//! equal and opposite on the two flanks ($\mathbf v$ is the exact gradient of the
-//! gap to the triangle's plane). The second term (the normal's rotation
+//! equal and opposite on the two flanks. The second term (the normal's rotation
 //! and the projection's sliding, first order in the overlap) is taken by
 //! central differences of $\mathbf v$: near a crease the wall's own stiffness
-//! almost vanishes, and without it Newton cycles instead of converging. A node in contact sits at $g = \delta_p - p_c/(\beta E/h)$ for a contact
-//! pressure $p_c$: for $p_c < \gamma\beta E$ it stays in front of the facet, and
-//! [`crate::penetration`] finds nothing; a pair it does find is a contact the
-//! penalty could not hold.
+//! almost vanishes, and without it Newton cycles instead of converging. A
+//! node pressed with a contact pressure $p_c$ sits at $g = \tfrac12\delta_p - p_c h/(\beta E)$: for
+//! $p_c < \tfrac12\gamma\beta E$ it stays in front of the facet, and [`crate::penetration`]
+//! finds nothing; a pair it does find is a contact the penalty could not hold.
 //!
 //! **Active set.** A Newton solve evaluates a list of candidate pairs that
 //! only grows: the facing pairs within one facet size of each of its
@@ -225,6 +227,29 @@ fn gap_hessian(x: [[f64; 3]; 4]) -> [[f64; 12]; 12] {
     h
 }
 
+/// The penalty $\phi(o)$ of an overlap $o = \delta - g > 0$ and its first two
+/// derivatives, for stiffness `k` [N/m] and smoothing band `band` $= \varepsilon$ [m]:
+/// cubic, $k o^3/(6\varepsilon)$, up to $o = \varepsilon$, then quadratic, $k(o^2/2 - \varepsilon o/2 + \varepsilon^2/6)$;
+/// twice continuously differentiable ($\phi'' = k\,o/\varepsilon$, then $k$), so the
+/// stiffness of a contact does not jump on or off (a pair switching in and
+/// out of contact at every Newton iteration is what a jump causes). With
+/// $\varepsilon = 0$ it is the plain $k o^2/2$.
+fn smoothed_penalty(k: f64, o: f64, band: f64) -> (f64, f64, f64) {
+    if o < band {
+        (
+            k * o.powi(3) / (6.0 * band),
+            k * o * o / (2.0 * band),
+            k * o / band,
+        )
+    } else {
+        (
+            k * (0.5 * o * o - 0.5 * band * o + band * band / 6.0),
+            k * (o - 0.5 * band),
+            k,
+        )
+    }
+}
+
 /// A node and a facet (index into the surface's facets) that may touch.
 pub type Candidate = (usize, usize);
 
@@ -320,9 +345,11 @@ impl SelfContact {
             else {
                 continue;
             };
-            let (k, overlap) = (self.stiffness[p], self.clearance[p] - c.gap_m);
+            let overlap = self.clearance[p] - c.gap_m;
+            let (energy, force, stiffness) =
+                smoothed_penalty(self.stiffness[p], overlap, self.clearance[p]);
             tot.active_pairs += 1;
-            tot.energy += 0.5 * k * overlap * overlap;
+            tot.energy += energy;
             tot.max_overlap_m = tot.max_overlap_m.max(overlap);
             // dg/dx: the normal on the node, -N_i times it on the triangle
             let nodes = [p, c.triangle[0], c.triangle[1], c.triangle[2]];
@@ -331,7 +358,7 @@ impl SelfContact {
                 for i in 0..3 {
                     let d = 3 * na + i;
                     if !pat.constrained[d] {
-                        residual[d] -= k * overlap * w[a] * c.normal[i];
+                        residual[d] -= force * w[a] * c.normal[i];
                     }
                 }
             }
@@ -352,7 +379,7 @@ impl SelfContact {
                         for i in 0..3 {
                             if !pat.constrained[3 * na + i] {
                                 let vv = w[a] * w[b] * c.normal[i] * c.normal[j];
-                                values[pos + i] += k * (vv - overlap * h[3 * a + i][3 * b + j]);
+                                values[pos + i] += stiffness * vv - force * h[3 * a + i][3 * b + j];
                             }
                         }
                     }
@@ -499,6 +526,27 @@ mod tests {
         let h = gap_hessian(x);
         assert!((h[0][5] + 1.0).abs() < 1e-6, "{}", h[0][5]);
         assert!((h[5][0] - h[0][5]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn smoothed_penalty_is_twice_continuously_differentiable() {
+        let (k, band) = (3.0, 0.2);
+        // derivatives by central differences, and continuity across the band's end
+        for o in [0.05, 0.15, 0.2 - 1e-9, 0.2 + 1e-9, 0.3] {
+            let h = 1e-6;
+            let (_, f, s) = smoothed_penalty(k, o, band);
+            let (ep, fp, _) = smoothed_penalty(k, o + h, band);
+            let (em, fm, _) = smoothed_penalty(k, o - h, band);
+            assert!((f - (ep - em) / (2.0 * h)).abs() < 1e-6, "force at {o}");
+            assert!((s - (fp - fm) / (2.0 * h)).abs() < 1e-5, "stiffness at {o}");
+        }
+        let (e0, f0, s0) = smoothed_penalty(k, 0.0, band);
+        assert_eq!((e0, f0, s0), (0.0, 0.0, 0.0));
+        // beyond the band: k (o - band / 2), the plain penalty shifted by half the band
+        let (_, f, s) = smoothed_penalty(k, 0.5, band);
+        assert!((f - k * 0.4).abs() < 1e-12 && s == k);
+        // no band: the plain quadratic
+        assert_eq!(smoothed_penalty(k, 0.5, 0.0), (0.375, 1.5, 3.0));
     }
 
     #[test]

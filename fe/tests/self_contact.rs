@@ -89,19 +89,45 @@ fn press(press: f64, beta: Option<f64>) -> (f64, usize, fe::SolveStats) {
     (szz, pen.pairs, sol.stats)
 }
 
-/// Past the clearance delta = gamma h, the closure is shared by the two
-/// blocks in series (2 L / E per unit stress) and the two faces' penalties
-/// in parallel (each beta E / h per unit area): |sigma| = E (u - g + delta) /
-/// (2 L + h / (2 beta)). At beta = 1 the penalty takes 11 % of the closure,
-/// so the figure checks its stiffness (a node counted once per facet it
-/// touches would double it at the shared edges) as well as the clearance.
-/// The strain is 0.2 %, so the neo-Hookean's departure from Hooke's law is
-/// of that order; the tolerance is 1 %.
+/// Past the clearance delta = gamma h the two faces' penalties act in
+/// parallel, each with the stiffness beta E / h per unit area over the
+/// smoothed penalty (`fe::contact`): the contact pressure is
+/// p = (beta E / h) o^2 / delta for an overlap o = delta - g below delta. The
+/// blocks in series add 2 L p / E to the gap g = GAP - u + 2 L p / E; the
+/// stress |sigma| = p solves the two together (by bisection here). At beta = 1
+/// the penalty takes a good part of the closure, so the figure checks its
+/// stiffness (a node counted once per facet it touches would double it at
+/// the shared edges) and its smoothing as well as the clearance. The strain
+/// is about 0.1 %, so the neo-Hookean's departure from Hooke's law is of
+/// that order; the tolerance is 1 %.
+fn series_spring_stress(u: f64, beta: f64, delta: f64) -> f64 {
+    let kn = beta * E / H;
+    let pressure = |g: f64| {
+        let o = (delta - g).max(0.0);
+        if o < delta {
+            kn * o * o / delta
+        } else {
+            kn * (o - 0.5 * delta)
+        }
+    };
+    // p = pressure(GAP - u + 2 L p / E): the left side rises, the right falls
+    let (mut lo, mut hi) = (0.0, E);
+    for _ in 0..200 {
+        let p = 0.5 * (lo + hi);
+        if p > pressure(GAP - u + 2.0 * L * p / E) {
+            hi = p;
+        } else {
+            lo = p;
+        }
+    }
+    -0.5 * (lo + hi)
+}
+
 #[test]
 fn pressed_blocks_carry_the_series_spring_stress() {
     let (beta, u) = (1.0, 0.8e-3);
     let delta = SelfContactSpec::default().clearance_factor * H;
-    let expected = -E * (u - GAP + delta) / (2.0 * L + H / (2.0 * beta));
+    let expected = series_spring_stress(u, beta, delta);
     let (szz, pen, stats) = press(u, Some(beta));
     println!(
         "sigma_zz {szz:.3} Pa, expected {expected:.3} Pa; {} nodes in contact, {} pattern rebuilds, {} contact rounds",
