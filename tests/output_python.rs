@@ -15,7 +15,13 @@ const INSTALL: &str = "the output test needs Python 3 with h5py and meshio: run 
 
 fn check_output(dir: &Path, expect_snapshots: usize) -> Output {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/check_output.py");
+    // The reader only reads, so it takes no HDF5 file lock: the tests run in
+    // parallel threads, and a Python child spawned by one inherits whatever
+    // file descriptors (and their flock) another test's thread holds open at
+    // that moment, the likely cause of a reader that could not lock its own
+    // file (seen once in a full suite run: "unable to lock file, errno = 11").
     let out = Command::new("python3")
+        .env("HDF5_USE_FILE_LOCKING", "FALSE")
         .arg(&script)
         .arg(dir)
         .args(["--expect-snapshots", &expect_snapshots.to_string()])
