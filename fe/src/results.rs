@@ -68,13 +68,14 @@ pub struct SolveStats {
     pub stabilization_dissipation: f64,
     /// Pseudo-time steps at full load before plain Newton converged.
     pub relaxation_steps: usize,
-    /// Self-contact ([`crate::contact`]): pattern rebuilds for new contact
-    /// pairs, and the pairs in contact and their largest overlap [m] at the
-    /// last tangent assembly.
+    /// Self-contact ([`crate::contact`]): pattern rebuilds for new candidate
+    /// pairs.
     pub contact_pattern_rebuilds: usize,
     /// Newton solves repeated because the converged state had pairs in
     /// contact that were not candidates.
     pub contact_rounds: usize,
+    /// Nodes in contact (one pair each) and the largest overlap
+    /// $\delta_p - g$ [m] at the last tangent assembly.
     pub contact_active_pairs: usize,
     pub contact_max_overlap_m: f64,
 }
