@@ -50,7 +50,7 @@ use crate::assembly::global::Pattern;
 use crate::element::quad4;
 use crate::error::{FeError, check_positive, check_range};
 use crate::model::Model;
-use crate::penetration::{facing_pairs, project_on_facet};
+use crate::penetration::{facet_size, facing_pairs, plane_projection, project_on_facet};
 
 /// Penalty and clearance of [`SelfContact`] (dimensionless).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -99,7 +99,7 @@ impl SelfContactSpec {
 /// The self-contact of one surface of a model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SelfContact {
-    pub(crate) faces: Vec<[usize; 4]>,
+    faces: Vec<[usize; 4]>,
     /// Per node: $k_p$ [N/m], $\delta_p$ and $h_p$ [m] (0 off the surface).
     stiffness: Vec<f64>,
     clearance: Vec<f64>,
@@ -111,8 +111,6 @@ pub struct SelfContact {
 pub struct ContactTotals {
     /// Nodes in contact ($g < \delta_p$ with one of their candidates).
     pub active_pairs: usize,
-    /// Penalty energy [J].
-    pub energy: f64,
     /// Largest overlap $\delta_p - g$ [m].
     pub max_overlap_m: f64,
 }
@@ -130,25 +128,18 @@ impl Model {
         spec.validate()?;
         check_positive("self_contact youngs_modulus_pa", youngs_modulus_pa)?;
         let faces = self.mesh.surface_set(surface)?.to_vec();
-        let mut area = vec![0.0f64; self.mesh.nodes.len()];
+        // A_p: the nodal areas; h_p: the mean of sqrt(A_f) over the node's facets
+        let nn = self.mesh.nodes.len();
+        let (mut area, mut h, mut count) = (vec![0.0f64; nn], vec![0.0f64; nn], vec![0u32; nn]);
         for f in &faces {
             let xf: [[f64; 3]; 4] = std::array::from_fn(|a| self.mesh.nodes[f[a]]);
-            let na = quad4::nodal_area_vectors(&xf);
+            let na = quad4::nodal_area_vectors(&xf)
+                .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
+            let af: f64 = na.iter().sum();
             for a in 0..4 {
-                area[f[a]] += (na[a][0].powi(2) + na[a][1].powi(2) + na[a][2].powi(2)).sqrt();
-            }
-        }
-        // h_p: the mean of sqrt(A_f) over the node's facets
-        let (mut h, mut count) = (vec![0.0f64; area.len()], vec![0u32; area.len()]);
-        for f in &faces {
-            let xf: [[f64; 3]; 4] = std::array::from_fn(|a| self.mesh.nodes[f[a]]);
-            let af: f64 = quad4::nodal_area_vectors(&xf)
-                .iter()
-                .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-                .sum();
-            for &p in f {
-                h[p] += af.sqrt();
-                count[p] += 1;
+                area[f[a]] += na[a];
+                h[f[a]] += af.sqrt();
+                count[f[a]] += 1;
             }
         }
         for (hp, &c) in h.iter_mut().zip(&count) {
@@ -167,11 +158,6 @@ impl Model {
         });
         Ok(())
     }
-
-    /// The surface's self-contact, if set.
-    pub fn self_contact(&self) -> Option<&SelfContact> {
-        self.self_contact.as_ref()
-    }
 }
 
 /// The gap $g$ of point $\mathbf x_p$ = `x[0]` to the plane of the triangle
@@ -180,22 +166,17 @@ impl Model {
 /// barycentric coordinates of the projection, not clamped).
 fn gap_gradient(x: &[[f64; 3]; 4]) -> (f64, [f64; 12]) {
     let at = |i: usize| nalgebra::Vector3::from(x[i]);
-    let (e1, e2) = (at(2) - at(1), at(3) - at(1));
-    let nt = e1.cross(&e2);
-    let nt2 = nt.norm_squared();
-    let n = nt / nt2.sqrt();
-    let g = (at(0) - at(1)).dot(&n);
-    let q = at(0) - at(1) - n * g;
-    let v = e1.cross(&q).dot(&nt) / nt2;
-    let u = q.cross(&e2).dot(&nt) / nt2;
+    let (g, u, v, n) = plane_projection(at(0), [at(1), at(2), at(3)])
+        .expect("a triangle that a node projects into has an area");
     let w = [1.0, -(1.0 - u - v), -u, -v];
     (g, std::array::from_fn(|k| w[k / 3] * n[k % 3]))
 }
 
 /// $\partial^2 g/\partial\mathbf x^2$ (12 x 12, symmetric) of [`gap_gradient`]'s gap by central
 /// differences of its exact gradient, with a step of $10^{-6}$ of the
-/// triangle's size: the truncation error is about $10^{-12}$ and the round-off
-/// about $10^{-10}$ of the entries, far below what Newton's rate notices.
+/// triangle's size: truncation of order $(10^{-6})^2$ and round-off of order
+/// $10^{-16}/10^{-6}$ relative to the entries (estimates, not measured), far
+/// below what Newton's rate notices.
 fn gap_hessian(x: [[f64; 3]; 4]) -> [[f64; 12]; 12] {
     let size = (1..4)
         .flat_map(|a| (a + 1..4).map(move |b| (a, b)))
@@ -332,24 +313,16 @@ impl SelfContact {
                 .iter()
                 .filter_map(|&(_, fi)| {
                     let f = &self.faces[fi];
-                    let size = (0..4)
-                        .map(|k| {
-                            let (a, b) = (x[f[k]], x[f[(k + 1) % 4]]);
-                            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2))
-                                .sqrt()
-                        })
-                        .fold(0.0f64, f64::max);
-                    project_on_facet(x, p, fi, f, self.clearance[p], size)
+                    project_on_facet(x, p, fi, f, self.clearance[p], facet_size(f, x))
                 })
                 .max_by(|a, b| a.gap_m.total_cmp(&b.gap_m))
             else {
                 continue;
             };
             let overlap = self.clearance[p] - c.gap_m;
-            let (energy, force, stiffness) =
+            let (_, force, stiffness) =
                 smoothed_penalty(self.stiffness[p], overlap, self.clearance[p]);
             tot.active_pairs += 1;
-            tot.energy += energy;
             tot.max_overlap_m = tot.max_overlap_m.max(overlap);
             // dg/dx: the normal on the node, -N_i times it on the triangle
             let nodes = [p, c.triangle[0], c.triangle[1], c.triangle[2]];

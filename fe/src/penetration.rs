@@ -69,9 +69,7 @@ pub fn facing_pairs(
         .iter()
         .map(|f| {
             let area2 = (at(f[2]) - at(f[0])).cross(&(at(f[3]) - at(f[1])));
-            let size = (0..4)
-                .map(|k| (at(f[k]) - at(f[(k + 1) % 4])).norm())
-                .fold(0.0f64, f64::max);
+            let size = facet_size(f, x);
             let centre = (at(f[0]) + at(f[1]) + at(f[2]) + at(f[3])) * 0.25;
             (area2, area2.try_normalize(0.0), size, centre)
         })
@@ -120,22 +118,13 @@ pub fn project_on_facet(
     size: f64,
 ) -> Option<FacingPair> {
     let at = |p: usize| Vector3::from(x[p]);
-    let xp = at(p);
     for [a, b, c] in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
-        let (e1, e2) = (at(b) - at(a), at(c) - at(a));
-        let nt = e1.cross(&e2);
-        let nt2 = nt.norm_squared();
-        if nt2 <= 0.0 {
+        let Some((g, u, v, normal)) = plane_projection(at(p), [at(a), at(b), at(c)]) else {
             continue;
-        }
-        let g = (xp - at(a)).dot(&nt) / nt2.sqrt();
+        };
         if g >= max_gap || -g >= size {
             continue;
         }
-        // barycentric coordinates of the projection onto the triangle
-        let q = xp - at(a) - nt * (g / nt2.sqrt());
-        let v = e1.cross(&q).dot(&nt) / nt2;
-        let u = q.cross(&e2).dot(&nt) / nt2;
         // (a slack of 1e-4 of the triangle keeps a node over an edge or a
         // vertex in against round-off and a contact surface's rim against
         // the slight sliding of two faces pressed together)
@@ -146,12 +135,42 @@ pub fn project_on_facet(
                 facet,
                 triangle: [a, b, c],
                 weights: [1.0 - u - v, u, v],
-                normal: nt / nt2.sqrt(),
+                normal,
                 gap_m: g,
             });
         }
     }
     None
+}
+
+/// The signed distance $g$ of `xp` to the plane of the triangle `t` (normal
+/// along $(\mathbf t_1 - \mathbf t_0)\times(\mathbf t_2 - \mathbf t_0)$), the barycentric coordinates
+/// $(u, v)$ of $\mathbf t_1$ and $\mathbf t_2$ for the projection of `xp` onto it (not
+/// clamped), and the unit normal; `None` for a triangle without area.
+#[inline]
+pub(crate) fn plane_projection(
+    xp: Vector3<f64>,
+    t: [Vector3<f64>; 3],
+) -> Option<(f64, f64, f64, Vector3<f64>)> {
+    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+    let nt = e1.cross(&e2);
+    let nt2 = nt.norm_squared();
+    if nt2 <= 0.0 {
+        return None;
+    }
+    let g = (xp - t[0]).dot(&nt) / nt2.sqrt();
+    let q = xp - t[0] - nt * (g / nt2.sqrt());
+    let v = e1.cross(&q).dot(&nt) / nt2;
+    let u = q.cross(&e2).dot(&nt) / nt2;
+    Some((g, u, v, nt / nt2.sqrt()))
+}
+
+/// The longest edge [m] of the quadrilateral facet `f` at positions `x`.
+#[inline]
+pub(crate) fn facet_size(f: &[usize; 4], x: &[[f64; 3]]) -> f64 {
+    (0..4)
+        .map(|k| (Vector3::from(x[f[k]]) - Vector3::from(x[f[(k + 1) % 4]])).norm())
+        .fold(0.0f64, f64::max)
 }
 
 /// Self-penetration of the quadrilateral facets `faces` at positions `x`

@@ -702,27 +702,27 @@ impl StaticSolver {
         };
         self.contact_candidates.clear();
         let mut iterations = 0;
-        for round in 1..=ROUNDS {
+        let (mut missed, mut node) = (0, None);
+        for round in 0..ROUNDS {
+            if round > 0 {
+                stats.contact_rounds += 1;
+            }
             let (it, energy) = self.newton_on_candidates(model, x, x_trial, lambda, mode, stats)?;
             iterations += it;
-            let (missed, node) = contact.missed(x, &self.contact_candidates);
+            (missed, node) = contact.missed(x, &self.contact_candidates);
             if missed == 0 {
                 return Ok((iterations, energy));
             }
-            if round == ROUNDS {
-                let node = node.unwrap_or(0);
-                return Err(StepFailure::ContactNotSettled {
-                    rounds: ROUNDS,
-                    new_pairs: missed,
-                    node,
-                    x: x[node][0],
-                    y: x[node][1],
-                    z: x[node][2],
-                });
-            }
-            stats.contact_rounds += 1;
         }
-        unreachable!("the loop returns in its last round")
+        let node = node.unwrap_or(0);
+        Err(StepFailure::ContactNotSettled {
+            rounds: ROUNDS,
+            new_pairs: missed,
+            node,
+            x: x[node][0],
+            y: x[node][1],
+            z: x[node][2],
+        })
     }
 
     /// Adds the self-contact's candidates at `x` to the solve's (they are
