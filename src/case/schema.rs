@@ -390,7 +390,7 @@ pub struct StructuralSolver {
 }
 
 fn default_self_contact_penalty() -> f64 {
-    10.0
+    fe::contact::SelfContactSpec::default().penalty_factor
 }
 
 fn default_stabilization_energy_fraction() -> f64 {

@@ -164,12 +164,19 @@ pub fn design(c: &CaseFile) -> Result<(Myocardium, CavityMode), RunError> {
         marker_phase_rad: metrics.map_or(45.0, |m| m.marker_phase_deg).to_radians(),
         activation: 1.0,
         subsamples: 3,
-        self_contact: match c.solver.as_ref().map_or(10.0, |s| s.self_contact_penalty) {
-            0.0 => None,
-            beta => Some(fe::contact::SelfContactSpec {
-                penalty_factor: beta,
-                ..Default::default()
-            }),
+        self_contact: {
+            let spec = fe::contact::SelfContactSpec::default();
+            match c
+                .solver
+                .as_ref()
+                .map_or(spec.penalty_factor, |s| s.self_contact_penalty)
+            {
+                0.0 => None,
+                beta => Some(fe::contact::SelfContactSpec {
+                    penalty_factor: beta,
+                    ..spec
+                }),
+            }
         },
     };
     Ok((d, mode))
