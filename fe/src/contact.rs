@@ -45,6 +45,14 @@
 //! contact couples nodes that share no element, so the matrix pattern grows
 //! by the candidates' node pairs ([`SelfContact::links`]) first. The explicit
 //! solver does not evaluate the contact.
+//!
+//! **Limit.** A node's force is discontinuous where its projection leaves the
+//! triangle (beyond the slack of [`crate::penetration::project_on_facet`]) and no
+//! other candidate facet takes it over, as where the facet across the edge
+//! does not face the node: the force drops to zero in one step. Measured on
+//! seed 1's endo + mid at 48 x 20 x 6: one node 0.75 mm behind a facet on such
+//! an edge, 1.8 N switched on and off by a step of 1e-7 m, stalls the static
+//! solver's relaxation (cases/README.md, the mesh-convergence section).
 
 use crate::assembly::global::Pattern;
 use crate::element::quad4;
