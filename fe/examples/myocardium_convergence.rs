@@ -2,7 +2,10 @@
 //! (s = 0.3116, the cases' calibrated value): dLVV, dLVP, sub-apical
 //! rotation, captured actuator volume and wall time. The registered study is
 //! `systole validate myocardium-convergence` (this is the measurement aid).
-//! Usage: myocardium_convergence optimized|endo_mid NC NL NT M
+//! Usage: myocardium_convergence optimized|endo_mid NC NL NT M [ACTIVATION]
+//! (ACTIVATION scales the design's activation, 1 by default: below the
+//! load at which the finest meshes crease, the mesh sequence can be run
+//! through).
 use fe::StaticSettings;
 use fe::convergence::{Resolution, run_level};
 use fe::myocardium::{CavityMode, LvMesh, presets};
@@ -16,10 +19,13 @@ fn main() {
         transmural: n(3, 3),
     };
     let s = 0.3116;
-    let design = match a.first().map(String::as_str) {
+    let mut design = match a.first().map(String::as_str) {
         Some("endo_mid") => presets::seed1_endo_mid(mesh, s, CavityMode::NoLoad),
         _ => presets::seed1_optimized(mesh, s, CavityMode::NoLoad),
     };
+    if let Some(act) = a.get(5) {
+        design.activation = act.parse().expect("activation: a number");
+    }
     let res = Resolution {
         mesh,
         subsamples: n(4, 3),
