@@ -5,7 +5,8 @@
 //! angle between the normals of two endocardial facets sharing an edge).
 //! Usage: myocardium_probe optimized|endo_mid NC NL NT ACTIVATION [STRAIN]
 //! (blocked cavity, K = 2.4 MPa, with PROBE_BLOCKED set; else no load;
-//! PROBE_NO_CONTACT switches the endocardial self-contact off)
+//! PROBE_NO_CONTACT switches the endocardial self-contact off; PROBE_WORST
+//! sets how many of the most compressed elements are listed, 6 by default)
 use fe::StaticSettings;
 use fe::myocardium::{CavityMode, LvMesh, presets};
 use std::collections::HashMap;
@@ -105,7 +106,11 @@ fn main() {
         .collect();
     by_stretch.sort_by(|a, b| a.0.total_cmp(&b.0));
     let m = &built.model.mesh;
-    for (l, e) in by_stretch.iter().take(6) {
+    let crushed = by_stretch.iter().filter(|(l, _)| *l < 0.2).count();
+    println!("elements with a principal stretch below 0.2: {crushed}");
+    let worst =
+        std::env::var("PROBE_WORST").map_or(6, |v| v.parse().expect("PROBE_WORST: a count"));
+    for (l, e) in by_stretch.iter().take(worst) {
         let el = &m.elements[*e];
         let c: [f64; 3] = std::array::from_fn(|i| {
             el.iter().map(|&p| m.nodes[p][i]).sum::<f64>() / el.len() as f64
