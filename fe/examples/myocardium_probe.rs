@@ -4,7 +4,8 @@
 //! principal stretch, and the sharpest fold of the endocardium (the largest
 //! angle between the normals of two endocardial facets sharing an edge).
 //! Usage: myocardium_probe optimized|endo_mid NC NL NT ACTIVATION [STRAIN]
-//! (blocked cavity, K = 2.4 MPa, with PROBE_BLOCKED set; else no load;
+//! (blocked cavity, K = 2.4 MPa, with PROBE_BLOCKED set; a prescribed cavity
+//! pressure with PROBE_PRESSURE_MMHG; else no load;
 //! PROBE_NO_CONTACT switches the endocardial self-contact off; PROBE_WORST
 //! sets how many of the most compressed elements are listed, 6 by default)
 use fe::StaticSettings;
@@ -21,7 +22,11 @@ fn main() {
     };
     let act: f64 = a.get(4).map_or(1.0, |v| v.parse().expect("number"));
     let s: f64 = a.get(5).map_or(0.3116, |v| v.parse().expect("number"));
-    let cavity = if std::env::var("PROBE_BLOCKED").is_ok() {
+    let cavity = if let Ok(p) = std::env::var("PROBE_PRESSURE_MMHG") {
+        CavityMode::Prescribed {
+            pressure_pa: p.parse::<f64>().expect("PROBE_PRESSURE_MMHG: a number") * 133.322,
+        }
+    } else if std::env::var("PROBE_BLOCKED").is_ok() {
         CavityMode::Blocked {
             bulk_modulus_pa: 2.4e6,
         }
