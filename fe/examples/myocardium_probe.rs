@@ -24,7 +24,8 @@ fn main() {
     let s: f64 = a.get(5).map_or(0.3116, |v| v.parse().expect("number"));
     let cavity = if let Ok(p) = std::env::var("PROBE_PRESSURE_MMHG") {
         CavityMode::Prescribed {
-            pressure_pa: p.parse::<f64>().expect("PROBE_PRESSURE_MMHG: a number") * 133.322,
+            pressure_pa: p.parse::<f64>().expect("PROBE_PRESSURE_MMHG: a number")
+                * fe::cavity::PA_PER_MMHG,
         }
     } else if std::env::var("PROBE_BLOCKED").is_ok() {
         CavityMode::Blocked {
