@@ -289,3 +289,29 @@ fn self_contact_penalty_out_of_range_is_named() {
     );
     assert!(Case::from_toml(&off, "test.toml").is_ok());
 }
+
+#[test]
+fn actuator_resolution_keys_are_checked() {
+    let base = include_str!("../cases/seed1_endo_mid.toml");
+    let with = |lines: &str| {
+        edit(
+            base,
+            "transmural = 4",
+            Some(&format!("transmural = 4\n{lines}")),
+        )
+    };
+    let e = errors(&with("actuator_subpoints = 0"));
+    let err = &e.errors[0];
+    assert_eq!(err.key, "mesh.actuator_subpoints", "{e}");
+    assert_eq!(err.value, "0");
+    assert!(err.problem.contains("16"), "{e}");
+    let e = errors(&with("actuator_volume = \"exact\""));
+    let text = e.to_string();
+    assert!(text.contains("actuator_volume"), "{e}");
+    assert!(text.contains("sampled") && text.contains("nominal"), "{e}");
+    let ok = with("actuator_subpoints = 5\nactuator_volume = \"nominal\"");
+    let c = Case::from_toml(&ok, "test.toml").unwrap();
+    let (d, _) = systole::run::myocardium::design(&c.file).unwrap();
+    assert_eq!(d.subsamples, 5);
+    assert_eq!(d.actuator_volume, fe::actuator::ActuatorVolume::Nominal);
+}

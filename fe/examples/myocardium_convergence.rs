@@ -3,10 +3,13 @@
 //! rotation, captured actuator volume and wall time. The registered study is
 //! `systole validate myocardium-convergence` (this is the measurement aid).
 //! Usage: myocardium_convergence optimized|endo_mid NC NL NT M [ACTIVATION]
+//! [sampled|nominal]
 //! (ACTIVATION scales the design's activation, 1 by default: below the
 //! load at which the finest meshes crease, the mesh sequence can be run
-//! through).
+//! through; the last argument is the actuator volume the Gauss points carry,
+//! `fe::actuator::ActuatorVolume`, sampled by default).
 use fe::StaticSettings;
+use fe::actuator::ActuatorVolume;
 use fe::convergence::{Resolution, run_level};
 use fe::myocardium::{CavityMode, LvMesh, presets};
 
@@ -26,6 +29,11 @@ fn main() {
     if let Some(act) = a.get(5) {
         design.activation = act.parse().expect("activation: a number");
     }
+    design.actuator_volume = match a.get(6).map(String::as_str) {
+        None | Some("sampled") => ActuatorVolume::Sampled,
+        Some("nominal") => ActuatorVolume::Nominal,
+        Some(v) => panic!("actuator volume {v}: sampled or nominal"),
+    };
     let res = Resolution {
         mesh,
         subsamples: n(4, 3),

@@ -99,6 +99,7 @@ fn main() {
                 marker_phase_rad: std::f64::consts::FRAC_PI_4,
                 activation: 1.0,
                 subsamples: 3,
+                actuator_volume: fe::actuator::ActuatorVolume::Sampled,
                 self_contact: Some(Default::default()),
             };
             let t = std::time::Instant::now();

@@ -44,8 +44,12 @@ pub struct LevelResult {
     /// Sub-apical (first marker plane) rotation, no-load, mean and SD [deg].
     pub rotation_mean_deg: f64,
     pub rotation_sd_deg: f64,
-    /// Captured / nominal actuator volume, summed over all actuators.
+    /// Captured / nominal actuator volume, summed over all actuators (1 with
+    /// [`crate::actuator::ActuatorVolume::Nominal`]).
     pub captured_fraction: f64,
+    /// Sampled / nominal actuator volume, before any volume-consistent
+    /// scaling.
+    pub sampled_fraction: f64,
     /// Wall time of both solves and both set-ups [s].
     pub wall_seconds: f64,
 }
@@ -68,7 +72,7 @@ impl std::fmt::Display for LevelResult {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} ({} el): dLVV {:.2} %, dLVP {:.1} mmHg, rotation {:.2} +- {:.2} deg, captured {:.3}, {:.0} s",
+            "{} ({} el): dLVV {:.2} %, dLVP {:.1} mmHg, rotation {:.2} +- {:.2} deg, captured {:.3} (sampled {:.3}), {:.0} s",
             self.resolution,
             self.elements,
             self.dlvv_percent,
@@ -76,6 +80,7 @@ impl std::fmt::Display for LevelResult {
             self.rotation_mean_deg,
             self.rotation_sd_deg,
             self.captured_fraction,
+            self.sampled_fraction,
             self.wall_seconds
         )
     }
@@ -98,6 +103,7 @@ pub fn run_level(
     let (built, free) = at(CavityMode::NoLoad).run(settings)?;
     let (_, blocked) = at(CavityMode::Blocked { bulk_modulus_pa }).run(settings)?;
     let captured: f64 = built.embed.captured_volume_m3.iter().sum();
+    let sampled: f64 = built.embed.sampled_volume_m3.iter().sum();
     let nominal: f64 = built.embed.nominal_volume_m3.iter().sum();
     let rotation = free.rotations.first().ok_or(FeError::InvalidParameter {
         name: "marker_planes (count)",
@@ -112,6 +118,7 @@ pub fn run_level(
         rotation_mean_deg: rotation.mean_deg,
         rotation_sd_deg: rotation.sd_deg,
         captured_fraction: captured / nominal,
+        sampled_fraction: sampled / nominal,
         wall_seconds: start.elapsed().as_secs_f64(),
     })
 }

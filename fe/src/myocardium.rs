@@ -15,7 +15,7 @@
 //! the target activation (the seeds' linear actuation ramp, quasi-static).
 
 use crate::actuator::lv::{LvPlacement, lv_actuators, lv_position};
-use crate::actuator::{Actuator, ActuatorType, EmbedReport, embed_actuators};
+use crate::actuator::{Actuator, ActuatorType, ActuatorVolume, EmbedReport, embed_actuators};
 use crate::cavity::{self, PA_PER_MMHG};
 use crate::contact::SelfContactSpec;
 use crate::error::{FeError, check_positive, check_range};
@@ -130,6 +130,9 @@ pub struct Myocardium {
     pub activation: f64,
     /// Sub-points per direction per Gauss-point octant for membership.
     pub subsamples: usize,
+    /// Whether the actuators' Gauss points carry the sampled or the nominal
+    /// actuator volume (see [`ActuatorVolume`]).
+    pub actuator_volume: ActuatorVolume,
     /// Frictionless penalty contact of the endocardium with itself (static
     /// solves; see [`crate::contact`]), the penalty from the matrix's
     /// $E = 3\mu$; `None`: no contact, a collapsing cavity may pass through
@@ -366,7 +369,13 @@ impl Myocardium {
             }
             actuators.extend(acts);
         }
-        let embed = embed_actuators(&mut model, &actuators, self.activation, self.subsamples)?;
+        let embed = embed_actuators(
+            &mut model,
+            &actuators,
+            self.activation,
+            self.subsamples,
+            self.actuator_volume,
+        )?;
         let mut markers = MarkerSet::default();
         let z_apex = -self.shape.base_to_apex_m;
         for (name, h) in &self.marker_planes {
@@ -594,6 +603,7 @@ pub mod presets {
             marker_phase_rad: std::f64::consts::FRAC_PI_4,
             activation: 1.0,
             subsamples: 3,
+            actuator_volume: ActuatorVolume::Sampled,
             self_contact: Some(SelfContactSpec::default()),
         }
     }
@@ -696,6 +706,7 @@ pub mod presets {
             marker_phase_rad: 0.0,
             activation: 1.0,
             subsamples: 3,
+            actuator_volume: ActuatorVolume::Sampled,
             self_contact: Some(SelfContactSpec::default()),
         }
     }

@@ -1,7 +1,9 @@
 //! Actuator, cavity and marker checks against exact answers.
 
 use fe::actuator::lv::{LvPlacement, lv_position};
-use fe::actuator::{Actuator, ActuatorType, CrossSection, FreeStrain, embed_actuators};
+use fe::actuator::{
+    Actuator, ActuatorType, ActuatorVolume, CrossSection, FreeStrain, embed_actuators,
+};
 use fe::cavity::{self, PA_PER_MMHG};
 use fe::myocardium::*;
 use fe::{BoxSpec, Constraint, MaterialSpec, Model, Part, StaticSettings, solve_static};
@@ -82,25 +84,31 @@ fn free_actuator_reaches_its_free_strains_with_zero_stress() {
         wall_normal: vec![[0.0, 0.0, 1.0]; 2],
         scale: 1.0,
     };
-    let rep = embed_actuators(&mut model, &[act], 1.0, 2).unwrap();
-    assert_eq!(rep.points[0], 8 * 36, "every Gauss point is actuator");
-    let sol = solve_static(&model, &StaticSettings::default()).unwrap();
-    let lam = [0.75, 1.15, 1.40];
-    let mut err = 0.0f64;
-    for (x, x0) in sol.position.iter().zip(&model.mesh.nodes) {
-        for i in 0..3 {
-            err = err.max((x[i] - lam[i] * x0[i]).abs());
+    // the cross-section covers the box, so every point is full and the
+    // nominal-volume scaling (c >= 1, capped at 1) must leave it so
+    for volume in [ActuatorVolume::Sampled, ActuatorVolume::Nominal] {
+        let rep = embed_actuators(&mut model, std::slice::from_ref(&act), 1.0, 2, volume).unwrap();
+        assert_eq!(rep.points[0], 8 * 36, "every Gauss point is actuator");
+        let sol = solve_static(&model, &StaticSettings::default()).unwrap();
+        let lam = [0.75, 1.15, 1.40];
+        let mut err = 0.0f64;
+        for (x, x0) in sol.position.iter().zip(&model.mesh.nodes) {
+            for i in 0..3 {
+                err = err.max((x[i] - lam[i] * x0[i]).abs());
+            }
         }
+        let smax = sol
+            .cauchy_stress
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, s| a.max(s.abs()));
+        println!(
+            "free actuator ({volume:?}): max position error {err:.3e} m, max |stress| {smax:.3e} Pa"
+        );
+        assert!(err < 1e-12, "position error {err}");
+        // stress scale E * strain = 15 MPa * 0.4 = 6 MPa; zero to round-off
+        assert!(smax < 1e-3, "residual stress {smax} Pa");
     }
-    let smax = sol
-        .cauchy_stress
-        .iter()
-        .flatten()
-        .fold(0.0f64, |a, s| a.max(s.abs()));
-    println!("free actuator: max position error {err:.3e} m, max |stress| {smax:.3e} Pa");
-    assert!(err < 1e-12, "position error {err}");
-    // stress scale E * strain = 15 MPa * 0.4 = 6 MPa; zero to round-off
-    assert!(smax < 1e-3, "residual stress {smax} Pa");
 }
 
 fn seed1_shape() -> LvShape {
@@ -132,6 +140,7 @@ fn design(mesh: LvMesh, families: Vec<ActuatorFamily>, cavity: CavityMode) -> My
         marker_phase_rad: std::f64::consts::FRAC_PI_4,
         activation: 1.0,
         subsamples: 3,
+        actuator_volume: fe::actuator::ActuatorVolume::Sampled,
         self_contact: Some(Default::default()),
     }
 }
@@ -442,4 +451,49 @@ fn self_contact_holds_the_endocardium_where_a_fold_closes() {
     );
     assert!(st.contact_active_pairs > 0);
     assert_eq!(held.endocardial_penetration.pairs, 0);
+}
+
+/// `ActuatorVolume::Nominal` makes each actuator's Gauss points carry its
+/// nominal volume L A: on the CI mesh the sampled volume of seed 1's endo +
+/// mid actuators is off by several % (0.928 of nominal in all, measured), the
+/// scaled one matches per actuator to the bisection's round-off, no fraction
+/// exceeds 1, and the same points are claimed.
+#[test]
+fn nominal_actuator_volume_carries_each_actuators_nominal_volume() {
+    let mesh = LvMesh {
+        circumferential: 24,
+        longitudinal: 10,
+        transmural: 3,
+    };
+    let mut d = presets::seed1_endo_mid(mesh, 0.3116, CavityMode::NoLoad);
+    let sampled = d.build().unwrap();
+    d.actuator_volume = ActuatorVolume::Nominal;
+    let nominal = d.build().unwrap();
+    let (rs, rn) = (&sampled.embed, &nominal.embed);
+    assert_eq!(rs.points, rn.points, "the same points hold actuator");
+    assert_eq!(rs.sampled_volume_m3, rn.sampled_volume_m3);
+    let total = |v: &[f64]| v.iter().sum::<f64>();
+    let sampled_fraction = total(&rs.captured_volume_m3) / total(&rs.nominal_volume_m3);
+    println!("sampled / nominal volume {sampled_fraction:.4}");
+    assert!(
+        (sampled_fraction - 1.0).abs() > 0.01,
+        "the CI mesh's sampling error is several %: {sampled_fraction}"
+    );
+    for (ia, (&c, &v)) in rn
+        .captured_volume_m3
+        .iter()
+        .zip(&rn.nominal_volume_m3)
+        .enumerate()
+    {
+        assert!(
+            ((c - v) / v).abs() < 1e-9,
+            "actuator {ia}: carries {c:e} m^3 of {v:e}"
+        );
+    }
+    let m = &nominal.model;
+    let max_fraction = (0..m.mesh.elements.len())
+        .filter_map(|e| m.active_at(e, 1.0))
+        .flatten()
+        .fold(0.0f64, |a, p| a.max(p.fraction));
+    assert!(max_fraction <= 1.0, "fraction {max_fraction}");
 }

@@ -139,6 +139,22 @@ pub struct Mesh {
     pub along_length: Option<i64>,
     pub along_width: Option<i64>,
     pub along_height: Option<i64>,
+    /// LV cases with actuators: membership sub-points per direction per
+    /// Gauss-point octant (m; m^3 per point), 3 by default.
+    pub actuator_subpoints: Option<i64>,
+    /// LV cases with actuators: the actuator volume the Gauss points carry,
+    /// `"sampled"` (default) or `"nominal"` (see `fe::actuator::ActuatorVolume`).
+    #[serde(default)]
+    pub actuator_volume: ActuatorVolumeKey,
+}
+
+/// `mesh.actuator_volume`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActuatorVolumeKey {
+    #[default]
+    Sampled,
+    Nominal,
 }
 
 /// A material law with its parameters.

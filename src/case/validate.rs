@@ -538,6 +538,15 @@ fn mesh(kind: GeometryKind, m: &Mesh, ck: &mut Checker) {
             &format!("not a direction of {what}"),
         );
     }
+    if let Some(n) = m.actuator_subpoints {
+        ck.count(
+            &key("mesh", "actuator_subpoints"),
+            n,
+            1,
+            16,
+            "actuator membership sub-points per direction per Gauss-point octant",
+        );
+    }
 }
 
 fn material(s: &str, m: &Material, ck: &mut Checker) {

@@ -15,7 +15,8 @@ use fe::myocardium::{
 use super::structure::{material_spec, solid_snapshot};
 use super::{RunError, RunOptions, RunReport, open_writer};
 use crate::case::{
-    ActuatorKind, Case, CaseFile, CavityMode, GeometryKind, Layer, RestraintModelKind, SupportKind,
+    ActuatorKind, ActuatorVolumeKey, Case, CaseFile, CavityMode, GeometryKind, Layer,
+    RestraintModelKind, SupportKind,
 };
 use crate::output::{Snapshot, TimeSeries};
 
@@ -163,7 +164,11 @@ pub fn design(c: &CaseFile) -> Result<(Myocardium, CavityMode), RunError> {
         marker_planes,
         marker_phase_rad: metrics.map_or(45.0, |m| m.marker_phase_deg).to_radians(),
         activation: 1.0,
-        subsamples: 3,
+        subsamples: m.actuator_subpoints.map_or(3, |v| v.max(1) as usize),
+        actuator_volume: match m.actuator_volume {
+            ActuatorVolumeKey::Sampled => fe::actuator::ActuatorVolume::Sampled,
+            ActuatorVolumeKey::Nominal => fe::actuator::ActuatorVolume::Nominal,
+        },
         self_contact: {
             let spec = fe::contact::SelfContactSpec::default();
             match c

@@ -152,7 +152,7 @@ fn sequence_checks(design: &str, what: &str, rows: &[LevelResult], h: &[f64]) ->
         }
     }
     if n >= 2 {
-        let (c0, c1) = (rows[0].captured_fraction, rows[n - 1].captured_fraction);
+        let (c0, c1) = (rows[0].sampled_fraction, rows[n - 1].sampled_fraction);
         checks.push(
             Check::new(
                 format!("{design}_{what}_captured_volume_error"),

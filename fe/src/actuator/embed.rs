@@ -14,7 +14,12 @@ use crate::model::Model;
 pub struct EmbedReport {
     /// Nominal actuator volume, centreline length x cross-section area [m^3].
     pub nominal_volume_m3: Vec<f64>,
-    /// Volume captured by the Gauss points, $\sum \phi\,w\,dV$ [m^3].
+    /// Volume the sub-point sampling finds in the Gauss points,
+    /// $\sum \phi_s\,w\,dV$ [m^3], before any volume-consistent scaling.
+    pub sampled_volume_m3: Vec<f64>,
+    /// Volume the Gauss points carry, $\sum \phi\,w\,dV$ [m^3]: the sampled
+    /// volume, or the nominal one where the embedding is volume-consistent
+    /// (short of it only where every point of the actuator is full).
     pub captured_volume_m3: Vec<f64>,
     /// Gauss points with $\phi > 0$ per actuator.
     pub points: Vec<usize>,
@@ -22,6 +27,30 @@ pub struct EmbedReport {
     /// largest fraction wins).
     pub overlapping_points: usize,
 }
+
+/// What volume each actuator's Gauss points carry.
+///
+/// The membership fraction $\phi_s$ of a Gauss point is the share of its
+/// octant's $m^3$ sub-points inside the cross-section. Summed with the
+/// quadrature weights, $\sum \phi_s\,w\,dV$ misses the nominal volume
+/// $L A$ (centreline length x cross-section area) by the sampling error,
+/// which on meshes whose elements are as large as the actuator swings by a
+/// few % from one mesh to the next (seed 1's 3 mm McKibben: 0.93-1.09 of
+/// nominal from 24 x 10 x 3 to 64 x 27 x 8 elements, 27 sub-points).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ActuatorVolume {
+    /// $\phi = \phi_s$ (the default).
+    #[default]
+    Sampled,
+    /// $\phi = \min(1, c\,\phi_s)$ with one factor c per actuator such that
+    /// $\sum \phi\,w\,dV = L A$: the sampling decides where the actuator
+    /// is, its nominal size how much of it there is.
+    Nominal,
+}
+
+/// The points of one element an actuator claims: per Gauss point, the
+/// sampled fraction, the actuator (`usize::MAX`: none) and its local frame.
+type ElementClaim = (usize, [(f64, usize, Frame); NQP]);
 
 /// Closest point of segment (a, b) to x: (parameter in [0, 1], distance^2).
 #[inline]
@@ -68,7 +97,8 @@ fn locate(act: &Actuator, segs: &[usize], x: [f64; 3]) -> Option<(Frame, f64, f6
 /// Embeds `actuators` into `model` at activation 1 (the static solver ramps
 /// the free strains with its load factor; call again with another
 /// `activation` for another level). `subsamples` = m sub-points per
-/// direction per Gauss-point octant (m^3 per point), in [1, 16].
+/// direction per Gauss-point octant (m^3 per point), in [1, 16]; `volume`
+/// chooses whether the points carry the sampled or the nominal volume.
 ///
 /// Overrides the mesh frame at every Gauss point that holds actuator, so the
 /// matrix law there must be isotropic (neo-Hookean); otherwise an error
@@ -78,6 +108,7 @@ pub fn embed_actuators(
     actuators: &[Actuator],
     activation: f64,
     subsamples: usize,
+    volume: ActuatorVolume,
 ) -> Result<EmbedReport, FeError> {
     crate::error::check_range("activation", activation, 0.0, 1.0, true, true, "in [0, 1]")?;
     if !(1..=16).contains(&subsamples) {
@@ -117,16 +148,16 @@ pub fn embed_actuators(
             .iter()
             .map(|a| a.length() * a.kind.cross_section.area())
             .collect(),
+        sampled_volume_m3: vec![0.0; actuators.len()],
         captured_volume_m3: vec![0.0; actuators.len()],
         points: vec![0; actuators.len()],
         overlapping_points: 0,
     };
     let m = subsamples;
-    let mut active_index = vec![u32::MAX; ne];
-    let mut active_points: Vec<[ActivePoint; NQP]> = Vec::new();
-    let mut new_frames: Vec<(usize, usize, Frame)> = Vec::new();
+    // pass 1: per element and Gauss point, the actuator with the largest
+    // fraction there, its fraction and its frame
+    let mut claims: Vec<ElementClaim> = Vec::new();
     let mut segs: Vec<usize> = Vec::new();
-    #[allow(clippy::needless_range_loop)] // e indexes the mesh and two per-element tables
     for e in 0..ne {
         let x0 = mesh.element_coords(e, &mesh.nodes);
         let lo: [f64; 3] =
@@ -185,8 +216,34 @@ pub fn embed_actuators(
                 allowed: "an isotropic (neo-Hookean) matrix wherever actuators are embedded",
             });
         }
-        let pts: [ActivePoint; NQP] = std::array::from_fn(|q| {
+        for q in 0..NQP {
             let (phi, ia, _) = best[q];
+            if ia != usize::MAX {
+                let (_, det) = hex8::gradients(&x0, QP_XI[q]);
+                report.sampled_volume_m3[ia] += phi * det;
+                if claimed[q] > 1 {
+                    report.overlapping_points += 1;
+                }
+            }
+        }
+        claims.push((e, best));
+    }
+    // ActuatorVolume::Nominal: scale each actuator's fractions so that
+    // sum phi w dV equals its nominal volume (fractions capped at 1; the
+    // cap's excess goes to the actuator's other points)
+    let scale = match volume {
+        ActuatorVolume::Nominal => volume_scales(model, &claims, &report),
+        ActuatorVolume::Sampled => vec![1.0; actuators.len()],
+    };
+    // pass 2: the active points
+    let mut active_index = vec![u32::MAX; ne];
+    let mut active_points: Vec<[ActivePoint; NQP]> = Vec::with_capacity(claims.len());
+    let mut new_frames: Vec<(usize, usize, Frame)> = Vec::new();
+    for (e, best) in &claims {
+        let e = *e;
+        let x0 = model.mesh.element_coords(e, &model.mesh.nodes);
+        let pts: [ActivePoint; NQP] = std::array::from_fn(|q| {
+            let (phi0, ia, _) = best[q];
             if ia == usize::MAX {
                 ActivePoint {
                     fraction: 0.0,
@@ -194,6 +251,7 @@ pub fn embed_actuators(
                     material: *model.material_of(e),
                 }
             } else {
+                let phi = (phi0 * scale[ia]).min(1.0);
                 let eps = actuators[ia].free_strain_at(activation);
                 // axial free strain in full (the axial force phi A E eps of a
                 // partly filled point is the actuator's), transverse strains
@@ -206,15 +264,12 @@ pub fn embed_actuators(
             }
         });
         for q in 0..NQP {
-            let (phi, ia, fr) = best[q];
+            let (_, ia, fr) = best[q];
             if ia != usize::MAX {
                 let (_, det) = hex8::gradients(&x0, QP_XI[q]);
-                report.captured_volume_m3[ia] += phi * det;
+                report.captured_volume_m3[ia] += pts[q].fraction * det;
                 report.points[ia] += 1;
                 new_frames.push((e, q, fr));
-                if claimed[q] > 1 {
-                    report.overlapping_points += 1;
-                }
             }
         }
         active_index[e] = active_points.len() as u32;
@@ -226,6 +281,46 @@ pub fn embed_actuators(
     model.active_index = active_index;
     model.active_points = active_points;
     Ok(report)
+}
+
+/// Per actuator, the factor c with $\sum \min(1, c\,\phi_s)\,w\,dV = V_{nom}$
+/// (bisection; the sum rises monotonically with c). An actuator whose
+/// points cannot hold its nominal volume even when full gets the factor that
+/// fills them all.
+fn volume_scales(model: &Model, claims: &[ElementClaim], report: &EmbedReport) -> Vec<f64> {
+    let na = report.nominal_volume_m3.len();
+    // (fraction, volume weight) per point, grouped by actuator
+    let mut pts: Vec<Vec<(f64, f64)>> = vec![Vec::new(); na];
+    for (e, best) in claims {
+        let x0 = model.mesh.element_coords(*e, &model.mesh.nodes);
+        for (q, &(phi, ia, _)) in best.iter().enumerate() {
+            if ia != usize::MAX {
+                pts[ia].push((phi, hex8::gradients(&x0, QP_XI[q]).1));
+            }
+        }
+    }
+    (0..na)
+        .map(|ia| {
+            let p = &pts[ia];
+            let carried = |c: f64| p.iter().map(|&(f, w)| (c * f).min(1.0) * w).sum::<f64>();
+            let target = report.nominal_volume_m3[ia];
+            let min_phi = p.iter().map(|&(f, _)| f).fold(1.0, f64::min);
+            let c_full = 1.0 / min_phi.max(1e-300);
+            if p.is_empty() || carried(c_full) <= target {
+                return if p.is_empty() { 1.0 } else { c_full };
+            }
+            let (mut lo, mut hi) = (0.0, c_full);
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                if carried(mid) < target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            0.5 * (lo + hi)
+        })
+        .collect()
 }
 
 #[inline]

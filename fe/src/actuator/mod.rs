@@ -37,7 +37,7 @@ use crate::error::{FeError, check_finite, check_positive, check_range};
 use crate::material::MaterialSpec;
 
 pub use activation::ActivationHistory;
-pub use embed::{EmbedReport, embed_actuators};
+pub use embed::{ActuatorVolume, EmbedReport, embed_actuators};
 
 /// Actuator cross-section (metres).
 #[derive(Debug, Clone, Copy, PartialEq)]
