@@ -21,6 +21,10 @@
 //!   finest level is at most the distance on the coarsest;
 //! - (`--full`) the case mesh's deviation from the finest level is at most
 //!   [`CASE_MESH_ACCURACY`].
+//!
+//! The `--full` mesh sequence runs at 0.6 of the designs' activation, below
+//! the load at which the finer meshes crease (cases/README.md, "Below the
+//! crease").
 
 use super::{Check, Level, Problem, Tolerance};
 use fe::StaticSettings;
@@ -62,10 +66,13 @@ const CASE_MESH: LvMesh = lv(32, 14, 4);
 /// Membership sub-points per direction per Gauss octant of the cases.
 const CASE_SUBSAMPLES: usize = 3;
 
-/// Levels of one run: the mesh sequence (at [`CASE_SUBSAMPLES`]) and the
-/// sub-point sequence at `subsample_mesh`.
+/// Levels of one run: the mesh sequence (at [`CASE_SUBSAMPLES`] and
+/// `mesh_activation`) and the sub-point sequence at `subsample_mesh` (at the
+/// design's activation).
 struct Plan {
     meshes: Vec<LvMesh>,
+    /// Activation of the mesh sequence, as a multiple of the design's.
+    mesh_activation: f64,
     subsample_mesh: LvMesh,
     subsamples: Vec<usize>,
 }
@@ -76,11 +83,17 @@ fn plan(level: Level) -> Plan {
         // designs on the 2-core machine at load 3-5)
         Level::Quick => Plan {
             meshes: vec![],
+            mesh_activation: 1.0,
             subsample_mesh: lv(24, 10, 3),
             subsamples: vec![3, 4, 5],
         },
+        // The mesh sequence runs at 0.6 of the activation: at full activation
+        // the 40 x 17 x 5 and finer meshes crease and find no equilibrium
+        // (cases/README.md). Ratio 1.5 between levels; 72 x 30 x 9 is
+        // 19440 elements (about 4 min per design and cavity mode on 2 cores).
         Level::Full => Plan {
-            meshes: vec![lv(24, 10, 3), CASE_MESH, lv(48, 20, 6)],
+            meshes: vec![CASE_MESH, lv(48, 20, 6), lv(72, 30, 9)],
+            mesh_activation: 0.6,
             subsample_mesh: CASE_MESH,
             subsamples: vec![2, 3, 4, 5],
         },
@@ -178,14 +191,23 @@ fn myocardium_convergence(level: Level) -> anyhow::Result<Vec<Check>> {
     for (name, text) in DESIGNS {
         let (design, k) =
             crate::run::myocardium::shipped_design(text, &format!("cases/seed1_{name}.toml"))?;
-        let run = |mesh, subsamples| {
-            run_level(&design, Resolution { mesh, subsamples }, k, &settings)
-                .map_err(|e| anyhow::anyhow!("{name} {} m={subsamples}: {e}", mesh_name(&mesh)))
+        let run = |design: &fe::myocardium::Myocardium, mesh, subsamples| {
+            run_level(design, Resolution { mesh, subsamples }, k, &settings).map_err(|e| {
+                anyhow::anyhow!(
+                    "{name} {} m={subsamples} activation {}: {e}",
+                    mesh_name(&mesh),
+                    design.activation
+                )
+            })
+        };
+        let mesh_design = fe::myocardium::Myocardium {
+            activation: design.activation * p.mesh_activation,
+            ..design.clone()
         };
         let meshes: Vec<LevelResult> = p
             .meshes
             .iter()
-            .map(|&m| run(m, CASE_SUBSAMPLES))
+            .map(|&m| run(&mesh_design, m, CASE_SUBSAMPLES))
             .collect::<anyhow::Result<_>>()?;
         let h: Vec<f64> = meshes
             .iter()
@@ -195,7 +217,7 @@ fn myocardium_convergence(level: Level) -> anyhow::Result<Vec<Check>> {
         let subs: Vec<LevelResult> = p
             .subsamples
             .iter()
-            .map(|&m| run(p.subsample_mesh, m))
+            .map(|&m| run(&design, p.subsample_mesh, m))
             .collect::<anyhow::Result<_>>()?;
         let h: Vec<f64> = subs
             .iter()
@@ -218,9 +240,10 @@ fn myocardium_convergence(level: Level) -> anyhow::Result<Vec<Check>> {
                         },
                     )
                     .with_note(format!(
-                        "case mesh {} vs the finest level {}",
+                        "case mesh {} vs the finest level {}, both at {} of the activation",
                         mesh_name(&CASE_MESH),
-                        mesh_name(&finest.resolution.mesh)
+                        mesh_name(&finest.resolution.mesh),
+                        p.mesh_activation
                     )),
                 );
             }
