@@ -90,7 +90,8 @@ fn plan(level: Level) -> Plan {
         // The mesh sequence runs at 0.6 of the activation: at full activation
         // the 40 x 17 x 5 and finer meshes crease and find no equilibrium
         // (cases/README.md). Ratio 1.5 between levels; 72 x 30 x 9 is
-        // 19440 elements (about 4 min per design and cavity mode on 2 cores).
+        // 19440 elements (253 s for endo + mid and 468 s for the optimized
+        // design, both cavity modes, 2 threads on the slow VM).
         Level::Full => Plan {
             meshes: vec![CASE_MESH, lv(48, 20, 6), lv(72, 30, 9)],
             mesh_activation: 0.6,
@@ -177,7 +178,7 @@ fn sequence_checks(design: &str, what: &str, rows: &[LevelResult], h: &[f64]) ->
                 },
             )
             .with_note(format!(
-                "|captured/nominal - 1| on the finest level (coarsest: {c0:.4}, finest: {c1:.4}); the bound is the coarsest level's"
+                "|sampled/nominal - 1| on the finest level (coarsest: {c0:.4}, finest: {c1:.4}); the bound is the coarsest level's"
             )),
         );
     }

@@ -48,9 +48,22 @@ pub enum ActuatorVolume {
     Nominal,
 }
 
-/// The points of one element an actuator claims: per Gauss point, the
-/// sampled fraction, the actuator (`usize::MAX`: none) and its local frame.
-type ElementClaim = (usize, [(f64, usize, Frame); NQP]);
+/// One Gauss point's claim: the sampled fraction, the actuator
+/// (`usize::MAX`: none), its local frame and the point's volume $w\,dV$ [m^3].
+#[derive(Clone, Copy)]
+struct Claim {
+    fraction: f64,
+    actuator: usize,
+    frame: Frame,
+    volume_m3: f64,
+}
+
+const UNCLAIMED: Claim = Claim {
+    fraction: 0.0,
+    actuator: usize::MAX,
+    frame: [[0.0; 3]; 3],
+    volume_m3: 0.0,
+};
 
 /// Closest point of segment (a, b) to x: (parameter in [0, 1], distance^2).
 #[inline]
@@ -156,7 +169,7 @@ pub fn embed_actuators(
     let m = subsamples;
     // pass 1: per element and Gauss point, the actuator with the largest
     // fraction there, its fraction and its frame
-    let mut claims: Vec<ElementClaim> = Vec::new();
+    let mut claims: Vec<(usize, [Claim; NQP])> = Vec::new();
     let mut segs: Vec<usize> = Vec::new();
     for e in 0..ne {
         let x0 = mesh.element_coords(e, &mesh.nodes);
@@ -164,8 +177,7 @@ pub fn embed_actuators(
             std::array::from_fn(|i| x0.iter().map(|p| p[i]).fold(f64::INFINITY, f64::min));
         let hi: [f64; 3] =
             std::array::from_fn(|i| x0.iter().map(|p| p[i]).fold(f64::NEG_INFINITY, f64::max));
-        // per qp: (fraction, actuator, frame)
-        let mut best: [(f64, usize, Frame); NQP] = [(0.0, usize::MAX, [[0.0; 3]; 3]); NQP];
+        let mut best = [UNCLAIMED; NQP];
         let mut claimed = [0u8; NQP];
         for (ia, act) in actuators.iter().enumerate() {
             segs.clear();
@@ -199,14 +211,19 @@ pub fn embed_actuators(
                 }
                 let phi = inside as f64 / (m * m * m) as f64;
                 claimed[q] += 1;
-                if phi > best[q].0 {
+                if phi > best[q].fraction {
                     let xq = interpolate(&x0, QP_XI[q]);
-                    let (fr, ..) = locate(act, &segs, xq).expect("candidate segments");
-                    best[q] = (phi, ia, fr);
+                    let (frame, ..) = locate(act, &segs, xq).expect("candidate segments");
+                    best[q] = Claim {
+                        fraction: phi,
+                        actuator: ia,
+                        frame,
+                        volume_m3: 0.0,
+                    };
                 }
             }
         }
-        if best.iter().all(|b| b.1 == usize::MAX) {
+        if best.iter().all(|b| b.actuator == usize::MAX) {
             continue;
         }
         if !matches!(model.material_of(e).law, IsoLaw::NeoHookean(_)) {
@@ -217,10 +234,10 @@ pub fn embed_actuators(
             });
         }
         for q in 0..NQP {
-            let (phi, ia, _) = best[q];
-            if ia != usize::MAX {
-                let (_, det) = hex8::gradients(&x0, QP_XI[q]);
-                report.sampled_volume_m3[ia] += phi * det;
+            let b = &mut best[q];
+            if b.actuator != usize::MAX {
+                b.volume_m3 = hex8::gradients(&x0, QP_XI[q]).1;
+                report.sampled_volume_m3[b.actuator] += b.fraction * b.volume_m3;
                 if claimed[q] > 1 {
                     report.overlapping_points += 1;
                 }
@@ -232,18 +249,15 @@ pub fn embed_actuators(
     // sum phi w dV equals its nominal volume (fractions capped at 1; the
     // cap's excess goes to the actuator's other points)
     let scale = match volume {
-        ActuatorVolume::Nominal => volume_scales(model, &claims, &report),
+        ActuatorVolume::Nominal => volume_scales(&claims, &report.nominal_volume_m3),
         ActuatorVolume::Sampled => vec![1.0; actuators.len()],
     };
     // pass 2: the active points
     let mut active_index = vec![u32::MAX; ne];
     let mut active_points: Vec<[ActivePoint; NQP]> = Vec::with_capacity(claims.len());
-    let mut new_frames: Vec<(usize, usize, Frame)> = Vec::new();
-    for (e, best) in &claims {
-        let e = *e;
-        let x0 = model.mesh.element_coords(e, &model.mesh.nodes);
+    for &(e, best) in &claims {
         let pts: [ActivePoint; NQP] = std::array::from_fn(|q| {
-            let (phi0, ia, _) = best[q];
+            let ia = best[q].actuator;
             if ia == usize::MAX {
                 ActivePoint {
                     fraction: 0.0,
@@ -251,7 +265,7 @@ pub fn embed_actuators(
                     material: *model.material_of(e),
                 }
             } else {
-                let phi = (phi0 * scale[ia]).min(1.0);
+                let phi = (best[q].fraction * scale[ia]).min(1.0);
                 let eps = actuators[ia].free_strain_at(activation);
                 // axial free strain in full (the axial force phi A E eps of a
                 // partly filled point is the actuator's), transverse strains
@@ -263,20 +277,15 @@ pub fn embed_actuators(
                 }
             }
         });
-        for q in 0..NQP {
-            let (_, ia, fr) = best[q];
-            if ia != usize::MAX {
-                let (_, det) = hex8::gradients(&x0, QP_XI[q]);
-                report.captured_volume_m3[ia] += pts[q].fraction * det;
-                report.points[ia] += 1;
-                new_frames.push((e, q, fr));
+        for (q, b) in best.iter().enumerate() {
+            if b.actuator != usize::MAX {
+                report.captured_volume_m3[b.actuator] += pts[q].fraction * b.volume_m3;
+                report.points[b.actuator] += 1;
+                model.mesh.frames[e][q] = b.frame;
             }
         }
         active_index[e] = active_points.len() as u32;
         active_points.push(pts);
-    }
-    for (e, q, fr) in new_frames {
-        model.mesh.frames[e][q] = fr;
     }
     model.active_index = active_index;
     model.active_points = active_points;
@@ -286,28 +295,25 @@ pub fn embed_actuators(
 /// Per actuator, the factor c with $\sum \min(1, c\,\phi_s)\,w\,dV = V_{nom}$
 /// (bisection; the sum rises monotonically with c). An actuator whose
 /// points cannot hold its nominal volume even when full gets the factor that
-/// fills them all.
-fn volume_scales(model: &Model, claims: &[ElementClaim], report: &EmbedReport) -> Vec<f64> {
-    let na = report.nominal_volume_m3.len();
-    // (fraction, volume weight) per point, grouped by actuator
-    let mut pts: Vec<Vec<(f64, f64)>> = vec![Vec::new(); na];
-    for (e, best) in claims {
-        let x0 = model.mesh.element_coords(*e, &model.mesh.nodes);
-        for (q, &(phi, ia, _)) in best.iter().enumerate() {
-            if ia != usize::MAX {
-                pts[ia].push((phi, hex8::gradients(&x0, QP_XI[q]).1));
-            }
+/// fills them all (every claimed point has $\phi_s \ge 1/m^3 > 0$).
+fn volume_scales(claims: &[(usize, [Claim; NQP])], nominal_m3: &[f64]) -> Vec<f64> {
+    // (fraction, volume) per point, grouped by actuator
+    let mut pts: Vec<Vec<(f64, f64)>> = vec![Vec::new(); nominal_m3.len()];
+    for (_, best) in claims {
+        for b in best.iter().filter(|b| b.actuator != usize::MAX) {
+            pts[b.actuator].push((b.fraction, b.volume_m3));
         }
     }
-    (0..na)
-        .map(|ia| {
-            let p = &pts[ia];
+    pts.iter()
+        .zip(nominal_m3)
+        .map(|(p, &target)| {
+            if p.is_empty() {
+                return 1.0;
+            }
             let carried = |c: f64| p.iter().map(|&(f, w)| (c * f).min(1.0) * w).sum::<f64>();
-            let target = report.nominal_volume_m3[ia];
-            let min_phi = p.iter().map(|&(f, _)| f).fold(1.0, f64::min);
-            let c_full = 1.0 / min_phi.max(1e-300);
-            if p.is_empty() || carried(c_full) <= target {
-                return if p.is_empty() { 1.0 } else { c_full };
+            let c_full = 1.0 / p.iter().map(|&(f, _)| f).fold(1.0, f64::min);
+            if carried(c_full) <= target {
+                return c_full;
             }
             let (mut lo, mut hi) = (0.0, c_full);
             for _ in 0..100 {
