@@ -315,3 +315,39 @@ fn actuator_resolution_keys_are_checked() {
     assert_eq!(d.subsamples, 5);
     assert_eq!(d.actuator_volume, fe::actuator::ActuatorVolume::Nominal);
 }
+
+#[test]
+fn explicit_lv_keys_are_checked() {
+    let base = include_str!("../cases/seed1_endo_mid_explicit.toml");
+    let e = errors(&edit(
+        base,
+        "damping_per_s = 60.0",
+        Some("damping_per_s = -1.0"),
+    ));
+    let err = &e.errors[0];
+    assert_eq!(err.key, "solver.damping_per_s", "{e}");
+    assert_eq!(err.value, "-1");
+    let e = errors(&edit(
+        base,
+        "damping_per_s = 60.0",
+        Some("damping_per_s = 60.0\nmass_scaling = 4.0"),
+    ));
+    let err = &e.errors[0];
+    assert_eq!(err.key, "solver.mass_scaling", "{e}");
+    assert!(err.problem.contains("time.dt_s"), "{e}");
+    let e = errors(&edit(base, "end_time_s = 0.6", Some("end_time_s = 0.2")));
+    let err = &e.errors[0];
+    assert_eq!(err.key, "time.end_time_s", "{e}");
+    assert_eq!(err.value, "0.2");
+    assert!(err.problem.contains("ramp_time_s = 0.3"), "{e}");
+    let c = Case::from_toml(base, "test.toml").unwrap();
+    match systole::run::myocardium::quasi_static_method(&c.file) {
+        systole::run::myocardium::StructuralMethod::QuasiStatic(q) => {
+            assert_eq!(q.ramp_time_s, 0.3);
+            assert!((q.hold_time_s - 0.3).abs() < 1e-12);
+            assert_eq!(q.target_time_step_s, Some(2e-5));
+            assert_eq!(q.damping_per_s, 60.0);
+        }
+        m => panic!("{m:?}"),
+    }
+}

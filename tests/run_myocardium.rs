@@ -61,3 +61,55 @@ fn seed1_control_case_runs_both_cavity_modes_and_writes_output() {
     ));
     assert_eq!(csv.lines().count(), 3);
 }
+
+/// `solver.kind = "explicit"` on an LV case: the seeds' quasi-static
+/// explicit procedure, which must end at the static case's equilibrium
+/// (endo + mid on the CI mesh, both cavity modes). The explicit end state
+/// is at rest to 1e-3 of the activation's force scale (the run refuses
+/// anything else), so 2e-3 relative is allowed; measured 1e-4 (fe's
+/// `tests/quasi_static.rs`).
+#[test]
+fn explicit_lv_case_ends_at_the_static_equilibrium() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ci = |name: &str| {
+        let text = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("cases")
+                .join(name),
+        )
+        .unwrap()
+        .replace(
+            "circumferential = 32\nlongitudinal = 14\ntransmural = 4",
+            "circumferential = 24\nlongitudinal = 10\ntransmural = 3",
+        );
+        assert!(text.contains("circumferential = 24"));
+        let p = tmp.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_systole"))
+            .args(["--json", "run", p.to_str().unwrap()])
+            .current_dir(tmp.path())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{stderr}");
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let st = ci("seed1_endo_mid.toml");
+    let ex = ci("seed1_endo_mid_explicit.toml");
+    for k in ["dlvv_pct", "dlvp_mmhg", "rotation_subapical_mean_deg"] {
+        let (a, b) = (ex[k].as_f64().unwrap(), st[k].as_f64().unwrap());
+        println!("{k}: explicit {a}, static {b}");
+        assert!(
+            (a - b).abs() < 2e-3 * b.abs(),
+            "{k}: explicit {a}, static {b}"
+        );
+    }
+    for k in [
+        "explicit_out_of_balance_ratio",
+        "blocked_explicit_out_of_balance_ratio",
+    ] {
+        assert!(ex[k].as_f64().unwrap() < 1e-3, "{k}: {}", ex[k]);
+    }
+    assert!(ex["explicit_ramp_kinetic_fraction"].as_f64().unwrap() < 0.01);
+    assert!(ex.get("newton_iterations").is_none());
+}

@@ -44,7 +44,8 @@
 //! ([`SelfContact::missed`]) and, if there are, solves again from there. The
 //! contact couples nodes that share no element, so the matrix pattern grows
 //! by the candidates' node pairs ([`SelfContact::links`]) first. The explicit
-//! solver does not evaluate the contact.
+//! solver evaluates the forces alone, with candidates searched every few steps
+//! ([`crate::solver::explicit::ExplicitSettings::self_contact_search_interval`]).
 //!
 //! **Limit.** A node's force is discontinuous where its projection leaves the
 //! triangle (beyond the slack of [`crate::penetration::project_on_facet`]) and no
@@ -121,6 +122,8 @@ pub struct ContactTotals {
     pub active_pairs: usize,
     /// Largest overlap $\delta_p - g$ [m].
     pub max_overlap_m: f64,
+    /// Penalty energy $\sum\Pi$ [J].
+    pub energy_j: f64,
 }
 
 impl Model {
@@ -247,6 +250,13 @@ impl SelfContact {
     /// ($g < h$), sorted: the pairs a Newton solve from `x` evaluates.
     pub fn candidates(&self, x: &[[f64; 3]]) -> Vec<Candidate> {
         let mut out = Vec::new();
+        self.candidates_into(x, &mut out);
+        out
+    }
+
+    /// [`SelfContact::candidates`] into a reused buffer.
+    pub fn candidates_into(&self, x: &[[f64; 3]], out: &mut Vec<Candidate>) {
+        out.clear();
         facing_pairs(
             &self.faces,
             x,
@@ -254,7 +264,6 @@ impl SelfContact {
             |c| out.push((c.node, c.facet)),
         );
         out.sort_unstable();
-        out
     }
 
     /// Facing pairs at `x` in contact ($g < \delta_p$) that are not in the
@@ -328,8 +337,9 @@ impl SelfContact {
                 continue;
             };
             let overlap = self.clearance[p] - c.gap_m;
-            let (_, force, stiffness) =
+            let (energy, force, stiffness) =
                 smoothed_penalty(self.stiffness[p], overlap, self.clearance[p]);
+            tot.energy_j += energy;
             tot.active_pairs += 1;
             tot.max_overlap_m = tot.max_overlap_m.max(overlap);
             // dg/dx: the normal on the node, -N_i times it on the triangle

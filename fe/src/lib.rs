@@ -100,6 +100,7 @@ pub mod mesh;
 pub mod model;
 pub mod myocardium;
 pub mod penetration;
+pub mod quasi_static;
 pub mod restraint;
 pub mod results;
 pub mod solver;

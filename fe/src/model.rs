@@ -99,7 +99,8 @@ pub struct Model {
     pub(crate) blocked_cavity: Option<crate::cavity::BlockedCavity>,
     /// Outward-only contact with an epicardial shell, set by [`crate::restraint`].
     pub(crate) shell_contact: Option<crate::restraint::ShellContact>,
-    /// Penalty self-contact of a surface (static solver only), set by [`crate::contact`].
+    /// Penalty self-contact of a surface, set by [`crate::contact`] (the explicit
+    /// solver evaluates it only when asked to).
     pub(crate) self_contact: Option<crate::contact::SelfContact>,
 }
 

@@ -72,7 +72,7 @@ pub fn key(section: &str, name: &str) -> String {
     }
 }
 
-fn show(v: f64) -> String {
+pub fn show(v: f64) -> String {
     if v.is_nan() {
         "nan".into()
     } else {

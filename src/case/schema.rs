@@ -392,6 +392,9 @@ pub struct StructuralSolver {
     /// Explicit: mass-scaling factor (1 = none).
     #[serde(default = "one_f")]
     pub mass_scaling: f64,
+    /// Explicit LV runs (quasi-static): mass-proportional damping alpha
+    /// [1/s] of the ramp and the hold (`fe::quasi_static`); default 60.
+    pub damping_per_s: Option<f64>,
     /// Static: viscous stabilization where Newton stalls at an instability
     /// (a buckling or creasing wall), as the energy an increment dissipates
     /// over the strain energy; 0 turns it off (the solve then stops there).

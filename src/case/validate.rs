@@ -2,7 +2,7 @@
 //!
 //! The ranges are physical plausibility bounds, not tuning: each says why.
 
-use super::check::{Checker, key};
+use super::check::{Checker, key, show};
 use super::schema::*;
 
 /// Check the whole case; every problem is collected.
@@ -171,6 +171,9 @@ pub fn validate_case(c: &CaseFile, ck: &mut Checker) {
     }
     if let Some(s) = &c.solver {
         solver(s, ck);
+        if s.kind == SolverKind::Explicit && crate::run::myocardium::applies(c) {
+            explicit_lv(s, c.time.as_ref(), ck);
+        }
     }
 
     if needs_fluid {
@@ -973,6 +976,40 @@ fn cavity(c: &Cavity, ck: &mut Checker) {
     }
 }
 
+/// An explicit LV run is the quasi-static procedure of `fe::quasi_static`:
+/// the mass is scaled to `time.dt_s`, and the activation is held from
+/// `time.ramp_time_s` to `time.end_time_s`.
+fn explicit_lv(s: &StructuralSolver, t: Option<&Time>, ck: &mut Checker) {
+    if s.mass_scaling != 1.0 {
+        ck.fail(
+            "solver.mass_scaling",
+            show(s.mass_scaling),
+            "must be 1 for an explicit LV run: it scales the mass to the step time.dt_s instead",
+        );
+    }
+    let ramp = t
+        .and_then(|t| t.ramp_time_s)
+        .unwrap_or(fe::quasi_static::QuasiStaticSettings::default().ramp_time_s);
+    if ramp <= 0.0 {
+        ck.fail(
+            "time.ramp_time_s",
+            show(ramp),
+            "must be > 0 s for an explicit LV run (the activation ramp)",
+        );
+    }
+    if let Some(t) = t
+        && t.end_time_s < ramp
+    {
+        ck.fail(
+            "time.end_time_s",
+            show(t.end_time_s),
+            format!(
+                "must be at least time.ramp_time_s = {ramp} s for an explicit LV run (the activation is held after its ramp)"
+            ),
+        );
+    }
+}
+
 fn solver(s: &StructuralSolver, ck: &mut Checker) {
     ck.count(
         "solver.load_steps",
@@ -1012,6 +1049,16 @@ fn solver(s: &StructuralSolver, ck: &mut Checker) {
             1000.0,
             "",
             "endocardial self-contact penalty factor (or exactly 0 = no contact)",
+        );
+    }
+    if let Some(a) = s.damping_per_s {
+        ck.range(
+            "solver.damping_per_s",
+            a,
+            0.0,
+            1.0e5,
+            "1/s",
+            "mass-proportional damping of an explicit (quasi-static) run",
         );
     }
     ck.range(

@@ -11,6 +11,7 @@ use fe::myocardium::{
     ActuatorFamily, BuiltMyocardium, CavityMode as FeCavity, LvMesh, LvShape, Myocardium,
     MyocardiumResult, RestraintLayer, RestraintModel, Support,
 };
+use fe::quasi_static::{QuasiStaticReport, QuasiStaticSettings};
 
 use super::structure::{material_spec, solid_snapshot};
 use super::{RunError, RunOptions, RunReport, open_writer};
@@ -222,11 +223,92 @@ fn fe_cavity(c: &CaseFile, mode: CavityMode) -> FeCavity {
     }
 }
 
-fn solve(
-    d: &Myocardium,
-    settings: &fe::StaticSettings,
-) -> Result<(BuiltMyocardium, MyocardiumResult), RunError> {
-    d.run(settings).map_err(fail("structural solve"))
+/// How the structure is solved: Newton on the load path, or the seeds'
+/// quasi-static explicit dynamics (`solver.kind = "explicit"`).
+#[derive(Debug, Clone, Copy)]
+pub enum StructuralMethod {
+    Static(fe::StaticSettings),
+    QuasiStatic(QuasiStaticSettings),
+}
+
+/// The quasi-static settings of an explicit LV case: `time.ramp_time_s`
+/// (the activation ramp), `time.end_time_s` (ramp plus the longest hold),
+/// `time.dt_s` (the mass-scaling target step) and `solver.damping_per_s`.
+pub fn quasi_static_method(c: &CaseFile) -> StructuralMethod {
+    let mut q = QuasiStaticSettings::default();
+    if let Some(a) = c.solver.as_ref().and_then(|s| s.damping_per_s) {
+        q.damping_per_s = a;
+    }
+    if let Some(t) = &c.time {
+        if let Some(r) = t.ramp_time_s {
+            q.ramp_time_s = r;
+        }
+        // validated: end_time_s >= ramp_time_s
+        q.hold_time_s = (t.end_time_s - q.ramp_time_s).max(0.0);
+        q.target_time_step_s = t.dt_s.or(q.target_time_step_s);
+    }
+    StructuralMethod::QuasiStatic(q)
+}
+
+/// A solve and, for quasi-static runs, its report.
+struct Solved {
+    built: BuiltMyocardium,
+    result: MyocardiumResult,
+    quasi_static: Option<QuasiStaticReport>,
+}
+
+fn solve_built(built: BuiltMyocardium, method: &StructuralMethod) -> Result<Solved, RunError> {
+    let (result, quasi_static) = match method {
+        StructuralMethod::Static(s) => (built.solve(s).map_err(fail("structural solve"))?, None),
+        StructuralMethod::QuasiStatic(q) => {
+            let (mut r, rep) = built
+                .solve_quasi_static(q)
+                .map_err(fail("quasi-static structural solve"))?;
+            // the contact figures read the solve's statistics
+            r.solution.stats.contact_active_pairs = rep.contact_pairs;
+            if !rep.at_rest {
+                return Err(RunError::Failed(format!(
+                    "quasi-static structural solve: not at rest at time.end_time_s ({:.4} s): \
+                     out-of-balance force {:.2e} of the activation's force scale (allowed {:.0e}), \
+                     kinetic energy {:.2e} of the internal energy (allowed {:.0e}); lengthen \
+                     time.end_time_s or time.ramp_time_s, or raise solver.damping_per_s",
+                    rep.time_s,
+                    rep.out_of_balance_ratio,
+                    q.equilibrium_tolerance,
+                    rep.final_kinetic_fraction,
+                    q.kinetic_tolerance
+                )));
+            }
+            (r, Some(rep))
+        }
+    };
+    Ok(Solved {
+        built,
+        result,
+        quasi_static,
+    })
+}
+
+fn solve(d: &Myocardium, method: &StructuralMethod) -> Result<Solved, RunError> {
+    solve_built(d.build().map_err(fail("model set-up"))?, method)
+}
+
+/// The figures of a quasi-static solve (prefix "" or "blocked_").
+fn quasi_static_figures(prefix: &str, rep: &QuasiStaticReport, figures: &mut Vec<(String, f64)>) {
+    for (k, v) in [
+        ("explicit_steps", rep.steps as f64),
+        ("explicit_time_s", rep.time_s),
+        ("explicit_added_mass_fraction", rep.added_mass_fraction),
+        ("explicit_out_of_balance_ratio", rep.out_of_balance_ratio),
+        ("explicit_ramp_kinetic_fraction", rep.ramp_kinetic_fraction),
+        (
+            "explicit_final_kinetic_fraction",
+            rep.final_kinetic_fraction,
+        ),
+        ("explicit_contact_pairs", rep.contact_pairs as f64),
+    ] {
+        figures.push((format!("{prefix}{k}"), v));
+    }
 }
 
 /// The stabilization figures of a solve that needed it (none otherwise):
@@ -307,7 +389,7 @@ fn penetration_figures(
 pub fn run(
     case: &Case,
     opts: &RunOptions,
-    settings: fe::StaticSettings,
+    method: StructuralMethod,
 ) -> Result<RunReport, RunError> {
     let c = &case.file;
     let (d, mode) = design(c)?;
@@ -334,8 +416,15 @@ pub fn run(
         );
     }
     let t0 = std::time::Instant::now();
-    let r = built.solve(&settings).map_err(fail("structural solve"))?;
+    let Solved {
+        built,
+        result: r,
+        quasi_static,
+    } = solve_built(built, &method)?;
     let mut figures: Vec<(String, f64)> = Vec::new();
+    if let Some(rep) = &quasi_static {
+        quasi_static_figures("", rep, &mut figures);
+    }
     figures.push(("cavity_volume_initial_ml".into(), r.cavity_volume0_m3 * 1e6));
     figures.push(("cavity_volume_final_ml".into(), r.cavity_volume_m3 * 1e6));
     figures.push(("dlvv_pct".into(), r.dlvv_percent));
@@ -358,7 +447,11 @@ pub fn run(
             },
             ..d.clone()
         };
-        let (_, rb) = solve(&blocked, &settings)?;
+        let blocked = solve(&blocked, &method)?;
+        if let Some(rep) = &blocked.quasi_static {
+            quasi_static_figures("blocked_", rep, &mut figures);
+        }
+        let rb = blocked.result;
         dlvp = rb.dlvp_mmhg;
         newton += rb.solution.stats.newton_iterations;
         figures.push(("blocked_dlvv_pct".into(), rb.dlvv_percent));
@@ -381,7 +474,9 @@ pub fn run(
         }
         figures.push((format!("marker_plane_{}_z_mm", p.plane), p.height_m / MM));
     }
-    figures.push(("newton_iterations".into(), newton as f64));
+    if quasi_static.is_none() {
+        figures.push(("newton_iterations".into(), newton as f64));
+    }
     figures.push(("solve_wall_time_s".into(), t0.elapsed().as_secs_f64()));
     writer
         .write_snapshot(&Snapshot {

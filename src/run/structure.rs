@@ -308,7 +308,13 @@ pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
     if let Some(s) = &c.solver
         && s.kind == SolverKind::Explicit
     {
-        return Err(missing("explicit-dynamics structural run driver"));
+        if super::myocardium::applies(c) {
+            let method = super::myocardium::quasi_static_method(c);
+            return super::myocardium::run(case, opts, method);
+        }
+        return Err(missing(
+            "explicit-dynamics structural run driver (other than the LV myocardium's quasi-static one)",
+        ));
     }
     let mut settings = fe::StaticSettings::default();
     if let Some(s) = &c.solver {
@@ -322,7 +328,11 @@ pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
             });
     }
     if super::myocardium::applies(c) {
-        return super::myocardium::run(case, opts, settings);
+        return super::myocardium::run(
+            case,
+            opts,
+            super::myocardium::StructuralMethod::Static(settings),
+        );
     }
     let (model, base_z) = build_model(c)?;
     let mut writer = open_writer(case)?;

@@ -15,8 +15,14 @@
 //! density of every element whose own step is below `target_time_step` so
 //! that it reaches it; the added mass is reported.
 //!
+//! A blocked cavity ([`crate::cavity`]) adds its follower pressure
+//! $p = -K(V - V_0)/V_0$ at the current volume, and a self-contact
+//! ([`crate::contact`]) its penalty forces when
+//! [`ExplicitSettings::self_contact_search_interval`] is set; both are
+//! conservative and their energies count as internal.
+//!
 //! Energies: kinetic $\tfrac12\sum m v^2$, internal (strain energy of the
-//! elements and springs), external work $\sum \tfrac12(\mathbf f^n_{ext}+\mathbf f^{n+1}_{ext})\cdot\Delta\mathbf x$
+//! elements and springs, the cavity's $\frac{K}{2V_0}(V-V_0)^2$ and the contact's penalty), external work $\sum \tfrac12(\mathbf f^n_{ext}+\mathbf f^{n+1}_{ext})\cdot\Delta\mathbf x$
 //! and damping dissipation. The balance
 //! $E_{kin} + E_{int} + E_{damp} - W_{ext}$ stays near zero for a correct run.
 //!
@@ -29,6 +35,8 @@
 
 use crate::assembly::global::{self, Extras, Pattern};
 use crate::assembly::local::{self, ReferencePoint};
+use crate::cavity;
+use crate::contact::{Candidate, ContactTotals};
 use crate::element::hex8::{self, FACES, NQP, QP_XI};
 use crate::element::quad4;
 use crate::error::{FeError, StepFailure, check_range};
@@ -58,6 +66,12 @@ pub struct ExplicitSettings {
     pub interval_stretch: f64,
     /// Surface set exchanged with the fluid (None: no coupling surface).
     pub coupling_surface: Option<String>,
+    /// Steps between searches for the self-contact's candidate pairs (the
+    /// facing node-facet pairs within one facet size, [`crate::contact::SelfContact::candidates`]);
+    /// 0: the model's self-contact is not evaluated (the FSI wall, whose
+    /// cavity does not fold). A node moves far less than a facet size in
+    /// that many steps.
+    pub self_contact_search_interval: usize,
 }
 
 impl Default for ExplicitSettings {
@@ -70,6 +84,7 @@ impl Default for ExplicitSettings {
             dt_update_interval: 50,
             interval_stretch: 0.05,
             coupling_surface: None,
+            self_contact_search_interval: 0,
         }
     }
 }
@@ -153,6 +168,12 @@ pub struct ExplicitDynamics {
     pub dt_s: f64,
     pub energy: EnergySample,
     strain_energy: f64,
+    /// Blocked cavity: volume [m^3] and pressure [Pa] of the current state.
+    cavity_state: (f64, f64),
+    /// Self-contact candidates (refreshed every `self_contact_search_interval` steps).
+    contact_candidates: Vec<Candidate>,
+    /// Self-contact of the current state.
+    pub contact: ContactTotals,
 }
 
 impl ExplicitDynamics {
@@ -303,6 +324,9 @@ impl ExplicitDynamics {
             dt_s: 0.0,
             energy: EnergySample::default(),
             strain_energy: 0.0,
+            cavity_state: (0.0, 0.0),
+            contact_candidates: Vec::new(),
+            contact: ContactTotals::default(),
             x,
             model,
         };
@@ -361,6 +385,40 @@ impl ExplicitDynamics {
             Some(&mut self.element_forces),
         )?;
         self.strain_energy = tot.strain_energy;
+        if let Some(cav) = &self.model.blocked_cavity {
+            let v = cavity::volume(&cav.faces, &self.x, cav.z_cap_m);
+            let p = cav.pressure(v);
+            let mut f = [0.0; 12];
+            for face in &cav.faces {
+                let xf: [[f64; 3]; 4] = std::array::from_fn(|a| self.x[face[a]]);
+                quad4::pressure_load(&xf, p, &mut f, None);
+                for a in 0..4 {
+                    for i in 0..3 {
+                        let d = 3 * face[a] + i;
+                        if !self.pat.constrained[d] {
+                            self.residual[d] -= f[3 * a + i];
+                        }
+                    }
+                }
+            }
+            let dv = v - cav.reference_volume_m3;
+            self.strain_energy += 0.5 * cav.bulk_modulus_pa / cav.reference_volume_m3 * dv * dv;
+            self.cavity_state = (v, p);
+        }
+        let every = self.settings.self_contact_search_interval;
+        if let (Some(c), true) = (&self.model.self_contact, every > 0) {
+            if self.steps.is_multiple_of(every) {
+                c.candidates_into(&self.x, &mut self.contact_candidates);
+            }
+            self.contact = c.add(
+                &self.x,
+                &self.contact_candidates,
+                &self.pat,
+                &mut self.residual,
+                None,
+            );
+            self.strain_energy += self.contact.energy_j;
+        }
         // coupling tractions -> nodal forces with the current lumped areas
         if !self.coupling_nodes.is_empty() {
             self.coupling_area.iter_mut().for_each(|a| *a = [0.0; 3]);
@@ -535,6 +593,52 @@ impl ExplicitDynamics {
     /// The current load factor.
     pub fn load_factor(&self) -> f64 {
         self.lambda
+    }
+
+    /// Blocked cavity of the current state: (volume [m^3], pressure [Pa]);
+    /// (0, 0) without one.
+    pub fn cavity_state(&self) -> (f64, f64) {
+        self.cavity_state
+    }
+
+    /// Euclidean norm of the out-of-balance force on the free dofs [N]
+    /// (internal minus external, the inertial and damping forces of the
+    /// step): zero at a static equilibrium.
+    pub fn out_of_balance_n(&self) -> f64 {
+        self.residual
+            .iter()
+            .zip(&self.pat.constrained)
+            .filter(|(_, c)| !**c)
+            .map(|(r, _)| r * r)
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// Recomputes the forces of the current state (after
+    /// [`ExplicitDynamics::set_load_factor`], for example).
+    pub fn refresh_forces(&mut self) -> Result<(), FeError> {
+        self.compute_forces()
+            .map_err(|cause| FeError::ExplicitFailed {
+                step: self.steps,
+                time: self.time_s,
+                cause,
+            })
+    }
+
+    /// Advances by `steps` steps of the current stable size, the load
+    /// factor set before each by `load(time_s)` (no coupling tractions
+    /// change). Allocation-free apart from the contact search.
+    pub fn run_steps(&mut self, steps: usize, load: impl Fn(f64) -> f64) -> Result<(), FeError> {
+        for _ in 0..steps {
+            let dt = self.dt_s;
+            self.lambda = load(self.time_s + dt);
+            self.step(dt).map_err(|cause| FeError::ExplicitFailed {
+                step: self.steps,
+                time: self.time_s,
+                cause,
+            })?;
+        }
+        Ok(())
     }
 
     /// Copy the dynamic state into `into`, reusing its buffers (the FSI

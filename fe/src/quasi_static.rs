@@ -1,0 +1,215 @@
+//! Quasi-static explicit dynamics of a built myocardium: the seeds'
+//! procedure (Abaqus/Explicit: a ramped activation, the kinetic energy kept
+//! a small fraction of the internal energy, mass scaling).
+//!
+//! The activation follows the smooth step
+//!
+//! $$ \lambda(t) = 3\tau^2 - 2\tau^3, \qquad \tau = \min(t / T_{ramp}, 1), $$
+//!
+//! (zero rate at both ends, so the ramp excites less than a linear one), and
+//! is then held while mass-proportional damping $\alpha$ [1/s] takes out
+//! what motion is left, up to $T_{hold}$, until the state is at rest:
+//! out-of-balance force below `equilibrium_tolerance` of $R_0$ and kinetic
+//! energy below `kinetic_tolerance` of the internal energy. $R_0$ [N] is
+//! the out-of-balance force of the full activation on the undeformed wall,
+//! the force scale the static solver's first Newton residual would give.
+//! The central-difference integration of [`crate::solver::explicit`] passes
+//! through buckles and creases where Newton's load path ends, and the
+//! self-contact keeps a fold from passing through itself. Mass scaling only
+//! sets how fast the ramp may be: the end state does not depend on the mass
+//! once it is at rest.
+//!
+//! What the run reports ([`QuasiStaticReport`]) is what says whether the end
+//! state is an equilibrium: the out-of-balance ratio, the kinetic fraction
+//! during the ramp and at the end, and the added mass.
+
+use std::time::Instant;
+
+use crate::error::{FeError, check_range};
+use crate::myocardium::{BuiltMyocardium, MyocardiumResult};
+use crate::solver::explicit::{EnergySample, ExplicitDynamics, ExplicitSettings};
+
+/// Settings of [`BuiltMyocardium::solve_quasi_static`] (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuasiStaticSettings {
+    /// Activation ramp $T_{ramp}$ [s].
+    pub ramp_time_s: f64,
+    /// Longest hold at full activation [s].
+    pub hold_time_s: f64,
+    /// Mass-proportional damping $\alpha$ [1/s].
+    pub damping_per_s: f64,
+    /// Mass scaling target step [s] (None: the wall's own stable step).
+    pub target_time_step_s: Option<f64>,
+    /// Fraction of the stable step used, in (0, 1].
+    pub time_step_safety: f64,
+    /// Steps between self-contact searches (>= 1).
+    pub contact_search_interval: usize,
+    /// At rest: out-of-balance force below this fraction of $R_0$ ...
+    pub equilibrium_tolerance: f64,
+    /// ... and kinetic energy below this fraction of the internal energy.
+    pub kinetic_tolerance: f64,
+    /// Steps between energy-history samples.
+    pub history_interval: usize,
+}
+
+impl Default for QuasiStaticSettings {
+    fn default() -> Self {
+        Self {
+            ramp_time_s: 0.4,
+            hold_time_s: 0.4,
+            damping_per_s: 60.0,
+            target_time_step_s: Some(1.0e-5),
+            time_step_safety: 0.8,
+            contact_search_interval: 10,
+            equilibrium_tolerance: 1.0e-3,
+            kinetic_tolerance: 1.0e-4,
+            history_interval: 100,
+        }
+    }
+}
+
+impl QuasiStaticSettings {
+    fn validate(&self) -> Result<(), FeError> {
+        let pos = |name, v: f64| check_range(name, v, 0.0, f64::INFINITY, false, false, "> 0");
+        pos("quasi_static ramp_time_s", self.ramp_time_s)?;
+        check_range(
+            "quasi_static hold_time_s",
+            self.hold_time_s,
+            0.0,
+            f64::INFINITY,
+            true,
+            false,
+            ">= 0",
+        )?;
+        check_range(
+            "quasi_static damping_per_s",
+            self.damping_per_s,
+            0.0,
+            f64::INFINITY,
+            true,
+            false,
+            ">= 0",
+        )?;
+        if let Some(t) = self.target_time_step_s {
+            pos("quasi_static target_time_step_s", t)?;
+        }
+        pos(
+            "quasi_static equilibrium_tolerance",
+            self.equilibrium_tolerance,
+        )?;
+        pos("quasi_static kinetic_tolerance", self.kinetic_tolerance)?;
+        for (name, v) in [
+            (
+                "quasi_static contact_search_interval",
+                self.contact_search_interval,
+            ),
+            ("quasi_static history_interval", self.history_interval),
+        ] {
+            check_range(name, v as f64, 1.0, 1e9, true, true, ">= 1")?;
+        }
+        Ok(())
+    }
+}
+
+/// How a quasi-static run went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuasiStaticReport {
+    pub steps: usize,
+    /// Time step at the end [s].
+    pub time_step_s: f64,
+    /// Simulated time [s].
+    pub time_s: f64,
+    /// Mass added by mass scaling over the physical mass.
+    pub added_mass_fraction: f64,
+    /// $R_0$ [N].
+    pub reference_force_n: f64,
+    /// Out-of-balance force at the end over $R_0$.
+    pub out_of_balance_ratio: f64,
+    /// Largest kinetic over internal energy in the second half of the ramp.
+    pub ramp_kinetic_fraction: f64,
+    /// Kinetic over internal energy at the end.
+    pub final_kinetic_fraction: f64,
+    /// Whether the end state met both tolerances.
+    pub at_rest: bool,
+    /// Self-contact pairs engaged at the end.
+    pub contact_pairs: usize,
+    pub wall_s: f64,
+    /// Energies every `history_interval` steps.
+    pub history: Vec<EnergySample>,
+}
+
+impl BuiltMyocardium {
+    /// Solves the built model by quasi-static explicit dynamics (see
+    /// [`crate::quasi_static`]) and evaluates volume, pressure and rotations.
+    pub fn solve_quasi_static(
+        &self,
+        settings: &QuasiStaticSettings,
+    ) -> Result<(MyocardiumResult, QuasiStaticReport), FeError> {
+        settings.validate()?;
+        let t0 = Instant::now();
+        let mut ex = ExplicitDynamics::new(
+            self.model.clone(),
+            ExplicitSettings {
+                time_step_safety: settings.time_step_safety,
+                target_time_step: settings.target_time_step_s,
+                mass_damping_per_s: settings.damping_per_s,
+                self_contact_search_interval: settings.contact_search_interval,
+                ..Default::default()
+            },
+        )?;
+        // R0: the full activation's out-of-balance force on the undeformed wall
+        ex.set_load_factor(1.0);
+        ex.refresh_forces()?;
+        let r0 = ex.out_of_balance_n();
+        ex.set_load_factor(0.0);
+        ex.refresh_forces()?;
+        if r0.is_nan() || r0 <= 0.0 {
+            return Err(FeError::InvalidParameter {
+                name: "quasi-static reference force R0 [N] (no activation?)",
+                value: r0,
+                allowed: "> 0",
+            });
+        }
+        let ramp = settings.ramp_time_s;
+        let load = move |t: f64| {
+            let tau = (t / ramp).min(1.0);
+            tau * tau * (3.0 - 2.0 * tau)
+        };
+        let chunk = settings.history_interval;
+        let mut history = vec![ex.energy];
+        let mut ramp_kinetic = 0.0f64;
+        let kinetic_fraction =
+            |e: &EnergySample| e.kinetic_j / e.internal_j.abs().max(f64::MIN_POSITIVE);
+        while ex.time_s < ramp {
+            ex.run_steps(chunk, load)?;
+            history.push(ex.energy);
+            if ex.time_s > 0.5 * ramp {
+                ramp_kinetic = ramp_kinetic.max(kinetic_fraction(&ex.energy));
+            }
+        }
+        let end = ex.time_s + settings.hold_time_s;
+        let rested = |ex: &ExplicitDynamics| {
+            ex.out_of_balance_n() < settings.equilibrium_tolerance * r0
+                && kinetic_fraction(&ex.energy) < settings.kinetic_tolerance
+        };
+        while ex.time_s < end && !rested(&ex) {
+            ex.run_steps(chunk, load)?;
+            history.push(ex.energy);
+        }
+        let report = QuasiStaticReport {
+            steps: ex.steps,
+            time_step_s: ex.dt_s,
+            time_s: ex.time_s,
+            added_mass_fraction: ex.added_mass_kg / ex.total_mass_kg,
+            reference_force_n: r0,
+            out_of_balance_ratio: ex.out_of_balance_n() / r0,
+            ramp_kinetic_fraction: ramp_kinetic,
+            final_kinetic_fraction: kinetic_fraction(&ex.energy),
+            at_rest: rested(&ex),
+            contact_pairs: ex.contact.active_pairs,
+            wall_s: t0.elapsed().as_secs_f64(),
+            history,
+        };
+        Ok((self.evaluate(ex.solution()), report))
+    }
+}

@@ -1,0 +1,97 @@
+//! Quasi-static explicit dynamics (`fe::quasi_static`) against the static
+//! Newton solver, on seed 1's endo + mid design on the coarse CI mesh,
+//! where both solve to the end of the activation.
+
+use fe::StaticSettings;
+use fe::myocardium::presets::{self, CI_MESH};
+use fe::myocardium::{CavityMode, MyocardiumResult};
+use fe::quasi_static::QuasiStaticSettings;
+
+/// The cases' calibrated free strain.
+const S: f64 = 0.3116;
+
+fn both(cavity: CavityMode) -> (MyocardiumResult, MyocardiumResult) {
+    let built = presets::seed1_endo_mid(CI_MESH, S, cavity).build().unwrap();
+    let st = built.solve(&StaticSettings::default()).unwrap();
+    let settings = QuasiStaticSettings {
+        ramp_time_s: 0.3,
+        hold_time_s: 0.3,
+        target_time_step_s: Some(2e-5),
+        ..Default::default()
+    };
+    let (qs, rep) = built.solve_quasi_static(&settings).unwrap();
+    println!(
+        "static {:.4} % {:.3} mmHg {:.4} deg; quasi-static {:.4} % {:.3} mmHg {:.4} deg; {rep:?}",
+        st.dlvv_percent,
+        st.dlvp_mmhg,
+        st.rotations[0].mean_deg,
+        qs.dlvv_percent,
+        qs.dlvp_mmhg,
+        qs.rotations[0].mean_deg
+    );
+    assert!(rep.at_rest, "not at rest: {rep:?}");
+    assert!(rep.ramp_kinetic_fraction < 0.01, "seed 1's 1 % criterion");
+    (st, qs)
+}
+
+/// The end state is at rest with an out-of-balance force below 1e-3 of the
+/// activation's force scale (`QuasiStaticSettings::equilibrium_tolerance`),
+/// so it may differ from the static equilibrium (1e-8) by about that
+/// fraction of the response: 2e-3 relative is allowed (measured: 1e-4).
+#[test]
+fn quasi_static_no_load_matches_the_static_equilibrium() {
+    let (st, qs) = both(CavityMode::NoLoad);
+    let rel = (qs.dlvv_percent - st.dlvv_percent).abs() / st.dlvv_percent;
+    assert!(
+        rel < 2e-3,
+        "dLVV {} vs {}",
+        qs.dlvv_percent,
+        st.dlvv_percent
+    );
+    let (a, b) = (qs.rotations[0].mean_deg, st.rotations[0].mean_deg);
+    assert!((a - b).abs() < 2e-3 * b.abs(), "rotation {a} vs {b}");
+}
+
+/// Blocked: the explicit solver applies the cavity's follower pressure
+/// p = -K (V - V0) / V0 at every step; its end pressure is the static one.
+#[test]
+fn quasi_static_blocked_matches_the_static_equilibrium() {
+    let (st, qs) = both(CavityMode::Blocked {
+        bulk_modulus_pa: 2.4e6,
+    });
+    let rel = (qs.dlvp_mmhg - st.dlvp_mmhg).abs() / st.dlvp_mmhg;
+    assert!(rel < 2e-3, "dLVP {} vs {}", qs.dlvp_mmhg, st.dlvp_mmhg);
+}
+
+#[test]
+fn bad_quasi_static_settings_are_refused_by_name() {
+    let built = presets::seed1_endo_mid(presets::CI_MESH, S, CavityMode::NoLoad)
+        .build()
+        .unwrap();
+    for (s, key) in [
+        (
+            QuasiStaticSettings {
+                ramp_time_s: 0.0,
+                ..Default::default()
+            },
+            "ramp_time_s",
+        ),
+        (
+            QuasiStaticSettings {
+                damping_per_s: -1.0,
+                ..Default::default()
+            },
+            "damping_per_s",
+        ),
+        (
+            QuasiStaticSettings {
+                contact_search_interval: 0,
+                ..Default::default()
+            },
+            "contact_search_interval",
+        ),
+    ] {
+        let e = built.solve_quasi_static(&s).unwrap_err().to_string();
+        assert!(e.contains(key), "{e}");
+    }
+}
