@@ -95,3 +95,34 @@ fn bad_quasi_static_settings_are_refused_by_name() {
         assert!(e.contains(key), "{e}");
     }
 }
+
+/// The stable step counts the embedded actuators' stiffness: on 56 x 23 x 7
+/// whole elements lie inside the 3 mm McKibbens, whose mixed-in shear
+/// modulus (5.9 MPa against the matrix's 0.023 MPa) raises the dilatational
+/// wave speed 2.9-fold. Mass-scaled to 2e-5 s with the matrix's speed alone
+/// the quasi-static run of the optimized design inverted an element at step
+/// 43 (2026-12-24); with the actuators counted it runs.
+#[test]
+fn the_stable_step_counts_the_embedded_actuators() {
+    use fe::solver::explicit::{ExplicitDynamics, ExplicitSettings};
+    let mesh = fe::myocardium::LvMesh {
+        circumferential: 56,
+        longitudinal: 23,
+        transmural: 7,
+    };
+    let built = presets::seed1_optimized(mesh, S, CavityMode::NoLoad)
+        .build()
+        .unwrap();
+    let mut ex = ExplicitDynamics::new(
+        built.model.clone(),
+        ExplicitSettings {
+            target_time_step: Some(2e-5),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    ex.run_steps(300, |_| 0.01).unwrap();
+    let e = ex.energy;
+    println!("{} steps, dt {:.3e} s: {e:?}", ex.steps, ex.dt_s);
+    assert!(e.kinetic_j.is_finite() && e.kinetic_j < e.internal_j.max(1e-12));
+}

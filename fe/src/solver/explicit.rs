@@ -10,7 +10,8 @@
 //!
 //! Stable time step: $\Delta t = s\,\min_e L_e / (\sqrt3\,c_d)$, with $L_e = V_e / A_{max}$
 //! (element volume over its largest face area, current configuration),
-//! $c_d = \sqrt{(K + \tfrac43\mu)/\rho}$ and the safety factor $s$. It is
+//! $c_d = \sqrt{(K + \tfrac43\mu)/\rho}$ ($\mu$ the stiffest Gauss point's, embedded
+//! actuators included) and the safety factor $s$. It is
 //! re-estimated every `dt_update_interval` steps. Mass scaling raises the
 //! density of every element whose own step is below `target_time_step` so
 //! that it reaches it; the added mass is reported.
@@ -692,6 +693,25 @@ impl ExplicitDynamics {
     }
 }
 
+/// The largest shear modulus [Pa] among the Gauss points of element `e`:
+/// the matrix's, or where actuators are embedded the mixture
+/// $(1-\phi)\,\mu_m + \phi\,\mu_a$ (their isochoric response is mixed in,
+/// the volumetric one is the matrix's; see [`crate::assembly::local`]). A
+/// 3 mm McKibben (15.34 MPa) in Ecoflex raises $K + \tfrac43\mu$ from 1.05 to
+/// 8.9 MPa, the dilatational wave speed 2.9-fold: where the mesh is fine enough
+/// for an element to lie inside an actuator, the matrix's step is unstable.
+fn stiffest_shear_modulus(model: &Model, e: usize) -> f64 {
+    let mu_m = model.material_of(e).shear_modulus();
+    let i = model.active_index[e];
+    if i == u32::MAX {
+        return mu_m;
+    }
+    model.active_points[i as usize]
+        .iter()
+        .map(|p| (1.0 - p.fraction) * mu_m + p.fraction * p.material.shear_modulus())
+        .fold(mu_m, f64::max)
+}
+
 /// Stable step of one element [s]: $L_e / (\sqrt3\, c_d)$ with $L_e = V_e/A_{max}$
 /// (exact for the dilatational mode of a cubic Q1/P0 element with lumped mass:
 /// $\omega_{max} = 2\sqrt3\,c_d/h$).
@@ -711,8 +731,9 @@ fn element_stable_dt(model: &Model, e: usize, x: &[[f64; 3]], density_scale: f64
         amax = amax.max((s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt());
     }
     let m = model.material_of(e);
-    let cd =
-        ((m.bulk_modulus + 4.0 / 3.0 * m.shear_modulus()) / (m.density * density_scale)).sqrt();
+    let cd = ((m.bulk_modulus + 4.0 / 3.0 * stiffest_shear_modulus(model, e))
+        / (m.density * density_scale))
+        .sqrt();
     if vol > 0.0 && amax > 0.0 {
         vol / amax / (3f64.sqrt() * cd)
     } else {
