@@ -4,6 +4,8 @@
 //! Prints dLVV or dLVP, the sub-apical rotation and the run's report.
 //! Usage: myocardium_quasi_static optimized|endo_mid NC NL NT no_load|blocked
 //! [ACTIVATION] [RAMP_S] [DAMPING_PER_S] [TARGET_DT_S] [HOLD_S]
+//! (env `EQ_TOL`: the out-of-balance tolerance over R0, default 1e-3;
+//! `HISTORY=1` prints the energies)
 use fe::StaticSettings;
 use fe::myocardium::{CavityMode, LvMesh, MyocardiumResult, presets};
 use fe::quasi_static::QuasiStaticSettings;
@@ -46,6 +48,11 @@ fn main() {
             _ => None,
         },
         hold_time_s: f(9, d.hold_time_s),
+        equilibrium_tolerance: std::env::var("EQ_TOL")
+            .ok()
+            .map_or(d.equilibrium_tolerance, |v| {
+                v.parse().expect("EQ_TOL: a number")
+            }),
         ..d
     };
     let built = design.build().expect("design builds");

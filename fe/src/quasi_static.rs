@@ -10,7 +10,10 @@
 //! is then held while mass-proportional damping $\alpha$ [1/s] takes out
 //! what motion is left, up to $T_{hold}$, until the state is at rest:
 //! out-of-balance force below `equilibrium_tolerance` of $R_0$ and kinetic
-//! energy below `kinetic_tolerance` of the internal energy. $R_0$ [N] is
+//! energy below `kinetic_tolerance` of the internal energy, at two instants
+//! $0.1\,T_{ramp}$ apart between which no node moved more than $10^{-3}$ of
+//! the largest displacement (a heavily damped wall creeping into a crease
+//! meets both tolerances at one instant and goes on moving). $R_0$ [N] is
 //! the out-of-balance force of the full activation on the undeformed wall,
 //! the force scale the static solver's first Newton residual would give.
 //! The central-difference integration of [`crate::solver::explicit`] passes
@@ -138,6 +141,21 @@ pub struct QuasiStaticReport {
     pub history: Vec<EnergySample>,
 }
 
+/// The confirmation window of the rest test, as a fraction of the ramp.
+const CONFIRMATION: f64 = 0.1;
+/// The largest nodal motion over the window, as a fraction of the largest
+/// displacement, that still counts as rest.
+const CREEP: f64 = 1e-3;
+
+fn largest_distance(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| {
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
 impl BuiltMyocardium {
     /// Solves the built model by quasi-static explicit dynamics (see
     /// [`crate::quasi_static`]) and evaluates volume, pressure and rotations.
@@ -192,7 +210,32 @@ impl BuiltMyocardium {
             ex.out_of_balance_n() < settings.equilibrium_tolerance * r0
                 && kinetic_fraction(&ex.energy) < settings.kinetic_tolerance
         };
-        while ex.time_s < end && !rested(&ex) {
+        // at rest twice, a confirmation window apart, with no node moving
+        // more than `CREEP` of the largest displacement in between: a
+        // heavily damped wall creeping towards a crease meets both
+        // tolerances at one instant and goes on moving
+        let window = CONFIRMATION * ramp;
+        let reference = self.model.mesh.nodes.clone();
+        let mut mark: Option<(f64, Vec<[f64; 3]>)> = None;
+        let mut at_rest = false;
+        while ex.time_s < end {
+            if rested(&ex) {
+                match &mark {
+                    None => mark = Some((ex.time_s, ex.positions().to_vec())),
+                    Some((t, x)) if ex.time_s >= t + window => {
+                        let moved = largest_distance(x, ex.positions());
+                        let displaced = largest_distance(&reference, ex.positions());
+                        if moved <= CREEP * displaced {
+                            at_rest = true;
+                            break;
+                        }
+                        mark = Some((ex.time_s, ex.positions().to_vec()));
+                    }
+                    Some(_) => {}
+                }
+            } else {
+                mark = None;
+            }
             ex.run_steps(chunk, load)?;
             history.push(ex.energy);
         }
@@ -205,7 +248,7 @@ impl BuiltMyocardium {
             out_of_balance_ratio: ex.out_of_balance_n() / r0,
             ramp_kinetic_fraction: ramp_kinetic,
             final_kinetic_fraction: kinetic_fraction(&ex.energy),
-            at_rest: rested(&ex),
+            at_rest,
             contact_pairs: ex.contact.active_pairs,
             wall_s: t0.elapsed().as_secs_f64(),
             history,
