@@ -111,6 +111,16 @@ pub enum FeError {
         time: f64,
         cause: StepFailure,
     },
+    /// A quasi-static explicit run ([`crate::quasi_static`]) failed during
+    /// its ramp or hold, at activation `activation` (load factor).
+    #[error(
+        "quasi-static run failed at activation {activation:.4}: {cause}; likely cause: {likely}"
+    )]
+    QuasiStaticFailed {
+        activation: f64,
+        cause: Box<FeError>,
+        likely: &'static str,
+    },
     /// A solver reused with a model whose mesh or constraints differ.
     #[error("solver reused with an incompatible model: {reason}")]
     IncompatibleModel { reason: String },

@@ -28,7 +28,7 @@
 
 use std::time::Instant;
 
-use crate::error::{FeError, check_range};
+use crate::error::{FeError, StepFailure, check_range};
 use crate::myocardium::{BuiltMyocardium, MyocardiumResult};
 use crate::solver::explicit::{EnergySample, ExplicitDynamics, ExplicitSettings};
 
@@ -147,6 +147,31 @@ const CONFIRMATION: f64 = 0.1;
 /// displacement, that still counts as rest.
 const CREEP: f64 = 1e-3;
 
+/// The error of a failed step, with the activation reached and its likely cause.
+fn failed(ex: &ExplicitDynamics, e: FeError) -> FeError {
+    let likely = match &e {
+        FeError::ExplicitFailed {
+            cause: StepFailure::InvertedElement { .. },
+            ..
+        } => {
+            "the wall is crushed or creases there (under a large free strain at the apex pole; on fine \
+             meshes at a fold of the compressed endocardium, cases/README.md 'Quasi-static explicit \
+             dynamics'); these elements reach no equilibrium past this activation: a coarser mesh, a \
+             lower activation or a smaller free strain"
+        }
+        FeError::ExplicitFailed {
+            cause: StepFailure::NonFinite { .. },
+            ..
+        } => "an unstable step: a smaller mass-scaling target step (time.dt_s)",
+        _ => "see the cause",
+    };
+    FeError::QuasiStaticFailed {
+        activation: ex.load_factor(),
+        cause: Box::new(e),
+        likely,
+    }
+}
+
 fn largest_distance(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
     a.iter()
         .zip(b)
@@ -199,7 +224,7 @@ impl BuiltMyocardium {
         let kinetic_fraction =
             |e: &EnergySample| e.kinetic_j / e.internal_j.abs().max(f64::MIN_POSITIVE);
         while ex.time_s < ramp {
-            ex.run_steps(chunk, load)?;
+            ex.run_steps(chunk, load).map_err(|e| failed(&ex, e))?;
             history.push(ex.energy);
             if ex.time_s > 0.5 * ramp {
                 ramp_kinetic = ramp_kinetic.max(kinetic_fraction(&ex.energy));
@@ -236,7 +261,7 @@ impl BuiltMyocardium {
             } else {
                 mark = None;
             }
-            ex.run_steps(chunk, load)?;
+            ex.run_steps(chunk, load).map_err(|e| failed(&ex, e))?;
             history.push(ex.energy);
         }
         let report = QuasiStaticReport {

@@ -126,3 +126,34 @@ fn the_stable_step_counts_the_embedded_actuators() {
     println!("{} steps, dt {:.3e} s: {e:?}", ex.steps, ex.dt_s);
     assert!(e.kinetic_j.is_finite() && e.kinetic_j < e.internal_j.max(1e-12));
 }
+
+/// A run that cannot reach the end of its ramp stops with the activation it
+/// reached and the likely cause: the optimized design on the CI mesh at
+/// twice the cases' free strain crushes its wall (an inverted element).
+#[test]
+fn a_crushed_wall_stops_the_run_with_the_activation_and_the_cause() {
+    let built = presets::seed1_optimized(CI_MESH, 2.0 * S, CavityMode::NoLoad)
+        .build()
+        .unwrap();
+    let settings = QuasiStaticSettings {
+        ramp_time_s: 0.2,
+        target_time_step_s: Some(2e-5),
+        ..Default::default()
+    };
+    match built.solve_quasi_static(&settings) {
+        Err(fe::FeError::QuasiStaticFailed {
+            activation,
+            cause,
+            likely,
+        }) => {
+            println!("stopped at {activation}: {cause}; {likely}");
+            assert!(activation > 0.0 && activation < 1.0, "{activation}");
+            assert!(cause.to_string().contains("inverted"), "{cause}");
+            assert!(likely.contains("crease"), "{likely}");
+        }
+        other => panic!(
+            "expected a failed run, got {:?}",
+            other.map(|(r, _)| r.dlvv_percent)
+        ),
+    }
+}
