@@ -37,7 +37,8 @@ use crate::solver::explicit::{EnergySample, ExplicitDynamics, ExplicitSettings};
 pub struct QuasiStaticSettings {
     /// Activation ramp $T_{ramp}$ [s].
     pub ramp_time_s: f64,
-    /// Longest hold at full activation [s].
+    /// Longest hold at full activation [s], at least a tenth of the ramp
+    /// (the rest test's confirmation window).
     pub hold_time_s: f64,
     /// Mass-proportional damping $\alpha$ [1/s].
     pub damping_per_s: f64,
@@ -78,11 +79,11 @@ impl QuasiStaticSettings {
         check_range(
             "quasi_static hold_time_s",
             self.hold_time_s,
-            0.0,
+            CONFIRMATION * self.ramp_time_s,
             f64::INFINITY,
             true,
             false,
-            ">= 0",
+            ">= a tenth of ramp_time_s (the rest test's confirmation window)",
         )?;
         check_range(
             "quasi_static damping_per_s",

@@ -90,6 +90,14 @@ fn bad_quasi_static_settings_are_refused_by_name() {
             },
             "contact_search_interval",
         ),
+        (
+            QuasiStaticSettings {
+                ramp_time_s: 0.3,
+                hold_time_s: 0.02,
+                ..Default::default()
+            },
+            "hold_time_s",
+        ),
     ] {
         let e = built.solve_quasi_static(&s).unwrap_err().to_string();
         assert!(e.contains(key), "{e}");

@@ -997,14 +997,15 @@ fn explicit_lv(s: &StructuralSolver, t: Option<&Time>, ck: &mut Checker) {
             "must be > 0 s for an explicit LV run (the activation ramp)",
         );
     }
+    // the rest test needs a hold of at least its confirmation window, a tenth of the ramp
     if let Some(t) = t
-        && t.end_time_s < ramp
+        && t.end_time_s < 1.1 * ramp
     {
         ck.fail(
             "time.end_time_s",
             show(t.end_time_s),
             format!(
-                "must be at least time.ramp_time_s = {ramp} s for an explicit LV run (the activation is held after its ramp)"
+                "must be at least 1.1 x time.ramp_time_s = {ramp} s for an explicit LV run (the activation is held after its ramp until at rest, which takes a hold of at least a tenth of the ramp to confirm)"
             ),
         );
     }
