@@ -319,27 +319,22 @@ fn actuator_resolution_keys_are_checked() {
 #[test]
 fn explicit_lv_keys_are_checked() {
     let base = include_str!("../cases/seed1_endo_mid_explicit.toml");
-    let e = errors(&edit(
-        base,
-        "damping_per_s = 60.0",
-        Some("damping_per_s = -1.0"),
-    ));
-    let err = &e.errors[0];
-    assert_eq!(err.key, "solver.damping_per_s", "{e}");
+    // the first error of the case with the line starting `prefix` replaced
+    let first =
+        |prefix: &str, line: &str| errors(&edit(base, prefix, Some(line))).errors[0].clone();
+    let err = first("damping_per_s = 60.0", "damping_per_s = -1.0");
+    assert_eq!(err.key, "solver.damping_per_s", "{err:?}");
     assert_eq!(err.value, "-1");
-    let e = errors(&edit(
-        base,
+    let err = first(
         "damping_per_s = 60.0",
-        Some("damping_per_s = 60.0\nmass_scaling = 4.0"),
-    ));
-    let err = &e.errors[0];
-    assert_eq!(err.key, "solver.mass_scaling", "{e}");
-    assert!(err.problem.contains("time.dt_s"), "{e}");
-    let e = errors(&edit(base, "end_time_s = 0.6", Some("end_time_s = 0.2")));
-    let err = &e.errors[0];
-    assert_eq!(err.key, "time.end_time_s", "{e}");
+        "damping_per_s = 60.0\nmass_scaling = 4.0",
+    );
+    assert_eq!(err.key, "solver.mass_scaling", "{err:?}");
+    assert!(err.problem.contains("time.dt_s"), "{err:?}");
+    let err = first("end_time_s = 0.6", "end_time_s = 0.2");
+    assert_eq!(err.key, "time.end_time_s", "{err:?}");
     assert_eq!(err.value, "0.2");
-    assert!(err.problem.contains("ramp_time_s = 0.3"), "{e}");
+    assert!(err.problem.contains("ramp_time_s = 0.3"), "{err:?}");
     let c = Case::from_toml(base, "test.toml").unwrap();
     match systole::run::myocardium::quasi_static_method(&c.file) {
         systole::run::myocardium::StructuralMethod::QuasiStatic(q) => {

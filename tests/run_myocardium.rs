@@ -4,11 +4,13 @@
 
 use std::process::Command;
 
-#[test]
-fn seed1_control_case_runs_both_cavity_modes_and_writes_output() {
-    let tmp = tempfile::tempdir().unwrap();
+/// `systole --json run` on the shipped case `name` with its mesh set to the
+/// CI mesh (24 x 10 x 3), in `dir`; the printed figures.
+fn run_on_ci_mesh(dir: &std::path::Path, name: &str) -> serde_json::Value {
     let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/seed1_control.toml"),
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cases")
+            .join(name),
     )
     .unwrap()
     .replace(
@@ -16,16 +18,22 @@ fn seed1_control_case_runs_both_cavity_modes_and_writes_output() {
         "circumferential = 24\nlongitudinal = 10\ntransmural = 3",
     );
     assert!(text.contains("circumferential = 24"));
-    let p = tmp.path().join("control.toml");
+    let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_systole"))
         .args(["--json", "run", p.to_str().unwrap()])
-        .current_dir(tmp.path())
+        .current_dir(dir)
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{stderr}");
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(out.status.code(), Some(0), "{name}: {stderr}");
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn seed1_control_case_runs_both_cavity_modes_and_writes_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let v = run_on_ci_mesh(tmp.path(), "seed1_control.toml");
     let dlvv = v["dlvv_pct"].as_f64().unwrap();
     let dlvp = v["dlvp_mmhg"].as_f64().unwrap();
     let rot = v["rotation_subapical_mean_deg"].as_f64().unwrap();
@@ -71,29 +79,7 @@ fn seed1_control_case_runs_both_cavity_modes_and_writes_output() {
 #[test]
 fn explicit_lv_case_ends_at_the_static_equilibrium() {
     let tmp = tempfile::tempdir().unwrap();
-    let ci = |name: &str| {
-        let text = std::fs::read_to_string(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("cases")
-                .join(name),
-        )
-        .unwrap()
-        .replace(
-            "circumferential = 32\nlongitudinal = 14\ntransmural = 4",
-            "circumferential = 24\nlongitudinal = 10\ntransmural = 3",
-        );
-        assert!(text.contains("circumferential = 24"));
-        let p = tmp.path().join(name);
-        std::fs::write(&p, text).unwrap();
-        let out = Command::new(env!("CARGO_BIN_EXE_systole"))
-            .args(["--json", "run", p.to_str().unwrap()])
-            .current_dir(tmp.path())
-            .output()
-            .unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(0), "{stderr}");
-        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
-    };
+    let ci = |name| run_on_ci_mesh(tmp.path(), name);
     let st = ci("seed1_endo_mid.toml");
     let ex = ci("seed1_endo_mid_explicit.toml");
     for k in ["dlvv_pct", "dlvp_mmhg", "rotation_subapical_mean_deg"] {

@@ -241,26 +241,24 @@ impl BuiltMyocardium {
         // heavily damped wall creeping towards a crease meets both
         // tolerances at one instant and goes on moving
         let window = CONFIRMATION * ramp;
-        let reference = self.model.mesh.nodes.clone();
-        let mut mark: Option<(f64, Vec<[f64; 3]>)> = None;
+        let reference = &self.model.mesh.nodes;
+        // the state where the tolerances were first met (time, positions)
+        let mut marked: Vec<[f64; 3]> = ex.positions().to_vec();
+        let mut marked_at: Option<f64> = None;
         let mut at_rest = false;
         while ex.time_s < end {
-            if rested(&ex) {
-                match &mark {
-                    None => mark = Some((ex.time_s, ex.positions().to_vec())),
-                    Some((t, x)) if ex.time_s >= t + window => {
-                        let moved = largest_distance(x, ex.positions());
-                        let displaced = largest_distance(&reference, ex.positions());
-                        if moved <= CREEP * displaced {
-                            at_rest = true;
-                            break;
-                        }
-                        mark = Some((ex.time_s, ex.positions().to_vec()));
+            if !rested(&ex) {
+                marked_at = None;
+            } else if marked_at.is_none_or(|t| ex.time_s >= t + window) {
+                if marked_at.is_some() {
+                    let moved = largest_distance(&marked, ex.positions());
+                    if moved <= CREEP * largest_distance(reference, ex.positions()) {
+                        at_rest = true;
+                        break;
                     }
-                    Some(_) => {}
                 }
-            } else {
-                mark = None;
+                marked.copy_from_slice(ex.positions());
+                marked_at = Some(ex.time_s);
             }
             ex.run_steps(chunk, load).map_err(|e| failed(&ex, e))?;
             history.push(ex.energy);
@@ -279,6 +277,9 @@ impl BuiltMyocardium {
             wall_s: t0.elapsed().as_secs_f64(),
             history,
         };
-        Ok((self.evaluate(ex.solution()), report))
+        let mut solution = ex.solution();
+        solution.stats.contact_active_pairs = ex.contact.active_pairs;
+        solution.stats.contact_max_overlap_m = ex.contact.max_overlap_m;
+        Ok((self.evaluate(solution), report))
     }
 }

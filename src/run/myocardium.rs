@@ -261,11 +261,9 @@ fn solve_built(built: BuiltMyocardium, method: &StructuralMethod) -> Result<Solv
     let (result, quasi_static) = match method {
         StructuralMethod::Static(s) => (built.solve(s).map_err(fail("structural solve"))?, None),
         StructuralMethod::QuasiStatic(q) => {
-            let (mut r, rep) = built
+            let (r, rep) = built
                 .solve_quasi_static(q)
                 .map_err(fail("quasi-static structural solve"))?;
-            // the contact figures read the solve's statistics
-            r.solution.stats.contact_active_pairs = rep.contact_pairs;
             if !rep.at_rest {
                 return Err(RunError::Failed(format!(
                     "quasi-static structural solve: not at rest at time.end_time_s ({:.4} s): \

@@ -36,7 +36,7 @@
 
 use crate::assembly::global::{self, Extras, Pattern};
 use crate::assembly::local::{self, ReferencePoint};
-use crate::cavity;
+use crate::cavity::CavityWork;
 use crate::contact::{Candidate, ContactTotals};
 use crate::element::hex8::{self, FACES, NQP, QP_XI};
 use crate::element::quad4;
@@ -169,8 +169,8 @@ pub struct ExplicitDynamics {
     pub dt_s: f64,
     pub energy: EnergySample,
     strain_energy: f64,
-    /// Blocked cavity: volume [m^3] and pressure [Pa] of the current state.
-    cavity_state: (f64, f64),
+    /// Blocked cavity's residual terms (see [`crate::cavity`]).
+    cavity: Option<CavityWork>,
     /// Self-contact candidates (refreshed every `self_contact_search_interval` steps).
     contact_candidates: Vec<Candidate>,
     /// Self-contact of the current state.
@@ -245,6 +245,7 @@ impl ExplicitDynamics {
             ">= 1",
         )?;
         let pat = Pattern::new(&model);
+        let cavity = CavityWork::new(&model, &pat);
         let mesh = &model.mesh;
         let nn = mesh.nodes.len();
         let ne = mesh.elements.len();
@@ -325,7 +326,7 @@ impl ExplicitDynamics {
             dt_s: 0.0,
             energy: EnergySample::default(),
             strain_energy: 0.0,
-            cavity_state: (0.0, 0.0),
+            cavity,
             contact_candidates: Vec::new(),
             contact: ContactTotals::default(),
             x,
@@ -386,25 +387,11 @@ impl ExplicitDynamics {
             Some(&mut self.element_forces),
         )?;
         self.strain_energy = tot.strain_energy;
-        if let Some(cav) = &self.model.blocked_cavity {
-            let v = cavity::volume(&cav.faces, &self.x, cav.z_cap_m);
-            let p = cav.pressure(v);
-            let mut f = [0.0; 12];
-            for face in &cav.faces {
-                let xf: [[f64; 3]; 4] = std::array::from_fn(|a| self.x[face[a]]);
-                quad4::pressure_load(&xf, p, &mut f, None);
-                for a in 0..4 {
-                    for i in 0..3 {
-                        let d = 3 * face[a] + i;
-                        if !self.pat.constrained[d] {
-                            self.residual[d] -= f[3 * a + i];
-                        }
-                    }
-                }
-            }
+        if let (Some(w), Some(cav)) = (self.cavity.as_mut(), &self.model.blocked_cavity) {
+            let (v, _) =
+                w.add::<false>(&self.model, &self.pat, &self.x, &mut [], &mut self.residual);
             let dv = v - cav.reference_volume_m3;
-            self.strain_energy += 0.5 * cav.bulk_modulus_pa / cav.reference_volume_m3 * dv * dv;
-            self.cavity_state = (v, p);
+            self.strain_energy += 0.5 * w.c * dv * dv;
         }
         let every = self.settings.self_contact_search_interval;
         if let (Some(c), true) = (&self.model.self_contact, every > 0) {
@@ -594,12 +581,6 @@ impl ExplicitDynamics {
     /// The current load factor.
     pub fn load_factor(&self) -> f64 {
         self.lambda
-    }
-
-    /// Blocked cavity of the current state: (volume [m^3], pressure [Pa]);
-    /// (0, 0) without one.
-    pub fn cavity_state(&self) -> (f64, f64) {
-        self.cavity_state
     }
 
     /// Euclidean norm of the out-of-balance force on the free dofs [N]
