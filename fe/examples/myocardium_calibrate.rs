@@ -25,6 +25,7 @@ fn main() {
             circumferential: a[0],
             longitudinal: a[1],
             transmural: a[2],
+            apex: fe::mesh::ApexCap::Pole,
         }
     } else {
         presets::CASE_MESH

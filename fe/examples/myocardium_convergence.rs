@@ -20,6 +20,11 @@ fn main() {
         circumferential: n(1, 24),
         longitudinal: n(2, 10),
         transmural: n(3, 3),
+        apex: if std::env::var("APEX").as_deref() == Ok("square") {
+            fe::mesh::ApexCap::Square
+        } else {
+            fe::mesh::ApexCap::Pole
+        },
     };
     let s = 0.3116;
     let mut design = match a.first().map(String::as_str) {

@@ -85,6 +85,7 @@ fn main() {
                     circumferential: nc,
                     longitudinal: nl,
                     transmural: nt,
+                    apex: fe::mesh::ApexCap::Pole,
                 },
                 matrix: MaterialSpec::NeoHookeanAbaqus {
                     c10_pa: 11333.3,

@@ -17,6 +17,7 @@ fn main() {
         circumferential: f(0, 24.0) as usize,
         longitudinal: f(1, 10.0) as usize,
         transmural: f(2, 3.0) as usize,
+        apex: fe::mesh::ApexCap::Pole,
     };
     let m = f(3, 3.0) as usize;
     let (s, ratio, d_mm, depth, s_lo, angle) = (

@@ -19,6 +19,11 @@ fn main() {
         circumferential: n(1, 24),
         longitudinal: n(2, 10),
         transmural: n(3, 3),
+        apex: if std::env::var("APEX").as_deref() == Ok("square") {
+            fe::mesh::ApexCap::Square
+        } else {
+            fe::mesh::ApexCap::Pole
+        },
     };
     let act: f64 = a.get(4).map_or(1.0, |v| v.parse().expect("number"));
     let s: f64 = a.get(5).map_or(0.3116, |v| v.parse().expect("number"));

@@ -26,6 +26,11 @@ fn main() {
         circumferential: n(1, 24),
         longitudinal: n(2, 10),
         transmural: n(3, 3),
+        apex: if std::env::var("APEX").as_deref() == Ok("square") {
+            fe::mesh::ApexCap::Square
+        } else {
+            fe::mesh::ApexCap::Pole
+        },
     };
     let cavity = match a.get(4).map(String::as_str) {
         Some("blocked") => CavityMode::Blocked {

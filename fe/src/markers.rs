@@ -107,6 +107,14 @@ impl MarkerSet {
                 .rem_euclid(2.0 * std::f64::consts::PI);
             let i = ((v / dv).floor() as usize).min(nc - 1);
             let j = ((s * nl as f64).floor() as usize).min(nl - 1);
+            if j == 0 && mesh_spec.apex == crate::mesh::ApexCap::Square {
+                // the elements next to the square core do not span s = 0..1/nl
+                return Err(FeError::InvalidParameter {
+                    name: "marker plane height z_m",
+                    value: z_m,
+                    allowed: "above the first node ring from the apex with mesh.apex = \"square\"",
+                });
+            }
             let e = (layer * nl + j) * nc + i;
             if e >= mesh.elements.len() {
                 return Err(FeError::InvalidParameter {

@@ -21,7 +21,7 @@ use crate::contact::SelfContactSpec;
 use crate::error::{FeError, check_positive, check_range};
 use crate::markers::{MarkerSet, PlaneRotation};
 use crate::material::MaterialSpec;
-use crate::mesh::{EllipsoidSpec, Mesh};
+use crate::mesh::{ApexCap, EllipsoidSpec, Mesh};
 use crate::model::{Constraint, Load, Model, Part};
 use crate::restraint::ShellSpec;
 use crate::results::Solution;
@@ -41,6 +41,8 @@ pub struct LvMesh {
     pub circumferential: usize,
     pub longitudinal: usize,
     pub transmural: usize,
+    /// How the mesh closes the apex ([`ApexCap::Pole`] in the cases).
+    pub apex: ApexCap,
 }
 
 /// A family of equally spaced actuators of one type.
@@ -198,6 +200,7 @@ impl Myocardium {
             transmural_divisions: self.mesh.transmural,
             helix_endo_rad: 0.0,
             helix_epi_rad: 0.0,
+            apex: self.mesh.apex,
         })
     }
 
@@ -218,22 +221,8 @@ impl Myocardium {
         outer.transmural_divisions += 1;
         let mut mesh = outer.build()?;
         // re-place the nodes: layers 0..=nt through the wall, nt+1 on the restraint's outside
-        let (nc, nl, nt) = (
-            wall.circumferential_divisions,
-            wall.longitudinal_divisions,
-            wall.transmural_divisions,
-        );
-        let per_layer = 1 + nl * nc;
-        let dv = 2.0 * std::f64::consts::PI / nc as f64;
-        for (n, p) in mesh.nodes.iter_mut().enumerate() {
-            let k = n / per_layer;
-            let rem = n % per_layer;
-            let (i, j) = if rem == 0 {
-                (0, 0)
-            } else {
-                ((rem - 1) % nc, 1 + (rem - 1) / nc)
-            };
-            let (s, v) = (j as f64 / nl as f64, i as f64 * dv);
+        let nt = wall.transmural_divisions;
+        for (p, (k, s, v)) in mesh.nodes.iter_mut().zip(outer.node_parameters()) {
             *p = if k <= nt {
                 lv_position(&wall, k as f64 / nt as f64, s, v)
             } else {
@@ -293,13 +282,10 @@ impl Myocardium {
                     }
                 }
                 let (nc, nl) = (wall.circumferential_divisions, wall.longitudinal_divisions);
-                let per_layer = 1 + nl * nc;
                 let k = mesh_spec.transmural_divisions;
                 let mut any = false;
                 for j in 1..=nl {
-                    let ids: Vec<usize> = (0..nc)
-                        .map(|i| k * per_layer + 1 + (j - 1) * nc + i)
-                        .collect();
+                    let ids: Vec<usize> = (0..nc).map(|i| mesh_spec.ring_node(i, j, k)).collect();
                     let depth = -mesh.nodes[ids[0]][2];
                     if depth < from_base_m || depth > to_base_m {
                         continue;
@@ -471,12 +457,14 @@ pub mod presets {
         circumferential: 32,
         longitudinal: 14,
         transmural: 4,
+        apex: ApexCap::Pole,
     };
     /// Coarse mesh of the CI trend tests.
     pub const CI_MESH: LvMesh = LvMesh {
         circumferential: 24,
         longitudinal: 10,
         transmural: 3,
+        apex: ApexCap::Pole,
     };
 
     /// Seed 1 geometry: mean wall 13.4 mm (given); outer radius 42 mm and

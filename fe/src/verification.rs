@@ -404,6 +404,7 @@ pub fn sphere_inflation(
         transmural_divisions: divisions[2],
         helix_endo_rad: 0.0,
         helix_epi_rad: 0.0,
+        apex: crate::mesh::ApexCap::Pole,
     }
     .build()?;
     let mu = 2.0 * 11_333.3;
@@ -585,6 +586,7 @@ pub fn seed_lv_model(divisions: [usize; 3], pressure_pa: f64) -> Result<Model, F
         transmural_divisions: divisions[2],
         helix_endo_rad: 60f64.to_radians(),
         helix_epi_rad: -60f64.to_radians(),
+        apex: crate::mesh::ApexCap::Pole,
     }
     .build()?;
     Model::new(

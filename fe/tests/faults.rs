@@ -122,6 +122,7 @@ fn pressure_beyond_the_limit_point_fails_with_a_clear_cause() {
         transmural_divisions: 1,
         helix_endo_rad: 0.0,
         helix_epi_rad: 0.0,
+        apex: fe::mesh::ApexCap::Pole,
     }
     .build()
     .unwrap();

@@ -153,6 +153,7 @@ fn cavity_volume_matches_truncated_ellipsoid() {
             circumferential: 64,
             longitudinal: 32,
             transmural: 1,
+            apex: fe::mesh::ApexCap::Pole,
         },
         vec![],
         CavityMode::NoLoad,
@@ -190,6 +191,7 @@ const COARSE: LvMesh = LvMesh {
     circumferential: 24,
     longitudinal: 10,
     transmural: 3,
+    apex: fe::mesh::ApexCap::Pole,
 };
 
 /// Blocked mode: the solved pressure is p = -K dV / V0 of the solved volume,
@@ -464,6 +466,7 @@ fn nominal_actuator_volume_carries_each_actuators_nominal_volume() {
         circumferential: 24,
         longitudinal: 10,
         transmural: 3,
+        apex: fe::mesh::ApexCap::Pole,
     };
     let mut d = presets::seed1_endo_mid(mesh, 0.3116, CavityMode::NoLoad);
     let sampled = d.build().unwrap();

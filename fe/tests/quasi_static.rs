@@ -117,6 +117,7 @@ fn the_stable_step_counts_the_embedded_actuators() {
         circumferential: 56,
         longitudinal: 23,
         transmural: 7,
+        apex: fe::mesh::ApexCap::Pole,
     };
     let built = presets::seed1_optimized(mesh, S, CavityMode::NoLoad)
         .build()

@@ -156,6 +156,7 @@ pub fn design(c: &CaseFile) -> Result<(Myocardium, CavityMode), RunError> {
             circumferential: n(m.circumferential),
             longitudinal: n(m.longitudinal),
             transmural: n(m.transmural),
+            apex: fe::mesh::ApexCap::Pole,
         },
         matrix: mat(&g.material)?,
         families,

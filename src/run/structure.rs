@@ -64,6 +64,7 @@ pub fn build_mesh(c: &CaseFile) -> Result<(Mesh, Option<f64>), RunError> {
                     transmural_divisions: n(m.transmural),
                     helix_endo_rad: helix.0,
                     helix_epi_rad: helix.1,
+                    apex: fe::mesh::ApexCap::Pole,
                 }
             } else {
                 EllipsoidSpec {
@@ -77,6 +78,7 @@ pub fn build_mesh(c: &CaseFile) -> Result<(Mesh, Option<f64>), RunError> {
                     transmural_divisions: n(m.transmural),
                     helix_endo_rad: helix.0,
                     helix_epi_rad: helix.1,
+                    apex: fe::mesh::ApexCap::Pole,
                 }
             };
             Ok((spec.build().map_err(fe_err)?, Some(spec.base_z_m)))

@@ -58,6 +58,7 @@ const fn lv(circumferential: usize, longitudinal: usize, transmural: usize) -> L
         circumferential,
         longitudinal,
         transmural,
+        apex: fe::mesh::ApexCap::Pole,
     }
 }
 

@@ -21,7 +21,7 @@ use crate::error::FeError;
 
 pub use box_mesh::BoxSpec;
 pub use dogbone::DogboneSpec;
-pub use ellipsoid::EllipsoidSpec;
+pub use ellipsoid::{ApexCap, EllipsoidSpec};
 pub use tube::{TubeCaps, TubeSpec};
 
 /// Local material frame at one Gauss point: columns are unit vectors
