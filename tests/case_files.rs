@@ -317,6 +317,41 @@ fn actuator_resolution_keys_are_checked() {
 }
 
 #[test]
+fn apex_cap_key_is_checked() {
+    let lv = include_str!("../cases/seed1_endo_mid.toml");
+    let with = |text: &str, lines: &str| {
+        edit(
+            text,
+            "transmural = ",
+            Some(&format!("transmural = 4\n{lines}")),
+        )
+    };
+    // the case mesh (32 x 14 x 4) takes the square core
+    let c = Case::from_toml(&with(lv, "apex = \"square\""), "test.toml").unwrap();
+    let (d, _) = systole::run::myocardium::design(&c.file).unwrap();
+    assert_eq!(d.mesh.apex, fe::mesh::ApexCap::Square);
+    let (d, _) =
+        systole::run::myocardium::design(&Case::from_toml(lv, "t.toml").unwrap().file).unwrap();
+    assert_eq!(d.mesh.apex, fe::mesh::ApexCap::Pole);
+    // 30 circumferential divisions: not a multiple of 8
+    let odd = edit(lv, "circumferential = ", Some("circumferential = 30"));
+    let e = errors(&with(&odd, "apex = \"square\""));
+    let err = &e.errors[0];
+    assert_eq!(err.key, "mesh.apex", "{e}");
+    assert!(
+        err.value.contains("30") && err.problem.contains("multiple of 8"),
+        "{e}"
+    );
+    let e = errors(&with(lv, "apex = \"round\""));
+    let text = e.to_string();
+    assert!(text.contains("pole") && text.contains("square"), "{e}");
+    // a tube has no apex to close
+    let tube = include_str!("../cases/capped_tube_pressure.toml");
+    let e = errors(&with(tube, "apex = \"square\""));
+    assert_eq!(e.errors[0].key, "mesh.apex", "{e}");
+}
+
+#[test]
 fn explicit_lv_keys_are_checked() {
     let base = include_str!("../cases/seed1_endo_mid_explicit.toml");
     // the first error of the case with the line starting `prefix` replaced

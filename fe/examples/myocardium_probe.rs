@@ -66,6 +66,18 @@ fn main() {
         st.load_steps, st.cutbacks, st.newton_iterations, st.total_seconds
     );
     println!("history {:?}", st.history);
+    if let Some((lambda, p)) = st
+        .cavity_pressure_history_pa
+        .iter()
+        .copied()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+    {
+        println!(
+            "blocked pressure peak {:.2} mmHg at activation {:.4}",
+            p / fe::cavity::PA_PER_MMHG,
+            lambda * act
+        );
+    }
     println!(
         "self-contact: {} pattern rebuilds, {} repeated solves, {} nodes in contact at the end, largest overlap {:.3} mm (matrix entries {})",
         st.contact_pattern_rebuilds,

@@ -174,6 +174,24 @@ pub struct MyocardiumResult {
     pub solution: Solution,
 }
 
+impl MyocardiumResult {
+    /// Blocked mode solved by load steps: the largest cavity pressure over
+    /// the ramp, as (load factor, i.e. the fraction of the design's
+    /// activation, and pressure [mmHg]); `None` without a pressure history
+    /// (no-load, prescribed pressure, or a quasi-static explicit run). A
+    /// peak above [`MyocardiumResult::dlvp_mmhg`] means the final state is
+    /// past a limit point: the wall gave way on the way there.
+    pub fn blocked_pressure_peak(&self) -> Option<(f64, f64)> {
+        self.solution
+            .stats
+            .cavity_pressure_history_pa
+            .iter()
+            .copied()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(lambda, p)| (lambda, p / PA_PER_MMHG))
+    }
+}
+
 impl Myocardium {
     /// The wall shell as an [`EllipsoidSpec`] (endo to epi).
     pub fn wall_spec(&self) -> Result<EllipsoidSpec, FeError> {

@@ -58,6 +58,11 @@ pub struct SolveStats {
     pub last_increment_residuals: Vec<f64>,
     /// (load factor, Newton iterations) per converged increment.
     pub history: Vec<(f64, usize)>,
+    /// (load factor, blocked cavity pressure [Pa]) per converged increment
+    /// of the load ramp; empty without a blocked cavity
+    /// ([`crate::Model::set_blocked_cavity`]). Its maximum above the final
+    /// value marks a wall that gave way on the way (a limit point).
+    pub cavity_pressure_history_pa: Vec<(f64, f64)>,
     /// Load factor where plain Newton stopped and viscous stabilization
     /// took over (see [`crate::solver::statics::Stabilization`]); `None` if
     /// it was not needed.

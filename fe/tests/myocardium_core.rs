@@ -148,27 +148,65 @@ fn design(mesh: LvMesh, families: Vec<ActuatorFamily>, cavity: CavityMode) -> My
 /// Cavity of the undeformed LV vs the half prolate ellipsoid (2/3) pi a^2 b.
 #[test]
 fn cavity_volume_matches_truncated_ellipsoid() {
-    let d = design(
-        LvMesh {
-            circumferential: 64,
-            longitudinal: 32,
-            transmural: 1,
-            apex: fe::mesh::ApexCap::Pole,
-        },
-        vec![],
-        CavityMode::NoLoad,
-    );
-    let b = d.build().unwrap();
-    let (a, c) = (42e-3 - 13.4e-3, 71e-3 - 13.4e-3);
-    let exact = 2.0 / 3.0 * std::f64::consts::PI * a * a * c;
-    let rel = (b.cavity_volume0_m3 - exact) / exact;
-    println!(
-        "cavity volume {:.4} mL vs {:.4} mL analytic: {:.3} %",
-        b.cavity_volume0_m3 * 1e6,
-        exact * 1e6,
-        100.0 * rel
-    );
-    assert!(rel.abs() < 0.005, "{rel}");
+    for apex in [fe::mesh::ApexCap::Pole, fe::mesh::ApexCap::Square] {
+        let d = design(
+            LvMesh {
+                circumferential: 64,
+                longitudinal: 32,
+                transmural: 1,
+                apex,
+            },
+            vec![],
+            CavityMode::NoLoad,
+        );
+        let b = d.build().unwrap();
+        let (a, c) = (42e-3 - 13.4e-3, 71e-3 - 13.4e-3);
+        let exact = 2.0 / 3.0 * std::f64::consts::PI * a * a * c;
+        let rel = (b.cavity_volume0_m3 - exact) / exact;
+        println!(
+            "{apex:?}: cavity volume {:.4} mL vs {:.4} mL analytic: {:.3} %",
+            b.cavity_volume0_m3 * 1e6,
+            exact * 1e6,
+            100.0 * rel
+        );
+        assert!(rel.abs() < 0.005, "{apex:?}: {rel}");
+    }
+}
+
+/// The square apex cap changes only the elements around the axis: on the
+/// CI mesh the optimized design's passive inflation at 200 mmHg and its
+/// actuated no-load state match the pole cap's to 1 % (measured 0.13 % and
+/// 0.02 %; the cap is a tenth of the meridian, where the two discretize the
+/// same wall differently).
+#[test]
+fn square_apex_cap_matches_the_pole_away_from_it() {
+    let run = |apex, activation: f64, cavity| {
+        let mesh = LvMesh { apex, ..COARSE };
+        let mut d = presets::seed1_optimized(mesh, 0.3116, cavity);
+        d.activation = activation;
+        d.build()
+            .unwrap()
+            .solve(&StaticSettings::default())
+            .unwrap()
+    };
+    let inflated = CavityMode::Prescribed {
+        pressure_pa: 200.0 * PA_PER_MMHG,
+    };
+    for (activation, cavity) in [(0.0, inflated), (1.0, CavityMode::NoLoad)] {
+        let pole = run(fe::mesh::ApexCap::Pole, activation, cavity);
+        let square = run(fe::mesh::ApexCap::Square, activation, cavity);
+        let rel = (square.dlvv_percent - pole.dlvv_percent) / pole.dlvv_percent;
+        println!(
+            "activation {activation}: dLVV pole {:.3} %, square {:.3} %",
+            pole.dlvv_percent, square.dlvv_percent
+        );
+        assert!(rel.abs() < 0.01, "{rel}");
+        let (rp, rs) = (&pole.rotations[0], &square.rotations[0]);
+        assert!(
+            (rp.mean_deg - rs.mean_deg).abs() < 0.1 * rp.sd_deg.max(0.1),
+            "{rp:?} {rs:?}"
+        );
+    }
 }
 
 fn circumferential_family(count: usize) -> ActuatorFamily {
@@ -499,4 +537,56 @@ fn nominal_actuator_volume_carries_each_actuators_nominal_volume() {
         .flatten()
         .fold(0.0f64, |a, p| a.max(p.fraction));
     assert!(max_fraction <= 1.0, "fraction {max_fraction}");
+}
+
+/// The blocked pressure's maximum over the load ramp: seed 1's optimized
+/// design passes one on the CI mesh (measured: about 315 mmHg at half the
+/// activation, 207 mmHg at full activation, where the passive apex has
+/// given way), and the ramp's recorded pressure at the peak is the
+/// pressure of a separate solve to that activation. Endo + mid rises to
+/// the end: its peak is its final pressure.
+#[test]
+fn blocked_pressure_history_finds_the_limit_point() {
+    let blocked = CavityMode::Blocked {
+        bulk_modulus_pa: 2.4e6,
+    };
+    let solve = |mut d: Myocardium, activation: f64| {
+        d.activation = activation;
+        d.build()
+            .unwrap()
+            .solve(&StaticSettings::default())
+            .unwrap()
+    };
+    let full = solve(presets::seed1_optimized(COARSE, 0.3116, blocked), 1.0);
+    let (lambda, peak) = full.blocked_pressure_peak().expect("a blocked ramp");
+    println!(
+        "optimized: peak {peak:.2} mmHg at {lambda:.4}, final {:.2} mmHg",
+        full.dlvp_mmhg
+    );
+    assert!(peak > 1.2 * full.dlvp_mmhg, "{peak} vs {}", full.dlvp_mmhg);
+    assert!((0.3..0.8).contains(&lambda), "{lambda}");
+    let at_peak = solve(presets::seed1_optimized(COARSE, 0.3116, blocked), lambda);
+    println!(
+        "separate solve to {lambda:.4}: {:.2} mmHg",
+        at_peak.dlvp_mmhg
+    );
+    assert!(
+        (at_peak.dlvp_mmhg - peak).abs() < 1e-3 * peak,
+        "{}",
+        at_peak.dlvp_mmhg
+    );
+    let endo_mid = solve(presets::seed1_endo_mid(COARSE, 0.3116, blocked), 1.0);
+    let (l2, p2) = endo_mid.blocked_pressure_peak().unwrap();
+    assert_eq!(l2, 1.0);
+    assert!(
+        (p2 - endo_mid.dlvp_mmhg).abs() < 1e-9 * p2,
+        "{p2} {}",
+        endo_mid.dlvp_mmhg
+    );
+    // no blocked cavity, no history
+    let free = solve(
+        presets::seed1_endo_mid(COARSE, 0.3116, CavityMode::NoLoad),
+        1.0,
+    );
+    assert!(free.blocked_pressure_peak().is_none());
 }

@@ -146,6 +146,29 @@ pub struct Mesh {
     /// `"sampled"` (default) or `"nominal"` (see `fe::actuator::ActuatorVolume`).
     #[serde(default)]
     pub actuator_volume: ActuatorVolumeKey,
+    /// LV (ellipsoid) geometries: how the mesh closes the apex, `"pole"`
+    /// (default: collapsed hexahedra around the axis) or `"square"` (a
+    /// square core, no collapsed element; circumferential a multiple of 8).
+    #[serde(default)]
+    pub apex: ApexKey,
+}
+
+/// `mesh.apex`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ApexKey {
+    #[default]
+    Pole,
+    Square,
+}
+
+impl ApexKey {
+    pub fn cap(self) -> fe::mesh::ApexCap {
+        match self {
+            ApexKey::Pole => fe::mesh::ApexCap::Pole,
+            ApexKey::Square => fe::mesh::ApexCap::Square,
+        }
+    }
 }
 
 /// `mesh.actuator_volume`.

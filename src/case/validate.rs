@@ -541,6 +541,29 @@ fn mesh(kind: GeometryKind, m: &Mesh, ck: &mut Checker) {
             &format!("not a direction of {what}"),
         );
     }
+    if m.apex == ApexKey::Square {
+        let k = key("mesh", "apex");
+        if !matches!(
+            kind,
+            GeometryKind::IdealizedLv | GeometryKind::TruncatedEllipsoid
+        ) {
+            ck.fail(
+                k,
+                "\"square\"",
+                "only an LV (ellipsoid) geometry has an apex to close",
+            );
+        } else {
+            let nc = m.circumferential.unwrap_or(8);
+            let nl = m.longitudinal.unwrap_or(2);
+            if nc % 8 != 0 || nl < 2 {
+                ck.fail(
+                    k,
+                    format!("\"square\" with mesh.circumferential = {nc}, mesh.longitudinal = {nl}"),
+                    "the square core needs mesh.circumferential a multiple of 8 and mesh.longitudinal >= 2",
+                );
+            }
+        }
+    }
     if let Some(n) = m.actuator_subpoints {
         ck.count(
             &key("mesh", "actuator_subpoints"),

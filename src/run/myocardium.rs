@@ -156,7 +156,7 @@ pub fn design(c: &CaseFile) -> Result<(Myocardium, CavityMode), RunError> {
             circumferential: n(m.circumferential),
             longitudinal: n(m.longitudinal),
             transmural: n(m.transmural),
-            apex: fe::mesh::ApexCap::Pole,
+            apex: m.apex.cap(),
         },
         matrix: mat(&g.material)?,
         families,
@@ -341,6 +341,29 @@ fn stabilization_figures(
 /// contact is off) and self-penetration: the number of penetrating
 /// node-facet pairs and the deepest [mm], with a warning on the terminal
 /// when there is any.
+/// The blocked pressure's maximum over the activation ramp
+/// (`dlvp_peak_mmhg`, `dlvp_peak_activation`), and a warning where the final
+/// pressure lies more than 1 % below it: the state is past a limit point.
+fn blocked_peak_figures(
+    r: &fe::myocardium::MyocardiumResult,
+    activation: f64,
+    opts: &RunOptions,
+    figures: &mut Vec<(String, f64)>,
+) {
+    let Some((lambda, peak)) = r.blocked_pressure_peak() else {
+        return;
+    };
+    figures.push(("dlvp_peak_mmhg".into(), peak));
+    figures.push(("dlvp_peak_activation".into(), lambda * activation));
+    if peak > 1.01 * r.dlvp_mmhg && !opts.quiet {
+        eprintln!(
+            "warning: the blocked pressure passed a maximum of {peak:.1} mmHg at activation {:.3}; the final {:.1} mmHg lies on the falling branch, where the wall gives way (cases/README.md, \"The blocked pressure's maximum\")",
+            lambda * activation,
+            r.dlvp_mmhg
+        );
+    }
+}
+
 fn penetration_figures(
     prefix: &str,
     p: &fe::penetration::Penetration,
@@ -438,6 +461,9 @@ pub fn run(
         &mut figures,
     );
     let mut dlvp = r.dlvp_mmhg;
+    if mode == CavityMode::Blocked {
+        blocked_peak_figures(&r, d.activation, opts, &mut figures);
+    }
     let mut newton = r.solution.stats.newton_iterations;
     if mode == CavityMode::NoLoadAndBlocked {
         let blocked = Myocardium {
@@ -451,6 +477,7 @@ pub fn run(
             quasi_static_figures("blocked_", rep, &mut figures);
         }
         let rb = blocked.result;
+        blocked_peak_figures(&rb, d.activation, opts, &mut figures);
         dlvp = rb.dlvp_mmhg;
         newton += rb.solution.stats.newton_iterations;
         figures.push(("blocked_dlvv_pct".into(), rb.dlvv_percent));

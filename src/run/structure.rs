@@ -64,7 +64,7 @@ pub fn build_mesh(c: &CaseFile) -> Result<(Mesh, Option<f64>), RunError> {
                     transmural_divisions: n(m.transmural),
                     helix_endo_rad: helix.0,
                     helix_epi_rad: helix.1,
-                    apex: fe::mesh::ApexCap::Pole,
+                    apex: m.apex.cap(),
                 }
             } else {
                 EllipsoidSpec {
@@ -78,7 +78,7 @@ pub fn build_mesh(c: &CaseFile) -> Result<(Mesh, Option<f64>), RunError> {
                     transmural_divisions: n(m.transmural),
                     helix_endo_rad: helix.0,
                     helix_epi_rad: helix.1,
-                    apex: fe::mesh::ApexCap::Pole,
+                    apex: m.apex.cap(),
                 }
             };
             Ok((spec.build().map_err(fe_err)?, Some(spec.base_z_m)))

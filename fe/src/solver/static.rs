@@ -506,6 +506,12 @@ impl StaticSolver {
                     lambda = target;
                     stats.load_steps += 1;
                     stats.history.push((lambda, iters));
+                    if let Some(c) = model.blocked_cavity() {
+                        let v = crate::cavity::volume(&c.faces, &x, c.z_cap_m);
+                        stats
+                            .cavity_pressure_history_pa
+                            .push((lambda, c.pressure(v)));
+                    }
                     let moved = volume_weighted_motion(&self.dof_volume, &x, &x_saved);
                     match damping {
                         Some(d) => stats.stabilization_dissipation += d.rate * moved,
