@@ -86,6 +86,9 @@ fn main() {
                 rep.contact_pairs,
                 rep.wall_s
             );
+            if let Some((lambda, p)) = r.blocked_pressure_peak() {
+                println!("  blocked pressure peak {p:.2} mmHg at load factor {lambda:.4}");
+            }
             if std::env::var_os("HISTORY").is_some() {
                 for e in &rep.history {
                     println!(

@@ -175,10 +175,10 @@ pub struct MyocardiumResult {
 }
 
 impl MyocardiumResult {
-    /// Blocked mode solved by load steps: the largest cavity pressure over
-    /// the ramp, as (load factor, i.e. the fraction of the design's
-    /// activation, and pressure [mmHg]); `None` without a pressure history
-    /// (no-load, prescribed pressure, or a quasi-static explicit run). A
+    /// Blocked mode: the largest cavity pressure over the ramp, as (load
+    /// factor, i.e. the fraction of the design's activation, and pressure
+    /// [mmHg]), at the static solver's load steps or at the quasi-static
+    /// run's history samples; `None` without a blocked cavity. A
     /// peak above [`MyocardiumResult::dlvp_mmhg`] means the final state is
     /// past a limit point: the wall gave way on the way there.
     pub fn blocked_pressure_peak(&self) -> Option<(f64, f64)> {

@@ -221,12 +221,23 @@ impl BuiltMyocardium {
         };
         let chunk = settings.history_interval;
         let mut history = vec![ex.energy];
+        // the blocked cavity's pressure over the ramp, as the static solver
+        // records it per load step (the peak of a wall that gives way)
+        let cavity = self.model.blocked_cavity();
+        let mut pressures = Vec::new();
+        let mut record_pressure = |ex: &ExplicitDynamics| {
+            if let Some(c) = cavity {
+                let v = crate::cavity::volume(&c.faces, ex.positions(), c.z_cap_m);
+                pressures.push((load(ex.time_s), c.pressure(v)));
+            }
+        };
         let mut ramp_kinetic = 0.0f64;
         let kinetic_fraction =
             |e: &EnergySample| e.kinetic_j / e.internal_j.abs().max(f64::MIN_POSITIVE);
         while ex.time_s < ramp {
             ex.run_steps(chunk, load).map_err(|e| failed(&ex, e))?;
             history.push(ex.energy);
+            record_pressure(&ex);
             if ex.time_s > 0.5 * ramp {
                 ramp_kinetic = ramp_kinetic.max(kinetic_fraction(&ex.energy));
             }
@@ -262,6 +273,7 @@ impl BuiltMyocardium {
             }
             ex.run_steps(chunk, load).map_err(|e| failed(&ex, e))?;
             history.push(ex.energy);
+            record_pressure(&ex);
         }
         let report = QuasiStaticReport {
             steps: ex.steps,
@@ -280,6 +292,7 @@ impl BuiltMyocardium {
         let mut solution = ex.solution();
         solution.stats.contact_active_pairs = ex.contact.active_pairs;
         solution.stats.contact_max_overlap_m = ex.contact.max_overlap_m;
+        solution.stats.cavity_pressure_history_pa = pressures;
         Ok((self.evaluate(solution), report))
     }
 }

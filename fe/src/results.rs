@@ -59,7 +59,8 @@ pub struct SolveStats {
     /// (load factor, Newton iterations) per converged increment.
     pub history: Vec<(f64, usize)>,
     /// (load factor, blocked cavity pressure [Pa]) per converged increment
-    /// of the load ramp; empty without a blocked cavity
+    /// of the load ramp (a quasi-static explicit run: per history sample of
+    /// the ramp and the hold); empty without a blocked cavity
     /// ([`crate::Model::set_blocked_cavity`]). Its maximum above the final
     /// value marks a wall that gave way on the way (a limit point).
     pub cavity_pressure_history_pa: Vec<(f64, f64)>,

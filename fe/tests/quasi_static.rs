@@ -61,6 +61,13 @@ fn quasi_static_blocked_matches_the_static_equilibrium() {
     });
     let rel = (qs.dlvp_mmhg - st.dlvp_mmhg).abs() / st.dlvp_mmhg;
     assert!(rel < 2e-3, "dLVP {} vs {}", qs.dlvp_mmhg, st.dlvp_mmhg);
+    // the pressure recorded over the ramp and hold rises to its end as the
+    // static ramp's does: no overshoot past the run's 1 % warning
+    let (lambda, peak) = qs.blocked_pressure_peak().expect("recorded");
+    let (_, static_peak) = st.blocked_pressure_peak().expect("recorded");
+    println!("quasi-static peak {peak:.3} mmHg at {lambda:.4}; static {static_peak:.3} mmHg");
+    assert!(peak < 1.01 * qs.dlvp_mmhg && peak >= qs.dlvp_mmhg, "{peak}");
+    assert!((static_peak - st.dlvp_mmhg).abs() < 1e-9 * static_peak);
 }
 
 #[test]
