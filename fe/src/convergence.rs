@@ -39,8 +39,15 @@ pub struct LevelResult {
     pub elements: usize,
     /// No-load volume reduction [% of the undeformed cavity].
     pub dlvv_percent: f64,
-    /// Blocked cavity pressure [mmHg].
+    /// Blocked cavity pressure at the level's activation [mmHg].
     pub dlvp_mmhg: f64,
+    /// The blocked cavity pressure's largest value over the activation ramp
+    /// [mmHg] and the fraction of the level's activation where it was
+    /// reached ([`crate::myocardium::MyocardiumResult::blocked_pressure_peak`]);
+    /// equal to `dlvp_mmhg` at fraction 1 when the ramp is not past a
+    /// maximum.
+    pub dlvp_peak_mmhg: f64,
+    pub dlvp_peak_activation: f64,
     /// Sub-apical (first marker plane) rotation, no-load, mean and SD [deg].
     pub rotation_mean_deg: f64,
     pub rotation_sd_deg: f64,
@@ -67,12 +74,21 @@ impl std::fmt::Display for Resolution {
 }
 
 impl std::fmt::Display for LevelResult {
-    /// One line: resolution, elements, dLVV, dLVP, rotation, captured
-    /// volume fraction and wall time.
+    /// One line: resolution, elements, dLVV, dLVP (with its maximum over
+    /// the ramp when the final value is below it), rotation, captured volume
+    /// fraction and wall time.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let peak = if self.dlvp_peak_mmhg > self.dlvp_mmhg * (1.0 + 1e-3) {
+            format!(
+                " (maximum {:.1} mmHg at {:.3} of the activation)",
+                self.dlvp_peak_mmhg, self.dlvp_peak_activation
+            )
+        } else {
+            String::new()
+        };
         write!(
             f,
-            "{} ({} el): dLVV {:.2} %, dLVP {:.1} mmHg, rotation {:.2} +- {:.2} deg, captured {:.3} (sampled {:.3}), {:.0} s",
+            "{} ({} el): dLVV {:.2} %, dLVP {:.1} mmHg{peak}, rotation {:.2} +- {:.2} deg, captured {:.3} (sampled {:.3}), {:.0} s",
             self.resolution,
             self.elements,
             self.dlvv_percent,
@@ -102,6 +118,9 @@ pub fn run_level(
     };
     let (built, free) = at(CavityMode::NoLoad).run(settings)?;
     let (_, blocked) = at(CavityMode::Blocked { bulk_modulus_pa }).run(settings)?;
+    let (dlvp_peak_activation, dlvp_peak_mmhg) = blocked
+        .blocked_pressure_peak()
+        .unwrap_or((1.0, blocked.dlvp_mmhg));
     let captured: f64 = built.embed.captured_volume_m3.iter().sum();
     let sampled: f64 = built.embed.sampled_volume_m3.iter().sum();
     let nominal: f64 = built.embed.nominal_volume_m3.iter().sum();
@@ -115,6 +134,8 @@ pub fn run_level(
         elements: built.model.mesh.elements.len(),
         dlvv_percent: free.dlvv_percent,
         dlvp_mmhg: blocked.dlvp_mmhg,
+        dlvp_peak_mmhg,
+        dlvp_peak_activation,
         rotation_mean_deg: rotation.mean_deg,
         rotation_sd_deg: rotation.sd_deg,
         captured_fraction: captured / nominal,
