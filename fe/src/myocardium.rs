@@ -190,6 +190,50 @@ impl MyocardiumResult {
             .max_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(lambda, p)| (lambda, p / PA_PER_MMHG))
     }
+
+    /// Blocked mode: the vertex of the parabola through the largest
+    /// recorded cavity pressure and its two neighbours (see
+    /// [`parabolic_maximum`]), as (load factor, pressure [mmHg]). It
+    /// estimates where between the samples the maximum lies; its distance
+    /// from [`MyocardiumResult::blocked_pressure_peak`] is the sampling
+    /// error of the latter. `None` without a blocked cavity or where the
+    /// largest sample is the first or the last (no maximum passed).
+    pub fn blocked_pressure_peak_parabola(&self) -> Option<(f64, f64)> {
+        parabolic_maximum(&self.solution.stats.cavity_pressure_history_pa)
+            .map(|(lambda, p)| (lambda, p / PA_PER_MMHG))
+    }
+}
+
+/// The vertex of the parabola through the largest sample $(x_i, y_i)$ of
+/// `samples` (in increasing $x$) and its neighbours $i - 1$, $i + 1$.
+/// With the divided differences $d_l = (y_i - y_{i-1})/(x_i - x_{i-1})$
+/// and $d_r = (y_{i+1} - y_i)/(x_{i+1} - x_i)$, the parabola's curvature
+/// $c = (d_r - d_l)/(x_{i+1} - x_{i-1})$ and its slope at $x_i$,
+/// $s_i = d_l + c\,(x_i - x_{i-1})$, the vertex is
+/// $$ x^* = \tfrac12 (x_{i-1} + x_i) - \frac{d_l}{2c}, \qquad
+///    y^* = y_i + s_i (x^* - x_i) + c\,(x^* - x_i)^2 . $$
+/// `None` where the largest sample is the first or the last, or the three
+/// are not strictly concave.
+pub fn parabolic_maximum(samples: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let i = samples
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.1.total_cmp(&b.1.1))?
+        .0;
+    if i == 0 || i + 1 >= samples.len() {
+        return None;
+    }
+    let ((x0, y0), (x1, y1), (x2, y2)) = (samples[i - 1], samples[i], samples[i + 1]);
+    let d_l = (y1 - y0) / (x1 - x0);
+    let d_r = (y2 - y1) / (x2 - x1);
+    let c = (d_r - d_l) / (x2 - x0);
+    if !(c.is_finite() && c < 0.0) {
+        return None;
+    }
+    let x = 0.5 * (x0 + x1) - d_l / (2.0 * c);
+    let slope_at_x1 = d_l + c * (x1 - x0);
+    let y = y1 + slope_at_x1 * (x - x1) + c * (x - x1) * (x - x1);
+    Some((x, y))
 }
 
 impl Myocardium {
@@ -715,5 +759,29 @@ pub mod presets {
             actuator_volume: ActuatorVolume::Sampled,
             self_contact: Some(SelfContactSpec::default()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parabolic_maximum;
+
+    /// Samples of y = 10 - 40 (x - 0.47)^2 at unequal spacing: the vertex
+    /// is recovered exactly, and only where a maximum lies inside.
+    #[test]
+    fn parabolic_maximum_recovers_a_parabola_from_unequal_samples() {
+        let f = |x: f64| 10.0 - 40.0 * (x - 0.47) * (x - 0.47);
+        let samples: Vec<(f64, f64)> = [0.125, 0.3, 0.5, 0.55, 0.8]
+            .iter()
+            .map(|&x| (x, f(x)))
+            .collect();
+        let (x, y) = parabolic_maximum(&samples).expect("an inner maximum");
+        approx::assert_abs_diff_eq!(x, 0.47, epsilon = 1e-12);
+        approx::assert_abs_diff_eq!(y, 10.0, epsilon = 1e-12);
+        // The largest sample (0.5) lies 0.036 below the vertex's value.
+        assert!(y > f(0.5) + 0.03);
+        let rising: Vec<(f64, f64)> = [0.1, 0.2, 0.3].iter().map(|&x| (x, x)).collect();
+        assert_eq!(parabolic_maximum(&rising), None);
+        assert_eq!(parabolic_maximum(&samples[..1]), None);
     }
 }
