@@ -6,8 +6,10 @@
 //! Usage: myocardium_probe optimized|endo_mid NC NL NT ACTIVATION [STRAIN]
 //! (blocked cavity, K = 2.4 MPa, with PROBE_BLOCKED set; a prescribed cavity
 //! pressure with PROBE_PRESSURE_MMHG; else no load;
-//! PROBE_NO_CONTACT switches the endocardial self-contact off; PROBE_WORST
-//! sets how many of the most compressed elements are listed, 6 by default)
+//! PROBE_NO_CONTACT switches the endocardial self-contact off;
+//! PROBE_MAX_INCREMENT caps the load increment, a fraction of the ramp;
+//! PROBE_WORST sets how many of the most compressed elements are listed, 6
+//! by default)
 use fe::StaticSettings;
 use fe::myocardium::{CavityMode, LvMesh, presets};
 use std::collections::HashMap;
@@ -49,6 +51,10 @@ fn main() {
     }
     let built = design.build().expect("build");
     let mut settings = StaticSettings::default();
+    if let Ok(v) = std::env::var("PROBE_MAX_INCREMENT") {
+        settings.max_increment = v.parse().expect("PROBE_MAX_INCREMENT: a load fraction");
+        settings.initial_increment = settings.initial_increment.min(settings.max_increment);
+    }
     if std::env::var("PROBE_LU").is_ok() {
         settings.linear_solver = fe::solver::linear::LinearSolverKind::Lu;
     }
@@ -66,6 +72,15 @@ fn main() {
         st.load_steps, st.cutbacks, st.newton_iterations, st.total_seconds
     );
     println!("history {:?}", st.history);
+    let pressures: Vec<String> = st
+        .cavity_pressure_history_pa
+        .iter()
+        .map(|(lambda, p)| format!("({:.4}, {:.2})", lambda * act, p / fe::cavity::PA_PER_MMHG))
+        .collect();
+    println!(
+        "cavity pressure (activation, mmHg): {}",
+        pressures.join(" ")
+    );
     if let Some((lambda, p)) = st
         .cavity_pressure_history_pa
         .iter()
