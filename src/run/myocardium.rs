@@ -356,9 +356,17 @@ fn blocked_peak_figures(
     figures.push(("dlvp_peak_mmhg".into(), peak));
     figures.push(("dlvp_peak_activation".into(), lambda * activation));
     if peak > 1.01 * r.dlvp_mmhg && !opts.quiet {
+        // The load steps either side of the largest sample bound where the
+        // maximum lies; their spacing is the figure's resolution.
+        let history = &r.solution.stats.cavity_pressure_history_pa;
+        let i = history.iter().position(|&(l, _)| l == lambda).unwrap_or(0);
+        let below = if i == 0 { 0.0 } else { history[i - 1].0 };
+        let above = history.get(i + 1).map_or(1.0, |h| h.0);
         eprintln!(
-            "warning: the blocked pressure passed a maximum of {peak:.1} mmHg at activation {:.3}; the final {:.1} mmHg lies on the falling branch, where the wall gives way (cases/README.md, \"The blocked pressure's maximum\")",
+            "warning: the blocked pressure passed a maximum of {peak:.1} mmHg at activation {:.3} (the largest load-step sample; the steps either side are at {:.3} and {:.3}); the final {:.1} mmHg lies on the falling branch, where the wall gives way (cases/README.md, \"The blocked pressure's maximum\")",
             lambda * activation,
+            below * activation,
+            above * activation,
             r.dlvp_mmhg
         );
     }
