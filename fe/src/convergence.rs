@@ -144,6 +144,81 @@ pub fn run_level(
     })
 }
 
+/// The blocked pressure's maximum of one level: the largest cavity
+/// pressure over the activation ramp and where it was reached.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeakLevel {
+    pub resolution: Resolution,
+    pub elements: usize,
+    /// Largest blocked cavity pressure over the ramp [mmHg].
+    pub peak_mmhg: f64,
+    /// The activation (0-1, [`Myocardium::activation`]) where it was
+    /// reached: the ramp's load factor times the ramp's target.
+    pub peak_activation: f64,
+    /// The vertex of the parabola through the largest sample and its
+    /// neighbours, as (activation, mmHg)
+    /// ([`crate::myocardium::MyocardiumResult::blocked_pressure_peak_parabola`]):
+    /// its distance from the largest sample estimates the latter's sampling
+    /// error; `None` where the ramp passed no maximum.
+    pub parabola: Option<(f64, f64)>,
+    /// Blocked cavity pressure at the end of the ramp [mmHg].
+    pub final_mmhg: f64,
+    /// Wall time of the set-up and the solve [s].
+    pub wall_seconds: f64,
+}
+
+impl std::fmt::Display for PeakLevel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} ({} el): maximum {:.1} mmHg at {:.3} of the activation",
+            self.resolution, self.elements, self.peak_mmhg, self.peak_activation
+        )?;
+        if let Some((a, p)) = self.parabola {
+            write!(f, " (parabola {p:.1} mmHg at {a:.3})")?;
+        }
+        write!(
+            f,
+            ", {:.1} mmHg at the end, {:.0} s",
+            self.final_mmhg, self.wall_seconds
+        )
+    }
+}
+
+/// Runs `design` blocked (bulk modulus `bulk_modulus_pa`) at `resolution`
+/// and returns its pressure maximum over the ramp to `design.activation`.
+/// A maximum at the end of the ramp means the ramp did not pass one: the
+/// caller should ramp further.
+pub fn run_blocked_peak(
+    design: &Myocardium,
+    resolution: Resolution,
+    bulk_modulus_pa: f64,
+    settings: &StaticSettings,
+) -> Result<PeakLevel, FeError> {
+    let start = std::time::Instant::now();
+    let (built, blocked) = Myocardium {
+        mesh: resolution.mesh,
+        subsamples: resolution.subsamples,
+        cavity: CavityMode::Blocked { bulk_modulus_pa },
+        ..design.clone()
+    }
+    .run(settings)?;
+    let (lambda, peak_mmhg) = blocked
+        .blocked_pressure_peak()
+        .unwrap_or((1.0, blocked.dlvp_mmhg));
+    Ok(PeakLevel {
+        resolution,
+        elements: built.model.mesh.elements.len(),
+        peak_mmhg,
+        peak_activation: lambda * design.activation,
+        parabola: blocked
+            .blocked_pressure_peak_parabola()
+            .map(|(l, p)| (l * design.activation, p)),
+        final_mmhg: blocked.dlvp_mmhg,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
 /// Observed order and extrapolated value of a three-level sequence.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Richardson {

@@ -25,10 +25,24 @@
 //! The `--full` mesh sequence runs at 0.6 of the designs' activation, below
 //! the load at which the finer meshes crease (cases/README.md, "Below the
 //! crease").
+//!
+//! (`--full`) The optimized design's blocked pressure passes a maximum on
+//! its ramp, where the passive apex starts to balloon (cases/README.md,
+//! "The blocked pressure's maximum"): that maximum, not the value on the
+//! falling branch, is its dLVP. A second sequence ramps it blocked to 0.9
+//! of its activation on three meshes and checks that each ramp passed its
+//! maximum, that the maximum's last difference is at most the previous one,
+//! and that the case mesh's maximum lies within [`CASE_MESH_ACCURACY`] of
+//! the finest level's. Each level also reports the parabola through the
+//! largest load-step sample and its neighbours, the estimate of the
+//! sampling error.
 
 use super::{Check, Level, Problem, Tolerance};
 use fe::StaticSettings;
-use fe::convergence::{LevelResult, Resolution, mesh_size, richardson, run_level, subsample_size};
+use fe::convergence::{
+    LevelResult, PeakLevel, Resolution, mesh_size, richardson, run_blocked_peak, run_level,
+    subsample_size,
+};
 use fe::myocardium::LvMesh;
 
 pub fn problems() -> Vec<Problem> {
@@ -76,6 +90,14 @@ struct Plan {
     mesh_activation: f64,
     subsample_mesh: LvMesh,
     subsamples: Vec<usize>,
+    /// Meshes of the optimized design's blocked-maximum sequence, ramped to
+    /// `peak_activation` of its activation (blocked only).
+    peak_meshes: Vec<LvMesh>,
+    peak_activation: f64,
+    /// Largest load increment of those ramps, a fraction of the ramp: the
+    /// maximum is sampled at this spacing (the default stepping takes
+    /// increments up to the whole ramp).
+    peak_max_increment: f64,
 }
 
 fn plan(level: Level) -> Plan {
@@ -87,6 +109,9 @@ fn plan(level: Level) -> Plan {
             mesh_activation: 1.0,
             subsample_mesh: lv(24, 10, 3),
             subsamples: vec![3, 4, 5],
+            peak_meshes: vec![],
+            peak_activation: 0.9,
+            peak_max_increment: 0.05,
         },
         // The mesh sequence runs at 0.6 of the activation: at full activation
         // the 40 x 17 x 5 and finer meshes crease and find no equilibrium
@@ -98,6 +123,15 @@ fn plan(level: Level) -> Plan {
             mesh_activation: 0.6,
             subsample_mesh: CASE_MESH,
             subsamples: vec![2, 3, 4, 5],
+            // The blocked maximum's sequence, ramped to 0.9 of the activation
+            // in increments of at most 0.05 of the ramp (the maximum lies at
+            // 0.63-0.77 of the activation on these meshes; cases/README.md,
+            // "The maximum's mesh sequence"). Measured with the probe, one
+            // thread: 9.6 s, 72 s and, for 64 x 27 x 8, 23.6 min at 5.8 GB
+            // resident; 72 x 30 x 9 is the longest level of this study.
+            peak_meshes: vec![CASE_MESH, lv(48, 20, 6), lv(72, 30, 9)],
+            peak_activation: 0.9,
+            peak_max_increment: 0.05,
         },
     }
 }
@@ -186,6 +220,76 @@ fn sequence_checks(design: &str, what: &str, rows: &[LevelResult], h: &[f64]) ->
     checks
 }
 
+/// Checks of the optimized design's blocked-maximum sequence: each level's
+/// ramp passed its maximum (else the level measured no maximum), the last
+/// difference is at most the previous one, and the case mesh lies within
+/// [`CASE_MESH_ACCURACY`] of the finest level.
+fn peak_checks(rows: &[PeakLevel], ramp_to: f64) -> Vec<Check> {
+    let listing = rows
+        .iter()
+        .map(PeakLevel::to_string)
+        .collect::<Vec<_>>()
+        .join("; ");
+    let mut checks = Vec::new();
+    for r in rows {
+        let m = mesh_name(&r.resolution.mesh);
+        checks.push(
+            Check::new(
+                format!("optimized_peak_{m}_passed_by_the_ramp"),
+                "1",
+                r.peak_activation,
+                ramp_to,
+                Tolerance::AtMost {
+                    max: ramp_to * (1.0 - 1e-3),
+                },
+            )
+            .with_note(format!(
+                "activation of the blocked maximum ({:.1} mmHg) below the ramp's end {ramp_to}: the ramp passed it (final {:.1} mmHg)",
+                r.peak_mmhg, r.final_mmhg
+            )),
+        );
+    }
+    let n = rows.len();
+    if n >= 3 {
+        let v: Vec<f64> = rows.iter().map(|r| r.peak_mmhg).collect();
+        let (d_prev, d_last) = ((v[n - 2] - v[n - 3]).abs(), (v[n - 1] - v[n - 2]).abs());
+        checks.push(
+            Check::new(
+                "optimized_mesh_dlvp_maximum_last_difference_mmHg",
+                "mmHg",
+                d_last,
+                0.0,
+                Tolerance::AtMost { max: d_prev },
+            )
+            .with_note(format!(
+                "|f_n - f_(n-1)| <= |f_(n-1) - f_(n-2)| for the blocked maximum over the finest three levels; levels: {listing}"
+            )),
+        );
+    }
+    if let (Some(case_level), Some(finest)) = (
+        rows.iter().find(|r| r.resolution.mesh == CASE_MESH),
+        rows.last().filter(|r| r.resolution.mesh != CASE_MESH),
+    ) {
+        checks.push(
+            Check::new(
+                "optimized_case_mesh_dlvp_maximum_mmHg",
+                "mmHg",
+                case_level.peak_mmhg,
+                finest.peak_mmhg,
+                Tolerance::Relative {
+                    rel: CASE_MESH_ACCURACY,
+                },
+            )
+            .with_note(format!(
+                "case mesh {} vs the finest level {}: the blocked pressure's maximum over a ramp to {ramp_to} of the activation",
+                mesh_name(&CASE_MESH),
+                mesh_name(&finest.resolution.mesh)
+            )),
+        );
+    }
+    checks
+}
+
 fn myocardium_convergence(level: Level) -> anyhow::Result<Vec<Check>> {
     let p = plan(level);
     let settings = StaticSettings::default();
@@ -250,6 +354,91 @@ fn myocardium_convergence(level: Level) -> anyhow::Result<Vec<Check>> {
                 );
             }
         }
+        if name == "optimized" && !p.peak_meshes.is_empty() {
+            let peak_design = fe::myocardium::Myocardium {
+                activation: design.activation * p.peak_activation,
+                ..design.clone()
+            };
+            let peak_settings = StaticSettings {
+                max_increment: p.peak_max_increment,
+                initial_increment: settings.initial_increment.min(p.peak_max_increment),
+                ..settings
+            };
+            let rows: Vec<PeakLevel> = p
+                .peak_meshes
+                .iter()
+                .map(|&mesh| {
+                    let res = Resolution {
+                        mesh,
+                        subsamples: CASE_SUBSAMPLES,
+                    };
+                    run_blocked_peak(&peak_design, res, k, &peak_settings).map_err(|e| {
+                        anyhow::anyhow!(
+                            "{name} {} blocked to {} of the activation: {e}",
+                            mesh_name(&mesh),
+                            p.peak_activation
+                        )
+                    })
+                })
+                .collect::<anyhow::Result<_>>()?;
+            checks.extend(peak_checks(&rows, peak_design.activation));
+        }
     }
     Ok(checks)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn level(mesh: LvMesh, peak_mmhg: f64, peak_activation: f64) -> PeakLevel {
+        PeakLevel {
+            resolution: Resolution {
+                mesh,
+                subsamples: CASE_SUBSAMPLES,
+            },
+            elements: 0,
+            peak_mmhg,
+            peak_activation,
+            parabola: None,
+            final_mmhg: peak_mmhg - 50.0,
+            wall_seconds: 0.0,
+        }
+    }
+
+    fn check<'a>(checks: &'a [Check], quantity: &str) -> &'a Check {
+        checks
+            .iter()
+            .find(|c| c.quantity == quantity)
+            .unwrap_or_else(|| panic!("no check {quantity}"))
+    }
+
+    /// The peak checks pass a sequence whose maximum converges inside the
+    /// ramp, and fail a level whose largest pressure is the ramp's end (no
+    /// maximum passed), a last difference that grows, and a case mesh
+    /// further than [`CASE_MESH_ACCURACY`] from the finest level.
+    #[test]
+    fn peak_checks_tell_a_passed_maximum_and_a_converging_sequence() {
+        let ramp_to = 0.9;
+        let good = [
+            level(CASE_MESH, 280.0, 0.62),
+            level(lv(48, 20, 6), 270.0, 0.70),
+            level(lv(72, 30, 9), 266.0, 0.75),
+        ];
+        let checks = peak_checks(&good, ramp_to);
+        assert_eq!(checks.len(), 5);
+        assert!(checks.iter().all(Check::passed), "{checks:?}");
+
+        let bad = [
+            level(CASE_MESH, 280.0, 0.62),
+            level(lv(48, 20, 6), 270.0, 0.70),
+            level(lv(72, 30, 9), 240.0, ramp_to),
+        ];
+        let checks = peak_checks(&bad, ramp_to);
+        assert!(!check(&checks, "optimized_peak_72x30x9_passed_by_the_ramp").passed());
+        assert!(check(&checks, "optimized_peak_48x20x6_passed_by_the_ramp").passed());
+        assert!(!check(&checks, "optimized_mesh_dlvp_maximum_last_difference_mmHg").passed());
+        // 280 against 240: 16.7 % > 10 %.
+        assert!(!check(&checks, "optimized_case_mesh_dlvp_maximum_mmHg").passed());
+    }
 }
