@@ -159,7 +159,8 @@ pub struct PeakLevel {
     /// neighbours, as (activation, mmHg)
     /// ([`crate::myocardium::MyocardiumResult::blocked_pressure_peak_parabola`]):
     /// its distance from the largest sample estimates the latter's sampling
-    /// error; `None` where the ramp passed no maximum.
+    /// error; `None` where the ramp passed no maximum or the spacing around
+    /// it is too uneven ([`crate::myocardium::parabolic_maximum`]).
     pub parabola: Option<(f64, f64)>,
     /// Blocked cavity pressure at the end of the ramp [mmHg].
     pub final_mmhg: f64,

@@ -204,6 +204,10 @@ impl MyocardiumResult {
     }
 }
 
+/// Largest ratio of the two sample spacings around a maximum for which
+/// [`parabolic_maximum`] fits a parabola.
+pub const PARABOLA_SPACING_RATIO: f64 = 2.0;
+
 /// The vertex of the parabola through the largest sample $(x_i, y_i)$ of
 /// `samples` (in increasing $x$) and its neighbours $i - 1$, $i + 1$.
 /// With the divided differences $d_l = (y_i - y_{i-1})/(x_i - x_{i-1})$
@@ -212,9 +216,15 @@ impl MyocardiumResult {
 /// $s_i = d_l + c\,(x_i - x_{i-1})$, the vertex is
 /// $$ x^* = \tfrac12 (x_{i-1} + x_i) - \frac{d_l}{2c}, \qquad
 ///    y^* = y_i + s_i (x^* - x_i) + c\,(x^* - x_i)^2 . $$
-/// `None` where the largest sample is the first or the last, or the three
-/// are not strictly concave.
+/// `None` where the largest sample is the first or the last, where the
+/// three are not strictly concave, or where the two spacings differ by more
+/// than a factor of [`PARABOLA_SPACING_RATIO`]: a load-controlled solver
+/// cuts its increments at a limit point, where the curve has a kink that
+/// no parabola follows (seed 1's optimized design on 72 x 30 x 9: spacings
+/// 0.034 and 0.0002 of the activation put a vertex 21 mmHg above every
+/// sample).
 pub fn parabolic_maximum(samples: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let uneven = |a: f64, b: f64| a > PARABOLA_SPACING_RATIO * b || b > PARABOLA_SPACING_RATIO * a;
     let i = samples
         .iter()
         .enumerate()
@@ -224,6 +234,9 @@ pub fn parabolic_maximum(samples: &[(f64, f64)]) -> Option<(f64, f64)> {
         return None;
     }
     let ((x0, y0), (x1, y1), (x2, y2)) = (samples[i - 1], samples[i], samples[i + 1]);
+    if uneven(x1 - x0, x2 - x1) {
+        return None;
+    }
     let d_l = (y1 - y0) / (x1 - x0);
     let d_r = (y2 - y1) / (x2 - x1);
     let c = (d_r - d_l) / (x2 - x0);
@@ -771,7 +784,7 @@ mod tests {
     #[test]
     fn parabolic_maximum_recovers_a_parabola_from_unequal_samples() {
         let f = |x: f64| 10.0 - 40.0 * (x - 0.47) * (x - 0.47);
-        let samples: Vec<(f64, f64)> = [0.125, 0.3, 0.5, 0.55, 0.8]
+        let samples: Vec<(f64, f64)> = [0.125, 0.35, 0.5, 0.6, 0.8]
             .iter()
             .map(|&x| (x, f(x)))
             .collect();
@@ -783,5 +796,9 @@ mod tests {
         let rising: Vec<(f64, f64)> = [0.1, 0.2, 0.3].iter().map(|&x| (x, x)).collect();
         assert_eq!(parabolic_maximum(&rising), None);
         assert_eq!(parabolic_maximum(&samples[..1]), None);
+        // Spacings 0.1 and 0.02 around the largest sample: too uneven.
+        let kinked: Vec<(f64, f64)> = [0.3, 0.4, 0.42, 0.6].iter().map(|&x| (x, f(x))).collect();
+        assert_eq!(parabolic_maximum(&kinked), None);
+        assert!(parabolic_maximum(&[(0.3, f(0.3)), (0.45, f(0.45)), (0.55, f(0.55))]).is_some());
     }
 }
