@@ -254,6 +254,23 @@ fn fluid_only_case_refuses_solid_sections() {
 }
 
 #[test]
+fn max_load_increment_out_of_range_is_named() {
+    let text = include_str!("../cases/dogbone_pull.toml");
+    for bad in ["0", "1.5"] {
+        let text = edit(
+            text,
+            "load_steps = 4",
+            Some(&format!("load_steps = 4\nmax_load_increment = {bad}")),
+        );
+        let e = errors(&text);
+        let err = &e.errors[0];
+        assert_eq!(err.key, "solver.max_load_increment", "{e}");
+        assert_eq!(err.value, bad);
+        assert!(err.problem.contains("[0.0001, 1]"), "{e}");
+    }
+}
+
+#[test]
 fn stabilization_fraction_out_of_range_is_named() {
     let text = include_str!("../cases/dogbone_pull.toml");
     let text = edit(

@@ -7,6 +7,15 @@ use std::process::Command;
 /// `systole --json run` on the shipped case `name` with its mesh set to the
 /// CI mesh (24 x 10 x 3), in `dir`; the printed figures.
 fn run_on_ci_mesh(dir: &std::path::Path, name: &str) -> serde_json::Value {
+    run_on_ci_mesh_with(dir, name, |t| t)
+}
+
+/// As [`run_on_ci_mesh`], with the case text edited by `edit` first.
+fn run_on_ci_mesh_with(
+    dir: &std::path::Path,
+    name: &str,
+    edit: impl Fn(String) -> String,
+) -> serde_json::Value {
     let text = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("cases")
@@ -18,6 +27,7 @@ fn run_on_ci_mesh(dir: &std::path::Path, name: &str) -> serde_json::Value {
         "circumferential = 24\nlongitudinal = 10\ntransmural = 3",
     );
     assert!(text.contains("circumferential = 24"));
+    let text = edit(text);
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_systole"))
@@ -98,4 +108,37 @@ fn explicit_lv_case_ends_at_the_static_equilibrium() {
     }
     assert!(ex["explicit_ramp_kinetic_fraction"].as_f64().unwrap() < 0.01);
     assert!(ex.get("newton_iterations").is_none());
+}
+
+/// `solver.max_load_increment` caps the static solver's increments, so the
+/// blocked pressure's maximum is sampled at that spacing: seed 1's
+/// optimized design on the CI mesh has its maximum between the load steps
+/// at 0.25 and 0.75 of the activation with the default stepping, and
+/// between steps at most 2 x 0.05 apart with the cap. Both find the same
+/// pressure at the sample 0.5 (the load path is path-independent up to the
+/// maximum: 314.67 mmHg, fe's `tests/myocardium_core.rs`), which the
+/// capped run's maximum cannot fall below.
+#[test]
+fn max_load_increment_samples_the_blocked_maximum_finely() {
+    let tmp = tempfile::tempdir().unwrap();
+    let default = run_on_ci_mesh(tmp.path(), "seed1_optimized.toml");
+    let capped = run_on_ci_mesh_with(tmp.path(), "seed1_optimized.toml", |t| {
+        assert!(!t.contains("[solver]"));
+        t + "\n[solver]\nkind = \"static\"\nmax_load_increment = 0.05\n"
+    });
+    let width = |v: &serde_json::Value| {
+        v["dlvp_peak_step_above_activation"].as_f64().unwrap()
+            - v["dlvp_peak_step_below_activation"].as_f64().unwrap()
+    };
+    let (w_default, w_capped) = (width(&default), width(&capped));
+    println!("peak bracket widths: default {w_default}, capped {w_capped}");
+    assert!(w_default > 0.2, "{w_default}");
+    assert!(w_capped <= 0.1 + 1e-9, "{w_capped}");
+    let peak = |v: &serde_json::Value| v["dlvp_peak_mmhg"].as_f64().unwrap();
+    assert!(
+        peak(&capped) >= peak(&default) - 1e-6,
+        "{} {}",
+        peak(&capped),
+        peak(&default)
+    );
 }

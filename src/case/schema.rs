@@ -407,6 +407,10 @@ pub struct StructuralSolver {
     /// Static: initial number of load steps (cut back adaptively).
     #[serde(default = "default_load_steps")]
     pub load_steps: i64,
+    /// Static: the largest load increment, a fraction of the load (default
+    /// 1: converged increments grow freely). A cap samples the load path,
+    /// and a blocked pressure's maximum on it, at that spacing.
+    pub max_load_increment: Option<f64>,
     #[serde(default = "default_newton_iterations")]
     pub max_newton_iterations: i64,
     /// Static: relative residual tolerance.

@@ -1042,6 +1042,16 @@ fn solver(s: &StructuralSolver, ck: &mut Checker) {
         100_000,
         "initial load increments",
     );
+    if let Some(m) = s.max_load_increment {
+        ck.range(
+            "solver.max_load_increment",
+            m,
+            1e-4,
+            1.0,
+            "",
+            "largest load increment, a fraction of the load (at least the solver's smallest increment, 1e-4)",
+        );
+    }
     ck.count(
         "solver.max_newton_iterations",
         s.max_newton_iterations,

@@ -342,7 +342,11 @@ fn stabilization_figures(
 /// node-facet pairs and the deepest [mm], with a warning on the terminal
 /// when there is any.
 /// The blocked pressure's maximum over the activation ramp
-/// (`dlvp_peak_mmhg`, `dlvp_peak_activation`), and a warning where the final
+/// (`dlvp_peak_mmhg`, `dlvp_peak_activation`, and the activations of the
+/// load steps either side, `dlvp_peak_step_below_activation` and
+/// `dlvp_peak_step_above_activation`; where those are evenly spaced, the
+/// vertex of the parabola through the three, `dlvp_peak_parabola_mmhg` and
+/// `dlvp_peak_parabola_activation`), and a warning where the final
 /// pressure lies more than 1 % below it: the state is past a limit point.
 fn blocked_peak_figures(
     r: &fe::myocardium::MyocardiumResult,
@@ -353,20 +357,25 @@ fn blocked_peak_figures(
     let Some((lambda, peak)) = r.blocked_pressure_peak() else {
         return;
     };
+    // The load steps either side of the largest sample bound where the
+    // maximum lies; their spacing is the figure's resolution
+    // (`solver.max_load_increment` refines it).
+    let history = &r.solution.stats.cavity_pressure_history_pa;
+    let i = history.iter().position(|&(l, _)| l == lambda).unwrap_or(0);
+    let below = if i == 0 { 0.0 } else { history[i - 1].0 } * activation;
+    let above = history.get(i + 1).map_or(1.0, |h| h.0) * activation;
     figures.push(("dlvp_peak_mmhg".into(), peak));
     figures.push(("dlvp_peak_activation".into(), lambda * activation));
+    figures.push(("dlvp_peak_step_below_activation".into(), below));
+    figures.push(("dlvp_peak_step_above_activation".into(), above));
+    if let Some((l, p)) = r.blocked_pressure_peak_parabola() {
+        figures.push(("dlvp_peak_parabola_mmhg".into(), p));
+        figures.push(("dlvp_peak_parabola_activation".into(), l * activation));
+    }
     if peak > 1.01 * r.dlvp_mmhg && !opts.quiet {
-        // The load steps either side of the largest sample bound where the
-        // maximum lies; their spacing is the figure's resolution.
-        let history = &r.solution.stats.cavity_pressure_history_pa;
-        let i = history.iter().position(|&(l, _)| l == lambda).unwrap_or(0);
-        let below = if i == 0 { 0.0 } else { history[i - 1].0 };
-        let above = history.get(i + 1).map_or(1.0, |h| h.0);
         eprintln!(
-            "warning: the blocked pressure passed a maximum of {peak:.1} mmHg at activation {:.3} (the largest load-step sample; the steps either side are at {:.3} and {:.3}); the final {:.1} mmHg lies on the falling branch, where the wall gives way (cases/README.md, \"The blocked pressure's maximum\")",
+            "warning: the blocked pressure passed a maximum of {peak:.1} mmHg at activation {:.3} (the largest load-step sample; the steps either side are at {below:.3} and {above:.3}, solver.max_load_increment samples it finer); the final {:.1} mmHg lies on the falling branch, where the wall gives way (cases/README.md, \"The blocked pressure's maximum\")",
             lambda * activation,
-            below * activation,
-            above * activation,
             r.dlvp_mmhg
         );
     }

@@ -320,7 +320,8 @@ pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, RunError> {
     }
     let mut settings = fe::StaticSettings::default();
     if let Some(s) = &c.solver {
-        settings.initial_increment = 1.0 / s.load_steps as f64;
+        settings.max_increment = s.max_load_increment.unwrap_or(1.0);
+        settings.initial_increment = (1.0 / s.load_steps as f64).min(settings.max_increment);
         settings.max_newton_iterations = s.max_newton_iterations as usize;
         settings.residual_tolerance = s.residual_tolerance;
         settings.stabilization =
