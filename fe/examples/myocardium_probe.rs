@@ -81,11 +81,8 @@ fn main() {
         "cavity pressure (activation, mmHg): {}",
         pressures.join(" ")
     );
-    if let Some((lambda, p)) = st
-        .cavity_pressure_history_pa
-        .iter()
-        .copied()
-        .max_by(|a, b| a.1.total_cmp(&b.1))
+    if let Some((lambda, p)) = fe::myocardium::largest_sample(&st.cavity_pressure_history_pa)
+        .map(|i| st.cavity_pressure_history_pa[i])
     {
         println!(
             "blocked pressure peak {:.2} mmHg at activation {:.4}",

@@ -61,6 +61,18 @@ pub struct LevelResult {
     pub wall_seconds: f64,
 }
 
+impl Resolution {
+    /// `design` on this mesh and sub-point count, with `cavity`.
+    pub fn of(&self, design: &Myocardium, cavity: CavityMode) -> Myocardium {
+        Myocardium {
+            mesh: self.mesh,
+            subsamples: self.subsamples,
+            cavity,
+            ..design.clone()
+        }
+    }
+}
+
 impl std::fmt::Display for Resolution {
     /// `NCxNLxNT m=M`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -110,14 +122,10 @@ pub fn run_level(
     settings: &StaticSettings,
 ) -> Result<LevelResult, FeError> {
     let start = std::time::Instant::now();
-    let at = |cavity| Myocardium {
-        mesh: resolution.mesh,
-        subsamples: resolution.subsamples,
-        cavity,
-        ..design.clone()
-    };
-    let (built, free) = at(CavityMode::NoLoad).run(settings)?;
-    let (_, blocked) = at(CavityMode::Blocked { bulk_modulus_pa }).run(settings)?;
+    let (built, free) = resolution.of(design, CavityMode::NoLoad).run(settings)?;
+    let (_, blocked) = resolution
+        .of(design, CavityMode::Blocked { bulk_modulus_pa })
+        .run(settings)?;
     let (dlvp_peak_activation, dlvp_peak_mmhg) = blocked
         .blocked_pressure_peak()
         .unwrap_or((1.0, blocked.dlvp_mmhg));
@@ -197,13 +205,9 @@ pub fn run_blocked_peak(
     settings: &StaticSettings,
 ) -> Result<PeakLevel, FeError> {
     let start = std::time::Instant::now();
-    let (built, blocked) = Myocardium {
-        mesh: resolution.mesh,
-        subsamples: resolution.subsamples,
-        cavity: CavityMode::Blocked { bulk_modulus_pa },
-        ..design.clone()
-    }
-    .run(settings)?;
+    let (built, blocked) = resolution
+        .of(design, CavityMode::Blocked { bulk_modulus_pa })
+        .run(settings)?;
     let (lambda, peak_mmhg) = blocked
         .blocked_pressure_peak()
         .unwrap_or((1.0, blocked.dlvp_mmhg));

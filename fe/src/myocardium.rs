@@ -182,13 +182,28 @@ impl MyocardiumResult {
     /// peak above [`MyocardiumResult::dlvp_mmhg`] means the final state is
     /// past a limit point: the wall gave way on the way there.
     pub fn blocked_pressure_peak(&self) -> Option<(f64, f64)> {
-        self.solution
-            .stats
-            .cavity_pressure_history_pa
-            .iter()
-            .copied()
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(lambda, p)| (lambda, p / PA_PER_MMHG))
+        let history = self.pressure_history();
+        largest_sample(history).map(|i| (history[i].0, history[i].1 / PA_PER_MMHG))
+    }
+
+    /// Blocked mode: [`MyocardiumResult::blocked_pressure_peak`] where it
+    /// lies more than [`PAST_MAXIMUM_MARGIN`] above the final pressure, the
+    /// state being past a limit point; `None` otherwise.
+    pub fn blocked_pressure_passed_maximum(&self) -> Option<(f64, f64)> {
+        self.blocked_pressure_peak()
+            .filter(|&(_, peak)| peak > (1.0 + PAST_MAXIMUM_MARGIN) * self.dlvp_mmhg)
+    }
+
+    /// Blocked mode: the load factors of the recorded samples either side
+    /// of the largest pressure (0 before the first, 1 after the last), the
+    /// interval that holds the maximum; their spacing is the resolution of
+    /// [`MyocardiumResult::blocked_pressure_peak`].
+    pub fn blocked_pressure_peak_bracket(&self) -> Option<(f64, f64)> {
+        let history = self.pressure_history();
+        largest_sample(history).map(|i| {
+            let below = if i == 0 { 0.0 } else { history[i - 1].0 };
+            (below, history.get(i + 1).map_or(1.0, |h| h.0))
+        })
     }
 
     /// Blocked mode: the vertex of the parabola through the largest
@@ -199,9 +214,25 @@ impl MyocardiumResult {
     /// error of the latter. `None` without a blocked cavity or where the
     /// largest sample is the first or the last (no maximum passed).
     pub fn blocked_pressure_peak_parabola(&self) -> Option<(f64, f64)> {
-        parabolic_maximum(&self.solution.stats.cavity_pressure_history_pa)
-            .map(|(lambda, p)| (lambda, p / PA_PER_MMHG))
+        parabolic_maximum(self.pressure_history()).map(|(lambda, p)| (lambda, p / PA_PER_MMHG))
     }
+
+    fn pressure_history(&self) -> &[(f64, f64)] {
+        &self.solution.stats.cavity_pressure_history_pa
+    }
+}
+
+/// Relative margin by which a blocked pressure's maximum must exceed the
+/// final pressure for the run to report the state as past the maximum.
+pub const PAST_MAXIMUM_MARGIN: f64 = 0.01;
+
+/// Index of the sample $(x, y)$ with the largest $y$; `None` when empty.
+pub fn largest_sample(samples: &[(f64, f64)]) -> Option<usize> {
+    samples
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.1.total_cmp(&b.1.1))
+        .map(|(i, _)| i)
 }
 
 /// Largest ratio of the two sample spacings around a maximum for which
@@ -225,11 +256,7 @@ pub const PARABOLA_SPACING_RATIO: f64 = 2.0;
 /// sample).
 pub fn parabolic_maximum(samples: &[(f64, f64)]) -> Option<(f64, f64)> {
     let uneven = |a: f64, b: f64| a > PARABOLA_SPACING_RATIO * b || b > PARABOLA_SPACING_RATIO * a;
-    let i = samples
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.1.total_cmp(&b.1.1))?
-        .0;
+    let i = largest_sample(samples)?;
     if i == 0 || i + 1 >= samples.len() {
         return None;
     }

@@ -196,11 +196,11 @@ fn optimized_design() -> anyhow::Result<Vec<Figure>> {
                     }
                     _ => {
                         let f = Figure::new("optimized_dlvp_mmhg", r.dlvp_mmhg, "mmHg");
-                        match r.blocked_pressure_peak() {
-                            Some((lambda, peak)) if peak > 1.01 * r.dlvp_mmhg => f.with_note(format!(
+                        match r.blocked_pressure_passed_maximum() {
+                            Some((lambda, peak)) => f.with_note(format!(
                                 "past the blocked pressure's maximum, {peak:.1} mmHg at activation {lambda:.3}"
                             )),
-                            _ => f,
+                            None => f,
                         }
                     }
                 };

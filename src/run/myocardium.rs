@@ -337,10 +337,6 @@ fn stabilization_figures(
     figures.push((format!("{prefix}stabilization_dissipation_pct"), pct));
 }
 
-/// The endocardium's self-contact (nodes in contact at the end, 0 when the
-/// contact is off) and self-penetration: the number of penetrating
-/// node-facet pairs and the deepest [mm], with a warning on the terminal
-/// when there is any.
 /// The blocked pressure's maximum over the activation ramp
 /// (`dlvp_peak_mmhg`, `dlvp_peak_activation`, and the activations of the
 /// load steps either side, `dlvp_peak_step_below_activation` and
@@ -360,10 +356,9 @@ fn blocked_peak_figures(
     // The load steps either side of the largest sample bound where the
     // maximum lies; their spacing is the figure's resolution
     // (`solver.max_load_increment` refines it).
-    let history = &r.solution.stats.cavity_pressure_history_pa;
-    let i = history.iter().position(|&(l, _)| l == lambda).unwrap_or(0);
-    let below = if i == 0 { 0.0 } else { history[i - 1].0 } * activation;
-    let above = history.get(i + 1).map_or(1.0, |h| h.0) * activation;
+    let (below, above) = r
+        .blocked_pressure_peak_bracket()
+        .map_or((0.0, activation), |(b, a)| (b * activation, a * activation));
     figures.push(("dlvp_peak_mmhg".into(), peak));
     figures.push(("dlvp_peak_activation".into(), lambda * activation));
     figures.push(("dlvp_peak_step_below_activation".into(), below));
@@ -372,7 +367,7 @@ fn blocked_peak_figures(
         figures.push(("dlvp_peak_parabola_mmhg".into(), p));
         figures.push(("dlvp_peak_parabola_activation".into(), l * activation));
     }
-    if peak > 1.01 * r.dlvp_mmhg && !opts.quiet {
+    if r.blocked_pressure_passed_maximum().is_some() && !opts.quiet {
         eprintln!(
             "warning: the blocked pressure passed a maximum of {peak:.1} mmHg at activation {:.3} (the largest load-step sample; the steps either side are at {below:.3} and {above:.3}, solver.max_load_increment samples it finer); the final {:.1} mmHg lies on the falling branch, where the wall gives way (cases/README.md, \"The blocked pressure's maximum\")",
             lambda * activation,
@@ -381,6 +376,10 @@ fn blocked_peak_figures(
     }
 }
 
+/// The endocardium's self-contact (nodes in contact at the end, 0 when the
+/// contact is off) and self-penetration: the number of penetrating
+/// node-facet pairs and the deepest [mm], with a warning on the terminal
+/// when there is any.
 fn penetration_figures(
     prefix: &str,
     p: &fe::penetration::Penetration,
