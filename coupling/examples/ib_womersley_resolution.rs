@@ -1,5 +1,5 @@
 //! Resolution study of the `ib-womersley` problem: TAWSS over the fourth
-//! period of an oscillating pipe flow (alpha = 4) with an immersed wall,
+//! period of an oscillating pipe flow (alpha = 4, or SYSTOLE_ALPHA) with an immersed wall,
 //! at several radii in lattice spacings.
 //!
 //! `cargo run --release -p coupling --example ib_womersley_resolution -- 8 12 16 24`
@@ -25,6 +25,16 @@ fn main() {
         let v: Vec<f64> = s.split(',').map(|x| x.parse().expect("probe")).collect();
         (v[0], v[1])
     });
+    // SYSTOLE_WSS_MODEL=boundary_layer: the wall-layer model
+    // (coupling::wall_layer) instead of the two-probe extrapolation
+    let wss_model = match std::env::var("SYSTOLE_WSS_MODEL").as_deref() {
+        Ok("boundary_layer") => coupling::wss::WssModel::BoundaryLayer,
+        _ => coupling::wss::WssModel::Extrapolated,
+    };
+    // SYSTOLE_ALPHA: the Womersley number (default 4)
+    let alpha: f64 = std::env::var("SYSTOLE_ALPHA")
+        .ok()
+        .map_or(4.0, |s| s.parse().expect("alpha"));
     let radii: Vec<f64> = std::env::args()
         .skip(1)
         .map(|a| a.parse().expect("radius in lattice spacings"))
@@ -36,7 +46,8 @@ fn main() {
             retraction_cells: retraction,
             kernel,
             probes_cells: probes,
-            womersley_alpha: (!steady).then_some(4.0),
+            womersley_alpha: (!steady).then_some(alpha),
+            wss_model,
             ..PipeSetup::womersley_quick()
         })
         .expect("run");

@@ -7,7 +7,8 @@
 //! - [`surface`]: triangulated-surface geometry;
 //! - [`valve`], [`aortic`]: the outlet: valve and aortic pressure;
 //! - [`particles`]: tracers and the low-velocity fraction;
-//! - [`wss`]: wall shear stress, TAWSS and OSI;
+//! - [`wss`]: wall shear stress, TAWSS and OSI; [`wall_layer`]: the
+//!   unresolved laminar boundary layer as a wall model for it;
 //! - [`accel`]: Aitken and IQN-ILS acceleration of the interface iteration;
 //! - [`fsi`]: the strongly coupled partitioned step over solver traits;
 //! - [`problems`]: verification problems (`ib-poiseuille`, `moving-wall-mass`);
@@ -28,6 +29,7 @@ pub mod surface;
 pub mod systole;
 pub mod units;
 pub mod valve;
+pub mod wall_layer;
 pub mod wss;
 
 pub use error::CouplingError;

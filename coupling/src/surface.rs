@@ -141,6 +141,114 @@ pub fn offset_along_normals(
     );
 }
 
+/// Each vertex's neighbours over the triangles' edges, in compressed rows.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct VertexNeighbours {
+    offsets: Vec<usize>,
+    indices: Vec<usize>,
+}
+
+impl VertexNeighbours {
+    pub fn of(vertices: usize, triangles: &[[usize; 3]]) -> Self {
+        let mut lists = vec![Vec::new(); vertices];
+        for t in triangles {
+            for e in 0..3 {
+                let (a, b) = (t[e], t[(e + 1) % 3]);
+                lists[a].push(b);
+                lists[b].push(a);
+            }
+        }
+        let mut offsets = Vec::with_capacity(vertices + 1);
+        let mut indices = Vec::new();
+        offsets.push(0);
+        for mut l in lists {
+            l.sort_unstable();
+            l.dedup();
+            indices.extend(l);
+            offsets.push(indices.len());
+        }
+        VertexNeighbours { offsets, indices }
+    }
+
+    pub fn of_vertex(&self, v: usize) -> &[usize] {
+        &self.indices[self.offsets[v]..self.offsets[v + 1]]
+    }
+}
+
+/// Principal curvatures [1/m] at each vertex, of the shape operator
+/// $S = -\nabla_s\hat{\mathbf n}$ of the unit normals `normals`:
+/// positive where the surface is concave on the side the normals point to
+/// (the inside of a pipe of radius $R$ with inward normals: $1/R$ and 0).
+/// $S$ is the symmetric $2\times2$ map of the tangent plane fitted by
+/// least squares to the one-ring, $\hat{\mathbf n}_j - \hat{\mathbf n}_i
+/// \approx -S\,(\mathbf x_j - \mathbf x_i)$ (tangential parts); the
+/// curvatures are its eigenvalues, larger first. A vertex whose
+/// neighbours do not span the plane gets zeros.
+pub fn principal_curvatures(
+    vertices: &[[f64; 3]],
+    normals: &[[f64; 3]],
+    neighbours: &VertexNeighbours,
+    out: &mut [[f64; 2]],
+) {
+    for (i, o) in out.iter_mut().enumerate().take(vertices.len()) {
+        let n = normals[i];
+        // a tangent basis e1, e2 from the axis least aligned with n
+        let axis = if n[0].abs() <= n[1].abs() && n[0].abs() <= n[2].abs() {
+            [1.0, 0.0, 0.0]
+        } else if n[1].abs() <= n[2].abs() {
+            [0.0, 1.0, 0.0]
+        } else {
+            [0.0, 0.0, 1.0]
+        };
+        let e1 = cross(n, axis);
+        let l1 = norm(e1);
+        let e1 = e1.map(|x| x / l1);
+        let e2 = cross(n, e1);
+        // normal equations of rows [a b 0] s = p and [0 a b] s = q,
+        // s = (s11, s12, s22)
+        let mut m = [[0.0; 3]; 3];
+        let mut r = [0.0; 3];
+        let mut scale = 0.0;
+        for &j in neighbours.of_vertex(i) {
+            let dx = sub(vertices[j], vertices[i]);
+            let dn = sub(normals[j], n);
+            let (a, b) = (dot(dx, e1), dot(dx, e2));
+            let (p, q) = (-dot(dn, e1), -dot(dn, e2));
+            let rows = [([a, b, 0.0], p), ([0.0, a, b], q)];
+            for (row, val) in rows {
+                for u in 0..3 {
+                    r[u] += row[u] * val;
+                    for w in 0..3 {
+                        m[u][w] += row[u] * row[w];
+                    }
+                }
+            }
+            scale += a * a + b * b;
+        }
+        let det = |m: &[[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let dm = det(&m);
+        if !(scale > 0.0 && dm.abs() > 1e-9 * scale.powi(3)) {
+            *o = [0.0; 2];
+            continue;
+        }
+        let mut s = [0.0; 3];
+        for (c, sc) in s.iter_mut().enumerate() {
+            let mut mc = m;
+            for u in 0..3 {
+                mc[u][c] = r[u];
+            }
+            *sc = det(&mc) / dm;
+        }
+        let mean = 0.5 * (s[0] + s[2]);
+        let radius = (0.25 * (s[0] - s[2]).powi(2) + s[1] * s[1]).sqrt();
+        *o = [mean + radius, mean - radius];
+    }
+}
+
 /// A closed cylinder-free test surface: a UV sphere of radius `r` about
 /// `centre` with outward normals (`n_lat` >= 2 bands, `n_lon` >= 3).
 pub fn uv_sphere(
@@ -194,6 +302,51 @@ pub fn ellipsoid(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn principal_curvatures_of_a_sphere_and_a_pipe() {
+        // a sphere of radius r seen from inside (normals inward): 1/r, 1/r
+        let r = 0.02;
+        let (v, t) = uv_sphere([0.0; 3], r, 24, 48);
+        let mut nrm = vec![[0.0; 3]; v.len()];
+        vertex_normals(&v, &t, &mut nrm);
+        let inward: Vec<[f64; 3]> = nrm.iter().map(|n| n.map(|x| -x)).collect();
+        let nb = VertexNeighbours::of(v.len(), &t);
+        let mut k = vec![[0.0; 2]; v.len()];
+        principal_curvatures(&v, &inward, &nb, &mut k);
+        for (i, kk) in k.iter().enumerate() {
+            let z = v[i][2] / r;
+            // the one-ring fit of chords is first order in the edge length
+            // (here 2.6 mm on a 20 mm sphere): each within 3 %, their mean
+            // within 1 %
+            if z.abs() < 0.9 {
+                for c in kk {
+                    assert!((c * r - 1.0).abs() < 0.03, "vertex {i}: {kk:?}");
+                }
+                assert!(
+                    (0.5 * (kk[0] + kk[1]) * r - 1.0).abs() < 0.01,
+                    "vertex {i}: {kk:?}"
+                );
+            }
+        }
+        // outward normals: the convex side, -1/r
+        principal_curvatures(&v, &nrm, &nb, &mut k);
+        assert!((k[v.len() / 2][0] * r + 1.0).abs() < 0.01);
+        // a pipe: 1/R around, 0 along
+        let (pv, pt) = crate::wss::pipe_wall([0.0, 0.0], r, 0.0, 0.01, 64, 8);
+        let mut pn = vec![[0.0; 3]; pv.len()];
+        vertex_normals(&pv, &pt, &mut pn);
+        let nb = VertexNeighbours::of(pv.len(), &pt);
+        let mut pk = vec![[0.0; 2]; pv.len()];
+        principal_curvatures(&pv, &pn, &nb, &mut pk);
+        let mid = 4 * 64 + 3;
+        assert!(
+            dot(pn[mid], pv[mid]) < 0.0,
+            "pipe_wall's normals point inwards"
+        );
+        assert!((pk[mid][0] * r - 1.0).abs() < 0.01, "{:?}", pk[mid]);
+        assert!(pk[mid][1].abs() * r < 0.01, "{:?}", pk[mid]);
+    }
 
     #[test]
     fn sphere_volume_area_and_normals() {

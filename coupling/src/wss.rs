@@ -29,7 +29,12 @@
 //! `ib-womersley` problem the exact field through these probes is 13.1 %
 //! low at a Stokes layer of 2.8 h and 0.65 % at 8.5 h, and the measured
 //! TAWSS follows it within 0.62 %. WSS is within 3 % where the boundary
-//! layer is about 6 h thick or more.
+//! layer is about 6 h thick or more. Where it is thinner, as in a systole
+//! (about 1 mm), [`WssModel::BoundaryLayer`] solves the layer between the
+//! wall and the near probe instead ([`crate::wall_layer`]): in the same
+//! problem at $\alpha = 8$ and 12 ($R = 8h$, Stokes layers of 1.4 h and
+//! 0.94 h) the extrapolation reads the TAWSS 48 % and 75 % low, the layer
+//! within 1.4 %.
 //!
 //! Time averages, over the sampled interval $T$:
 //! $$\mathrm{TAWSS} = \frac1T\int_0^T|\boldsymbol\tau_w|\,dt,\qquad
@@ -87,6 +92,31 @@ pub fn traction(stress_dev_pa: [f64; 6], pressure_pa: f64, n: [f64; 3]) -> [f64;
 pub fn tangential(v: [f64; 3], n: [f64; 3]) -> [f64; 3] {
     let vn = dot(v, n);
     [0, 1, 2].map(|a| v[a] - vn * n[a])
+}
+
+/// How the wall shear stress is taken from the fluid next to the wall.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WssModel {
+    /// The resolved stress at two probes outside the kernel, extrapolated
+    /// linearly to the wall ([`wall_shear_stress`]): right where the
+    /// boundary layer is about 6 lattice spacings thick or more.
+    #[default]
+    Extrapolated,
+    /// A laminar boundary layer solved between the wall and the near probe
+    /// ([`crate::wall_layer`]), driven by the fluid's velocity and pressure
+    /// gradient there: right also for layers thinner than the probe
+    /// distance.
+    BoundaryLayer,
+}
+
+impl WssModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            WssModel::Extrapolated => "extrapolated",
+            WssModel::BoundaryLayer => "boundary_layer",
+        }
+    }
 }
 
 /// Where the two stress probes sit, as distances into the fluid [m].
@@ -244,9 +274,29 @@ pub fn area_fraction_below(values: &[f64], areas_m2: &[f64], threshold: f64) -> 
         .iter()
         .zip(areas_m2)
         .filter(|(v, _)| **v < threshold)
-        .map(|(_, a)| a)
-        .sum();
+        .fold(0.0, |s, (_, a)| s + a);
     below / total
+}
+
+/// The area-weighted quantile `q` in [0, 1] of per-vertex `values`: the
+/// smallest value whose vertices, with all smaller ones, hold at least
+/// `q` of the area (the median TAWSS of the endocardium at 0.5). NaN for
+/// an empty or zero-area surface.
+pub fn area_weighted_quantile(values: &[f64], areas_m2: &[f64], q: f64) -> f64 {
+    let total: f64 = areas_m2.iter().sum();
+    if values.is_empty() || total.is_nan() || total <= 0.0 {
+        return f64::NAN;
+    }
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    let mut held = 0.0;
+    for &i in &order {
+        held += areas_m2[i];
+        if held >= q.clamp(0.0, 1.0) * total {
+            return values[i];
+        }
+    }
+    values[order[order.len() - 1]]
 }
 
 /// A closed-surface-free test geometry: the lateral wall of a cylinder of
@@ -348,6 +398,18 @@ mod tests {
         let (s0, p0) = sampler.stress_pa([0.0101 + r, 0.0097, 0.005]).unwrap();
         let tr = traction(s0, p0, [-1.0, 0.0, 0.0]);
         assert!((tr[0] - p0).abs() < 1e-9 && (tr[2] - tau_w).abs() < 1e-9);
+    }
+
+    #[test]
+    fn area_weighted_quartiles() {
+        // values 1, 2, 3, 4 holding 10, 20, 30, 40 % of the area
+        let v = [3.0, 1.0, 4.0, 2.0];
+        let a = [0.3, 0.1, 0.4, 0.2];
+        assert_eq!(area_weighted_quantile(&v, &a, 0.25), 2.0);
+        assert_eq!(area_weighted_quantile(&v, &a, 0.5), 3.0);
+        assert_eq!(area_weighted_quantile(&v, &a, 0.75), 4.0);
+        assert_eq!(area_weighted_quantile(&v, &a, 0.0), 1.0);
+        assert!(area_weighted_quantile(&[], &[], 0.5).is_nan());
     }
 
     #[test]

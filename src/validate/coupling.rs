@@ -24,7 +24,7 @@ pub fn problems() -> Vec<Problem> {
         },
         Problem {
             name: "ib-womersley",
-            description: "oscillating pipe flow (alpha 4) with an immersed wall: TAWSS over a period within 3 % of (2/pi)|tau_hat|, mean and worst vertex, at R = 24 h (Stokes layer 8.5 h; 32 h with --full); at R = 8 h (layer 2.8 h) within 1.5 % of what the exact field gives through the same probes; OSI 1/2",
+            description: "oscillating pipe flow (alpha 4) with an immersed wall: TAWSS over a period within 3 % of (2/pi)|tau_hat|, mean and worst vertex, at R = 24 h (Stokes layer 8.5 h; 32 h with --full); at R = 8 h (layer 2.8 h) within 1.5 % of what the exact field gives through the same probes; OSI 1/2; with the boundary-layer WSS model at alpha 8 and 12, R = 8 h (16 h with --full), within 3 %",
             run: ib_womersley_problem,
         },
         Problem {
@@ -182,6 +182,45 @@ fn ib_womersley_problem(level: Level) -> anyhow::Result<Vec<Check>> {
             res.osi_mean,
             0.5,
             Tolerance::Absolute { abs: 0.01 },
+        ));
+    }
+    // the boundary-layer model (coupling::wall_layer) where the Stokes layer
+    // is thinner than the probes' distance (2.5 h): alpha 8 and 12 at R = 8 h,
+    // and at the full level R = 16 h
+    let thin: &[(f64, f64)] = if level == Level::Full {
+        &[(8.0, 8.0), (12.0, 8.0), (8.0, 16.0), (12.0, 16.0)]
+    } else {
+        &[(8.0, 8.0), (12.0, 8.0)]
+    };
+    for &(alpha, r) in thin {
+        let res = ib_poiseuille::run(ib_poiseuille::PipeSetup {
+            radius_cells: r,
+            womersley_alpha: Some(alpha),
+            wss_model: coupling::wss::WssModel::BoundaryLayer,
+            ..ib_poiseuille::PipeSetup::womersley_quick()
+        })?;
+        out.push(
+            Check::new(
+                format!("tawss_mean_boundary_layer_alpha{alpha}_r{r}h_pa"),
+                "Pa",
+                res.tawss_mean_pa,
+                res.tawss_analytic_pa,
+                Tolerance::Relative { rel: 0.03 },
+            )
+            .with_note(format!(
+                "wss model boundary_layer, alpha {alpha}, R = {r} h (Stokes layer {:.2} h, probe at 2.5 h), {} steps; \
+                 the two-probe extrapolation of the exact field gives {:.0} % of it",
+                2f64.sqrt() * r / alpha,
+                res.steps,
+                100.0 * res.tawss_probed_analytic_pa / res.tawss_analytic_pa
+            )),
+        );
+        out.push(Check::new(
+            format!("tawss_worst_vertex_error_boundary_layer_alpha{alpha}_r{r}h"),
+            "1",
+            res.tawss_worst_vertex_error,
+            0.0,
+            Tolerance::AtMost { max: 0.03 },
         ));
     }
     Ok(out)

@@ -24,7 +24,11 @@ use crate::delta::Kernel;
 use crate::error::CouplingError;
 use crate::grid::Grid;
 use crate::ib::ImmersedWall;
-use crate::wss::{GridStress, Probes, ShearAccumulator, pipe_wall, wall_shear_stress};
+use crate::wall_layer::{
+    DEFAULT_INTERIOR_NODES, GridFlow, LayerInputs, WallLayer, WallLayerSettings, probe_points,
+    sample_outer_flow,
+};
+use crate::wss::{GridStress, Probes, ShearAccumulator, WssModel, pipe_wall, wall_shear_stress};
 use lbm::{Fluid, FluidConfig, LatticeUnits, Operator, PhysicalFluid, TimeStep};
 
 /// Parameters of the problem.
@@ -49,6 +53,11 @@ pub struct PipeSetup {
     /// ([`ImmersedWall::set_marker_retraction_m`]); `None`: the kernel's
     /// [`Kernel::effective_wall_offset_cells`].
     pub retraction_cells: Option<f64>,
+    /// How the WSS is read: extrapolated from the two probes, or the
+    /// boundary layer solved out to the near probe ([`crate::wall_layer`],
+    /// with the pipe's exact curvature $1/R$ and the driving force
+    /// $G(t)/\rho$ plus the lattice's pressure gradient).
+    pub wss_model: WssModel,
 }
 
 impl PipeSetup {
@@ -65,6 +74,7 @@ impl PipeSetup {
             peak_velocity_lattice: 0.02,
             womersley_alpha: None,
             retraction_cells: None,
+            wss_model: WssModel::Extrapolated,
         }
     }
 
@@ -330,6 +340,25 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
     let mut pressure = vec![0.0; n];
     let mut wss = vec![[0.0; 3]; ring.len()];
     let mut accumulator = ShearAccumulator::new(ring.len());
+    let mut layer = match setup.wss_model {
+        WssModel::Extrapolated => None,
+        WssModel::BoundaryLayer => Some(WallLayer::new(
+            ring.len(),
+            WallLayerSettings {
+                depth_m: probes.near_m,
+                interior_nodes: DEFAULT_INTERIOR_NODES,
+                viscosity_pa_s: mu,
+                density_kg_m3: rho,
+            },
+        )?),
+    };
+    let ring_curvatures = vec![[1.0 / radius, 0.0]; ring.len()];
+    let mut ring_probes = vec![[0.0; 3]; ring.len()];
+    probe_points(ring, &ring_normals, probes.near_m, &mut ring_probes);
+    let ring_zero = vec![[0.0; 3]; ring.len()];
+    let mut outer = vec![[0.0; 3]; ring.len()];
+    let mut drive_at_probe = vec![[0.0; 3]; ring.len()];
+    let mut velocity = vec![0.0; 3 * n];
     let mut report = None;
     let mut lbm_time = 0.0;
     for step in 0..steps {
@@ -346,7 +375,49 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
             what: e.to_string(),
         })?;
         lbm_time += tl.elapsed().as_secs_f64();
-        if setup.womersley_alpha.is_some()
+        if let Some(layer) = layer
+            .as_mut()
+            .filter(|_| (step + 1) % 2 == 0 || step + 1 == steps)
+        {
+            // the layers run from the start: they carry their history
+            fluid.velocity_field_m_s(&mut velocity);
+            fluid.pressure_field_pa(&mut pressure);
+            let flow = GridFlow {
+                grid: &grid,
+                velocity_m_s: &velocity,
+                pressure_pa: &pressure,
+            };
+            let t = (step + 1) as f64 * dt;
+            let g = big_g / rho * setup.womersley_alpha.map_or(1.0, |_| (omega * t).cos());
+            let missing = sample_outer_flow(
+                &flow,
+                h,
+                rho,
+                [0.0, 0.0, g],
+                &ring_probes,
+                &ring_normals,
+                &ring_zero,
+                &mut outer,
+                &mut drive_at_probe,
+            );
+            if missing > 0 {
+                return Err(CouplingError::Mesh {
+                    what: format!("{missing} wall-layer probes fell outside the grid"),
+                });
+            }
+            let inputs = LayerInputs {
+                normals: &ring_normals,
+                curvatures_1_m: &ring_curvatures,
+                wall_velocity_m_s: &ring_zero,
+                outer_velocity_m_s: &outer,
+                drive_m_s2: &drive_at_probe,
+            };
+            layer.advance(t, &inputs, &mut wss)?;
+            if setup.womersley_alpha.is_some() && step + 1 >= average_from {
+                accumulator.sample(t, &wss)?;
+            }
+        } else if layer.is_none()
+            && setup.womersley_alpha.is_some()
             && step + 1 >= average_from
             && (step + 1 - average_from) % 2 == 0
         {
@@ -368,7 +439,6 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
 
     // fields after the last step: the force field still holds that step's
     // IB force, so the reported velocity and stress are consistent with it
-    let mut velocity = vec![0.0; 3 * n];
     fluid.viscous_stress_field_pa(&mut stress);
     fluid.pressure_field_pa(&mut pressure);
     fluid.velocity_field_m_s(&mut velocity);
@@ -377,7 +447,11 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
         stress_pa: &stress,
         pressure_pa: &pressure,
     };
-    let missing = wall_shear_stress(&sampler, probes, ring, &ring_normals, &mut wss)?;
+    // the wall layer's output after the last step stands
+    let missing = match layer {
+        Some(_) => 0,
+        None => wall_shear_stress(&sampler, probes, ring, &ring_normals, &mut wss)?,
+    };
     if missing > 0 {
         return Err(CouplingError::Mesh {
             what: format!("{missing} WSS probes fell outside the grid"),
@@ -486,6 +560,71 @@ mod tests {
         assert!((at_wall / womersley_wss_ratio(4.0) - 1.0).abs() < 1e-5);
     }
 
+    /// The wall layer fed the exact Womersley velocity at the probe (2.5 h
+    /// of R = 8 h, inside a Stokes layer of 2.8 h) and the drive gives the
+    /// exact wall shear: the model, apart from the fluid.
+    #[test]
+    fn wall_layer_on_the_exact_womersley_field() {
+        use crate::wall_layer::{LayerInputs, WallLayer, WallLayerSettings};
+        let (rho, mu, radius, alpha, g0) = (1050.0, 0.0035, 0.004, 4.0, 20.0);
+        let nu = mu / rho;
+        let omega = alpha * alpha * nu / (radius * radius);
+        let d = 2.5 / 8.0 * radius;
+        let i32 = (-(0.5f64.sqrt()), 0.5f64.sqrt());
+        let lambda = (alpha * i32.0, alpha * i32.1);
+        // u_hat(r) = G/(i omega rho) (1 - J0(lambda r/R)/J0(lambda))
+        let u_hat = |r: f64| {
+            let ratio = cdiv(
+                bessel_j(0, (lambda.0 * r / radius, lambda.1 * r / radius)),
+                bessel_j(0, lambda),
+            );
+            cdiv(
+                (g0 / rho * (1.0 - ratio.0), -g0 / rho * ratio.1),
+                (0.0, omega),
+            )
+        };
+        let uh = u_hat(radius - d);
+        let tau_hat = womersley_stress_amplitude(alpha, 1.0);
+        let mut layer = WallLayer::new(
+            1,
+            WallLayerSettings {
+                depth_m: d,
+                interior_nodes: 32,
+                viscosity_pa_s: mu,
+                density_kg_m3: rho,
+            },
+        )
+        .unwrap();
+        let period = 2.0 * std::f64::consts::PI / omega;
+        let steps = 500;
+        let mut out = [[0.0; 3]];
+        let mut worst = 0.0f64;
+        for s in 0..=(4 * steps) {
+            let t = s as f64 * period / steps as f64;
+            let (c, sn) = ((omega * t).cos(), (omega * t).sin());
+            let u = uh.0 * c - uh.1 * sn;
+            layer
+                .advance(
+                    t,
+                    &LayerInputs {
+                        normals: &[[1.0, 0.0, 0.0]],
+                        curvatures_1_m: &[[1.0 / radius, 0.0]],
+                        wall_velocity_m_s: &[[0.0; 3]],
+                        outer_velocity_m_s: &[[0.0, 0.0, u]],
+                        drive_m_s2: &[[0.0, 0.0, g0 / rho * c]],
+                    },
+                    &mut out,
+                )
+                .unwrap();
+            if s >= 3 * steps {
+                let exact = g0 * radius / 2.0 * (tau_hat.0 * c - tau_hat.1 * sn);
+                worst = worst.max((out[0][2] - exact).abs());
+            }
+        }
+        let amplitude = g0 * radius / 2.0 * womersley_wss_ratio(alpha);
+        assert!(worst < 2e-3 * amplitude, "{worst:e} of {amplitude:e}");
+    }
+
     /// TAWSS over a Womersley period (alpha = 4) at R = 8 h, where the
     /// Stokes layer ($\sqrt2 R/\alpha = 2.8h$) is as thin as the
     /// kernel's reach plus the probes' distance: the fluid is checked
@@ -499,6 +638,46 @@ mod tests {
         let e = r.tawss_mean_pa / r.tawss_probed_analytic_pa - 1.0;
         assert!(e.abs() < 0.015, "{e} {r:?}");
         assert!((r.osi_mean - 0.5).abs() < 0.01, "{r:?}");
+    }
+
+    /// A Stokes layer thinner than the probes' distance (alpha = 8, R = 8 h:
+    /// 1.4 h against 2.5 h): the two-probe extrapolation reads the TAWSS
+    /// about half (measured -48 %), the boundary-layer model within 3 %
+    /// (measured +1.1 %, worst vertex 1.3 %; at alpha = 4 -1.4 %, at
+    /// alpha = 12 -1.4 %).
+    #[test]
+    fn wall_layer_tawss_in_a_stokes_layer_thinner_than_the_probes() {
+        let thin = PipeSetup {
+            womersley_alpha: Some(8.0),
+            ..PipeSetup::womersley_quick()
+        };
+        let extrapolated = run(thin).unwrap();
+        let e = extrapolated.tawss_mean_pa / extrapolated.tawss_analytic_pa - 1.0;
+        assert!(e < -0.3, "extrapolated: {e} {extrapolated:?}");
+        let layer = run(PipeSetup {
+            wss_model: WssModel::BoundaryLayer,
+            ..thin
+        })
+        .unwrap();
+        let e = layer.tawss_mean_pa / layer.tawss_analytic_pa - 1.0;
+        assert!(e.abs() < 0.03, "boundary layer: {e} {layer:?}");
+        assert!(layer.tawss_worst_vertex_error < 0.03, "{layer:?}");
+        assert!((layer.osi_mean - 0.5).abs() < 0.02, "{layer:?}");
+    }
+
+    /// Steady Poiseuille flow through the boundary-layer model: the layer
+    /// carries the pressure-driven parabola in the pipe's curvature, G R / 2
+    /// within 3 % (measured -1.4 % at R = 8 h, -0.85 % at 16 h).
+    #[test]
+    fn wall_layer_wall_shear_of_steady_poiseuille_flow() {
+        let r = run(PipeSetup {
+            wss_model: WssModel::BoundaryLayer,
+            ..PipeSetup::quick()
+        })
+        .unwrap();
+        let e = r.wss_mean_pa / r.wss_analytic_pa - 1.0;
+        assert!(e.abs() < 0.03, "{e} {r:?}");
+        assert!(r.wss_worst_vertex_error < 0.03, "{r:?}");
     }
 
     /// The TAWSS regression at a resolution that resolves the Stokes layer
