@@ -65,10 +65,13 @@ struct Stored {
 /// points (three binomial standard errors with 3000 particles). Measured
 /// changes (optimized; control): EF_V +0.01; -0.06, peak LVP +4.15; -0.19
 /// mmHg, rotation +0.03; -0.02 deg, low-velocity fraction at peak
-/// ejection +0.75; +0.23, low-TAWSS area -0.01; +9.51 points. (With the
-/// markers on the endocardium, before 2026-12-23: EF_V 52.65 and 19.31 %,
-/// peak LVP 126.50 and 115.87 mmHg, low-velocity 40.62 and 66.32 %,
-/// low-TAWSS 32.68 and 38.62 %.)
+/// ejection +0.75; +0.23 points. The low-TAWSS area is the boundary-layer
+/// model's (`metrics.wss_model = "boundary_layer"`, 2026-12-24): 0.00 and
+/// 0.106 % at dt 4e-5 s, 0.00 and 0.107 % at 5e-5 s, so its tolerance
+/// is the floor. (With the extrapolated WSS, before: 40.33 and 49.09 %,
+/// changes -0.01 and +9.51 points. With the markers on the endocardium,
+/// before 2026-12-23: EF_V 52.65 and 19.31 %, peak LVP 126.50 and 115.87
+/// mmHg, low-velocity 40.62 and 66.32 %, low-TAWSS 32.68 and 38.62 %.)
 const OPTIMIZED: [Stored; 5] = [
     Stored {
         key: "ejection_fraction_volume_pct",
@@ -92,7 +95,7 @@ const OPTIMIZED: [Stored; 5] = [
     },
     Stored {
         key: "low_tawss_area_pct",
-        value: 40.33,
+        value: 0.0,
         tolerance: 2.0,
     },
 ];
@@ -121,8 +124,8 @@ const CONTROL: [Stored; 5] = [
     },
     Stored {
         key: "low_tawss_area_pct",
-        value: 49.09,
-        tolerance: 19.0,
+        value: 0.11,
+        tolerance: 2.0,
     },
 ];
 
@@ -221,7 +224,7 @@ fn run_both_designs(
 /// the optimized design has the lower low-velocity fraction at peak
 /// ejection (the last sample with the valve open: the largest ejected
 /// volume, which seed 1's figure 11B calls the end of systole) and the
-/// lower low-TAWSS area.
+/// lower low-TAWSS area, and the higher TAWSS quartiles (area-weighted).
 #[test]
 fn systolic_regression_control_and_optimized() {
     let tmp = tempfile::tempdir().unwrap();
@@ -244,6 +247,16 @@ fn systolic_regression_control_and_optimized() {
         assert!(
             figure(opt, k) < figure(ctl, k),
             "{k}: optimized {} not below control {}",
+            figure(opt, k),
+            figure(ctl, k)
+        );
+    }
+    // with nearly all of both walls above 0.2 Pa, the ranking shows in the
+    // distribution: the optimized design's wall is the better washed
+    for k in ["tawss_p25_pa", "tawss_median_pa"] {
+        assert!(
+            figure(opt, k) > figure(ctl, k),
+            "{k}: optimized {} not above control {}",
             figure(opt, k),
             figure(ctl, k)
         );

@@ -676,6 +676,15 @@ pub enum ExteriorPressure {
     Zero,
 }
 
+/// The case file's `metrics.wss_model`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WssModelChoice {
+    #[default]
+    BoundaryLayer,
+    Extrapolated,
+}
+
 fn default_multi_direct() -> i64 {
     1
 }
@@ -804,6 +813,14 @@ fn default_restart_interval_min() -> f64 {
 pub struct Metrics {
     #[serde(default = "default_tawss")]
     pub tawss_threshold_pa: f64,
+    /// How the endocardial WSS is read from the fluid: `"boundary_layer"`
+    /// (the default: a laminar layer solved from the wall out to a probe
+    /// 2.5 lattice spacings into the fluid, `coupling::wall_layer`) or
+    /// `"extrapolated"` (the stress at 2.5 and 3.5 spacings extrapolated
+    /// linearly, right only where the boundary layer is 6 spacings thick
+    /// or more).
+    #[serde(default)]
+    pub wss_model: WssModelChoice,
     /// Sub-apical marker plane height as a fraction of base-to-apex,
     /// measured from the apex.
     #[serde(default = "default_marker_plane")]

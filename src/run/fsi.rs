@@ -154,6 +154,14 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
         ramp_time_s: time.ramp_time_s.unwrap_or(time.end_time_s),
         activation: 1.0,
         tawss_threshold_pa: c.metrics.as_ref().map_or(0.2, |m| m.tawss_threshold_pa),
+        wss_model: match c.metrics.as_ref().map(|m| m.wss_model).unwrap_or_default() {
+            crate::case::schema::WssModelChoice::BoundaryLayer => {
+                coupling::wss::WssModel::BoundaryLayer
+            }
+            crate::case::schema::WssModelChoice::Extrapolated => {
+                coupling::wss::WssModel::Extrapolated
+            }
+        },
         sample_interval_steps: 10,
         valve_dwell_s: 2e-3,
         valve_opening_time_s: c
@@ -485,6 +493,10 @@ fn run_typed<T: Storage>(
         ]);
     }
     let (rot, rot_sd) = sys.rotation_deg();
+    let tawss_quartiles = {
+        let (tawss, areas) = (sys.tawss_pa(), sys.surface_vertex_areas());
+        [0.25, 0.5, 0.75].map(|q| coupling::wss::area_weighted_quantile(&tawss, &areas, q))
+    };
     let iters = sys.iterations_total as f64 / sys.steps.max(1) as f64;
     let t = sys.times;
     figures.extend([
@@ -508,6 +520,9 @@ fn run_typed<T: Storage>(
             "low_tawss_area_pct".into(),
             100.0 * sys.low_tawss_area_fraction(),
         ),
+        ("tawss_p25_pa".into(), tawss_quartiles[0]),
+        ("tawss_median_pa".into(), tawss_quartiles[1]),
+        ("tawss_p75_pa".into(), tawss_quartiles[2]),
         ("apex_descent_max_mm".into(), sys.apex_descent_max_m / MM),
         ("wall_radius_max_mm".into(), sys.wall_radius_max_m / MM),
         (

@@ -60,8 +60,11 @@
 //!    pressure at the virtual sensor, the cavity volume from the FE
 //!    endocardium, the rotation of the FE markers; the wall-crossing check.
 //! 5. Every `sample_interval_steps`: the time series, the particles (RK2
-//!    over the interval), the low-velocity fraction, and while the valve is
-//!    open the wall shear stress into the TAWSS integrals.
+//!    over the interval), the low-velocity fraction, the wall shear stress
+//!    (from the endocardium's boundary layers, advanced at every sample
+//!    from the start, [`crate::wall_layer`]; or extrapolated from two
+//!    probes, [`crate::wss`]), and while the valve is open the WSS into the
+//!    TAWSS integrals.
 
 pub mod layout;
 mod restart;
@@ -78,15 +81,20 @@ use crate::grid::Grid;
 use crate::ib::ImmersedWall;
 use crate::metrics::{Sample, TimeSeries};
 use crate::particles::{GridVelocity, Tracers};
+use crate::surface::{VertexNeighbours, principal_curvatures};
 use crate::surface::{vertex_areas, vertex_normals};
 use crate::valve::{Outlet, OutletShape, Valve, ValveState};
-use crate::wss::{Probes, ShearAccumulator, area_fraction_below, wall_shear_stress};
+use crate::wall_layer::{
+    DEFAULT_INTERIOR_NODES, LayerInputs, WallLayer, WallLayerSettings, probe_points,
+    sample_outer_flow,
+};
+use crate::wss::{Probes, ShearAccumulator, WssModel, area_fraction_below, wall_shear_stress};
 use fe::markers::MarkerSet as FeMarkers;
 use fe::solver::explicit::{ExplicitCheckpoint, ExplicitDynamics, ExplicitSettings};
 use layout::Layout;
 use lbm::real::Storage;
 use lbm::{Fluid, Operator};
-use sides::{FluidSide, FluidStress};
+use sides::{FluidSide, FluidStress, SampledFlow};
 use std::time::Instant;
 
 /// Physical inputs of the fluid (SI).
@@ -145,6 +153,8 @@ pub struct SystoleSetup {
     /// Target activation (load factor at the end of the ramp), in (0, 1].
     pub activation: f64,
     pub tawss_threshold_pa: f64,
+    /// How the endocardial WSS is read from the fluid ([`WssModel`]).
+    pub wss_model: WssModel,
     /// Fluid steps between samples (time series, particles, WSS).
     pub sample_interval_steps: u64,
     /// Minimum time the valve stays in a state [s].
@@ -253,6 +263,16 @@ pub struct SystoleTimes {
     pub checkpoint_s: f64,
 }
 
+/// Per-vertex inputs of the wall layer, refilled at every sample.
+#[derive(Debug, Clone, Default)]
+struct LayerScratch {
+    probes_m: Vec<[f64; 3]>,
+    curvatures_1_m: Vec<[f64; 2]>,
+    wall_velocity_m_s: Vec<[f64; 3]>,
+    outer_velocity_m_s: Vec<[f64; 3]>,
+    drive_m_s2: Vec<[f64; 3]>,
+}
+
 /// The state of a systolic run.
 pub struct Systole<T: Storage> {
     pub setup: SystoleSetup,
@@ -283,6 +303,13 @@ pub struct Systole<T: Storage> {
     pub wss_pa: Vec<[f64; 3]>,
     normals: Vec<[f64; 3]>,
     probes: Probes,
+    /// The boundary layers of the endocardium (`wss_model =
+    /// boundary_layer`), with their inputs' scratch: one-ring neighbours,
+    /// principal curvatures, the wall's and the probes' velocities and the
+    /// drive at the probes.
+    pub wall_layer: Option<WallLayer>,
+    neighbours: VertexNeighbours,
+    layer_scratch: LayerScratch,
     /// Pressure of the fictitious exterior [Pa] (the last LV pressure).
     pub exterior_pressure_pa: f64,
     /// First stage of the exterior filter, $y_1$ [Pa], and the estimate of
@@ -445,6 +472,26 @@ impl<T: Storage> Systole<T> {
         let n = fluid.cells();
         let initial_volume = fe::cavity::volume(&endo_faces, structure.positions(), zc);
         let probes = Probes::outside_kernel(setup.fluid.dx_m, setup.kernel.half_width());
+        let wall_layer = match setup.wss_model {
+            WssModel::Extrapolated => None,
+            WssModel::BoundaryLayer => Some(WallLayer::new(
+                nv,
+                WallLayerSettings {
+                    depth_m: probes.near_m,
+                    interior_nodes: DEFAULT_INTERIOR_NODES,
+                    viscosity_pa_s: setup.fluid.viscosity_pa_s,
+                    density_kg_m3: setup.fluid.density_kg_m3,
+                },
+            )?),
+        };
+        let neighbours = VertexNeighbours::of(nv, &triangles);
+        let layer_scratch = LayerScratch {
+            probes_m: vec![[0.0; 3]; nv],
+            curvatures_1_m: vec![[0.0; 2]; nv],
+            wall_velocity_m_s: vec![[0.0; 3]; nv],
+            outer_velocity_m_s: vec![[0.0; 3]; nv],
+            drive_m_s2: vec![[0.0; 3]; nv],
+        };
         let mut s = Systole {
             layout,
             fluid,
@@ -468,6 +515,9 @@ impl<T: Storage> Systole<T> {
             wss_pa: vec![[0.0; 3]; nv],
             normals: vec![[0.0; 3]; nv],
             probes,
+            wall_layer,
+            neighbours,
+            layer_scratch,
             exterior_pressure_pa: 0.0,
             exterior_stage_pa: [0.0; 2],
             series: TimeSeries::default(),
@@ -817,17 +867,74 @@ impl<T: Storage> Systole<T> {
         }
         // WSS on the endocardium, integrated while the valve is open
         vertex_normals(&self.surface_x, &self.triangles, &mut self.normals);
-        let sampler = FluidStress {
-            fluid: &self.fluid,
-            grid: &grid,
-        };
-        wall_shear_stress(
-            &sampler,
-            self.probes,
-            &self.surface_x,
-            &self.normals,
-            &mut self.wss_pa,
-        )?;
+        match self.wall_layer.as_mut() {
+            None => {
+                let sampler = FluidStress {
+                    fluid: &self.fluid,
+                    grid: &grid,
+                };
+                wall_shear_stress(
+                    &sampler,
+                    self.probes,
+                    &self.surface_x,
+                    &self.normals,
+                    &mut self.wss_pa,
+                )?;
+            }
+            Some(layer) => {
+                let l = &mut self.layer_scratch;
+                principal_curvatures(
+                    &self.surface_x,
+                    &self.normals,
+                    &self.neighbours,
+                    &mut l.curvatures_1_m,
+                );
+                let v = self.structure.velocities();
+                for (w, &node) in l.wall_velocity_m_s.iter_mut().zip(&self.surface_nodes) {
+                    *w = v[node];
+                }
+                let flow = SampledFlow {
+                    fluid: &self.fluid,
+                    grid: &grid,
+                    velocity_m_s: &self.velocity_now,
+                    z_cap_m: self.setup.z_cap_m,
+                };
+                // the plate in the cap plane is a wall too: probes stay the
+                // layer's depth below it (near the basal rim, where the
+                // endocardium meets the plate, the probe then moves along
+                // the wall, not away from it)
+                let depth = layer.depth_m();
+                probe_points(&self.surface_x, &self.normals, depth, &mut l.probes_m);
+                let z_max = self.setup.z_cap_m - depth;
+                for p in l.probes_m.iter_mut() {
+                    p[2] = p[2].min(z_max);
+                }
+                // a probe outside the lattice (none in these layouts) takes
+                // the wall's velocity: no shear from it
+                sample_outer_flow(
+                    &flow,
+                    self.setup.fluid.dx_m,
+                    self.setup.fluid.density_kg_m3,
+                    [0.0; 3],
+                    &l.probes_m,
+                    &self.normals,
+                    &l.wall_velocity_m_s,
+                    &mut l.outer_velocity_m_s,
+                    &mut l.drive_m_s2,
+                );
+                layer.advance(
+                    r.time_s,
+                    &LayerInputs {
+                        normals: &self.normals,
+                        curvatures_1_m: &l.curvatures_1_m,
+                        wall_velocity_m_s: &l.wall_velocity_m_s,
+                        outer_velocity_m_s: &l.outer_velocity_m_s,
+                        drive_m_s2: &l.drive_m_s2,
+                    },
+                    &mut self.wss_pa,
+                )?;
+            }
+        }
         if self.valve.is_open() {
             self.shear.sample(r.time_s, &self.wss_pa)?;
         }

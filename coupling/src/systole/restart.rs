@@ -35,6 +35,7 @@ use crate::fsi::CouplingStep;
 use crate::metrics::TimeSeries;
 use crate::particles::Tracers;
 use crate::valve::Valve;
+use crate::wall_layer::WallLayer;
 use crate::wss::ShearAccumulator;
 use fe::solver::explicit::ExplicitCheckpoint;
 use lbm::FluidCheckpoint;
@@ -55,6 +56,7 @@ pub struct SystoleRestart<T: Storage> {
     velocity_then: Vec<f64>,
     shear: ShearAccumulator,
     wss_pa: Vec<[f64; 3]>,
+    wall_layer: Option<WallLayer>,
     exterior_pressure_pa: f64,
     exterior_stage_pa: [f64; 2],
     series: TimeSeries,
@@ -109,6 +111,7 @@ impl<T: Storage> Systole<T> {
             velocity_then: self.velocity_then.clone(),
             shear: self.shear.clone(),
             wss_pa: self.wss_pa.clone(),
+            wall_layer: self.wall_layer.clone(),
             exterior_pressure_pa: self.exterior_pressure_pa,
             exterior_stage_pa: self.exterior_stage_pa,
             series: self.series.clone(),
@@ -147,6 +150,11 @@ impl<T: Storage> Systole<T> {
             nv,
         )?;
         length("restart wall shear stress", state.wss_pa.len(), nv)?;
+        length(
+            "restart wall layers (0: the extrapolated WSS model)",
+            state.wall_layer.as_ref().map_or(0, |l| l.vertices()),
+            self.wall_layer.as_ref().map_or(0, |l| l.vertices()),
+        )?;
         length(
             "restart TAWSS integrals",
             state.shear.integral_magnitude.len(),
@@ -188,6 +196,7 @@ impl<T: Storage> Systole<T> {
         self.velocity_then = state.velocity_then;
         self.shear = state.shear;
         self.wss_pa = state.wss_pa;
+        self.wall_layer = state.wall_layer;
         self.exterior_pressure_pa = state.exterior_pressure_pa;
         self.exterior_stage_pa = state.exterior_stage_pa;
         self.series = state.series;

@@ -135,3 +135,58 @@ impl<T: Storage> StressSampler for FluidStress<'_, T> {
         (wsum > 1e-12).then(|| (stress.map(|v| v / wsum), p / wsum))
     }
 }
+
+/// The resolved flow for the wall layers ([`crate::wall_layer::OuterFlow`]):
+/// the sampled velocity field (trilinear) and the pressure
+/// $c_s^2(\rho - 1)$ (trilinear) of the cavity side of the cap plane.
+/// A pressure sample whose cell touches a solid node (the plate, a closed
+/// valve) or lies above the cap plane is undefined: across the plate the
+/// chamber holds the aortic pressure, and a difference over it is not the
+/// cavity's gradient.
+pub(super) struct SampledFlow<'a, T: Storage> {
+    pub fluid: &'a Fluid<T>,
+    pub grid: &'a Grid,
+    pub velocity_m_s: &'a [f64],
+    pub z_cap_m: f64,
+}
+
+impl<T: Storage> crate::wall_layer::OuterFlow for SampledFlow<'_, T> {
+    fn velocity_m_s(&self, x_m: [f64; 3]) -> Option<[f64; 3]> {
+        let mut u = [0.0; 3];
+        self.grid
+            .trilinear(self.velocity_m_s, 3, x_m, &mut u)
+            .then_some(u)
+    }
+
+    fn pressure_pa(&self, x_m: [f64; 3]) -> Option<f64> {
+        if x_m[2] >= self.z_cap_m {
+            return None;
+        }
+        let s = self.grid.grid_coordinates(x_m);
+        let mut base = [0usize; 3];
+        let mut frac = [0.0; 3];
+        for a in 0..3 {
+            let f = s[a].floor();
+            if !(f >= 0.0 && (f as usize) + 1 < self.grid.dims[a]) {
+                return None;
+            }
+            base[a] = f as usize;
+            frac[a] = s[a] - f;
+        }
+        let p_scale = self.fluid.units().pressure_pa();
+        let (mut p, mut wsum) = (0.0, 0.0);
+        for corner in 0..8 {
+            let o = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+            let c = self.grid.index([0, 1, 2].map(|a| base[a] + o[a]));
+            if self.fluid.is_solid(c) {
+                return None;
+            }
+            let w: f64 = (0..3)
+                .map(|a| if o[a] == 1 { frac[a] } else { 1.0 - frac[a] })
+                .product();
+            p += w * lbm::lattice::CS2 * (self.fluid.density_velocity_lattice(c).0 - 1.0) * p_scale;
+            wsum += w;
+        }
+        (wsum > 1e-12).then(|| p / wsum)
+    }
+}

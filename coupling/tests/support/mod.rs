@@ -48,6 +48,7 @@ pub fn setup(z_cap_m: f64) -> SystoleSetup {
         ramp_time_s: 0.3,
         activation: 1.0,
         tawss_threshold_pa: 0.2,
+        wss_model: coupling::wss::WssModel::BoundaryLayer,
         sample_interval_steps: 10,
         valve_dwell_s: 2e-3,
         valve_opening_time_s: coupling::valve::DEFAULT_OPENING_TIME_S,
