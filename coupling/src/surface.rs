@@ -141,6 +141,23 @@ pub fn offset_along_normals(
     );
 }
 
+/// An orthonormal basis $(\mathbf e_1, \mathbf e_2)$ of the plane normal
+/// to the unit vector `n`, $\mathbf e_1 \perp$ the coordinate axis least
+/// aligned with `n`, $\mathbf e_2 = \mathbf n \times \mathbf e_1$.
+pub fn tangent_basis(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let axis = if n[0].abs() <= n[1].abs() && n[0].abs() <= n[2].abs() {
+        [1.0, 0.0, 0.0]
+    } else if n[1].abs() <= n[2].abs() {
+        [0.0, 1.0, 0.0]
+    } else {
+        [0.0, 0.0, 1.0]
+    };
+    let e1 = cross(n, axis);
+    let l1 = norm(e1);
+    let e1 = e1.map(|x| x / l1);
+    (e1, cross(n, e1))
+}
+
 /// Each vertex's neighbours over the triangles' edges, in compressed rows.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct VertexNeighbours {
@@ -192,18 +209,7 @@ pub fn principal_curvatures(
 ) {
     for (i, o) in out.iter_mut().enumerate().take(vertices.len()) {
         let n = normals[i];
-        // a tangent basis e1, e2 from the axis least aligned with n
-        let axis = if n[0].abs() <= n[1].abs() && n[0].abs() <= n[2].abs() {
-            [1.0, 0.0, 0.0]
-        } else if n[1].abs() <= n[2].abs() {
-            [0.0, 1.0, 0.0]
-        } else {
-            [0.0, 0.0, 1.0]
-        };
-        let e1 = cross(n, axis);
-        let l1 = norm(e1);
-        let e1 = e1.map(|x| x / l1);
-        let e2 = cross(n, e1);
+        let (e1, e2) = tangent_basis(n);
         // normal equations of rows [a b 0] s = p and [0 a b] s = q,
         // s = (s11, s12, s22)
         let mut m = [[0.0; 3]; 3];

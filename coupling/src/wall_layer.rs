@@ -40,6 +40,8 @@
 //! one-sided difference $(-3u_0 + 4u_1 - u_2)/(2\Delta y)$.
 
 use crate::error::{CouplingError, length, positive};
+use crate::particles::{GridVelocity, VelocitySampler};
+use crate::surface::{norm, tangent_basis};
 use crate::wss::tangential;
 
 /// Interior nodes across the layer by default: $\Delta y = d/33$, 0.12 mm
@@ -236,11 +238,13 @@ impl WallLayer {
                 [0, 1, 2].map(|a| self.mu_pa_s * (-3.0 * uw[a] + 4.0 * u1[a] - u2[a]) / (2.0 * dy)),
                 nrm,
             );
-        }
-        if out_wss_pa.iter().any(|w| !w.iter().all(|x| x.is_finite())) {
-            return Err(CouplingError::Mesh {
-                what: format!("the wall layer's shear stress is not finite at t = {t_s} s"),
-            });
+            if !wss.iter().all(|x| x.is_finite()) {
+                return Err(CouplingError::Mesh {
+                    what: format!(
+                        "the wall layer's shear stress is not finite at vertex {v}, t = {t_s} s"
+                    ),
+                });
+            }
         }
         self.time_s = Some(t_s);
         Ok(())
@@ -340,25 +344,22 @@ pub trait OuterFlow {
 }
 
 /// Trilinear sampling of a 3-block velocity field [m/s] and a pressure
-/// field [Pa] on a grid.
+/// field [Pa] on the same grid.
 #[derive(Debug, Clone, Copy)]
 pub struct GridFlow<'a> {
-    pub grid: &'a crate::grid::Grid,
-    pub velocity_m_s: &'a [f64],
+    pub velocity: GridVelocity<'a>,
     pub pressure_pa: &'a [f64],
 }
 
 impl OuterFlow for GridFlow<'_> {
     fn velocity_m_s(&self, x_m: [f64; 3]) -> Option<[f64; 3]> {
-        let mut u = [0.0; 3];
-        self.grid
-            .trilinear(self.velocity_m_s, 3, x_m, &mut u)
-            .then_some(u)
+        self.velocity.velocity_m_s(x_m)
     }
 
     fn pressure_pa(&self, x_m: [f64; 3]) -> Option<f64> {
         let mut p = [0.0];
-        self.grid
+        self.velocity
+            .grid
             .trilinear(self.pressure_pa, 1, x_m, &mut p)
             .then_some(p[0])
     }
@@ -409,17 +410,7 @@ pub fn sample_outer_flow<F: OuterFlow>(
 ) -> usize {
     let mut missing = 0;
     for (v, (&probe, n)) in probes_m.iter().zip(normals).enumerate() {
-        let axis = if n[0].abs() <= n[1].abs() && n[0].abs() <= n[2].abs() {
-            [1.0, 0.0, 0.0]
-        } else if n[1].abs() <= n[2].abs() {
-            [0.0, 1.0, 0.0]
-        } else {
-            [0.0, 0.0, 1.0]
-        };
-        let e1 = crate::surface::cross(*n, axis);
-        let l1 = crate::surface::norm(e1);
-        let e1 = e1.map(|c| c / l1);
-        let e2 = crate::surface::cross(*n, e1);
+        let (e1, e2) = tangent_basis(*n);
         let at = |e: [f64; 3], s: f64| [0, 1, 2].map(|a| probe[a] + s * gradient_step_m * e[a]);
         // dp/ds along e: central, or one-sided where one neighbour is
         // outside the flow (a wall or a plate next to the probe), or zero
@@ -441,7 +432,7 @@ pub fn sample_outer_flow<F: OuterFlow>(
             // the convective acceleration relative to the wall,
             // ((u - u_w).grad) u = |w| du/ds along s = w/|w|
             let w = [0, 1, 2].map(|a| u[a] - wall_velocity_m_s[v][a]);
-            let speed = crate::surface::norm(w);
+            let speed = norm(w);
             let mut convective = [0.0; 3];
             if speed > 0.0 {
                 let along = |sg: f64| {
@@ -544,6 +535,7 @@ mod tests {
             worst / amplitude
         };
         let (coarse, fine) = (run(16), run(32));
+        eprintln!("worst error over the amplitude: 16 nodes {coarse:.3e}, 32 nodes {fine:.3e}");
         // second order in the node spacing (dy = d/33 = 0.09 delta at 32)
         assert!(fine < 0.01, "32 nodes: {fine:e} of the amplitude");
         assert!(coarse / fine > 3.5, "order: {coarse:e} -> {fine:e}");

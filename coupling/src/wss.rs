@@ -95,8 +95,7 @@ pub fn tangential(v: [f64; 3], n: [f64; 3]) -> [f64; 3] {
 }
 
 /// How the wall shear stress is taken from the fluid next to the wall.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum WssModel {
     /// The resolved stress at two probes outside the kernel, extrapolated
     /// linearly to the wall ([`wall_shear_stress`]): right where the
@@ -108,15 +107,6 @@ pub enum WssModel {
     /// gradient there: right also for layers thinner than the probe
     /// distance.
     BoundaryLayer,
-}
-
-impl WssModel {
-    pub fn name(self) -> &'static str {
-        match self {
-            WssModel::Extrapolated => "extrapolated",
-            WssModel::BoundaryLayer => "boundary_layer",
-        }
-    }
 }
 
 /// Where the two stress probes sit, as distances into the fluid [m].

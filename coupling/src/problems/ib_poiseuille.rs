@@ -24,6 +24,7 @@ use crate::delta::Kernel;
 use crate::error::CouplingError;
 use crate::grid::Grid;
 use crate::ib::ImmersedWall;
+use crate::particles::GridVelocity;
 use crate::wall_layer::{
     DEFAULT_INTERIOR_NODES, GridFlow, LayerInputs, WallLayer, WallLayerSettings, probe_points,
     sample_outer_flow,
@@ -355,7 +356,6 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
     let ring_curvatures = vec![[1.0 / radius, 0.0]; ring.len()];
     let mut ring_probes = vec![[0.0; 3]; ring.len()];
     probe_points(ring, &ring_normals, probes.near_m, &mut ring_probes);
-    let ring_zero = vec![[0.0; 3]; ring.len()];
     let mut outer = vec![[0.0; 3]; ring.len()];
     let mut drive_at_probe = vec![[0.0; 3]; ring.len()];
     let mut velocity = vec![0.0; 3 * n];
@@ -383,8 +383,10 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
             fluid.velocity_field_m_s(&mut velocity);
             fluid.pressure_field_pa(&mut pressure);
             let flow = GridFlow {
-                grid: &grid,
-                velocity_m_s: &velocity,
+                velocity: GridVelocity {
+                    grid: &grid,
+                    velocity_m_s: &velocity,
+                },
                 pressure_pa: &pressure,
             };
             let t = (step + 1) as f64 * dt;
@@ -396,7 +398,7 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
                 [0.0, 0.0, g],
                 &ring_probes,
                 &ring_normals,
-                &ring_zero,
+                &zero[..ring.len()],
                 &mut outer,
                 &mut drive_at_probe,
             );
@@ -408,7 +410,7 @@ pub fn run(setup: PipeSetup) -> Result<PipeResult, CouplingError> {
             let inputs = LayerInputs {
                 normals: &ring_normals,
                 curvatures_1_m: &ring_curvatures,
-                wall_velocity_m_s: &ring_zero,
+                wall_velocity_m_s: &zero[..ring.len()],
                 outer_velocity_m_s: &outer,
                 drive_m_s2: &drive_at_probe,
             };
@@ -622,6 +624,7 @@ mod tests {
             }
         }
         let amplitude = g0 * radius / 2.0 * womersley_wss_ratio(alpha);
+        eprintln!("worst error {:.3e} of the amplitude", worst / amplitude);
         assert!(worst < 2e-3 * amplitude, "{worst:e} of {amplitude:e}");
     }
 

@@ -895,8 +895,10 @@ impl<T: Storage> Systole<T> {
                 }
                 let flow = SampledFlow {
                     fluid: &self.fluid,
-                    grid: &grid,
-                    velocity_m_s: &self.velocity_now,
+                    velocity: GridVelocity {
+                        grid: &grid,
+                        velocity_m_s: &self.velocity_now,
+                    },
                     z_cap_m: self.setup.z_cap_m,
                 };
                 // the plate in the cap plane is a wall too: probes stay the

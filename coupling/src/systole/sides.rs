@@ -6,6 +6,7 @@ use crate::explicit_structure::advanced_positions;
 use crate::fsi::FluidSolver;
 use crate::grid::Grid;
 use crate::ib::ImmersedWall;
+use crate::particles::{GridVelocity, VelocitySampler};
 use crate::wss::StressSampler;
 use lbm::Fluid;
 use lbm::real::Storage;
@@ -89,6 +90,34 @@ impl<T: Storage> FluidSolver for FluidSide<'_, T> {
     }
 }
 
+/// The eight cells around a point and their trilinear weights; `None`
+/// unless the point lies inside the grid's node box.
+fn surrounding_cells(grid: &Grid, x_m: [f64; 3]) -> Option<[(usize, f64); 8]> {
+    let s = grid.grid_coordinates(x_m);
+    let mut base = [0usize; 3];
+    let mut frac = [0.0; 3];
+    for a in 0..3 {
+        let f = s[a].floor();
+        if !(f >= 0.0 && (f as usize) + 1 < grid.dims[a]) {
+            return None;
+        }
+        base[a] = f as usize;
+        frac[a] = s[a] - f;
+    }
+    Some(std::array::from_fn(|corner| {
+        let o = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+        let w: f64 = (0..3)
+            .map(|a| if o[a] == 1 { frac[a] } else { 1.0 - frac[a] })
+            .product();
+        (grid.index([0, 1, 2].map(|a| base[a] + o[a])), w)
+    }))
+}
+
+/// The pressure of a fluid cell, $c_s^2(\rho - 1)$ in lattice units [Pa].
+fn cell_pressure_pa<T: Storage>(fluid: &Fluid<T>, cell: usize) -> f64 {
+    lbm::lattice::CS2 * (fluid.density_velocity_lattice(cell).0 - 1.0) * fluid.units().pressure_pa()
+}
+
 /// Deviatoric stress and pressure [Pa] of the fluid at a point, by
 /// trilinear interpolation of the cell values computed on demand (only
 /// the eight cells around each probe are evaluated). Solid cells are
@@ -101,35 +130,16 @@ pub(super) struct FluidStress<'a, T: Storage> {
 
 impl<T: Storage> StressSampler for FluidStress<'_, T> {
     fn stress_pa(&self, x_m: [f64; 3]) -> Option<([f64; 6], f64)> {
-        let s = self.grid.grid_coordinates(x_m);
-        let mut base = [0usize; 3];
-        let mut frac = [0.0; 3];
-        for a in 0..3 {
-            let f = s[a].floor();
-            if !(f >= 0.0 && (f as usize) + 1 < self.grid.dims[a]) {
-                return None;
-            }
-            base[a] = f as usize;
-            frac[a] = s[a] - f;
-        }
-        let p_scale = self.fluid.units().pressure_pa();
         let (mut stress, mut p, mut wsum) = ([0.0; 6], 0.0, 0.0);
-        for corner in 0..8 {
-            let o = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
-            let ijk = [0, 1, 2].map(|a| base[a] + o[a]);
-            let c = self.grid.index(ijk);
+        for (c, w) in surrounding_cells(self.grid, x_m)? {
             if self.fluid.is_solid(c) {
                 continue;
             }
-            let w: f64 = (0..3)
-                .map(|a| if o[a] == 1 { frac[a] } else { 1.0 - frac[a] })
-                .product();
             let sc = self.fluid.viscous_stress_pa(c);
-            let rho = self.fluid.density_velocity_lattice(c).0;
             for k in 0..6 {
                 stress[k] += w * sc[k];
             }
-            p += w * lbm::lattice::CS2 * (rho - 1.0) * p_scale;
+            p += w * cell_pressure_pa(self.fluid, c);
             wsum += w;
         }
         (wsum > 1e-12).then(|| (stress.map(|v| v / wsum), p / wsum))
@@ -145,48 +155,26 @@ impl<T: Storage> StressSampler for FluidStress<'_, T> {
 /// cavity's gradient.
 pub(super) struct SampledFlow<'a, T: Storage> {
     pub fluid: &'a Fluid<T>,
-    pub grid: &'a Grid,
-    pub velocity_m_s: &'a [f64],
+    pub velocity: GridVelocity<'a>,
     pub z_cap_m: f64,
 }
 
 impl<T: Storage> crate::wall_layer::OuterFlow for SampledFlow<'_, T> {
     fn velocity_m_s(&self, x_m: [f64; 3]) -> Option<[f64; 3]> {
-        let mut u = [0.0; 3];
-        self.grid
-            .trilinear(self.velocity_m_s, 3, x_m, &mut u)
-            .then_some(u)
+        self.velocity.velocity_m_s(x_m)
     }
 
     fn pressure_pa(&self, x_m: [f64; 3]) -> Option<f64> {
         if x_m[2] >= self.z_cap_m {
             return None;
         }
-        let s = self.grid.grid_coordinates(x_m);
-        let mut base = [0usize; 3];
-        let mut frac = [0.0; 3];
-        for a in 0..3 {
-            let f = s[a].floor();
-            if !(f >= 0.0 && (f as usize) + 1 < self.grid.dims[a]) {
-                return None;
-            }
-            base[a] = f as usize;
-            frac[a] = s[a] - f;
-        }
-        let p_scale = self.fluid.units().pressure_pa();
-        let (mut p, mut wsum) = (0.0, 0.0);
-        for corner in 0..8 {
-            let o = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
-            let c = self.grid.index([0, 1, 2].map(|a| base[a] + o[a]));
+        let mut p = 0.0;
+        for (c, w) in surrounding_cells(self.velocity.grid, x_m)? {
             if self.fluid.is_solid(c) {
                 return None;
             }
-            let w: f64 = (0..3)
-                .map(|a| if o[a] == 1 { frac[a] } else { 1.0 - frac[a] })
-                .product();
-            p += w * lbm::lattice::CS2 * (self.fluid.density_velocity_lattice(c).0 - 1.0) * p_scale;
-            wsum += w;
+            p += w * cell_pressure_pa(self.fluid, c);
         }
-        (wsum > 1e-12).then(|| p / wsum)
+        Some(p)
     }
 }
