@@ -31,6 +31,7 @@ use crate::wale::{self, derivative};
 pub const VELOCITY_RUN: usize = 64;
 
 mod checkpoint;
+mod open_slots;
 pub use checkpoint::FluidCheckpoint;
 
 /// Set-up of a fluid grid.
@@ -107,6 +108,8 @@ pub struct Fluid<T: Storage> {
     pub(crate) open: Vec<OpenBoundary>,
     /// New populations of the open-boundary nodes (scratch of a step).
     open_scratch: Vec<[f64; Q]>,
+    /// Where the open-boundary nodes' populations live, per parity.
+    open_slots: open_slots::OpenSlots,
     /// Obstacles whose walls keep their analytic shape (interpolated bounce-back).
     pub(crate) curved: Vec<(usize, Shape)>,
     walls: InterpolatedWalls,
@@ -225,6 +228,7 @@ impl<T: Storage> Fluid<T> {
             uniform_force: [0.0; 3],
             open: Vec::new(),
             open_scratch: Vec::new(),
+            open_slots: Default::default(),
             curved: Vec::new(),
             walls: InterpolatedWalls::default(),
             link_momentum: [[0.0; 3]; MAX_OBSTACLES],
@@ -818,8 +822,25 @@ impl<T: Storage> Fluid<T> {
     /// the cell's own slot `i` plus the wall term if that neighbour is solid.
     #[inline]
     fn pre_collision_slot(&self, c: usize, ijk: [usize; 3], i: usize) -> (usize, f64) {
-        if self.time_step.is_multiple_of(2) {
-            return (i * self.n + c, 0.0);
+        match self.link_slot(c, ijk, i, !self.time_step.is_multiple_of(2)) {
+            (s, None) => (s, 0.0),
+            (s, Some(m)) => {
+                let uw = self.wall_velocity[self.obstacle[m] as usize];
+                (
+                    s,
+                    6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]),
+                )
+            }
+        }
+    }
+
+    /// [`Fluid::pre_collision_slot`] at a given parity (`odd`: after an odd
+    /// number of steps), without the wall term: the slot, and the solid
+    /// neighbour whose wall velocity the term takes, if the link crosses one.
+    #[inline]
+    fn link_slot(&self, c: usize, ijk: [usize; 3], i: usize, odd: bool) -> (usize, Option<usize>) {
+        if !odd {
+            return (i * self.n + c, None);
         }
         let j = OPP[i];
         // one step along c_j with wrap-around (|c_j| <= 1: one compare per axis)
@@ -835,13 +856,9 @@ impl<T: Storage> Fluid<T> {
         });
         let m = self.cell_index(q);
         if self.kind[m] == kind::SOLID {
-            let uw = self.wall_velocity[self.obstacle[m] as usize];
-            (
-                i * self.n + c,
-                6.0 * W[i] * (CF[i][0] * uw[0] + CF[i][1] * uw[1] + CF[i][2] * uw[2]),
-            )
+            (i * self.n + c, Some(m))
         } else {
-            (j * self.n + m, 0.0)
+            (j * self.n + m, None)
         }
     }
 
@@ -927,6 +944,11 @@ impl<T: Storage> Fluid<T> {
         if total == 0 {
             return;
         }
+        // the populations' slots from the table where they fit in it
+        // ([`open_slots`]), else found link by link: the same bits
+        let cached = self.refresh_open_slots();
+        let table = std::mem::take(&mut self.open_slots);
+        let parity = usize::from(!self.time_step.is_multiple_of(2));
         // all reads first (in parallel), then all writes: a boundary node's
         // new populations depend on its inward neighbour's pre-collision
         // state, which another node's write touches only where that
@@ -938,34 +960,56 @@ impl<T: Storage> Fluid<T> {
         {
             let this = &*self;
             let mut rest = &mut fb[..];
+            let mut first = 0;
             for b in &this.open {
                 let (mine, tail) = rest.split_at_mut(b.nodes.len());
                 rest = tail;
+                let slots = if cached {
+                    &table.nodes[first..first + b.nodes.len()]
+                } else {
+                    &[][..]
+                };
+                first += b.nodes.len();
                 mine.par_iter_mut()
                     .zip(b.nodes.par_iter())
                     .enumerate()
                     .with_min_len(256)
-                    .for_each(|(m, (out, &(_, f)))| *out = this.open_node_populations(b, m, f));
+                    .for_each(|(m, (out, &(_, f)))| {
+                        let pf = match slots.get(m) {
+                            Some(s) => this.populations_through(f, &s[parity][1]),
+                            None => this.populations_at(f, this.cell_ijk(f)),
+                        };
+                        *out = this.open_node_populations(b, m, f, &pf);
+                    });
             }
         }
         let mut k = 0;
         for bi in 0..self.open.len() {
             for m in 0..self.open[bi].nodes.len() {
                 let b = self.open[bi].nodes[m].0;
-                self.set_populations(b, &fb[k]);
+                match table.nodes.get(k).filter(|_| cached) {
+                    Some(s) => self.set_populations_through(b, &s[parity][0], &fb[k]),
+                    None => self.set_populations(b, &fb[k]),
+                }
                 k += 1;
             }
         }
         self.open_scratch = fb;
+        self.open_slots = table;
     }
 
     /// Non-equilibrium extrapolation at node `m` of open boundary `b`
-    /// (inward neighbour `f`): the boundary node's pre-collision
+    /// (inward neighbour `f`, whose pre-collision populations are `pf`): the boundary node's pre-collision
     /// populations $f^{eq}(\rho_b, \mathbf u_b) + f_f - f^{eq}(\rho_f, \mathbf u_f)$.
-    fn open_node_populations(&self, b: &OpenBoundary, m: usize, f: usize) -> [f64; Q] {
+    fn open_node_populations(
+        &self,
+        b: &OpenBoundary,
+        m: usize,
+        f: usize,
+        pf: &[f64; Q],
+    ) -> [f64; Q] {
         let force = self.force_lattice(f);
-        let pf = self.populations_at(f, self.cell_ijk(f));
-        let (rho_f, u_f) = collision::moments(&pf, force);
+        let (rho_f, u_f) = collision::moments(pf, force);
         let (rho_b, u_b) = match &b.kind {
             OpenKind::Velocity { profile, scale } => (rho_f, profile[m].map(|v| v * scale)),
             OpenKind::Pressure { pressure } => (1.0 + pressure / CS2, u_f),
