@@ -122,6 +122,55 @@ fn stiffer_matrix_raises_pressure_much_more_than_volume() {
     );
 }
 
+/// No-load, the actuators' active strain is the only load, so scaling
+/// every modulus by the same factor leaves the equilibrium as it is: dLVV
+/// depends on the actuator-to-matrix stiffness ratio alone
+/// (the bulk moduli scale with the shear moduli here, as in
+/// [`stiffer_matrix_raises_pressure_much_more_than_volume`]). A 4x stiffer
+/// matrix is exactly a 4x softer actuator. Seed 1's two stiffness studies
+/// (REFERENCE.md) then constrain each other: dLVV "rises with diminishing
+/// effect above the baseline" actuator stiffness, which this model shows
+/// too, and therefore falls with a stiffer matrix below that ratio, where
+/// seed 1 reports it "nearly unchanged" over a 70-fold matrix range.
+#[test]
+fn no_load_volume_change_depends_only_on_the_actuator_to_matrix_ratio() {
+    let no_load = |matrix_scale: f64, actuator_scale: f64| {
+        let mut k = mckibben_3d(S);
+        k.material = fe::MaterialSpec::NeoHookeanFromYoungs {
+            youngs_modulus_pa: 15.34e6 * actuator_scale,
+            poisson_ratio: 0.3,
+            density_kg_m3: 1100.0,
+        };
+        let mut d = seed1(CI_MESH, vec![family("mid", k, 0.0, 3)], CavityMode::NoLoad);
+        d.matrix = fe::MaterialSpec::NeoHookeanAbaqus {
+            c10_pa: 11333.3 * matrix_scale,
+            d1_per_pa: 1.96e-6 / matrix_scale,
+            density_kg_m3: 1070.0,
+        };
+        let (_, r) = d.run(&StaticSettings::default()).unwrap();
+        (r.dlvv_percent, r.rotations[0].mean_deg)
+    };
+    let stiff_matrix = no_load(4.0, 1.0);
+    let soft_actuator = no_load(1.0, 0.25);
+    let (base, stiff_actuator) = (no_load(1.0, 1.0), no_load(1.0, 4.0));
+    println!(
+        "dLVV, rotation: matrix x4 {stiff_matrix:?}, actuator x1/4 {soft_actuator:?}, \
+         baseline {base:?}, actuator x4 {stiff_actuator:?}"
+    );
+    // the same equilibrium to the solver's tolerance (here to the bit: the
+    // factors are powers of 2, so every force scales exactly)
+    assert!(
+        (stiff_matrix.0 - soft_actuator.0).abs() < 1e-6 * base.0,
+        "{stiff_matrix:?} vs {soft_actuator:?}"
+    );
+    // seed 1's actuator-stiffness trend: a rise that flattens above the baseline
+    let (below, above) = (base.0 - soft_actuator.0, stiff_actuator.0 - base.0);
+    assert!(
+        below > 0.0 && above > 0.0 && above < below,
+        "{below} {above}"
+    );
+}
+
 /// `base` with seed 1's TPU sheet (0.3 mm, 18.8 MPa; nu 0.45 chosen) as an
 /// outward-only contact.
 fn with_tpu_sheet(base: &Myocardium) -> Myocardium {
