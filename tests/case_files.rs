@@ -161,10 +161,15 @@ fn unknown_choice_lists_the_allowed_ones() {
     assert!(e.to_string().contains("recursive_regularized"), "{e}");
 }
 
+/// The default case without its `fluid.arithmetic` line (it sets "f32").
+fn without_arithmetic() -> String {
+    edit(DEFAULT_CASE, "arithmetic", None)
+}
+
 #[test]
 fn bad_arithmetic_is_refused_with_the_allowed_values() {
     let text = edit(
-        DEFAULT_CASE,
+        &without_arithmetic(),
         "precision",
         Some("precision = \"f32\"\narithmetic = \"f16\""),
     );
@@ -180,7 +185,7 @@ fn bad_arithmetic_is_refused_with_the_allowed_values() {
 #[test]
 fn f32_arithmetic_needs_f32_storage() {
     let text = edit(
-        DEFAULT_CASE,
+        &without_arithmetic(),
         "precision",
         Some("precision = \"f64\"\narithmetic = \"f32\""),
     );
@@ -192,7 +197,7 @@ fn f32_arithmetic_needs_f32_storage() {
         "{e}"
     );
     let ok = edit(
-        DEFAULT_CASE,
+        &without_arithmetic(),
         "precision",
         Some("precision = \"f32\"\narithmetic = \"f32\""),
     );
