@@ -101,6 +101,25 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, CouplingEr
     }
 }
 
+/// The interval $t_1 - t_0$ [s] from the last sample to this one, which
+/// must be finite and positive (times must increase).
+pub(crate) fn sample_interval(
+    name: &'static str,
+    t0_s: f64,
+    t1_s: f64,
+) -> Result<f64, CouplingError> {
+    let dt = t1_s - t0_s;
+    if dt > 0.0 && dt.is_finite() {
+        Ok(dt)
+    } else {
+        Err(CouplingError::OutOfRange {
+            name,
+            value: dt,
+            allowed: "> 0 (times must increase)",
+        })
+    }
+}
+
 /// Check a buffer length.
 pub(crate) fn length(
     name: &'static str,
@@ -131,5 +150,23 @@ pub(crate) fn structure_error(e: impl std::fmt::Display) -> CouplingError {
     CouplingError::Solver {
         which: "structure",
         what: e.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sample_interval_must_be_finite_and_positive() {
+        assert_eq!(sample_interval("t", 1.0, 1.5).unwrap(), 0.5);
+        for t1 in [1.0, 0.5, f64::NAN, f64::INFINITY] {
+            let e = sample_interval("wss sample time step (s)", 1.0, t1).unwrap_err();
+            let msg = e.to_string();
+            assert!(
+                msg.contains("wss sample time step") && msg.contains("increase"),
+                "{msg}"
+            );
+        }
     }
 }

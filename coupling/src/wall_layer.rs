@@ -39,7 +39,7 @@
 //! carries its layer along. The wall gradient is the second-order
 //! one-sided difference $(-3u_0 + 4u_1 - u_2)/(2\Delta y)$.
 
-use crate::error::{CouplingError, length, positive};
+use crate::error::{CouplingError, length, positive, sample_interval};
 use crate::particles::{GridVelocity, VelocitySampler};
 use crate::surface::{norm, tangent_basis};
 use crate::wss::tangential;
@@ -185,17 +185,7 @@ impl WallLayer {
         length("wall layer output", out_wss_pa.len(), nv)?;
         let interval = match self.time_s {
             None => None,
-            Some(t0) => {
-                let dt = t_s - t0;
-                if !(dt > 0.0 && dt.is_finite()) {
-                    return Err(CouplingError::OutOfRange {
-                        name: "wall layer time step [s]",
-                        value: dt,
-                        allowed: "> 0 (times must increase)",
-                    });
-                }
-                Some(dt)
-            }
+            Some(t0) => Some(sample_interval("wall layer time step [s]", t0, t_s)?),
         };
         let n = self.nodes;
         let d = self.depth_m;

@@ -41,7 +41,7 @@
 //! \mathrm{OSI} = \frac12\left(1 - \frac{\left|\int_0^T\boldsymbol\tau_w\,dt\right|}{\int_0^T|\boldsymbol\tau_w|\,dt}\right),$$
 //! integrated with the trapezoidal rule between samples.
 
-use crate::error::{CouplingError, length, positive};
+use crate::error::{CouplingError, length, positive, sample_interval};
 use crate::grid::Grid;
 use crate::surface::{dot, norm};
 
@@ -201,14 +201,7 @@ impl ShearAccumulator {
     pub fn sample(&mut self, t_s: f64, wss_pa: &[[f64; 3]]) -> Result<(), CouplingError> {
         length("wss sample", wss_pa.len(), self.previous.len())?;
         if let Some(t0) = self.previous_time_s {
-            let dt = t_s - t0;
-            if !(dt > 0.0 && dt.is_finite()) {
-                return Err(CouplingError::OutOfRange {
-                    name: "wss sample time step (s)",
-                    value: dt,
-                    allowed: "> 0 (times must increase)",
-                });
-            }
+            let dt = sample_interval("wss sample time step (s)", t0, t_s)?;
             for (k, &b) in wss_pa.iter().enumerate() {
                 let a = self.previous[k];
                 self.integral_magnitude[k] += 0.5 * dt * (norm(a) + norm(b));
