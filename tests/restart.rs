@@ -7,8 +7,8 @@
 use std::path::Path;
 use std::process::Command;
 
-/// The optimized case at the CI lattice (3.2 mm, dt 4e-5 s), 8 ms of
-/// systole (200 steps), a snapshot every 2 ms, 500 particles.
+/// The optimized case at the CI lattice (3.2 mm, dt 4e-5 s), 16 ms of
+/// systole (400 steps), a snapshot every 2 ms, 500 particles.
 fn case_text() -> String {
     let mut text = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/systolic_optimized.toml"),
@@ -19,7 +19,7 @@ fn case_text() -> String {
         ("dt_s = 2.0e-5", "dt_s = 4.0e-5"),
         ("count = 20000", "count = 500"),
         ("interval_s = 0.01", "interval_s = 0.002"),
-        ("end_time_s = 0.3", "end_time_s = 0.008"),
+        ("end_time_s = 0.3", "end_time_s = 0.016"),
     ] {
         assert_eq!(text.matches(from).count(), 1, "{from}");
         text = text.replace(from, to);
@@ -87,7 +87,9 @@ fn a_stopped_and_resumed_run_ends_as_the_uninterrupted_run() {
     }
     // a SIGTERM part-way (a shutdown or a job scheduler): the run ends at
     // the end of its step with the restart file written, exit 75
-    // (the 197 steps left take several seconds)
+    // (the signal goes as soon as the run says it resumed, with 397 steps
+    // left: a fast machine ran the 197 steps of an earlier, shorter version
+    // of this test in under the second it used to wait)
     assert_eq!(terminate_after_resuming(&split), 75);
     let (code, _, err) = run(&split, &["--resume"]);
     assert_eq!(code, 0, "{err}");
@@ -110,7 +112,7 @@ fn a_stopped_and_resumed_run_ends_as_the_uninterrupted_run() {
         x.matches("snap_").count()
     };
     assert_eq!(snaps(&straight), snaps(&split));
-    assert!(snaps(&split) >= 5, "t = 0, 2, 4, 6, 8 ms");
+    assert!(snaps(&split) >= 9, "t = 0, 2, ..., 16 ms");
     assert!(!run_dir(&split).join("restart.bin").exists());
 }
 
@@ -139,8 +141,9 @@ fn resume_refuses_another_case_and_a_missing_restart_file() {
     assert!(err.contains("--stop-after-min"), "{err}");
 }
 
-/// `systole run case.toml --resume` in `dir`, sent SIGTERM a second after it
-/// says it resumed (its signal handler is in place by then); its exit code.
+/// `systole run case.toml --resume` in `dir`, sent SIGTERM as soon as it
+/// says it resumed (its signal handler is installed before that line is
+/// printed, and the steps begin after it); its exit code.
 fn terminate_after_resuming(dir: &Path) -> i32 {
     use std::io::BufRead as _;
     let mut child = Command::new(env!("CARGO_BIN_EXE_systole"))
@@ -157,7 +160,6 @@ fn terminate_after_resuming(dir: &Path) -> i32 {
             break;
         }
     }
-    std::thread::sleep(std::time::Duration::from_secs(1));
     let status = Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()
