@@ -36,31 +36,28 @@
 //! - solid cells are skipped;
 //! - runs of the other fluid cells (next to a solid node, or on a
 //!   non-periodic face) go through [`Sweep::wall_chunk`], the per-link path,
-//!   in bundles of `f64` lanes (8 per AVX-512 register, 4 per AVX2 register,
-//!   one on the portable path): vector loads and stores as in the bulk, with
-//!   the links to solid nodes bounced lane by lane and the WALE gradient
-//!   one-sided where a neighbour is missing (lane blends). Its bits are those
-//!   of a scalar loop over the cells (the tests keep that loop as the
-//!   reference). Where the two paths compute in the same lanes (`f64`
-//!   arithmetic), a per-link bundle is filled up with the bulk cells next
-//!   to its run, which then get the same bits as on the bulk path: a wall
-//!   across the rows (a side face) leaves one per-link cell at each end of
-//!   every row, and a bundle does the work of all its lanes whatever the
-//!   number of cells in it.
+//!   in bundles of the same lanes: vector loads and stores as in the bulk,
+//!   with the links to solid nodes bounced lane by lane and the WALE
+//!   gradient one-sided where a neighbour is missing (lane blends). Its bits
+//!   are those of a scalar loop over the cells in the same arithmetic (the
+//!   tests keep that loop as the reference). A per-link bundle is filled up
+//!   with the bulk cells next to its run, which get the same bits as on the
+//!   bulk path: a wall across the rows (a side face) leaves one per-link
+//!   cell at each end of every row, and a bundle does the work of all its
+//!   lanes whatever the number of cells in it.
 //!
 //! Both paths call the same [`collide`]. The bundle is an AVX-512 or AVX2
 //! register, or a single `f64` on the portable path ([`crate::lanes`]); in
-//! `f32` arithmetic ([`crate::Arithmetic::F32`], `f32` storage only) the bulk
-//! bundles are the `f32` ones ([`F32Lanes`]: 16 cells per AVX-512 register, 8
-//! per AVX2 register, one `f32` on the portable path), and the per-link path
-//! stays in `f64`, so that every instruction set gives the same bits.
+//! `f32` arithmetic ([`crate::Arithmetic::F32`], `f32` storage only) it is
+//! an `f32` one ([`F32Lanes`]: 16 cells per AVX-512 register, 8 per AVX2
+//! register, one `f32` on the portable path), on both paths; the bounce-back
+//! terms and the momentum given to the walls stay `f64`. Every instruction
+//! set gives the same bits.
 
 use crate::collision::{Bgk, Operator, RecursiveRegularized, Relaxation, Trt, collide, unroll};
 #[cfg(doc)]
 use crate::lanes::F32Lanes;
 use crate::lanes::{Bundle, Lanes};
-#[cfg(target_arch = "x86_64")]
-use crate::lanes::{F64x4, F64x8};
 use crate::lattice::{C, CF, OPP, Q, W};
 use crate::real::{Num, Storage};
 #[cfg(test)]
@@ -80,6 +77,9 @@ pub mod kind {
 
 /// Most obstacles (including id 0, the domain walls) tracked at once.
 pub const MAX_OBSTACLES: usize = 16;
+
+/// The most lanes of a bundle (16 `f32` cells in AVX-512).
+const MAX_LANES: usize = 16;
 
 /// Momentum given to each obstacle in one sweep (lattice units).
 pub type ObstacleMomentum = [[f64; 3]; MAX_OBSTACLES];
@@ -149,9 +149,10 @@ macro_rules! each_direction {
 pub(crate) use each_direction;
 
 impl<T: Storage> Sweep<T> {
-    /// Update one x-row `(y, z)`: bulk cells in bundles `V`, the others in
-    /// bundles `E` of `f64` lanes ([`Sweep::wall_chunk`]); momentum
-    /// exchanged with walls is added to `acc`.
+    /// Update one x-row `(y, z)`: bulk cells in bundles `V`
+    /// ([`Sweep::chunk`]), the others in bundles of the same lanes with
+    /// per-link checks ([`Sweep::wall_chunk`]); momentum exchanged with
+    /// walls is added to `acc`.
     ///
     /// # Safety
     /// The pointers must be valid for the sizes in `self`, and no other
@@ -159,7 +160,6 @@ impl<T: Storage> Sweep<T> {
     #[inline(always)]
     pub unsafe fn row<
         V: Bundle,
-        E: Bundle,
         R: Relaxation,
         const ODD: bool,
         const LES: bool,
@@ -181,9 +181,6 @@ impl<T: Storage> Sweep<T> {
             }
         }
         let row0 = bases[4];
-        // bulk cells may share a per-link bundle where both paths compute in
-        // the same lanes (then they give the same bits: the kernel tests)
-        let shared = std::any::TypeId::of::<V>() == std::any::TypeId::of::<E>();
         let mut x = 0;
         while x < nx {
             let room = nx - x;
@@ -199,16 +196,17 @@ impl<T: Storage> Sweep<T> {
                 x += k;
             } else if k > 0 {
                 // the end of a run of bulk cells: with the per-link cells
-                // after it in one bundle of `E` where they share the lanes,
-                // else one masked bundle
-                let edge = if shared && k < room {
-                    unsafe { self.run_of(row0 + x + k, (E::LANES - k).min(room - k), kind::EDGE) }
+                // after it in one per-link bundle (both paths give a bulk
+                // cell the same bits: the kernel tests), else one masked
+                // bundle
+                let edge = if k < room {
+                    unsafe { self.run_of(row0 + x + k, (V::LANES - k).min(room - k), kind::EDGE) }
                 } else {
                     0
                 };
                 if edge > 0 {
                     unsafe {
-                        self.wall_chunk::<E, R, ODD, LES, FORCE>(
+                        self.wall_chunk::<V, R, ODD, LES, FORCE>(
                             op,
                             &bases,
                             (x, k + edge),
@@ -224,20 +222,20 @@ impl<T: Storage> Sweep<T> {
             } else if unsafe { *self.kind.add(row0 + x) } == kind::SOLID {
                 x += unsafe { self.run_of(row0 + x, room, kind::SOLID) };
             } else {
-                // a run of cells with per-link checks, as one bundle of `E`,
-                // filled up with the bulk cells after it where they share
-                // the lanes: next to a wall across the row (a side face) the
-                // run is a single cell, and one per-link bundle costs as
-                // much for one cell as for all its lanes
-                let k = unsafe { self.run_of(row0 + x, room.min(E::LANES), kind::EDGE) };
+                // a run of cells with per-link checks, as one bundle,
+                // filled up with the bulk cells after it: next to a wall
+                // across the row (a side face) the run is a single cell, and
+                // one per-link bundle costs as much for one cell as for all
+                // its lanes
+                let k = unsafe { self.run_of(row0 + x, room.min(V::LANES), kind::EDGE) };
                 debug_assert!(k > 0);
-                let fill = if shared && k < room {
-                    unsafe { self.run_of(row0 + x + k, (E::LANES - k).min(room - k), kind::BULK) }
+                let fill = if k < room {
+                    unsafe { self.run_of(row0 + x + k, (V::LANES - k).min(room - k), kind::BULK) }
                 } else {
                     0
                 };
                 unsafe {
-                    self.wall_chunk::<E, R, ODD, LES, FORCE>(op, &bases, (x, k + fill), [y, z], acc)
+                    self.wall_chunk::<V, R, ODD, LES, FORCE>(op, &bases, (x, k + fill), [y, z], acc)
                 };
                 x += k + fill;
             }
@@ -486,18 +484,23 @@ impl<T: Storage> Sweep<T> {
     /// that are solid, as bits: bit `l + 1` for cell `x0 + l`. The lanes of
     /// a bundle whose neighbour at x shift `s` is solid are then
     /// `(bits >> (1 + s)) & lanes`. Sixteen kind bytes per compare where the
-    /// cells do not wrap (`k <= 14`).
+    /// cells do not wrap (two compares for `k` of 15 and 16).
     #[inline(always)]
     unsafe fn solid_cells_around(&self, base: usize, (x0, k): (usize, usize)) -> u32 {
         let nx = self.dims[0];
         #[cfg(target_arch = "x86_64")]
-        if x0 >= 1 && x0 + k < nx && base + x0 + 15 <= self.n && k <= 14 {
+        if x0 >= 1 && x0 + k < nx && base + x0 + 31 <= self.n && k <= 16 {
             use std::arch::x86_64::*;
-            // SAFETY: the 16 bytes from base + x0 - 1 lie in the kind array
+            // SAFETY: the 32 bytes from base + x0 - 1 lie in the kind array
             // (checked); SSE2 is part of x86_64
             let zero = unsafe {
-                let v = _mm_loadu_si128(self.kind.add(base + x0 - 1).cast());
-                _mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8(kind::SOLID as i8))) as u32
+                let solid = _mm_set1_epi8(kind::SOLID as i8);
+                let at = self.kind.add(base + x0 - 1);
+                let lo = _mm_loadu_si128(at.cast());
+                let hi = _mm_loadu_si128(at.add(16).cast());
+                let lo = _mm_movemask_epi8(_mm_cmpeq_epi8(lo, solid)) as u32;
+                let hi = _mm_movemask_epi8(_mm_cmpeq_epi8(hi, solid)) as u32;
+                lo | (hi << 16)
             };
             return zero & ((1u32 << (k + 2)) - 1);
         }
@@ -512,8 +515,9 @@ impl<T: Storage> Sweep<T> {
     }
 
     /// `k` consecutive fluid cells from `x0` of the row `(y, z)`, in one
-    /// bundle `E` of `f64` lanes: the per-link path (cells that are not
-    /// bulk, and the bulk cells [`Sweep::row`] fills the bundle up with).
+    /// bundle `E` (the bulk path's lanes): the per-link path (cells that are
+    /// not bulk, and the bulk cells [`Sweep::row`] fills the bundle up
+    /// with).
     ///
     /// Each lane does what [`Sweep::cell`] does for its cell, with the same
     /// operations in the same order, so the bits are those of the scalar
@@ -567,11 +571,11 @@ impl<T: Storage> Sweep<T> {
         // left uninitialised), and per lane the directions bounced in the
         // reads and the writes, for the sum in the scalar order after the
         // writes
-        debug_assert!(E::LANES <= 8);
-        let mut p_in = [[MaybeUninit::<(f64, u8)>::uninit(); 8]; Q];
-        let mut p_out = [[MaybeUninit::<(f64, u8)>::uninit(); 8]; Q];
-        let mut read_dirs = [0u32; 8];
-        let mut write_dirs = [0u32; 8];
+        debug_assert!(E::LANES <= MAX_LANES);
+        let mut p_in = [[MaybeUninit::<(f64, u8)>::uninit(); MAX_LANES]; Q];
+        let mut p_out = [[MaybeUninit::<(f64, u8)>::uninit(); MAX_LANES]; Q];
+        let mut read_dirs = [0u32; MAX_LANES];
+        let mut write_dirs = [0u32; MAX_LANES];
         let mut f = [E::splat(0.0); Q];
         each_direction!(i {
             f[i] = if ODD {
@@ -581,7 +585,7 @@ impl<T: Storage> Sweep<T> {
                 if solid[j] == 0 {
                     v
                 } else {
-                    let mut bounce = [0.0f64; 8];
+                    let mut bounce = [0.0f64; MAX_LANES];
                     let mut bounced = solid[j];
                     while bounced != 0 {
                         let l = bounced.trailing_zeros() as usize;
@@ -594,7 +598,7 @@ impl<T: Storage> Sweep<T> {
                         read_dirs[l] |= 1 << i;
                         bounce[l] = inn;
                     }
-                    // SAFETY: 8 >= LANES values
+                    // SAFETY: MAX_LANES >= LANES values
                     v.blend(unsafe { E::load(bounce.as_ptr()) }, solid[j])
                 }
             } else {
@@ -674,8 +678,8 @@ impl<T: Storage> Sweep<T> {
                 } else {
                     // a bounced lane's neighbour slot is its own to write: it
                     // keeps its value, and the bounce goes to the lane's own slot
-                    let mut fi = [0.0f64; 8];
-                    // SAFETY: 8 >= LANES values
+                    let mut fi = [0.0f64; MAX_LANES];
+                    // SAFETY: MAX_LANES >= LANES values
                     unsafe { f[i].store(fi.as_mut_ptr()) };
                     let mut kept = fi;
                     let mut bounced = solid[i];
@@ -728,11 +732,18 @@ impl<T: Storage> Sweep<T> {
         }
     }
 
-    /// One fluid cell with per-link wall checks: the scalar reference of
-    /// [`Sweep::wall_chunk`] (tests).
+    /// One fluid cell with per-link wall checks, in the scalar arithmetic
+    /// `N` (`f64` or `f32`): the reference of [`Sweep::wall_chunk`] (tests).
+    /// The bounce-back terms and the wall momentum are `f64`, as there.
     #[cfg(test)]
     #[inline(always)]
-    unsafe fn cell<R: Relaxation, const ODD: bool, const LES: bool, const FORCE: bool>(
+    unsafe fn cell<
+        N: Bundle,
+        R: Relaxation,
+        const ODD: bool,
+        const LES: bool,
+        const FORCE: bool,
+    >(
         &self,
         op: &R,
         bases: &[usize; 9],
@@ -764,11 +775,12 @@ impl<T: Storage> Sweep<T> {
                 unsafe { *self.pops.add(i * n + here) }.to_f64()
             };
         }
-        let force =
-            FORCE.then(|| self.force_at(|off| unsafe { *self.force_field.add(off + here) }));
+        let mut f = f.map(N::splat);
+        let force = FORCE
+            .then(|| self.force_at(|off| N::splat(unsafe { *self.force_field.add(off + here) })));
         let omega = if LES {
-            let up = |c: usize, a: usize| unsafe { *self.u_prev.add(a * n + c) }.to_f64();
-            let mut g = [[0.0; 3]; 3];
+            let up = |c: usize, a: usize| N::splat(unsafe { *self.u_prev.add(a * n + c) }.to_f64());
+            let mut g = [[N::splat(0.0); 3]; 3];
             for b in 0..3 {
                 let m = self.gradient_neighbour(ijk, b, -1);
                 let p = self.gradient_neighbour(ijk, b, 1);
@@ -781,6 +793,8 @@ impl<T: Storage> Sweep<T> {
             self.omega_molecular()
         };
         let (_, u) = collide(op, &mut f, force, omega);
+        let f = f.map(|v| v.lane(0));
+        let u = u.map(|v| v.lane(0));
         for i in 0..Q {
             if ODD {
                 let m = self.neighbour(bases, x, i);
@@ -818,7 +832,6 @@ impl<T: Storage> Sweep<T> {
 unsafe fn row_avx2<
     T: Storage,
     V: Bundle,
-    E: Bundle,
     R: Relaxation,
     const ODD: bool,
     const LES: bool,
@@ -829,7 +842,7 @@ unsafe fn row_avx2<
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<V, E, R, ODD, LES, FORCE>(op, row, acc) }
+    unsafe { s.row::<V, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
 /// The row update compiled for AVX-512, with bundles `V` of
@@ -842,7 +855,6 @@ unsafe fn row_avx2<
 unsafe fn row_avx512<
     T: Storage,
     V: Bundle,
-    E: Bundle,
     R: Relaxation,
     const ODD: bool,
     const LES: bool,
@@ -853,7 +865,7 @@ unsafe fn row_avx512<
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<V, E, R, ODD, LES, FORCE>(op, row, acc) }
+    unsafe { s.row::<V, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
 /// The row update of the portable path (single-cell bundles, `f64` or `f32`).
@@ -863,7 +875,6 @@ unsafe fn row_avx512<
 unsafe fn row_portable<
     T: Storage,
     V: Bundle,
-    E: Bundle,
     R: Relaxation,
     const ODD: bool,
     const LES: bool,
@@ -874,7 +885,7 @@ unsafe fn row_portable<
     row: usize,
     acc: &mut ObstacleMomentum,
 ) {
-    unsafe { s.row::<V, E, R, ODD, LES, FORCE>(op, row, acc) }
+    unsafe { s.row::<V, R, ODD, LES, FORCE>(op, row, acc) }
 }
 
 /// Instruction set the sweep uses.
@@ -985,15 +996,11 @@ fn sweep_rows<
                 match simd {
                     #[cfg(target_arch = "x86_64")]
                     Simd::Avx512 => {
-                        row_avx512::<T, L::Avx512, F64x8, R, ODD, LES, FORCE>(s, &op, row, &mut acc)
+                        row_avx512::<T, L::Avx512, R, ODD, LES, FORCE>(s, &op, row, &mut acc)
                     }
                     #[cfg(target_arch = "x86_64")]
-                    Simd::Avx2 => {
-                        row_avx2::<T, L::Avx2, F64x4, R, ODD, LES, FORCE>(s, &op, row, &mut acc)
-                    }
-                    _ => row_portable::<T, L::Portable, f64, R, ODD, LES, FORCE>(
-                        s, &op, row, &mut acc,
-                    ),
+                    Simd::Avx2 => row_avx2::<T, L::Avx2, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
+                    _ => row_portable::<T, L::Portable, R, ODD, LES, FORCE>(s, &op, row, &mut acc),
                 }
             }
             acc
@@ -1113,22 +1120,26 @@ mod tests {
 
     /// The bulk path (bundles, wrapped at the row ends, partial where a run
     /// of bulk cells ends) against the per-link path (every cell checked),
-    /// bitwise, in a periodic box.
+    /// bitwise, in a periodic box, in `f64` and in `f32` arithmetic.
     #[test]
     fn bulk_bundles_equal_the_per_link_path_in_a_periodic_box() {
+        bulk_against_per_link::<f64, F64Lanes>();
+        bulk_against_per_link::<f32, F32Lanes>();
+    }
+
+    fn bulk_against_per_link<T: Storage, L: Lanes>() {
         let mut sets = vec![Simd::Portable];
         sets.extend(vector_sets());
         // row lengths: tails after the bundles (19), one bundle wrapping at
-        // both ends (8), bundles wrapping at either end (16)
-        for dims in [[19, 4, 3], [8, 3, 3], [16, 3, 4]] {
+        // both ends (8), bundles wrapping at either end (16), 16-lane f32
+        // bundles inside the row (35)
+        for dims in [[19, 4, 3], [8, 3, 3], [16, 3, 4], [35, 3, 2]] {
             let n = dims[0] * dims[1] * dims[2];
             let state = random_state(n, dims[0] as u64);
             for op in Operator::ALL {
                 for (les, field, uniform) in LES_AND_FORCES {
                     let sweep = |cells, simd| {
-                        two_sweeps::<f64, F64Lanes>(
-                            dims, cells, 23, op, les, field, uniform, simd, &state,
-                        )
+                        two_sweeps::<T, L>(dims, cells, 23, op, les, field, uniform, simd, &state)
                     };
                     let want = sweep(kind::EDGE, Simd::Portable);
                     for &simd in &sets {
@@ -1136,10 +1147,20 @@ mod tests {
                         let what =
                             format!("{dims:?} {op:?} les {les} force {field} {uniform} {simd:?}");
                         for (k, (a, b)) in got.0.iter().zip(&want.0).enumerate() {
-                            assert_eq!(a.to_bits(), b.to_bits(), "{what}: slot {k}");
+                            assert_eq!(
+                                a.to_f64().to_bits(),
+                                b.to_f64().to_bits(),
+                                "{what}: slot {k}"
+                            );
                         }
                         if les {
-                            assert_eq!(got.1, want.1, "{what}: velocity");
+                            for (k, (a, b)) in got.1.iter().zip(&want.1).enumerate() {
+                                assert_eq!(
+                                    a.to_f64().to_bits(),
+                                    b.to_f64().to_bits(),
+                                    "{what}: u {k}"
+                                );
+                            }
                         }
                     }
                 }
@@ -1227,6 +1248,7 @@ mod tests {
     /// reference of the bundled wall path.
     fn reference_rows<
         T: Storage,
+        N: Bundle,
         R: Relaxation,
         const ODD: bool,
         const LES: bool,
@@ -1249,21 +1271,22 @@ mod tests {
             }
             for x in 0..nx {
                 if unsafe { *s.kind.add(bases[4] + x) } != kind::SOLID {
-                    unsafe { s.cell::<R, ODD, LES, FORCE>(op, &bases, x, [x, y, z], &mut acc) };
+                    unsafe { s.cell::<N, R, ODD, LES, FORCE>(op, &bases, x, [x, y, z], &mut acc) };
                 }
             }
         }
         acc
     }
 
-    fn reference_sweep<T: Storage>(
+    /// The scalar reference in the arithmetic `N`.
+    fn reference_sweep<T: Storage, N: Bundle>(
         s: &Sweep<T>,
         op: Operator,
         odd: bool,
         les: bool,
         force: bool,
     ) -> ObstacleMomentum {
-        fn with<T: Storage, R: Relaxation>(
+        fn with<T: Storage, N: Bundle, R: Relaxation>(
             s: &Sweep<T>,
             op: &R,
             odd: bool,
@@ -1271,38 +1294,49 @@ mod tests {
             force: bool,
         ) -> ObstacleMomentum {
             match (odd, les, force) {
-                (false, false, false) => reference_rows::<T, R, false, false, false>(s, op),
-                (false, false, true) => reference_rows::<T, R, false, false, true>(s, op),
-                (false, true, false) => reference_rows::<T, R, false, true, false>(s, op),
-                (false, true, true) => reference_rows::<T, R, false, true, true>(s, op),
-                (true, false, false) => reference_rows::<T, R, true, false, false>(s, op),
-                (true, false, true) => reference_rows::<T, R, true, false, true>(s, op),
-                (true, true, false) => reference_rows::<T, R, true, true, false>(s, op),
-                (true, true, true) => reference_rows::<T, R, true, true, true>(s, op),
+                (false, false, false) => reference_rows::<T, N, R, false, false, false>(s, op),
+                (false, false, true) => reference_rows::<T, N, R, false, false, true>(s, op),
+                (false, true, false) => reference_rows::<T, N, R, false, true, false>(s, op),
+                (false, true, true) => reference_rows::<T, N, R, false, true, true>(s, op),
+                (true, false, false) => reference_rows::<T, N, R, true, false, false>(s, op),
+                (true, false, true) => reference_rows::<T, N, R, true, false, true>(s, op),
+                (true, true, false) => reference_rows::<T, N, R, true, true, false>(s, op),
+                (true, true, true) => reference_rows::<T, N, R, true, true, true>(s, op),
             }
         }
         match op {
-            Operator::Bgk => with(s, &Bgk, odd, les, force),
-            Operator::Trt => with(s, &Trt::default(), odd, les, force),
-            Operator::RecursiveRegularized => with(s, &RecursiveRegularized, odd, les, force),
+            Operator::Bgk => with::<T, N, _>(s, &Bgk, odd, les, force),
+            Operator::Trt => with::<T, N, _>(s, &Trt::default(), odd, les, force),
+            Operator::RecursiveRegularized => {
+                with::<T, N, _>(s, &RecursiveRegularized, odd, les, force)
+            }
         }
     }
 
-    /// Cells next to walls and on non-periodic faces, in bundles of `f64`
-    /// lanes on every instruction set, against the scalar per-link path:
+    /// Cells next to walls and on non-periodic faces, in bundles of the bulk
+    /// path's lanes on every instruction set, against the scalar per-link
+    /// path, in `f64` arithmetic (`f64` storage) and in `f32` arithmetic
+    /// (`f32` storage):
     /// the same populations and WALE velocities bit for bit, and the same
     /// wall momentum to round-off (summed per row in other groupings), with
     /// solid cells of four obstacles moving at their own velocities, faces
     /// open or periodic, rows that end in solid cells or wrap.
     #[test]
     fn wall_bundles_equal_the_scalar_per_link_path() {
+        wall_bundles_against_the_scalar_path::<f64, F64Lanes, f64>();
+        wall_bundles_against_the_scalar_path::<f32, F32Lanes, f32>();
+    }
+
+    fn wall_bundles_against_the_scalar_path<T: Storage, L: Lanes, N: Bundle>() {
         let mut sets = vec![Simd::Portable];
         sets.extend(vector_sets());
-        let cases: [([usize; 3], [bool; 3]); 4] = [
+        // (35: 16-lane f32 bundles that neither wrap nor touch a face)
+        let cases: [([usize; 3], [bool; 3]); 5] = [
             ([19, 5, 4], [false, true, false]),
             ([8, 4, 3], [true, false, true]),
             ([16, 3, 5], [false, false, false]),
             ([21, 4, 4], [true, true, true]),
+            ([35, 4, 3], [false, true, true]),
         ];
         for (dims, periodic) in cases {
             let [nx, ny, nz] = dims;
@@ -1355,9 +1389,9 @@ mod tests {
             for op in Operator::ALL {
                 for (les, field, uniform) in LES_AND_FORCES {
                     let run = |simd: Option<Simd>| {
-                        let mut pops = state.0.clone();
-                        let u_prev = state.1.clone();
-                        let mut u_next = vec![0.0f64; 3 * n];
+                        let mut pops: Vec<T> = state.0.iter().map(|&v| T::from_f64(v)).collect();
+                        let u_prev: Vec<T> = state.1.iter().map(|&v| T::from_f64(v)).collect();
+                        let mut u_next = vec![T::default(); 3 * n];
                         let mut momentum = Vec::new();
                         for odd in [false, true] {
                             let s = Sweep {
@@ -1385,8 +1419,8 @@ mod tests {
                             };
                             let force = field || uniform;
                             momentum.push(match simd {
-                                Some(simd) => sweep::<f64, F64Lanes>(&s, op, odd, les, simd),
-                                None => reference_sweep(&s, op, odd, les, force),
+                                Some(simd) => sweep::<T, L>(&s, op, odd, les, simd),
+                                None => reference_sweep::<T, N>(&s, op, odd, les, force),
                             });
                         }
                         (pops, u_next, momentum)
@@ -1402,11 +1436,19 @@ mod tests {
                             "{dims:?} {periodic:?} {op:?} les {les} force {field} {uniform} {simd:?}"
                         );
                         for (k, (a, b)) in got.0.iter().zip(&want.0).enumerate() {
-                            assert_eq!(a.to_bits(), b.to_bits(), "{what}: slot {k}");
+                            assert_eq!(
+                                a.to_f64().to_bits(),
+                                b.to_f64().to_bits(),
+                                "{what}: slot {k}"
+                            );
                         }
                         if les {
                             for (k, (a, b)) in got.1.iter().zip(&want.1).enumerate() {
-                                assert_eq!(a.to_bits(), b.to_bits(), "{what}: u {k}");
+                                assert_eq!(
+                                    a.to_f64().to_bits(),
+                                    b.to_f64().to_bits(),
+                                    "{what}: u {k}"
+                                );
                             }
                         }
                         for (g, w) in got.2.iter().zip(&want.2) {

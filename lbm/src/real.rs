@@ -9,9 +9,9 @@
 //! from rest that carry the flow (the "DDF shifting" of FluidX3D).
 //!
 //! The collision code is written once, generic over [`Num`]: `f64` for single
-//! cells (boundary-adjacent cells, post-processing, the portable sweep), `f32`
-//! for the bulk cells of the portable sweep in `f32` arithmetic, and the SIMD
-//! bundles of [`crate::lanes`] for the bulk.
+//! cells (post-processing, the portable sweep), `f32` for the portable
+//! sweep in `f32` arithmetic, and the SIMD bundles of [`crate::lanes`] for
+//! the vector sweeps.
 
 use crate::collision::Operator;
 use crate::kernel::{ObstacleMomentum, Simd, Sweep};
@@ -117,14 +117,15 @@ impl Storage for f32 {
 ///
 /// - `F64` (the default): every cell is computed in `f64`, whatever the
 ///   storage; the results do not depend on the instruction set.
-/// - `F32`: with `f32` storage, the bulk cells (fluid with 18 fluid
-///   neighbours) are computed in `f32`, 16 cells per AVX-512 register and 8
-///   per AVX2 register, which roughly halves the instructions of the bulk
-///   sweep. The cells next to walls, faces and open boundaries stay on the
-///   `f64` per-link path, and so do the post-processing (fields, stress,
-///   eddy viscosity), the open boundaries and the sparse layout. Results
-///   are bitwise the same on every instruction set (portable scalar `f32`,
-///   AVX2, AVX-512), but not the same as with `F64`.
+/// - `F32`: with `f32` storage, the dense sweep's cells are computed in
+///   `f32`, 16 cells per AVX-512 register and 8 per AVX2 register, which
+///   roughly halves the instructions of the bulk sweep. The cells next to
+///   walls and faces take the per-link path in the same `f32` lanes (its
+///   bounce-back terms and wall momentum in `f64`); the post-processing
+///   (fields, stress, eddy viscosity), the open boundaries' reconstruction
+///   and the sparse layout stay `f64`. Results are bitwise the same on every
+///   instruction set (portable scalar `f32`, AVX2, AVX-512), but not the
+///   same as with `F64`.
 ///
 /// `F32` with `f64` storage is refused by [`crate::Fluid::new`] and
 /// [`crate::Fluid::set_arithmetic`]: `f64` storage is for `f64` results.

@@ -108,12 +108,12 @@ fn square_sym<N: Num>(g: &[[N; 3]; 3], i: usize, j: usize) -> N {
 /// Second-order central difference, first-order one-sided where a
 /// neighbour is missing (solid, or across a non-periodic face).
 #[inline(always)]
-pub fn derivative(minus: Option<f64>, centre: f64, plus: Option<f64>) -> f64 {
+pub fn derivative<N: Num>(minus: Option<N>, centre: N, plus: Option<N>) -> N {
     match (minus, plus) {
-        (Some(m), Some(p)) => 0.5 * (p - m),
+        (Some(m), Some(p)) => N::splat(0.5) * (p - m),
         (None, Some(p)) => p - centre,
         (Some(m), None) => centre - m,
-        (None, None) => 0.0,
+        (None, None) => N::splat(0.0),
     }
 }
 
