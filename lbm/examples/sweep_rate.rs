@@ -5,6 +5,8 @@
 //! `cargo run --release -p lbm --example sweep_rate -- 192 20 bgk:f64 rr+wale:f32`
 //!
 //! Configurations are `operator[+wale]:precision`; default `trt:f64 rr:f64`.
+//! The precision `f32a` is f32 storage with f32 arithmetic (`lbm::Arithmetic::F32`,
+//! as the systolic cases run).
 //! The size is `n` (an n^3 box), `NXxNYxNZ` (e.g. `256x4x4`, long rows that
 //! fit in L2: the compute cost without the memory system), or `cavityN`: the
 //! ellipsoid of `lbm::bench::cavity_mlups` (`ellipsoid_fluid`) in an N^3 box, counting fluid-node
@@ -37,6 +39,7 @@ fn rate<T: Storage>(
     closed: Option<[bool; 3]>,
     op: Operator,
     wale: Option<f64>,
+    arithmetic: lbm::Arithmetic,
     steps: u64,
 ) -> (f64, Option<f64>) {
     let mut f = if cavity {
@@ -56,6 +59,8 @@ fn rate<T: Storage>(
         f.initialise(|p| (1.0, [0.03 * (k * p[1]).sin(), 0.01 * (k * p[2]).cos(), 0.0]));
         f
     };
+    f.set_arithmetic(arithmetic)
+        .expect("f32 arithmetic with f32 storage");
     f.run(2).expect("warm-up steps");
     let (t, c) = (Instant::now(), cpu_seconds());
     f.run(steps).expect("timed steps");
@@ -101,14 +106,18 @@ fn main() {
         configs = vec!["trt:f64".into(), "rr:f64".into()];
     }
     for c in configs {
-        let (operator, wale, bytes) = lbm::bench::parse_config(&c).unwrap_or_else(|e| {
+        let (spec, arithmetic) = match c.strip_suffix(":f32a") {
+            Some(op) => (format!("{op}:f32"), lbm::Arithmetic::F32),
+            None => (c.clone(), lbm::Arithmetic::F64),
+        };
+        let (operator, wale, bytes) = lbm::bench::parse_config(&spec).unwrap_or_else(|e| {
             eprintln!("{e}");
             std::process::exit(2)
         });
         let (mlups, per_cpu) = if bytes == 8 {
-            rate::<f64>(dims, cavity, closed, operator, wale, steps)
+            rate::<f64>(dims, cavity, closed, operator, wale, arithmetic, steps)
         } else {
-            rate::<f32>(dims, cavity, closed, operator, wale, steps)
+            rate::<f32>(dims, cavity, closed, operator, wale, arithmetic, steps)
         };
         let gb_s = mlups * 1e6 * bytes_per_update(bytes, wale.is_some()) as f64 / 1e9;
         let cpu = per_cpu.map_or("-".into(), |v| format!("{v:.1}"));
