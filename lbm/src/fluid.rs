@@ -1179,6 +1179,47 @@ impl<T: Storage> Fluid<T> {
         }
     }
 
+    /// Asks the processor to start loading the populations that
+    /// [`Fluid::velocity_lattice_run`] reads for a run starting at cell `c`
+    /// (the first cache line of each population's slice; the neighbours'
+    /// slots after an odd number of steps), so that a caller reading
+    /// scattered runs can overlap the next runs' memory latency with this
+    /// one's sums. Only a hint: it changes no value, and an address off the
+    /// lattice (a face cell's neighbour) is not dereferenced.
+    /// (The immersed boundary's predicted-velocity read uses it; its
+    /// measured effect is given there.)
+    #[inline]
+    pub fn prefetch_run(&self, c: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            let n = self.n;
+            let even = self.time_step.is_multiple_of(2);
+            let (nx, nxy) = (
+                self.dims[0] as isize,
+                (self.dims[0] * self.dims[1]) as isize,
+            );
+            let base = self.pops.as_ptr();
+            for i in 0..Q {
+                let slot = if even {
+                    (i * n + c) as isize
+                } else {
+                    let j = OPP[i];
+                    (j * n + c) as isize
+                        + C[j][0] as isize
+                        + nx * C[j][1] as isize
+                        + nxy * C[j][2] as isize
+                };
+                let p = base.wrapping_offset(slot).cast::<i8>();
+                // SAFETY: a prefetch is a hint that never faults, whatever
+                // the address; `wrapping_offset` makes no claim about it
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(p) };
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = c;
+    }
+
     /// Pressure relative to the reference [Pa], $p = c_s^2(\rho - 1)$ scaled.
     pub fn pressure_field_pa(&self, out: &mut [f64]) {
         let s = self.units.pressure_pa();

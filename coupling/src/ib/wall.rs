@@ -38,6 +38,14 @@ use lbm::real::Storage;
 use rayon::prelude::*;
 use std::time::Instant;
 
+/// How far ahead in the plane's support (in nodes) the predicted-velocity
+/// read asks for the populations, and every how many nodes. Measured on the
+/// coarse systolic case's 20,712 support nodes with the caches flushed
+/// between reads (one thread): 3.0 ms without, 1.94-2.1 ms with 24-48 nodes
+/// ahead every 2-4; the populations stay the same bits.
+const PREFETCH_AHEAD: usize = 40;
+const PREFETCH_STRIDE: usize = 2;
+
 /// The fluid's per-cell force field (3 blocks, lattice units), or the
 /// error that it has none.
 fn force_field_of<T: Storage>(fluid: &mut Fluid<T>) -> Result<&mut [f64], CouplingError> {
@@ -272,8 +280,23 @@ impl ImmersedWall {
                 // 5.75 ms per step over its first 600 steps)
                 let support = stencils.plane_support(z);
                 let mut run = [[0.0; 3]; VELOCITY_RUN];
+                // the runs ahead asked for while this one is summed: the
+                // read waits on memory, not on its arithmetic
+                let prefetch = |k: usize| {
+                    if let Some(&i) = support.get(k) {
+                        solid.prefetch_run(z * pl + i as usize);
+                    }
+                };
+                for k in (0..PREFETCH_AHEAD).step_by(PREFETCH_STRIDE) {
+                    prefetch(k);
+                }
+                let mut ahead = PREFETCH_AHEAD;
                 let mut k = 0;
                 while k < support.len() {
+                    while ahead < k + PREFETCH_AHEAD {
+                        prefetch(ahead);
+                        ahead += PREFETCH_STRIDE;
+                    }
                     let i0 = support[k] as usize;
                     if stamp[i0] == generation {
                         velocity[i0] = known[i0];
