@@ -164,3 +164,97 @@ fn intervals_split_into_equal_steps_within_the_stretch() {
         .is_err()
     );
 }
+
+/// Dynamic mass scaling: a cube compressed by a tenth of its height has
+/// its elements' stable step fall below the target, so without rescaling
+/// each interval of the target takes two steps; with it, one, with mass
+/// added only as the elements shorten. The settled state is a static
+/// equilibrium, which no mass changes; the energy balance holds (the
+/// kinetic energy the joining mass takes counts as dissipated); and a
+/// checkpoint restores the masses, so a replay is bitwise.
+/// Long enough for both runs to settle (their kinetic energy falls below
+/// 1e-30 J by 0.07 s).
+const T_SETTLE: f64 = 0.1;
+
+#[test]
+fn dynamic_mass_scaling_keeps_one_step_per_interval() {
+    let target = ExplicitDynamics::new(clamped_cube(), ExplicitSettings::default())
+        .unwrap()
+        .dt_s;
+    let run = |rescale: bool| {
+        let mut ex = ExplicitDynamics::new(
+            clamped_cube(),
+            ExplicitSettings {
+                coupling_surface: Some("z_max".into()),
+                target_time_step: Some(target),
+                mass_damping_per_s: 1500.0,
+                dt_update_interval: 5,
+                rescale_mass: rescale,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let added0 = ex.added_mass_kg;
+        let t = vec![[0.0, 0.0, -8000.0]; ex.coupling_nodes().len()];
+        let mut most_steps = 0;
+        for _ in 0..(T_SETTLE / target) as usize {
+            let before = ex.steps;
+            ex.advance(target, &t).unwrap();
+
+            most_steps = most_steps.max(ex.steps - before);
+        }
+        let mean_z = ex
+            .coupling_nodes()
+            .iter()
+            .map(|&n| ex.positions()[n][2])
+            .sum::<f64>()
+            / ex.coupling_nodes().len() as f64;
+        (ex, added0, most_steps, mean_z)
+    };
+    let (fixed, _, fixed_steps, z_fixed) = run(false);
+    let (mut scaled, added0, scaled_steps, z_scaled) = run(true);
+    let shortening = 1.0 - z_fixed / 4e-3;
+    assert!(shortening > 0.08, "compressed by {shortening}");
+    assert_eq!(
+        fixed_steps, 2,
+        "without rescaling the step falls below the target"
+    );
+    assert_eq!(scaled_steps, 1, "with it, one step per interval");
+    let added = scaled.added_mass_kg - added0;
+    assert!(
+        added > 0.01 * scaled.total_mass_kg && added < scaled.total_mass_kg,
+        "added {added} kg of {} kg",
+        scaled.total_mass_kg
+    );
+    assert_eq!(fixed.added_mass_kg, added0);
+    // the same static equilibrium
+    assert!(
+        ((z_scaled - z_fixed) / (4e-3 - z_fixed)).abs() < 1e-3,
+        "{z_scaled} vs {z_fixed}"
+    );
+    // the rescaling adds no energy error of its own: relative to the
+    // work done, the balance is no worse than the fixed-mass run's (the
+    // central-difference scheme's own)
+    let rel = |e: fe::solver::explicit::EnergySample| e.balance_error_j().abs() / e.external_work_j;
+    assert!(
+        rel(scaled.energy) <= rel(fixed.energy),
+        "balance {:?} against {:?}",
+        scaled.energy,
+        fixed.energy
+    );
+    // a checkpoint carries the masses: replay bitwise
+    let mut cp = fe::solver::explicit::ExplicitCheckpoint::default();
+    scaled.save_checkpoint(&mut cp);
+    let t = vec![[0.0, 0.0, -16000.0]; scaled.coupling_nodes().len()];
+    let replay = |ex: &mut ExplicitDynamics| {
+        for _ in 0..200 {
+            ex.advance(target, &t).unwrap();
+        }
+        (ex.positions().to_vec(), ex.added_mass_kg)
+    };
+    let first = replay(&mut scaled);
+    assert!(first.1 > added0 + added, "the harder push adds mass");
+    scaled.restore_checkpoint(&cp).unwrap();
+    assert_eq!(scaled.added_mass_kg, added0 + added);
+    assert_eq!(replay(&mut scaled), first);
+}

@@ -146,6 +146,7 @@ pub fn setup(case: &Case) -> Result<SystoleSetup, RunError> {
             extrapolate: true,
         },
         structural_damping_per_s: 0.0,
+        wall_mass_rescaling: cp.wall_mass_rescaling,
         outlet,
         aortic,
         particles: particles.map_or(100_000, |p| p.count.max(1) as usize),

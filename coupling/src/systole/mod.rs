@@ -142,6 +142,12 @@ pub struct SystoleSetup {
     pub coupling: CouplingSettings,
     /// Mass-proportional damping of the structure [1/s].
     pub structural_damping_per_s: f64,
+    /// Dynamic mass scaling of the wall
+    /// ([`fe::solver::explicit::ExplicitSettings::rescale_mass`]): the
+    /// elements that shorten get the mass that keeps one explicit step per
+    /// coupling pass, instead of two or three (the case's
+    /// `coupling.wall_mass_rescaling`, default off).
+    pub wall_mass_rescaling: bool,
     pub outlet: OutletShape,
     pub aortic: AorticLoad,
     /// Pre-filled tracer count and the low-velocity threshold [m/s].
@@ -404,12 +410,14 @@ impl<T: Storage> Systole<T> {
     pub fn new(setup: SystoleSetup) -> Result<Self, CouplingError> {
         setup.validate()?;
         // Mass scaling to the fluid step: one structural sub-step per fluid
-        // step. The wall's inertia is negligible on the systole's time scale
-        // (the added mass is reported in `structure.added_mass_kg`).
+        // step, kept as the elements shorten with `wall_mass_rescaling`. The
+        // wall's inertia is negligible on the systole's time scale (the
+        // added mass is reported in `structure.added_mass_kg`).
         let settings = ExplicitSettings {
             coupling_surface: Some(setup.endocardium.clone()),
             mass_damping_per_s: setup.structural_damping_per_s,
             target_time_step: Some(setup.fluid.dt_s),
+            rescale_mass: setup.wall_mass_rescaling,
             ..Default::default()
         };
         let structure =

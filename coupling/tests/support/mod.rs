@@ -40,6 +40,7 @@ pub fn setup(z_cap_m: f64) -> SystoleSetup {
         forcing_warm_start: true,
         coupling: CouplingSettings::default(),
         structural_damping_per_s: 0.0,
+        wall_mass_rescaling: false,
         outlet: OutletShape::WholeCap,
         aortic: AorticLoad::default(),
         particles: 500,

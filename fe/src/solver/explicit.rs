@@ -16,6 +16,24 @@
 //! density of every element whose own step is below `target_time_step` so
 //! that it reaches it; the added mass is reported.
 //!
+//! **Dynamic mass scaling** ([`ExplicitSettings::rescale_mass`]). The
+//! elements shorten as the wall deforms, so a step that the initial mass
+//! scaling met stops being met: on the coarse systolic case the stable step
+//! over the coupling step falls from 0.99 to 0.53 over the ramp, and from
+//! a tenth of the ramp on every interval takes two explicit steps (three
+//! near its end). With the option on, each re-estimate also raises the
+//! density scale $s_e$ of every element whose step in the current
+//! configuration has fallen below the target by half the
+//! [`ExplicitSettings::interval_stretch`] (so that it still takes one step
+//! per interval), to $s_e (\Delta t_{target}/\Delta t_e)^2$, which brings it
+//! back to the target. The new mass joins each node at rest
+//! with the node (momentum $m\mathbf v$ kept: $\mathbf v \leftarrow
+//! \mathbf v\,m/(m + \Delta m)$, a perfectly inelastic join), and the kinetic
+//! energy this takes, $\tfrac12 (m v^2 - (m + \Delta m) v'^2)$, counts as
+//! dissipated, so the energy balance holds. The added mass only grows; it
+//! is reported ([`ExplicitDynamics::added_mass_kg`]). The other half of
+//! the stretch is the drift allowed until the next re-estimate.
+//!
 //! A blocked cavity ([`crate::cavity`]) adds its follower pressure
 //! $p = -K(V - V_0)/V_0$ at the current volume, and a self-contact
 //! ([`crate::contact`]) its penalty forces when
@@ -73,6 +91,12 @@ pub struct ExplicitSettings {
     /// cavity does not fold). A node moves far less than a facet size in
     /// that many steps.
     pub self_contact_search_interval: usize,
+    /// Dynamic mass scaling (with `target_time_step`; see the module doc):
+    /// at each stable-step re-estimate, the elements whose step in the
+    /// current configuration has fallen below the target (by half the
+    /// `interval_stretch`) get the density that brings it back. Off by
+    /// default.
+    pub rescale_mass: bool,
 }
 
 impl Default for ExplicitSettings {
@@ -86,6 +110,7 @@ impl Default for ExplicitSettings {
             interval_stretch: 0.05,
             coupling_surface: None,
             self_contact_search_interval: 0,
+            rescale_mass: false,
         }
     }
 }
@@ -132,6 +157,14 @@ pub struct ExplicitCheckpoint {
     dt_s: f64,
     energy: EnergySample,
     strain_energy: f64,
+    /// The lumped masses, density scales and added mass (dynamic mass
+    /// scaling changes them; empty in a checkpoint written before it).
+    #[serde(default)]
+    mass: Vec<f64>,
+    #[serde(default)]
+    density_scale: Vec<f64>,
+    #[serde(default)]
+    added_mass_kg: f64,
 }
 
 /// Explicit dynamics state and scratch.
@@ -488,9 +521,52 @@ impl ExplicitDynamics {
         self.energy.damping_j += damping;
         self.energy.external_work_j += work;
         if self.steps.is_multiple_of(self.settings.dt_update_interval) {
+            if self.settings.rescale_mass {
+                self.rescale_mass();
+            }
             self.dt_s = self.stable_time_step();
         }
         Ok(())
+    }
+
+    /// Dynamic mass scaling (see the module doc): every element whose step
+    /// in the current configuration has fallen below the target gets the
+    /// density scale that brings it back; its new mass joins its nodes with their
+    /// momentum kept, the kinetic energy lost counted as dissipated.
+    fn rescale_mass(&mut self) {
+        let Some(target) = self.settings.target_time_step else {
+            return;
+        };
+        let safety = self.settings.time_step_safety;
+        // half the stretch below the target: still one step per interval,
+        // with the other half left for the drift until the next re-estimate
+        let trigger = target / (1.0 + 0.5 * self.settings.interval_stretch);
+        let mut dissipated = 0.0;
+        for e in 0..self.model.mesh.elements.len() {
+            let old = self.density_scale[e];
+            let dt = element_stable_dt(&self.model, e, &self.x, old) * safety;
+            if !(dt < trigger) {
+                continue;
+            }
+            // the step scales as 1/sqrt(density)
+            let new = old * (target / dt).powi(2);
+            let m = element_nodal_mass(&self.model, e, &self.reference_points[e]);
+            for (a, &nd) in self.model.mesh.elements[e].iter().enumerate() {
+                let dm = m[a] * (new - old);
+                let (m0, m1) = (self.mass[nd], self.mass[nd] + dm);
+                let v = &mut self.v[nd];
+                let v0 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+                for vi in v.iter_mut() {
+                    *vi *= m0 / m1;
+                }
+                let v1 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+                dissipated += 0.5 * (m0 * v0 - m1 * v1);
+                self.mass[nd] = m1;
+                self.added_mass_kg += dm;
+            }
+            self.density_scale[e] = new;
+        }
+        self.energy.damping_j += dissipated;
     }
 
     /// Advances by `interval` [s] with the tractions [Pa] (one per coupling
@@ -639,11 +715,20 @@ impl ExplicitDynamics {
         into.dt_s = self.dt_s;
         into.energy = self.energy;
         into.strain_energy = self.strain_energy;
+        into.mass.clone_from(&self.mass);
+        into.density_scale.clone_from(&self.density_scale);
+        into.added_mass_kg = self.added_mass_kg;
     }
 
     /// Return to a checkpoint of this model.
     pub fn restore_checkpoint(&mut self, from: &ExplicitCheckpoint) -> Result<(), FeError> {
-        if from.x.len() != self.x.len() || from.coupling_force.len() != self.coupling_force.len() {
+        let scaled = !from.mass.is_empty();
+        if from.x.len() != self.x.len()
+            || from.coupling_force.len() != self.coupling_force.len()
+            || (scaled
+                && (from.mass.len() != self.mass.len()
+                    || from.density_scale.len() != self.density_scale.len()))
+        {
             return Err(FeError::WrongLength {
                 name: "explicit checkpoint nodes",
                 got: from.x.len(),
@@ -663,6 +748,11 @@ impl ExplicitDynamics {
         self.dt_s = from.dt_s;
         self.energy = from.energy;
         self.strain_energy = from.strain_energy;
+        if scaled {
+            self.mass.copy_from_slice(&from.mass);
+            self.density_scale.copy_from_slice(&from.density_scale);
+            self.added_mass_kg = from.added_mass_kg;
+        }
         Ok(())
     }
 
@@ -672,6 +762,20 @@ impl ExplicitDynamics {
         s.velocity = self.v.clone();
         s
     }
+}
+
+/// The lumped (row-sum) masses of element `e`'s nodes [kg], unscaled:
+/// $m_a = \sum_q \rho\,N_a(\xi_q)\,|J_q| w_q$ over its Gauss points.
+fn element_nodal_mass(model: &Model, e: usize, points: &[ReferencePoint; NQP]) -> [f64; 8] {
+    let rho = model.material_of(e).density;
+    let mut m = [0.0; 8];
+    for (point, &xi) in points.iter().zip(&QP_XI) {
+        let n = hex8::shape(xi);
+        for a in 0..8 {
+            m[a] += rho * n[a] * point.volume_m3;
+        }
+    }
+    m
 }
 
 /// The largest shear modulus [Pa] among the Gauss points of element `e`:
