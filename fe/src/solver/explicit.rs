@@ -20,8 +20,8 @@
 //! elements shorten as the wall deforms, so a step that the initial mass
 //! scaling met stops being met: on the coarse systolic case the stable step
 //! over the coupling step falls from 0.99 to 0.53 over the ramp, and from
-//! a tenth of the ramp on every interval takes two explicit steps (three
-//! near its end). With the option on, each re-estimate also raises the
+//! 0.04 s on every interval takes two explicit steps (three near the
+//! ramp's end). With the option on, each re-estimate also raises the
 //! density scale $s_e$ of every element whose step in the current
 //! configuration has fallen below the target by half the
 //! [`ExplicitSettings::interval_stretch`] (so that it still takes one step
@@ -531,8 +531,8 @@ impl ExplicitDynamics {
 
     /// Dynamic mass scaling (see the module doc): every element whose step
     /// in the current configuration has fallen below the target gets the
-    /// density scale that brings it back; its new mass joins its nodes with their
-    /// momentum kept, the kinetic energy lost counted as dissipated.
+    /// density scale that brings it back; its new mass joins its nodes with
+    /// their momentum kept, the kinetic energy lost counted as dissipated.
     fn rescale_mass(&mut self) {
         let Some(target) = self.settings.target_time_step else {
             return;
@@ -545,7 +545,7 @@ impl ExplicitDynamics {
         for e in 0..self.model.mesh.elements.len() {
             let old = self.density_scale[e];
             let dt = element_stable_dt(&self.model, e, &self.x, old) * safety;
-            if !(dt < trigger) {
+            if dt.is_nan() || dt >= trigger {
                 continue;
             }
             // the step scales as 1/sqrt(density)
