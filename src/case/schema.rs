@@ -668,10 +668,11 @@ pub struct Coupling {
     pub exterior_pressure: ExteriorPressure,
     /// Dynamic mass scaling of the wall: the elements that shorten get the
     /// mass that keeps one explicit structural step per coupling pass
-    /// (default false: the mass scaling of the initial mesh only). On the
-    /// coarse systolic case it halves the structure's steps but raises the
-    /// coupling passes per step from 1.42 to 1.63, and the whole run does
-    /// not measurably gain (cases/README.md, "Dynamic mass scaling").
+    /// (default false: the mass scaling of the initial mesh only; the
+    /// coarse systolic cases set it true). On the coarse optimized case it
+    /// halves the structure's steps, raises the coupling passes per step
+    /// from 1.42 to 1.63, and the whole run takes 4.6 % less time
+    /// (cases/README.md, "Dynamic mass scaling").
     #[serde(default)]
     pub wall_mass_rescaling: bool,
 }
