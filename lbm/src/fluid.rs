@@ -919,16 +919,9 @@ impl<T: Storage> Fluid<T> {
             return self.populations_by_slots(c, ijk);
         }
         let mut f = [0.0; Q];
-        // the neighbour x + c_j, j = opposite of i, at offset
-        // c_jx + n_x (c_jy + n_y c_jz) from c
-        let (nx, nxy) = (
-            self.dims[0] as isize,
-            (self.dims[0] * self.dims[1]) as isize,
-        );
         for (i, fi) in f.iter_mut().enumerate() {
             let j = OPP[i];
-            let offset = C[j][0] as isize + nx * C[j][1] as isize + nxy * C[j][2] as isize;
-            let m = (c as isize + offset) as usize;
+            let m = (c as isize + self.neighbour_offset(j)) as usize;
             let (s, corr) = if self.kind[m] == kind::SOLID {
                 self.pre_collision_slot(c, ijk, i)
             } else {
@@ -1130,12 +1123,10 @@ impl<T: Storage> Fluid<T> {
                 && ijk0[0] + len < d[0]
                 && (1..d[1] - 1).contains(&ijk0[1])
                 && (1..d[2] - 1).contains(&ijk0[2]);
-            let (nx, nxy) = (d[0] as isize, (d[0] * d[1]) as isize);
             interior
                 && (0..Q).all(|i| {
                     let j = OPP[i];
-                    let offset = C[j][0] as isize + nx * C[j][1] as isize + nxy * C[j][2] as isize;
-                    let m0 = (c0 as isize + offset) as usize;
+                    let m0 = (c0 as isize + self.neighbour_offset(j)) as usize;
                     start[i] = j * n + m0;
                     !self.kind[m0..m0 + len].contains(&kind::SOLID)
                 })
@@ -1179,6 +1170,19 @@ impl<T: Storage> Fluid<T> {
         }
     }
 
+    /// The index offset from a cell off the faces to its neighbour
+    /// $\mathbf x + \mathbf c_j$: $c_{jx} + n_x (c_{jy} + n_y c_{jz})$. After
+    /// an odd number of steps population $i$ of a cell is read there, in
+    /// slot $j = \bar i$.
+    #[inline(always)]
+    fn neighbour_offset(&self, j: usize) -> isize {
+        let (nx, nxy) = (
+            self.dims[0] as isize,
+            (self.dims[0] * self.dims[1]) as isize,
+        );
+        C[j][0] as isize + nx * C[j][1] as isize + nxy * C[j][2] as isize
+    }
+
     /// Asks the processor to start loading the populations that
     /// [`Fluid::velocity_lattice_run`] reads for a run starting at cell `c`
     /// (the first cache line of each population's slice; the neighbours'
@@ -1195,20 +1199,13 @@ impl<T: Storage> Fluid<T> {
             use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
             let n = self.n;
             let even = self.time_step.is_multiple_of(2);
-            let (nx, nxy) = (
-                self.dims[0] as isize,
-                (self.dims[0] * self.dims[1]) as isize,
-            );
             let base = self.pops.as_ptr();
             for i in 0..Q {
                 let slot = if even {
                     (i * n + c) as isize
                 } else {
                     let j = OPP[i];
-                    (j * n + c) as isize
-                        + C[j][0] as isize
-                        + nx * C[j][1] as isize
-                        + nxy * C[j][2] as isize
+                    (j * n + c) as isize + self.neighbour_offset(j)
                 };
                 let p = base.wrapping_offset(slot).cast::<i8>();
                 // SAFETY: a prefetch is a hint that never faults, whatever

@@ -483,8 +483,9 @@ impl<T: Storage> Sweep<T> {
     /// The cells `x0 - 1 ..= x0 + k` of the row at `base` (wrapped in x)
     /// that are solid, as bits: bit `l + 1` for cell `x0 + l`. The lanes of
     /// a bundle whose neighbour at x shift `s` is solid are then
-    /// `(bits >> (1 + s)) & lanes`. Sixteen kind bytes per compare where the
-    /// cells do not wrap (two compares for `k` of 15 and 16).
+    /// `(bits >> (1 + s)) & lanes`. Where the cells do not wrap, two 16-byte
+    /// compares of the kind bytes (32 bytes: up to 16 cells and their two
+    /// neighbours along x).
     #[inline(always)]
     unsafe fn solid_cells_around(&self, base: usize, (x0, k): (usize, usize)) -> u32 {
         let nx = self.dims[0];

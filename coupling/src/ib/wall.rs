@@ -39,10 +39,12 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// How far ahead in the plane's support (in nodes) the predicted-velocity
-/// read asks for the populations, and every how many nodes. Measured on the
-/// coarse systolic case's 20,712 support nodes with the caches flushed
-/// between reads (one thread): 3.0 ms without, 1.94-2.1 ms with 24-48 nodes
-/// ahead every 2-4; the populations stay the same bits.
+/// read asks for the populations of the nodes it has not read yet, and
+/// every how many nodes. Measured on the coarse systolic case's 20,712
+/// support nodes with the caches flushed before each read (one thread,
+/// medians of ten): 3.26 ms without, 2.03 ms with 32 nodes ahead every 2
+/// after an even number of steps, 5.30 and 2.28 ms after an odd one; 48
+/// ahead gave the same. The values read are the same bits.
 const PREFETCH_AHEAD: usize = 40;
 const PREFETCH_STRIDE: usize = 2;
 
@@ -280,21 +282,16 @@ impl ImmersedWall {
                 // 5.75 ms per step over its first 600 steps)
                 let support = stencils.plane_support(z);
                 let mut run = [[0.0; 3]; VELOCITY_RUN];
-                // the runs ahead asked for while this one is summed: the
-                // read waits on memory, not on its arithmetic
-                let prefetch = |k: usize| {
-                    if let Some(&i) = support.get(k) {
-                        solid.prefetch_run(z * pl + i as usize);
-                    }
-                };
-                for k in (0..PREFETCH_AHEAD).step_by(PREFETCH_STRIDE) {
-                    prefetch(k);
-                }
-                let mut ahead = PREFETCH_AHEAD;
+                // the unread runs ahead asked for while this one is summed:
+                // the read waits on memory, not on its arithmetic
+                let mut ahead = 0;
                 let mut k = 0;
                 while k < support.len() {
-                    while ahead < k + PREFETCH_AHEAD {
-                        prefetch(ahead);
+                    while ahead < (k + PREFETCH_AHEAD).min(support.len()) {
+                        let i = support[ahead] as usize;
+                        if stamp[i] != generation {
+                            solid.prefetch_run(z * pl + i);
+                        }
                         ahead += PREFETCH_STRIDE;
                     }
                     let i0 = support[k] as usize;

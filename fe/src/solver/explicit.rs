@@ -298,15 +298,11 @@ impl ExplicitDynamics {
         let mut added = 0.0;
         let mut total = 0.0;
         for (e, el) in mesh.elements.iter().enumerate() {
-            let rho = model.material_of(e).density;
-            for (point, &xi) in reference_points[e].iter().zip(&QP_XI) {
-                let det = point.volume_m3;
-                let n = hex8::shape(xi);
+            for m in point_masses(&model, e, &reference_points[e]) {
                 for a in 0..8 {
-                    let m = rho * n[a] * det;
-                    mass[el[a]] += m * density_scale[e];
-                    total += m;
-                    added += m * (density_scale[e] - 1.0);
+                    mass[el[a]] += m[a] * density_scale[e];
+                    total += m[a];
+                    added += m[a] * (density_scale[e] - 1.0);
                 }
             }
         }
@@ -550,7 +546,12 @@ impl ExplicitDynamics {
             }
             // the step scales as 1/sqrt(density)
             let new = old * (target / dt).powi(2);
-            let m = element_nodal_mass(&self.model, e, &self.reference_points[e]);
+            let mut m = [0.0; 8];
+            for q in point_masses(&self.model, e, &self.reference_points[e]) {
+                for a in 0..8 {
+                    m[a] += q[a];
+                }
+            }
             for (a, &nd) in self.model.mesh.elements[e].iter().enumerate() {
                 let dm = m[a] * (new - old);
                 let (m0, m1) = (self.mass[nd], self.mass[nd] + dm);
@@ -715,8 +716,15 @@ impl ExplicitDynamics {
         into.dt_s = self.dt_s;
         into.energy = self.energy;
         into.strain_energy = self.strain_energy;
-        into.mass.clone_from(&self.mass);
-        into.density_scale.clone_from(&self.density_scale);
+        // the masses change only with dynamic mass scaling; without, the
+        // checkpoint leaves them out (a restore then keeps the model's)
+        if self.settings.rescale_mass {
+            into.mass.clone_from(&self.mass);
+            into.density_scale.clone_from(&self.density_scale);
+        } else {
+            into.mass.clear();
+            into.density_scale.clear();
+        }
         into.added_mass_kg = self.added_mass_kg;
     }
 
@@ -764,18 +772,15 @@ impl ExplicitDynamics {
     }
 }
 
-/// The lumped (row-sum) masses of element `e`'s nodes [kg], unscaled:
-/// $m_a = \sum_q \rho\,N_a(\xi_q)\,|J_q| w_q$ over its Gauss points.
-fn element_nodal_mass(model: &Model, e: usize, points: &[ReferencePoint; NQP]) -> [f64; 8] {
+/// Element `e`'s lumped (row-sum) mass [kg], unscaled, per Gauss point
+/// $q$ and node $a$: $\rho\,N_a(\xi_q)\,|J_q| w_q$; node $a$'s mass is the
+/// sum over the points.
+fn point_masses(model: &Model, e: usize, points: &[ReferencePoint; NQP]) -> [[f64; 8]; NQP] {
     let rho = model.material_of(e).density;
-    let mut m = [0.0; 8];
-    for (point, &xi) in points.iter().zip(&QP_XI) {
-        let n = hex8::shape(xi);
-        for a in 0..8 {
-            m[a] += rho * n[a] * point.volume_m3;
-        }
-    }
-    m
+    std::array::from_fn(|q| {
+        let n = hex8::shape(QP_XI[q]);
+        std::array::from_fn(|a| rho * n[a] * points[q].volume_m3)
+    })
 }
 
 /// The largest shear modulus [Pa] among the Gauss points of element `e`:
