@@ -958,7 +958,7 @@ impl<T: Storage> Fluid<T> {
                 let (mine, tail) = rest.split_at_mut(b.nodes.len());
                 rest = tail;
                 let slots = if cached {
-                    &table.nodes[first..first + b.nodes.len()]
+                    &table.nodes[parity][1][first..first + b.nodes.len()]
                 } else {
                     &[][..]
                 };
@@ -969,7 +969,7 @@ impl<T: Storage> Fluid<T> {
                     .with_min_len(256)
                     .for_each(|(m, (out, &(_, f)))| {
                         let pf = match slots.get(m) {
-                            Some(s) => this.populations_through(f, &s[parity][1]),
+                            Some(s) => this.populations_through(f, s),
                             None => this.populations_at(f, this.cell_ijk(f)),
                         };
                         *out = this.open_node_populations(b, m, f, &pf);
@@ -980,8 +980,8 @@ impl<T: Storage> Fluid<T> {
         for bi in 0..self.open.len() {
             for m in 0..self.open[bi].nodes.len() {
                 let b = self.open[bi].nodes[m].0;
-                match table.nodes.get(k).filter(|_| cached) {
-                    Some(s) => self.set_populations_through(b, &s[parity][0], &fb[k]),
+                match table.nodes[parity][0].get(k).filter(|_| cached) {
+                    Some(s) => self.set_populations_through(b, s, &fb[k]),
                     None => self.set_populations(b, &fb[k]),
                 }
                 k += 1;

@@ -26,11 +26,24 @@ pub(super) struct CellSlots {
 }
 
 /// [`CellSlots`] of the open-boundary nodes, in the order of the
-/// boundaries and of their nodes: `[parity][node, inward neighbour]`.
+/// boundaries and of their nodes: `nodes[parity][side][k]`, side 0 the
+/// boundary node, side 1 its inward neighbour. A step reads one parity's
+/// side 1 in node order, then writes through its side 0: each pass streams
+/// through one contiguous array (a table interleaved node by node had each
+/// pass touch a quarter of every node's record, and its loads waited on
+/// memory).
 #[derive(Debug, Clone, Default)]
 pub(super) struct OpenSlots {
     label: Option<u64>,
-    pub nodes: Vec<[[CellSlots; 2]; 2]>,
+    pub nodes: [[Vec<CellSlots>; 2]; 2],
+}
+
+#[cfg(test)]
+impl OpenSlots {
+    /// Number of open-boundary nodes in the table.
+    pub fn len(&self) -> usize {
+        self.nodes[0][0].len()
+    }
 }
 
 impl<T: Storage> Fluid<T> {
@@ -57,12 +70,15 @@ impl<T: Storage> Fluid<T> {
                 }
                 s
             };
-            let nodes = self
-                .open
-                .iter()
-                .flat_map(|b| b.nodes.iter())
-                .map(|&(b, f)| [false, true].map(|odd| [cell(b, odd), cell(f, odd)]))
-                .collect();
+            let nodes = [false, true].map(|odd| {
+                [0, 1].map(|side| {
+                    self.open
+                        .iter()
+                        .flat_map(|b| b.nodes.iter())
+                        .map(|&(b, f)| cell(if side == 0 { b } else { f }, odd))
+                        .collect()
+                })
+            });
             self.open_slots = OpenSlots {
                 label: Some(self.geometry_label),
                 nodes,
@@ -131,10 +147,10 @@ mod tests {
         let parity = usize::from(!f.time_step.is_multiple_of(2));
         let mut walls = 0;
         let cells: Vec<(usize, usize)> = f.open.iter().flat_map(|b| b.nodes.clone()).collect();
-        assert_eq!(cells.len(), f.open_slots.nodes.len());
+        assert_eq!(cells.len(), f.open_slots.len());
         for (k, &(b, inward)) in cells.iter().enumerate() {
             for (side, c) in [b, inward].into_iter().enumerate() {
-                let s = f.open_slots.nodes[k][parity][side];
+                let s = f.open_slots.nodes[parity][side][k];
                 let ijk = f.cell_ijk(c);
                 for i in 0..Q {
                     let (slot, corr) = f.pre_collision_slot(c, ijk, i);
