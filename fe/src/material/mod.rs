@@ -206,7 +206,7 @@ impl IsoLaw {
     // is never built or copied (it was a tenth of an explicit FE step)
     #[inline(always)]
     pub fn isochoric_response(&self, c: &Voigt, j: f64, tangent: bool) -> IsoResponse {
-        let j23 = j.powf(-2.0 / 3.0);
+        let j23 = isochoric_factor(j);
         let cbar: Voigt = std::array::from_fn(|i| j23 * c[i]);
         let (energy, sbar, dbar) = self.bar_response(&cbar, tangent);
         let ci = sym_inverse(c);
@@ -255,6 +255,31 @@ impl IsoLaw {
     }
 }
 
+/// $J^{-2/3}$, the factor of $\bar{\mathbf C} = J^{-2/3}\mathbf C$.
+///
+/// Near $J = 1$ (the matrix is nearly incompressible: $|J - 1| \le 0.1$)
+/// $y = J^{-1/3}$ starts from its series
+/// $1 - e/3 + 2e^2/9 - 14e^3/81$ ($e = J - 1$, error $\le 35e^4/243
+/// \approx 1.4\times10^{-5}$) and takes two Newton steps on
+/// $y^{-3} = J$, $y \leftarrow y\,(4 - J y^3)/3$, which square the
+/// relative error (times 2): $4\times10^{-10}$, then below the round-off.
+/// The result is $y^2$, within 1e-15 of `powf` (a few ulp), at a third of
+/// its cost; the explicit FE step evaluates it at every Gauss point.
+/// Elsewhere it is `powf`.
+#[inline(always)]
+pub fn isochoric_factor(j: f64) -> f64 {
+    let e = j - 1.0;
+    if e.abs() <= 0.1 {
+        let mut y = 1.0 + e * (-1.0 / 3.0 + e * (2.0 / 9.0 - e * (14.0 / 81.0)));
+        for _ in 0..2 {
+            y = y * (4.0 - j * (y * y * y)) * (1.0 / 3.0);
+        }
+        y * y
+    } else {
+        j.powf(-2.0 / 3.0)
+    }
+}
+
 #[inline]
 fn cinv(ci: &Voigt, i: usize, j: usize) -> f64 {
     match (i.min(j), i.max(j)) {
@@ -287,6 +312,26 @@ pub fn sym_inverse(c: &Voigt) -> Voigt {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The factor against `powf` across the near-one branch and its edges,
+    /// and exactly `powf` outside it.
+    #[test]
+    fn isochoric_factor_is_j_to_the_minus_two_thirds() {
+        let mut worst: f64 = 0.0;
+        for k in 0..=200_000 {
+            let j = 0.89 + 0.22 * k as f64 / 200_000.0;
+            let (a, b) = (isochoric_factor(j), j.powf(-2.0 / 3.0));
+            worst = worst.max((a / b - 1.0).abs());
+            if (j - 1.0).abs() > 0.1 {
+                assert_eq!(a.to_bits(), b.to_bits(), "J = {j}");
+            }
+        }
+        assert!(worst < 2e-15, "largest relative difference {worst:e}");
+        assert_eq!(isochoric_factor(1.0), 1.0);
+        for j in [1e-3, 0.5, 2.0, 8.0] {
+            assert_eq!(isochoric_factor(j), j.powf(-2.0 / 3.0));
+        }
+    }
 
     /// S = 2 dPsi/dC and C = 2 dS/dC checked against central differences,
     /// for each law at a general (non-symmetric-looking) deformation.
