@@ -34,3 +34,14 @@ pub mod wss;
 
 pub use error::CouplingError;
 pub use grid::Grid;
+
+/// Runs `f` on a rayon pool of `threads` threads (tests that a parallel
+/// stage gives the same bits for any thread count).
+#[cfg(test)]
+pub(crate) fn on_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a rayon pool")
+        .install(f)
+}

@@ -18,6 +18,11 @@
 
 use crate::error::{CouplingError, positive};
 use crate::grid::Grid;
+use rayon::prelude::*;
+
+/// Particles per parallel task: a task's work (a few trilinear samples per
+/// particle) well above the cost of handing it to a thread.
+const PARTICLES_PER_TASK: usize = 2048;
 
 /// Something that gives a velocity [m/s] at a point [m], `None` where it
 /// is not defined (outside the grid).
@@ -161,41 +166,46 @@ impl Tracers {
 
     /// One Heun step of `dt_s` [s] between the fluid states `now` and
     /// `next`; particles for which `has_left` holds afterwards are ejected.
-    /// Allocates nothing.
-    pub fn advect<S0: VelocitySampler, S1: VelocitySampler>(
+    /// Allocates nothing. The particles move in parallel (each on its own:
+    /// the same result for any number of threads).
+    pub fn advect<S0: VelocitySampler + Sync, S1: VelocitySampler + Sync>(
         &mut self,
         dt_s: f64,
         now: &S0,
         next: &S1,
-        has_left: impl Fn([f64; 3]) -> bool,
+        has_left: impl Fn([f64; 3]) -> bool + Sync,
     ) -> Result<(), CouplingError> {
         positive("particles.dt_s", dt_s)?;
-        for (x, st) in self.position_m.iter_mut().zip(self.state.iter_mut()) {
-            if *st != ParticleState::Active {
-                continue;
-            }
-            let Some(k1) = now.velocity_m_s(*x) else {
-                *st = ParticleState::Lost;
-                continue;
-            };
-            let predictor = [0, 1, 2].map(|a| x[a] + dt_s * k1[a]);
-            let Some(k2) = next.velocity_m_s(predictor) else {
-                *st = ParticleState::Lost;
-                continue;
-            };
-            for a in 0..3 {
-                x[a] += 0.5 * dt_s * (k1[a] + k2[a]);
-            }
-            if has_left(*x) {
-                *st = ParticleState::Ejected;
-            }
-        }
+        self.position_m
+            .par_iter_mut()
+            .zip(self.state.par_iter_mut())
+            .with_min_len(PARTICLES_PER_TASK)
+            .for_each(|(x, st)| {
+                if *st != ParticleState::Active {
+                    return;
+                }
+                let Some(k1) = now.velocity_m_s(*x) else {
+                    *st = ParticleState::Lost;
+                    return;
+                };
+                let predictor = [0, 1, 2].map(|a| x[a] + dt_s * k1[a]);
+                let Some(k2) = next.velocity_m_s(predictor) else {
+                    *st = ParticleState::Lost;
+                    return;
+                };
+                for a in 0..3 {
+                    x[a] += 0.5 * dt_s * (k1[a] + k2[a]);
+                }
+                if has_left(*x) {
+                    *st = ParticleState::Ejected;
+                }
+            });
         Ok(())
     }
 
     /// The seed's low-velocity fraction: active particles with
     /// $|\mathbf u| <$ `threshold_m_s`, over all pre-filled ones.
-    pub fn low_velocity_fraction<S: VelocitySampler>(
+    pub fn low_velocity_fraction<S: VelocitySampler + Sync>(
         &self,
         velocity: &S,
         threshold_m_s: f64,
@@ -207,8 +217,9 @@ impl Tracers {
         let t2 = threshold_m_s * threshold_m_s;
         let slow = self
             .position_m
-            .iter()
+            .par_iter()
             .zip(&self.state)
+            .with_min_len(PARTICLES_PER_TASK)
             .filter(|(_, s)| **s == ParticleState::Active)
             .filter(|(x, _)| {
                 velocity
@@ -338,6 +349,33 @@ mod tests {
         t.speed_histogram(&field, 0.2, &mut bins);
         assert_eq!(bins.iter().sum::<usize>(), c.active);
         assert!((bins[0] as f64 - f1 * n as f64).abs() < 0.5);
+    }
+
+    /// The parallel advection gives the same bits on one thread and on
+    /// three (8,000 particles: several tasks of `PARTICLES_PER_TASK`), with
+    /// some particles ejected on the way.
+    #[test]
+    fn advection_is_the_same_for_any_number_of_threads() {
+        let field = Analytic(|x: [f64; 3]| [300.0 * x[1], -200.0 * x[0], x[0] / 0.01]);
+        let run = |threads: usize| {
+            crate::on_threads(threads, || {
+                let mut t = Tracers::prefill([0.0; 3], [0.01, 0.01, 0.01], 8000, |_| true).unwrap();
+                for _ in 0..20 {
+                    t.advect(1e-3, &field, &field, |x| x[2] > 0.01).unwrap();
+                }
+                let lvf = t.low_velocity_fraction(&field, 0.2);
+                (t, lvf)
+            })
+        };
+        let ((a, fa), (b, fb)) = (run(1), run(3));
+        let bits = |t: &Tracers| -> Vec<u64> {
+            t.position_m.iter().flatten().map(|v| v.to_bits()).collect()
+        };
+        assert_eq!(bits(&a), bits(&b));
+        assert_eq!(a.state, b.state);
+        assert_eq!(fa.to_bits(), fb.to_bits());
+        let c = a.counts();
+        assert!(c.ejected > 0 && c.active > 0, "{c:?}");
     }
 
     #[test]

@@ -948,11 +948,7 @@ mod tests {
                 .map(|_| [0, 1, 2].map(|_| lcg(&mut seed) - 0.5))
                 .collect();
             let run = |threads: usize| {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .unwrap();
-                pool.install(|| {
+                crate::on_threads(threads, || {
                     let mut st = Stencils::with_capacity(Kernel::Peskin4, pts.len());
                     st.update(&g, &pts).unwrap();
                     st.restrict_to_fluid(&g, |i| i % 13 == 0);
