@@ -55,6 +55,11 @@ pub struct DirectForcing {
     /// That interpolation changes no force; a caller that does not read
     /// the slip (the systolic run) saves one of the $M + 1$.
     pub measure_final_slip: bool,
+    /// Whether [`DirectForcing::apply`] spreads the summed marker forces
+    /// into its force field (on by default). Off, the field is left as it
+    /// was and the caller spreads [`DirectForcing::marker_force_n`] itself
+    /// ([`super::ImmersedWall::defer_force_field`]).
+    pub spread_into_field: bool,
     /// Start from the forces of the last stage on the previous fluid state
     /// instead of zero (see the module doc); off by default.
     pub warm_start: bool,
@@ -94,6 +99,7 @@ impl DirectForcing {
             delta_force: vec![[0.0; 3]; markers],
             marker_force_n: vec![[0.0; 3]; markers],
             measure_final_slip: true,
+            spread_into_field: true,
             warm_start: false,
             initial_force_n: vec![[0.0; 3]; markers],
             first_interpolation_m_s: Vec::new(),
@@ -190,7 +196,9 @@ impl DirectForcing {
         }
         // the force density of all iterations at once: spread from the
         // summed marker forces
-        stencils.spread_add(grid, &self.marker_force_n, force_field_scale, force_field);
+        if self.spread_into_field {
+            stencils.spread_add(grid, &self.marker_force_n, force_field_scale, force_field);
+        }
         self.reforce_ready = self.iterations == 1;
         Ok(ForcingReport {
             slip_before_m_s: slip_before,

@@ -111,9 +111,19 @@ pub struct ImmersedWall {
     /// support: the last forcing stage ran to its end without a
     /// background field. The next one then clears only that support.
     force_only_on_support: bool,
-    /// Whether a [`ImmersedWall::reforce`] changed the marker forces since
-    /// the force field was written.
+    /// Whether the marker forces changed (a [`ImmersedWall::reforce`], or
+    /// a deferred [`ImmersedWall::apply`]) since the force field was
+    /// written.
     force_field_stale: bool,
+    /// Whether the force field is zero on the current stencils' support
+    /// (a deferred [`ImmersedWall::apply`] cleared the last support and
+    /// wrote nothing): [`ImmersedWall::write_force_field`] need not clear.
+    support_clear: bool,
+    /// Leave the force field to [`ImmersedWall::write_force_field`]: an
+    /// [`ImmersedWall::apply`] without a background clears the last
+    /// support and computes the marker forces, but does not spread them
+    /// (see [`ImmersedWall::defer_force_field`]). Off by default.
+    defer_field: bool,
     /// Per-vertex scratch of [`ImmersedWall::carry_forces`].
     vertex_load: Vec<[f64; 3]>,
     vertex_area: Vec<f64>,
@@ -150,6 +160,8 @@ impl ImmersedWall {
             reuse_predicted: false,
             force_only_on_support: false,
             force_field_stale: false,
+            support_clear: false,
+            defer_field: false,
             vertex_load: Vec::new(),
             vertex_area: Vec::new(),
             markers,
@@ -166,6 +178,18 @@ impl ImmersedWall {
     /// [`ImmersedWall::apply`].
     pub fn set_marker_retraction_m(&mut self, retraction_m: f64) -> Result<(), CouplingError> {
         self.markers.set_retraction_m(retraction_m, self.grid.dx_m)
+    }
+
+    /// For a caller that steps the fluid only through
+    /// [`ImmersedWall::write_force_field`] (the coupled step's
+    /// [`crate::fsi::FluidSolver::complete_step`]): [`ImmersedWall::apply`]
+    /// without a background then leaves the marker forces unspread, and
+    /// `write_force_field` spreads the forces of the last stage, whichever
+    /// it was. A coupled step of several sub-iterations spreads once
+    /// instead of once in its first stage and again before the fluid steps;
+    /// the field the fluid steps with is the same, bit for bit.
+    pub fn defer_force_field(&mut self, defer: bool) {
+        self.defer_field = defer;
     }
 
     /// The stencils of the last forcing stage.
@@ -242,6 +266,7 @@ impl ImmersedWall {
         }
         self.force_only_on_support = false;
         self.force_field_stale = false;
+        self.support_clear = false;
         self.stencils.update(&self.grid, &self.markers.position_m)?;
         let solid = &*fluid;
         self.inactive_markers =
@@ -322,6 +347,8 @@ impl ImmersedWall {
             });
         let beta = forcing_beta(&units);
         let field = force_field_of(fluid)?;
+        let defer = self.defer_field && background.is_none();
+        self.forcing.spread_into_field = !defer;
         let report = self.forcing.apply(
             &self.grid,
             &self.stencils,
@@ -333,6 +360,9 @@ impl ImmersedWall {
             field,
         )?;
         self.force_only_on_support = background.is_none();
+        // deferred: the old support is cleared, the field is zero
+        self.force_field_stale = defer;
+        self.support_clear = defer;
         self.ib_time_s += t0.elapsed().as_secs_f64();
         Ok(report)
     }
@@ -386,15 +416,16 @@ impl ImmersedWall {
             &self.marker_velocity,
             beta,
         );
-        self.force_field_stale = report.is_ok();
+        self.force_field_stale |= report.is_ok();
         self.ib_time_s += t0.elapsed().as_secs_f64();
         report
     }
 
-    /// Write the force of the last [`ImmersedWall::reforce`] into `fluid`'s
-    /// force field (the support cleared, the marker forces spread): the
-    /// field [`ImmersedWall::apply`] would have left with those forces.
-    /// Nothing to do if no reforce came after the last apply.
+    /// Write the marker forces of the last stage into `fluid`'s force field
+    /// (the support cleared, the forces spread): the field
+    /// [`ImmersedWall::apply`] leaves when it is not deferred. Nothing to do
+    /// if the field already holds them (no reforce and no deferred apply
+    /// since it was written).
     pub fn write_force_field<T: Storage>(
         &mut self,
         fluid: &mut Fluid<T>,
@@ -405,7 +436,9 @@ impl ImmersedWall {
         let t0 = Instant::now();
         let units = *fluid.units();
         let field = force_field_of(fluid)?;
-        clear_support(&self.grid, &self.stencils, field);
+        if !std::mem::take(&mut self.support_clear) {
+            clear_support(&self.grid, &self.stencils, field);
+        }
         self.stencils.spread_add(
             &self.grid,
             &self.forcing.marker_force_n,
@@ -612,6 +645,64 @@ mod tests {
         wall.apply(&mut fluid, &v, &first, None).unwrap();
         assert!(!wall.can_reforce());
         assert!(wall.reforce(&second, fluid.units()).is_err());
+    }
+
+    /// With the force field deferred to `write_force_field`, the fluid
+    /// steps with the field of the non-deferred stages, bit for bit: over
+    /// steps of one stage, of a stage and a reforce, and of two stages on
+    /// one fluid state, with the wall moving between steps (its support
+    /// changes nodes). Before `write_force_field` the deferred field is zero.
+    #[test]
+    fn deferred_force_field_is_the_field_of_the_stages() {
+        let (cfg, grid, v, t) = sphere_problem();
+        let velocity: Vec<[f64; 3]> = v
+            .iter()
+            .map(|x| [0.012, 3.0 * (x[0] - 0.0115), -0.018])
+            .collect();
+        let run = |defer: bool| {
+            let mut fluid: Fluid<f64> = Fluid::new(&cfg).unwrap();
+            fluid.initialise(|p| (1.0, [0.001 * p[1].sin(), 0.0, 0.0]));
+            let mut wall = ImmersedWall::new(grid, &v, &t, H, Kernel::Peskin4, 1).unwrap();
+            wall.forcing.warm_start = true;
+            wall.defer_force_field(defer);
+            let mut fields = Vec::new();
+            for step in 0..6 {
+                // the wall moves by 0.3 h per step
+                let x: Vec<[f64; 3]> = v
+                    .iter()
+                    .map(|p| {
+                        [
+                            p[0] + 0.3 * H * step as f64,
+                            p[1],
+                            p[2] - 0.2 * H * step as f64,
+                        ]
+                    })
+                    .collect();
+                let slow: Vec<[f64; 3]> = velocity.iter().map(|u| u.map(|c| 0.5 * c)).collect();
+                wall.apply(&mut fluid, &x, &velocity, None).unwrap();
+                if defer {
+                    let f = fluid.force_field_lattice_mut().unwrap();
+                    assert!(f.iter().all(|&c| c == 0.0), "step {step}");
+                }
+                match step % 3 {
+                    1 => {
+                        wall.reforce(&slow, fluid.units()).unwrap();
+                    }
+                    2 => {
+                        wall.fluid_unchanged();
+                        wall.apply(&mut fluid, &x, &slow, None).unwrap();
+                    }
+                    _ => {}
+                }
+                wall.write_force_field(&mut fluid).unwrap();
+                let field = fluid.force_field_lattice_mut().unwrap().to_vec();
+                assert!(field.iter().any(|&c| c != 0.0));
+                fields.push(field.iter().map(|c| c.to_bits()).collect::<Vec<_>>());
+                fluid.step().unwrap();
+            }
+            fields
+        };
+        assert_eq!(run(true), run(false));
     }
 
     /// After an odd number of steps a solid node's slots hold the

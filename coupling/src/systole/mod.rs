@@ -468,6 +468,9 @@ impl<T: Storage> Systole<T> {
         // interpolation and one spreading less per stage, the same forces
         wall.forcing.measure_final_slip = false;
         wall.forcing.warm_start = setup.forcing_warm_start;
+        // the fluid steps only through FluidSide::complete_step, which
+        // writes the force field: a step of several passes spreads once
+        wall.defer_force_field(true);
         wall.set_marker_retraction_m(setup.marker_retraction_m)?;
         let coupling = CouplingStep::new(surface_nodes.len(), setup.coupling)?;
         let outlet = Outlet::new([0.0, 0.0, setup.z_cap_m], [0.0, 0.0, 1.0], setup.outlet)?;
