@@ -6,11 +6,12 @@
 //! coarse case whole (about 3 minutes) and measures its wall time; of the
 //! paper-size case it takes 100 steps unmeasured, then measures 500 and
 //! projects the whole run from their time per step; the figures say which
-//! is which. That projection runs low: the early steps iterate less than
-//! the rest of the run (1.08 coupling passes per step over steps 100-600,
-//! 1.165 over a whole 0.8 mm run), the wall's elements shorten as it
-//! contracts, and the particles and WSS sampled late cover more ejected
-//! flow. `fsi-full` runs the paper-size case whole (about 20 minutes) and
+//! is which. That projection runs low (2026-12-25: 18.65 min projected,
+//! 23.30 min measured): over steps 100-600 the coupling takes 1.08 passes
+//! per step and the FE one step per pass, over the whole run 1.165 and
+//! 1.26 (the wall's stable step shrinks as it contracts), and every stage,
+//! the lattice's too, took longer per step, so this VM's speed is part of
+//! it. `fsi-full` runs the paper-size case whole (22-23 minutes) and
 //! measures it: the figure the 15-minute goal is checked against.
 
 use std::time::Instant;
@@ -28,7 +29,7 @@ pub fn benches() -> Vec<Bench> {
         },
         Bench {
             name: "fsi-full",
-            description: "systolic FSI at the paper's resolution (0.8 mm, cases/systolic_optimized_fine.toml) run whole and measured, about 20 min: ms per coupling step, stage shares, wall time, peak memory",
+            description: "systolic FSI at the paper's resolution (0.8 mm, cases/systolic_optimized_fine.toml) run whole and measured, 22-23 min on 2 cores: ms per coupling step, stage shares, wall time, peak memory",
             run: run_full,
         },
     ]
